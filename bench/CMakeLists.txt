@@ -1,0 +1,7 @@
+# Benchmarks: plain executables printing tables (never timed assertions).
+file(GLOB PLUME_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
+foreach(src ${PLUME_BENCH_SOURCES})
+  get_filename_component(name "${src}" NAME_WE)
+  add_executable(${name} "${src}")
+  target_link_libraries(${name} PRIVATE plume_core plume_warnings)
+endforeach()

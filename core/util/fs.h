@@ -1,0 +1,24 @@
+#pragma once
+/// Atomic file output: a non-zero exit never leaves a half-written file in place of a good one.
+#include <filesystem>
+#include <functional>
+#include <string_view>
+
+namespace plume::fs {
+
+/// Calls write(tmp) with a temporary path in the target's folder that keeps the target's
+/// extension (so format-by-extension writers work), fsyncs it and renames it over `target`.
+/// On any exception the temporary is removed and the target is left untouched.
+void writeAtomically(const std::filesystem::path& target,
+                     const std::function<void(const std::filesystem::path& tmp)>& write);
+
+/// Writes text atomically (temp file, fsync, rename).
+void writeTextAtomically(const std::filesystem::path& target, std::string_view text);
+
+/// Reads a whole file; throws InputError naming it when it cannot be read.
+std::string readText(const std::filesystem::path& path);
+
+/// Per-user cache folder for Plume ($PLUME_CACHE_DIR, else $XDG_CACHE_HOME/plume, else ~/.cache/plume).
+std::filesystem::path cacheDir();
+
+}  // namespace plume::fs

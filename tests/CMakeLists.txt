@@ -1,0 +1,55 @@
+# doctest executables, one per area, registered with CTest.
+# Tiers: CPU tests always run; GL tests (label gl) need a headless context (skip code 77 when
+# none can be made, except under CI=true where that is a failure); UI tests (label ui).
+if(EXISTS /usr/include/doctest/doctest.h)
+  set(PLUME_DOCTEST_INCLUDE /usr/include)
+else()
+  message(FATAL_ERROR "Plume tests need doctest: apt-get install doctest-dev")
+endif()
+get_filename_component(PLUME_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" ABSOLUTE)
+
+add_library(plume_test_main STATIC support/doctest_main.cpp support/test_support.cpp)
+target_include_directories(plume_test_main PUBLIC ${PLUME_DOCTEST_INCLUDE} "${CMAKE_CURRENT_SOURCE_DIR}")
+target_link_libraries(plume_test_main PUBLIC plume_core)
+target_compile_definitions(plume_test_main PUBLIC
+  PLUME_SHARED_DIR="${PLUME_SHARED_DIR}" PLUME_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PLUME_CLI_PATH="$<TARGET_FILE:plume-cli>")
+
+# plume_add_test(NAME <name> SOURCES <files> [LIBS <libs>] [LABELS <labels>])
+function(plume_add_test)
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE plume_test_main ${T_LIBS} plume_warnings plume_sanitize)
+  add_test(NAME ${T_NAME} COMMAND ${T_NAME})
+  set_tests_properties(${T_NAME} PROPERTIES SKIP_RETURN_CODE 77 LABELS "${T_LABELS}"
+                       ENVIRONMENT "PLUME_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
+endfunction()
+
+file(GLOB PLUME_TEST_GROUPS LIST_DIRECTORIES true CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/core/*")
+foreach(group_dir ${PLUME_TEST_GROUPS})
+  if(IS_DIRECTORY "${group_dir}")
+    get_filename_component(group "${group_dir}" NAME)
+    file(GLOB group_sources CONFIGURE_DEPENDS "${group_dir}/*.cpp")
+    if(group_sources)
+      plume_add_test(NAME test_${group} SOURCES ${group_sources} LABELS cpu)
+    endif()
+  endif()
+endforeach()
+
+file(GLOB PLUME_GL_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/gl/*.cpp")
+if(PLUME_GL_TESTS)
+  plume_add_test(NAME test_gl SOURCES ${PLUME_GL_TESTS} LIBS plume_headless LABELS gl)
+endif()
+
+file(GLOB PLUME_CLI_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp")
+if(PLUME_CLI_TESTS)
+  plume_add_test(NAME test_cli SOURCES ${PLUME_CLI_TESTS} LABELS cli)
+  add_dependencies(test_cli plume-cli)
+endif()
+
+if(PLUME_BUILD_APP)
+  file(GLOB PLUME_UI_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/ui/*.cpp")
+  if(PLUME_UI_TESTS)
+    plume_add_test(NAME test_ui SOURCES ${PLUME_UI_TESTS} LIBS plume_ui LABELS ui)
+  endif()
+endif()

@@ -1,0 +1,40 @@
+#include <doctest/doctest.h>
+
+#include "util/json_reader.h"
+
+using plume::json::Json;
+using plume::json::Reader;
+
+TEST_CASE("json reader reports unknown keys with their path") {
+  Json j = Json::parse(R"({"a": 1, "b": {"c": 2, "typo": 3}})");
+  Reader r(j, "scene.json");
+  CHECK(r.integer("a", 0) == 1);
+  Reader b = r.at("b");
+  CHECK(b.integer("c", 0) == 2);
+  r.finish();
+  try {
+    b.finish();
+    FAIL("expected an error");
+  } catch (const plume::InputError& e) {
+    std::string what = e.what();
+    CHECK(what.find("/b/typo") != std::string::npos);
+    CHECK(what.find("scene.json") != std::string::npos);
+  }
+}
+
+TEST_CASE("json reader type errors name the key and the found type") {
+  Json j = Json::parse(R"({"fps": "fast", "pos": [1, 2]})");
+  Reader r(j, "s.json");
+  CHECK_THROWS_WITH_AS(r.at("fps").number(), doctest::Contains("/fps"), plume::InputError);
+  CHECK_THROWS_WITH_AS(r.at("pos").vec3(), doctest::Contains("3 numbers"), plume::InputError);
+  CHECK_THROWS_WITH_AS(r.at("missing"), doctest::Contains("missing required key 'missing'"),
+                       plume::InputError);
+}
+
+TEST_CASE("row-major matrices become glm column-major") {
+  Json j = Json::parse(R"([[1,0,0,5],[0,1,0,6],[0,0,1,7],[0,0,0,1]])");
+  glm::dmat4 m = Reader(j, "m").mat4RowMajor();
+  CHECK(m[3][0] == 5.0);
+  CHECK(m[3][1] == 6.0);
+  CHECK(m[3][2] == 7.0);
+}
