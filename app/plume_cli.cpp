@@ -1,12 +1,231 @@
 // plume-cli: the headless front end. Parses options, calls core, maps errors to exit codes
 // (0 ok, 2 usage, 3 bad input, 4 internal). All work lives in core/.
+#include <chrono>
 #include <cstdio>
+#include <iostream>
+#include <mutex>
 
+#include <CLI/CLI.hpp>
+
+#include "project/pipeline.h"
+#include "scene/builtin/builtin_scenes.h"
+#include "scene/scene.h"
+#include "scene/scene_export.h"
+#include "scene/scene_file.h"
+#include "scene/scene_info.h"
 #include "util/error.h"
+#include "util/frame_range.h"
+#include "util/fs.h"
+#include "util/log.h"
+
+namespace {
+
+using plume::json::Json;
+
+struct Globals {
+  int threads = 0;
+  std::uint64_t seed = 0;
+  bool json = false;
+  bool quiet = false;
+};
+
+/// Progress on stderr: one line per stage, updated in place, with an ETA.
+class ProgressPrinter {
+ public:
+  explicit ProgressPrinter(bool enabled) : enabled_(enabled) {}
+  void operator()(double fraction, std::string_view stage) {
+    if (!enabled_) return;
+    std::lock_guard lock(mutex_);
+    auto now = std::chrono::steady_clock::now();
+    if (stage != stage_) {
+      if (!stage_.empty()) std::fprintf(stderr, "\n");
+      stage_ = std::string(stage);
+      start_ = now;
+    }
+    double elapsed = std::chrono::duration<double>(now - start_).count();
+    double eta = fraction > 0.01 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+    std::fprintf(stderr, "\r%-20s %5.1f%%  %6.1fs elapsed  ETA %6.1fs", stage_.c_str(), 100.0 * fraction, elapsed, eta);
+    if (fraction >= 1.0) std::fprintf(stderr, "  done");
+    std::fflush(stderr);
+  }
+  ~ProgressPrinter() {
+    if (enabled_ && !stage_.empty()) std::fprintf(stderr, "\n");
+  }
+
+ private:
+  bool enabled_;
+  std::mutex mutex_;
+  std::string stage_;
+  std::chrono::steady_clock::time_point start_;
+};
+
+plume::RunContext makeContext(const Globals& g, ProgressPrinter& progress) {
+  plume::RunContext ctx;
+  ctx.threads = g.threads;
+  ctx.seed = g.seed;
+  ctx.progress = [&progress](double f, std::string_view s) { progress(f, s); };
+  return ctx;
+}
+
+void emit(const Globals& g, const Json& summary, const std::string& text) {
+  if (g.json)
+    std::cout << summary.dump(1) << "\n";
+  else
+    std::cout << text;
+}
+
+int cmdInfo(const Globals& g, const std::string& spec, const std::vector<std::string>& frameArgs) {
+  ProgressPrinter progress(!g.quiet);
+  plume::RunContext ctx = makeContext(g, progress);
+  plume::scene::Scene scene = plume::scene::openScene(spec, ctx);
+  std::vector<int> frames;
+  for (const std::string& f : frameArgs)
+    for (int v : plume::parseFrameRange(f).frames()) frames.push_back(v);
+  Json d = plume::scene::describeScene(scene, frames, ctx);
+  emit(g, d, plume::scene::formatSceneDescription(d));
+  return 0;
+}
+
+int cmdExport(const Globals& g, const std::string& spec, const std::string& dir, const std::string& frames, bool half) {
+  ProgressPrinter progress(!g.quiet);
+  plume::RunContext ctx = makeContext(g, progress);
+  plume::scene::Scene scene = plume::scene::openScene(spec, ctx);
+  plume::scene::ExportOptions o;
+  o.halfPrecision = half;
+  if (!frames.empty()) {
+    plume::FrameRange r = plume::parseFrameRange(frames);
+    if (r.step != 1) throw plume::UsageError("export-vdb exports consecutive frames: --frames A:B without a step");
+    o.frameStart = r.first;
+    o.frameEnd = r.last;
+  }
+  Json doc = plume::scene::exportScene(scene, dir, o, ctx);
+  Json summary = {{"scene", spec}, {"out", dir}, {"scene_file", dir + "/scene.json"}, {"frames", doc["frames"]}};
+  emit(g, summary, fmt::format("exported {} to {} (scene file {}/scene.json)\n", spec, dir, dir));
+  return 0;
+}
+
+int cmdImport(const Globals& g, const std::string& input, const std::string& output) {
+  std::filesystem::path in(input);
+  if (std::filesystem::is_directory(in)) in /= "scene.json";
+  Json doc = plume::json::parseFile(in);
+  if (!plume::scene::isBlenderDataExport(doc))
+    throw plume::InputError("not a Blender data export (expected keys 'domain', 'vdb_files', 'camera')",
+                            {.file = in.string()});
+  Json converted = plume::scene::convertBlenderDataExport(doc, in);
+  // Paths in the converted document are relative to the input; rebase them onto the output.
+  std::filesystem::path outDir = std::filesystem::absolute(output).parent_path();
+  std::filesystem::path volume = std::filesystem::absolute(in.parent_path()) / converted["volume"]["files"].get<std::string>();
+  converted["volume"]["files"] = std::filesystem::relative(volume, outDir).string();
+  // Read it back before writing, so a file Plume cannot open is never produced.
+  plume::scene::sceneFromJson(converted, in.string(), in.parent_path());
+  plume::fs::writeTextAtomically(output, converted.dump(1));
+  emit(g, {{"input", in.string()}, {"output", output}}, fmt::format("wrote {}\n", output));
+  return 0;
+}
+
+int cmdRun(const Globals& g, const std::string& spec, const std::string& out, const std::string& frames) {
+  ProgressPrinter progress(!g.quiet);
+  plume::RunContext ctx = makeContext(g, progress);
+  plume::project::RunOptions o;
+  o.outDir = out;
+  if (!frames.empty()) {
+    plume::FrameRange r = plume::parseFrameRange(frames);
+    o.frameStart = r.first;
+    o.frameEnd = r.last;
+    o.frameStep = r.step;
+  }
+  plume::project::RunReport report = plume::project::runPipeline(spec, o, ctx);
+  std::string text = fmt::format("plume run {} → {}\n", spec, out);
+  for (const auto& s : report.stages) {
+    if (s.available)
+      text += fmt::format("  {:<20} done in {:.2f} s\n", s.name, s.seconds);
+    else
+      text += fmt::format("  {:<20} not available yet ({})\n", s.name, s.paper);
+  }
+  for (const auto& p : report.outputs) text += fmt::format("  wrote {}\n", p);
+  emit(g, report.toJson(), text);
+  return 0;
+}
+
+int cmdBuiltins(const Globals& g) {
+  Json list = Json::array();
+  std::string text;
+  for (const auto& b : plume::scene::builtin::builtinScenes()) {
+    Json opts = Json::array();
+    text += fmt::format("builtin:{:<14} {}\n", b.name, b.description);
+    for (const auto& o : b.options) {
+      opts.push_back({{"key", o.key}, {"default", o.defaultValue}, {"help", o.help}});
+      text += fmt::format("    {:<18} {:<12} {}\n", o.key, o.defaultValue, o.help);
+    }
+    list.push_back({{"name", b.name}, {"description", b.description}, {"options", opts}});
+  }
+  emit(g, list, text);
+  return 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
-  (void)argc;
-  (void)argv;
-  std::fprintf(stderr, "plume-cli: no commands yet\n");
+  CLI::App app{"plume-cli — painterly stroke transfer for participating media (headless pipeline)"};
+  app.require_subcommand(1);
+  Globals g;
+  app.add_option("--threads", g.threads, "worker threads (0 = all)")->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", g.seed, "random seed");
+  app.add_flag("--json", g.json, "print one JSON summary on stdout");
+  app.add_flag("-q,--quiet", g.quiet, "no progress on stderr");
+
+  std::string scene, dir, frames, out = "plume-out", input, output;
+  std::vector<std::string> infoFrames;
+  bool half = false;
+
+  auto* info = app.add_subcommand("info", "frames, grids (bbox, voxel size, range), cameras, lights, surfaces");
+  info->add_option("SCENE", scene, "builtin:NAME, a scene file or a folder with scene.json")->required();
+  info->add_option("--frame,--frames", infoFrames, "frames to inspect (N or A:B[:S]; default: the middle frame)");
+
+  auto* exp = app.add_subcommand("export-vdb", "write a scene as a VDB sequence plus a Plume scene file");
+  exp->add_option("SCENE", scene)->required();
+  exp->add_option("DIR", dir)->required();
+  exp->add_option("--frames", frames, "A:B (default: all)");
+  exp->add_flag("--half", half, "half-precision grids");
+
+  auto* imp = app.add_subcommand("import", "convert a Blender data export (../shared/data scene.json) into a Plume scene file");
+  imp->add_option("INPUT", input, "scene.json or its folder")->required();
+  imp->add_option("OUTPUT", output, "Plume scene file to write")->required();
+
+  auto* run = app.add_subcommand("run", "run every available pipeline stage on a scene");
+  run->add_option("SCENE", scene)->required();
+  run->add_option("--out", out, "output folder (default plume-out)");
+  run->add_option("--frames", frames, "A:B[:S] (default: all)");
+
+  auto* builtins = app.add_subcommand("builtins", "list the builtin scenes and their options");
+
+  for (CLI::App* sub : {info, exp, imp, run, builtins}) {
+    sub->add_option("--threads", g.threads, "worker threads (0 = all)")->check(CLI::NonNegativeNumber);
+    sub->add_option("--seed", g.seed, "random seed");
+    sub->add_flag("--json", g.json, "print one JSON summary on stdout");
+    sub->add_flag("-q,--quiet", g.quiet, "no progress on stderr");
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+
+  try {
+    if (g.json) plume::log::setMinLevel(plume::log::Level::Warning);
+    if (*info) return cmdInfo(g, scene, infoFrames);
+    if (*exp) return cmdExport(g, scene, dir, frames, half);
+    if (*imp) return cmdImport(g, input, output);
+    if (*run) return cmdRun(g, scene, out, frames);
+    if (*builtins) return cmdBuiltins(g);
+  } catch (const plume::Error& e) {
+    std::fprintf(stderr, "\nplume-cli: error: %s\n", e.what());
+    return e.exitCode();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "\nplume-cli: internal error: %s\n", e.what());
+    return 4;
+  }
   return 2;
 }

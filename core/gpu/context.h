@@ -39,4 +39,8 @@ void loadGl(ProcAddressFn fn);
 /// Throws InternalError naming `what` and the GL error code when glGetError reports an error.
 void checkGlError(const char* what);
 
+/// "llvmpipe (LLVM 15.0.6, 256 bits), OpenGL 4.5 (Core Profile) Mesa 22.3.6" for the current
+/// context (GL_RENDERER and GL_VERSION). Needs loadGl() to have run on this thread's context.
+std::string describeCurrentGl();
+
 }  // namespace plume::gpu

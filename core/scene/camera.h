@@ -9,9 +9,10 @@
 /// Field of view: `fovDeg` is the full angle across the *fit axis*: with SensorFit::Auto the
 /// larger image dimension (Blender's default), Horizontal the width, Vertical the height.
 /// A Blender focal length f and sensor size s give fovDeg = 2·atan(s / 2f).
-/// Lens shift is Blender's shift_x/shift_y: in units of the larger image dimension, +x right,
-/// +y up.
+/// Lens shift is Blender's shift_x/shift_y: in units of the fit axis's image dimension (the
+/// larger one with SensorFit::Auto, as in Blender), +x right, +y up.
 #include <optional>
+#include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -26,7 +27,7 @@ struct Camera {
   glm::dmat4 cameraToWorld{1.0};
   double fovDeg = 39.6;  ///< full field of view across the fit axis, degrees, (0, 180)
   SensorFit fit = SensorFit::Auto;
-  glm::dvec2 shift{0.0};  ///< Blender lens shift, units of the larger image dimension
+  glm::dvec2 shift{0.0};  ///< Blender lens shift, units of the fit axis's image dimension
   int width = 512;        ///< pixels
   int height = 512;       ///< pixels
   double clipNear = 0.01;

@@ -59,8 +59,8 @@ class Bvh {
   };
   template <bool AnyHit>
   bool traverse(const Ray& ray, double tMin, double tMax, RayHit* hit) const;
+  void build(const TriangleMesh& mesh);
 
-  const TriangleMesh* mesh_ = nullptr;
   std::vector<glm::dvec3> v0_, e1_, e2_;  ///< per triangle, in BVH order
   std::vector<std::uint32_t> triIndex_;   ///< BVH order → mesh triangle
   std::vector<Node> nodes_;

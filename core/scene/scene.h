@@ -28,6 +28,8 @@ struct Medium {
   std::string emissionChannel = "temperature";
   double blackbodyScale = 0.0;
   double blackbodyOffset = 0.0;
+  /// Cycles-compatible mode: no emission where the channel value is at or below this.
+  double emissionThreshold = 0.0;
 };
 
 /// Source of one surface's triangles per frame.
@@ -66,6 +68,10 @@ struct Scene {
   bool hasMedium() const { return volume != nullptr; }
   bool hasSurfaces() const { return !surfaces.empty(); }
 };
+
+/// Phase function value of the medium's (possibly two-lobe) Henyey–Greenstein blend for the
+/// cosine between the incoming and outgoing directions; integrates to 1 over the sphere.
+double phaseHG(double g, double cosTheta);
 
 /// Opens a scene: `builtin:NAME[?k=v&...]`, a scene JSON file, or a folder holding scene.json.
 /// Throws InputError (unknown builtin, bad option, bad file) or UsageError.

@@ -36,7 +36,9 @@ struct VdbSequenceOptions {
 /// Expands a pattern for a file frame number (`####` → 0042, `%04d` → 0042).
 std::filesystem::path expandFramePattern(const std::string& pattern, int fileFrame);
 
-/// The canonical channel a grid name maps to by alias ("" when none). Exposed for tests/info.
+/// The canonical channel a grid name maps to by alias ("" when none), case-insensitively.
+/// A vec3 colour grid (color, Cd) maps to "color", which loads as color_r/g/b; split colour
+/// grids (color_r, Cd.x, color.g, ...) map to color_r/g/b. Exposed for tests/info.
 std::string canonicalChannelForGridName(const std::string& gridName);
 
 std::shared_ptr<const VolumeSource> makeVdbSequence(VdbSequenceOptions options);

@@ -4,8 +4,11 @@
 /// (PCG or multigrid), buoyancy from temperature, vorticity confinement, optional fuel/flame
 /// combustion and a solid sphere obstacle. Bit-identical between runs and thread counts.
 /// Simulations are cached on disk (fs::cacheDir()) keyed by a hash of the options.
+#include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
+#include <string>
 
 #include <glm/glm.hpp>
 
@@ -35,17 +38,54 @@ struct SmokeOptions {
   std::optional<SphereObstacle> obstacle;
   /// World placement: domain = [-1,1]×[-1,1]×[0,2] (Blender axes, z up), scaled by domainSize/2.
   double domainSize = 2.0;
+  /// Preconditioner of PressureSolver::Pcg: one multigrid V-cycle (true) or Jacobi (false).
+  bool pcgMultigridPreconditioner = true;
+  /// Target of every projection: max|∇·u|·Δx ≤ divergenceTarget · max|u| (dimensionless).
+  /// The solver iterates until this holds (up to the iteration limit); 1e-5 leaves a 10×
+  /// margin below the 1e-4 incompressibility requirement.
+  double divergenceTarget = 1e-5;
+  /// Relative amplitude of the hash-based source perturbation (0 = perfectly symmetric plume).
+  double perturbation = 1.0;
 };
+
+/// Stable text of every option (used for the cache key and for logs).
+std::string describeOptions(const SmokeOptions& options);
+/// Hash of all options and the solver version: names the cache folder fs::cacheDir()/sim/<hex>.
+std::uint64_t smokeCacheKey(const SmokeOptions& options);
 
 /// Statistics of the last projection of a frame (for tests and benchmarks).
 struct SolverStats {
   double maxDivergenceTimesDx = 0.0;  ///< max |∇·u|·Δx after projection
   double maxSpeed = 0.0;              ///< max |u|
-  int pressureIterations = 0;
+  int pressureIterations = 0;         ///< CG iterations or V-cycles, summed over the frame's substeps
   double secondsPerFrame = 0.0;
+  int frame = 0;
+  /// max|∇·u|·Δx / max|u| of the frame's last projection (0 when the field is at rest).
+  double relativeDivergence() const { return maxSpeed > 0.0 ? maxDivergenceTimesDx / maxSpeed : 0.0; }
 };
 
+struct SmokeState;  // solver_fluid.h
+
+/// Called after every simulated frame with the solver state at the end of that frame.
+using SmokeFrameCallback = std::function<void(int frame, const SmokeState& state, const SolverStats& stats)>;
+
+/// Simulates frames 1 … options.frames without touching the disk cache. Reports progress
+/// through ctx.report, polls ctx.cancel between steps (throws Cancelled). Throws InputError on
+/// invalid options.
+void simulateSmoke(const SmokeOptions& options, const RunContext& ctx, const SmokeFrameCallback& onFrame);
+
+/// Converts a solver state into Plume's canonical channels (density, temperature in Kelvin,
+/// flame and fuel for fire, cell-centred velocity in world units per second).
+VolumeFrame makeVolumeFrame(const SmokeState& state, int frame);
+
+/// Number of simulations (simulateSmoke runs on behalf of a smoke source) started by this
+/// process: lets tests see that a cached frame was read, not re-simulated.
+std::int64_t smokeSimulationCount();
+
 /// A volume source backed by the solver; frames come from the disk cache (simulated on first use).
+/// The first load() of a missing frame simulates and stores every frame (one process at a time
+/// per cache entry, under a lock file); later loads read the cache. Throws InputError on
+/// invalid options or a frame outside 1 … options.frames.
 std::shared_ptr<const VolumeSource> makeSmokeSource(const SmokeOptions& options, const RunContext& ctx);
 
 }  // namespace plume::scene::builtin

@@ -1,0 +1,90 @@
+// plume: the desktop authoring app. Parses options, then hands over to ui::runApp; all state,
+// panels and GL live in ui/ and core/.
+//
+//   plume [SCENE] [--size WxH] [--screenshot FILE.png [--frames N]]
+//
+// SCENE defaults to builtin:sphere. Exit codes: 0 ok, 2 usage, 4 no GL window / internal
+// error; with --screenshot, the scene's error code when it could not be opened.
+#include <cstdio>
+#include <string>
+#include <string_view>
+
+#include <fmt/format.h>
+
+#include "ui/app.h"
+#include "util/error.h"
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: plume [SCENE] [--size WxH] [--screenshot FILE.png [--frames N]]\n"
+    "  SCENE             scene file, project folder or builtin:NAME (default builtin:sphere)\n"
+    "  --size WxH        window size (default 1280x800)\n"
+    "  --screenshot FILE render, save the window to FILE (PNG) and exit\n"
+    "  --frames N        frames rendered before the screenshot (default 30)\n";
+
+int parseInt(std::string_view text, const char* option) {
+  try {
+    std::size_t used = 0;
+    const int value = std::stoi(std::string(text), &used);
+    if (used == text.size()) return value;
+  } catch (const std::exception&) {
+  }
+  throw plume::UsageError(fmt::format("{} expects an integer, got '{}'", option, text));
+}
+
+plume::ui::AppOptions parseOptions(int argc, char** argv) {
+  plume::ui::AppOptions options;
+  bool sceneGiven = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view arg = argv[i];
+    auto value = [&]() -> std::string_view {
+      if (i + 1 >= argc) throw plume::UsageError(fmt::format("{} needs a value", arg));
+      return argv[++i];
+    };
+    if (arg == "--screenshot") {
+      options.screenshot = std::string(value());
+    } else if (arg == "--frames") {
+      options.screenshotFrames = parseInt(value(), "--frames");
+      if (options.screenshotFrames < 1) throw plume::UsageError("--frames must be at least 1");
+    } else if (arg == "--size") {
+      const std::string_view size = value();
+      const std::size_t x = size.find('x');
+      if (x == std::string_view::npos) throw plume::UsageError(fmt::format("--size expects WxH, got '{}'", size));
+      options.width = parseInt(size.substr(0, x), "--size");
+      options.height = parseInt(size.substr(x + 1), "--size");
+      if (options.width < 320 || options.height < 240 || options.width > 16384 || options.height > 16384)
+        throw plume::UsageError(fmt::format("--size {} is outside 320x240 .. 16384x16384", size));
+    } else if (arg.starts_with("--")) {
+      throw plume::UsageError(fmt::format("unknown option {}", arg));
+    } else if (!sceneGiven) {
+      options.scene = std::string(arg);
+      sceneGiven = true;
+    } else {
+      throw plume::UsageError(fmt::format("one scene only; got '{}' and '{}'", options.scene, arg));
+    }
+  }
+  return options;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i)
+    if (std::string_view(argv[i]) == "--help" || std::string_view(argv[i]) == "-h") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+  try {
+    return plume::ui::runApp(parseOptions(argc, argv));
+  } catch (const plume::UsageError& e) {
+    std::fprintf(stderr, "plume: %s\n%s", e.what(), kUsage);
+    return e.exitCode();
+  } catch (const plume::Error& e) {
+    std::fprintf(stderr, "plume: %s\n", e.what());
+    return e.exitCode();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "plume: internal error: %s\n", e.what());
+    return 4;
+  }
+}

@@ -1,0 +1,102 @@
+#include "project/pipeline.h"
+
+#include <chrono>
+
+#include "scene/scene.h"
+#include "scene/scene_info.h"
+#include "util/fs.h"
+
+namespace plume::project {
+namespace {
+
+using json::Json;
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// Later stages, in pipeline order, with the paper section each implements.
+const std::vector<std::pair<std::string, std::string>> kLaterStages = {
+    {"features", "§4–5 volumetric features and basis fields"},
+    {"exemplar selection", "§6 automatic exemplar frames"},
+    {"training", "§7 colour, width, length and orientation models"},
+    {"transfer", "§7–8 transfer with controlled fluctuations"},
+    {"strokes", "§9 temporally coherent strokes"},
+    {"painting", "§9 painterly rendering and export"},
+};
+
+}  // namespace
+
+Json RunReport::toJson() const {
+  Json stagesJson = Json::array();
+  Json missing = Json::array();
+  for (const StageReport& s : stages) {
+    Json j = {{"stage", s.name}, {"paper", s.paper}, {"available", s.available}};
+    if (s.available) {
+      j["seconds"] = s.seconds;
+      j["details"] = s.details;
+    } else {
+      missing.push_back(s.name);
+    }
+    stagesJson.push_back(j);
+  }
+  return {{"scene", scene}, {"stages", stagesJson}, {"stages_not_available", missing}, {"outputs", outputs}};
+}
+
+RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, const RunContext& ctx) {
+  RunReport report;
+  report.scene = sceneSpec;
+
+  // Stage 1: the scene — open it (simulating builtins into the cache), load and validate every
+  // frame of the range, and record grids, ranges, cameras and lights.
+  auto t0 = Clock::now();
+  scene::Scene scene = scene::openScene(sceneSpec, ctx);
+  int first = options.frameStart ? options.frameStart : scene.frameStart;
+  int last = options.frameEnd ? options.frameEnd : scene.frameEnd;
+  if (first < scene.frameStart || last > scene.frameEnd || last < first)
+    throw InputError(fmt::format("frames {}–{} are outside the scene's range {}–{}", first, last, scene.frameStart,
+                                 scene.frameEnd),
+                     {.file = sceneSpec});
+  std::vector<int> frames;
+  for (int f = first; f <= last; f += std::max(1, options.frameStep)) frames.push_back(f);
+  Json perFrame = Json::array();
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    ctx.cancel.check();
+    ctx.report(double(i) / double(frames.size()), "scene");
+    Json fj = {{"frame", frames[i]}};
+    if (scene.volume) {
+      scene::VolumeFrame vf = scene.volume->load(frames[i], ctx);
+      for (const auto& [name, grid] : vf.scalars) {
+        scene::ValueRange r = grid.range();
+        fj["channels"][name] = {{"min", r.min}, {"max", r.max}, {"dims", {grid.dims().x, grid.dims().y, grid.dims().z}}};
+      }
+      if (vf.velocity) fj["channels"]["velocity"] = {{"dims", {vf.velocity->dims().x, vf.velocity->dims().y, vf.velocity->dims().z}}};
+    }
+    for (const scene::Surface& s : scene.surfaces) fj["surfaces"][s.name] = s.source->mesh(frames[i]).triangles.size();
+    perFrame.push_back(fj);
+  }
+  ctx.report(1.0, "scene");
+  Json description = scene::describeScene(scene, {frames.front()}, ctx);
+  std::filesystem::create_directories(options.outDir);
+  std::filesystem::path infoPath = options.outDir / "scene_info.json";
+  fs::writeTextAtomically(infoPath, Json({{"description", description}, {"frames", perFrame}}).dump(1));
+  report.outputs.push_back(infoPath.string());
+  StageReport sceneStage{"scene", "§3 input: volumes, cameras, lights, surfaces", true, secondsSince(t0),
+                         {{"frames_validated", frames.size()},
+                          {"first", first},
+                          {"last", last},
+                          {"channels", scene.volume ? Json(scene.volume->channels()) : Json::array()},
+                          {"surfaces", scene.surfaces.size()},
+                          {"info", infoPath.string()}}};
+  report.stages.push_back(sceneStage);
+
+  for (const auto& [name, paper] : kLaterStages) report.stages.push_back({name, paper, false, 0.0, nullptr});
+
+  std::filesystem::path runPath = options.outDir / "run.json";
+  report.outputs.push_back(runPath.string());
+  fs::writeTextAtomically(runPath, report.toJson().dump(1));
+  return report;
+}
+
+}  // namespace plume::project

@@ -1,0 +1,420 @@
+#include "scene/mesh.h"
+
+#include <algorithm>
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <string_view>
+
+#include "util/error.h"
+#include "util/fs.h"
+
+namespace plume::scene {
+
+Box3 TriangleMesh::bounds() const {
+  Box3 b;
+  for (const auto& p : positions) b.extend(p);
+  return b;
+}
+
+void TriangleMesh::transform(const glm::dmat4& m) {
+  for (auto& p : positions) p = glm::dvec3(m * glm::dvec4(p, 1.0));
+}
+
+glm::dvec3 TriangleMesh::faceNormal(std::uint32_t tri) const {
+  const glm::uvec3 t = triangles[tri];
+  const glm::dvec3 n = glm::cross(positions[t.y] - positions[t.x], positions[t.z] - positions[t.x]);
+  const double length = glm::length(n);
+  return length > 0.0 ? n / length : glm::dvec3(0.0);
+}
+
+// ------------------------------------------------------------------------------------------------
+// OBJ
+
+namespace {
+
+/// Splits a line into whitespace-separated tokens (views into the line).
+std::vector<std::string_view> tokenize(std::string_view line) {
+  std::vector<std::string_view> out;
+  std::size_t i = 0;
+  while (i < line.size()) {
+    while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) ++i;
+    std::size_t j = i;
+    while (j < line.size() && line[j] != ' ' && line[j] != '\t' && line[j] != '\r') ++j;
+    if (j > i) out.push_back(line.substr(i, j - i));
+    i = j;
+  }
+  return out;
+}
+
+/// OBJ records Plume reads past: texture/normal data, grouping, materials, free-form geometry.
+bool ignoredRecord(std::string_view kw) {
+  static constexpr std::array<std::string_view, 22> kIgnored = {
+      "vt", "vn", "vp", "o", "g", "s", "usemtl", "mtllib", "l", "p", "mg", "cstype", "deg",
+      "bmat", "step", "curv", "curv2", "surf", "parm", "trim", "hole", "end"};
+  return std::find(kIgnored.begin(), kIgnored.end(), kw) != kIgnored.end();
+}
+
+struct ObjFace {
+  std::vector<long long> indices;  ///< zero-based after resolving negative indices
+  std::size_t line = 0;
+};
+
+}  // namespace
+
+TriangleMesh loadObj(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    throw InputError("OBJ file does not exist or is not a regular file", {.file = file});
+  const std::string text = fs::readText(path);
+
+  TriangleMesh mesh;
+  std::vector<ObjFace> faces;
+  std::size_t lineNo = 0;
+  std::size_t pos = 0;
+  while (pos <= text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string::npos) end = text.size();
+    std::string_view line(text.data() + pos, end - pos);
+    pos = end + 1;
+    ++lineNo;
+    if (const auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
+    const auto tokens = tokenize(line);
+    if (tokens.empty()) continue;
+    const std::string_view kw = tokens[0];
+    auto fail = [&](const std::string& message) {
+      throw InputError(fmt::format("line {}: {}", lineNo, message), {.file = file});
+    };
+    if (kw == "v") {
+      if (tokens.size() < 4)
+        fail(fmt::format("vertex needs 3 coordinates, found {}", tokens.size() - 1));
+      glm::dvec3 p;
+      for (int c = 0; c < 3; ++c) {
+        const std::string_view tok = tokens[std::size_t(c) + 1];
+        double value = 0.0;
+        const auto [ptr, err] = std::from_chars(tok.data(), tok.data() + tok.size(), value);
+        if (err != std::errc() || ptr != tok.data() + tok.size() || !std::isfinite(value))
+          fail(fmt::format("malformed vertex coordinate '{}'", tok));
+        p[c] = value;
+      }
+      mesh.positions.push_back(p);
+    } else if (kw == "f") {
+      if (tokens.size() < 4)
+        fail(fmt::format("face needs at least 3 vertices, found {}", tokens.size() - 1));
+      ObjFace face;
+      face.line = lineNo;
+      for (std::size_t t = 1; t < tokens.size(); ++t) {
+        const std::string_view tok = tokens[t];
+        const std::string_view vertex = tok.substr(0, tok.find('/'));
+        long long index = 0;
+        const auto [ptr, err] = std::from_chars(vertex.data(), vertex.data() + vertex.size(), index);
+        if (vertex.empty() || err != std::errc() || ptr != vertex.data() + vertex.size())
+          fail(fmt::format("malformed face vertex '{}'", tok));
+        if (index == 0) fail("face vertex index 0 (OBJ indices start at 1)");
+        if (index < 0) {
+          const long long resolved = static_cast<long long>(mesh.positions.size()) + index;
+          if (resolved < 0)
+            fail(fmt::format("relative vertex index {} reaches before the first vertex ({} defined)",
+                             index, mesh.positions.size()));
+          face.indices.push_back(resolved);
+        } else {
+          face.indices.push_back(index - 1);
+        }
+      }
+      faces.push_back(std::move(face));
+    } else if (!ignoredRecord(kw)) {
+      fail(fmt::format("unknown OBJ record '{}'", kw));
+    }
+  }
+
+  const auto vertexCount = static_cast<long long>(mesh.positions.size());
+  if (vertexCount > static_cast<long long>(std::numeric_limits<std::uint32_t>::max()))
+    throw InputError("OBJ file has more vertices than Plume indexes (2^32)", {.file = file});
+  for (const ObjFace& face : faces) {
+    for (long long index : face.indices)
+      if (index >= vertexCount)
+        throw InputError(fmt::format("line {}: face refers to vertex {} but the file defines {}",
+                                     face.line, index + 1, vertexCount),
+                         {.file = file});
+    for (std::size_t k = 1; k + 1 < face.indices.size(); ++k)
+      mesh.triangles.push_back(glm::uvec3(std::uint32_t(face.indices[0]),
+                                          std::uint32_t(face.indices[k]),
+                                          std::uint32_t(face.indices[k + 1])));
+  }
+  if (mesh.triangles.empty())
+    throw InputError(fmt::format("OBJ file has no faces ({} vertices)", vertexCount), {.file = file});
+  return mesh;
+}
+
+void saveObj(const std::filesystem::path& path, const TriangleMesh& mesh) {
+  std::string out = "# written by Plume\n";
+  out.reserve(out.size() + mesh.positions.size() * 48 + mesh.triangles.size() * 24);
+  for (const auto& p : mesh.positions) out += fmt::format("v {} {} {}\n", p.x, p.y, p.z);
+  for (const auto& t : mesh.triangles) out += fmt::format("f {} {} {}\n", t.x + 1, t.y + 1, t.z + 1);
+  fs::writeTextAtomically(path, out);
+}
+
+// ------------------------------------------------------------------------------------------------
+// BVH
+
+namespace {
+
+constexpr int kBins = 16;
+constexpr std::uint32_t kMaxLeafSize = 4;
+constexpr int kMaxDepth = 60;
+constexpr int kStackSize = 64;
+constexpr double kTraversalCost = 1.0;  ///< relative to one triangle test
+
+struct Bounds {
+  glm::dvec3 lo{std::numeric_limits<double>::infinity()};
+  glm::dvec3 hi{-std::numeric_limits<double>::infinity()};
+  void extend(const glm::dvec3& p) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  void extend(const Bounds& b) {
+    lo = glm::min(lo, b.lo);
+    hi = glm::max(hi, b.hi);
+  }
+  double area() const {
+    const glm::dvec3 d = hi - lo;
+    if (d.x < 0.0 || d.y < 0.0 || d.z < 0.0) return 0.0;
+    return 2.0 * (d.x * d.y + d.y * d.z + d.z * d.x);
+  }
+};
+
+struct BuildTask {
+  std::uint32_t begin, end;
+  std::uint32_t parent;  ///< node whose right child this is (unused for the root)
+  int depth;
+  bool isRight;
+};
+
+/// Möller–Trumbore; returns t (or a negative value when missed) and the barycentrics.
+inline bool intersectTriangle(const Ray& ray, const glm::dvec3& v0, const glm::dvec3& e1,
+                              const glm::dvec3& e2, double tMin, double tMax, double& t,
+                              double& u, double& v) {
+  const glm::dvec3 p = glm::cross(ray.dir, e2);
+  const double det = glm::dot(e1, p);
+  if (det == 0.0 || !std::isfinite(det)) return false;
+  const double inv = 1.0 / det;
+  const glm::dvec3 s = ray.origin - v0;
+  u = glm::dot(s, p) * inv;
+  if (u < 0.0 || u > 1.0) return false;
+  const glm::dvec3 q = glm::cross(s, e1);
+  v = glm::dot(ray.dir, q) * inv;
+  if (v < 0.0 || u + v > 1.0) return false;
+  t = glm::dot(e2, q) * inv;
+  return t > tMin && t < tMax;
+}
+
+}  // namespace
+
+Bvh::Bvh(const TriangleMesh& mesh) { build(mesh); }
+
+void Bvh::build(const TriangleMesh& mesh) {
+  const auto n = static_cast<std::uint32_t>(mesh.triangles.size());
+  if (n == 0) return;
+  const auto vertexCount = mesh.positions.size();
+  std::vector<Bounds> triBounds(n);
+  std::vector<glm::dvec3> centroid(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const glm::uvec3 t = mesh.triangles[i];
+    if (t.x >= vertexCount || t.y >= vertexCount || t.z >= vertexCount)
+      throw InputError(fmt::format("triangle {} refers to a vertex beyond the mesh's {} vertices",
+                                   i, vertexCount));
+    for (int k = 0; k < 3; ++k) triBounds[i].extend(mesh.positions[t[k]]);
+    centroid[i] = 0.5 * (triBounds[i].lo + triBounds[i].hi);
+  }
+  triIndex_.resize(n);
+  for (std::uint32_t i = 0; i < n; ++i) triIndex_[i] = i;
+  nodes_.reserve(2 * std::size_t(n) / kMaxLeafSize + 1);
+
+  std::vector<BuildTask> stack;
+  stack.push_back({0, n, 0, 0, false});
+  while (!stack.empty()) {
+    const BuildTask task = stack.back();
+    stack.pop_back();
+    const auto nodeIndex = static_cast<std::uint32_t>(nodes_.size());
+    if (task.isRight) nodes_[task.parent].first = nodeIndex;
+    nodes_.push_back({});
+
+    Bounds box, centroidBox;
+    for (std::uint32_t i = task.begin; i < task.end; ++i) {
+      box.extend(triBounds[triIndex_[i]]);
+      centroidBox.extend(centroid[triIndex_[i]]);
+    }
+    nodes_[nodeIndex].lo = box.lo;
+    nodes_[nodeIndex].hi = box.hi;
+    const std::uint32_t count = task.end - task.begin;
+    auto makeLeaf = [&] {
+      nodes_[nodeIndex].first = task.begin;
+      nodes_[nodeIndex].count = count;
+    };
+    if (count <= 2 || task.depth >= kMaxDepth) {
+      makeLeaf();
+      continue;
+    }
+
+    // Binned SAH over the three axes of the centroid box.
+    double bestCost = std::numeric_limits<double>::infinity();
+    int bestAxis = -1, bestSplit = 0;
+    const glm::dvec3 extent = centroidBox.hi - centroidBox.lo;
+    for (int axis = 0; axis < 3; ++axis) {
+      if (!(extent[axis] > 0.0)) continue;
+      const double scale = kBins / extent[axis];
+      Bounds bins[kBins];
+      std::uint32_t binCount[kBins] = {};
+      for (std::uint32_t i = task.begin; i < task.end; ++i) {
+        const std::uint32_t tri = triIndex_[i];
+        const int b = std::min(kBins - 1, int((centroid[tri][axis] - centroidBox.lo[axis]) * scale));
+        bins[b].extend(triBounds[tri]);
+        ++binCount[b];
+      }
+      double rightArea[kBins];
+      std::uint32_t rightCount[kBins];
+      Bounds acc;
+      std::uint32_t accCount = 0;
+      for (int b = kBins - 1; b > 0; --b) {
+        acc.extend(bins[b]);
+        accCount += binCount[b];
+        rightArea[b] = acc.area();
+        rightCount[b] = accCount;
+      }
+      acc = Bounds{};
+      accCount = 0;
+      for (int b = 0; b < kBins - 1; ++b) {
+        acc.extend(bins[b]);
+        accCount += binCount[b];
+        if (accCount == 0 || rightCount[b + 1] == 0) continue;
+        const double cost = acc.area() * accCount + rightArea[b + 1] * rightCount[b + 1];
+        if (cost < bestCost) {
+          bestCost = cost;
+          bestAxis = axis;
+          bestSplit = b;
+        }
+      }
+    }
+    const double leafCost = box.area() * count;
+    const double splitCost = box.area() * kTraversalCost + bestCost;
+    if (bestAxis < 0 || (count <= kMaxLeafSize && splitCost >= leafCost)) {
+      makeLeaf();
+      continue;
+    }
+    const double scale = kBins / extent[bestAxis];
+    const auto middle = std::partition(
+        triIndex_.begin() + task.begin, triIndex_.begin() + task.end, [&](std::uint32_t tri) {
+          const int b = std::min(kBins - 1,
+                                 int((centroid[tri][bestAxis] - centroidBox.lo[bestAxis]) * scale));
+          return b <= bestSplit;
+        });
+    const auto mid = static_cast<std::uint32_t>(middle - triIndex_.begin());
+    // Right child is built after the whole left subtree, which starts at nodeIndex + 1.
+    stack.push_back({mid, task.end, nodeIndex, task.depth + 1, true});
+    stack.push_back({task.begin, mid, nodeIndex, task.depth + 1, false});
+  }
+
+  v0_.resize(n);
+  e1_.resize(n);
+  e2_.resize(n);
+  for (std::uint32_t i = 0; i < n; ++i) {
+    const glm::uvec3 t = mesh.triangles[triIndex_[i]];
+    v0_[i] = mesh.positions[t.x];
+    e1_[i] = mesh.positions[t.y] - mesh.positions[t.x];
+    e2_[i] = mesh.positions[t.z] - mesh.positions[t.x];
+  }
+}
+
+template <bool AnyHit>
+bool Bvh::traverse(const Ray& ray, double tMin, double tMax, RayHit* hit) const {
+  if (nodes_.empty()) return false;
+  glm::dvec3 invDir;
+  for (int c = 0; c < 3; ++c) {
+    const double d = ray.dir[c];
+    invDir[c] = std::abs(d) > 1e-300 ? 1.0 / d : std::copysign(1e300, d);
+  }
+  // Slab test padded by a few ulps (Ize 2013) so hits on a box face are not lost to rounding.
+  constexpr double kPad = 1.0 + 4.0 * std::numeric_limits<double>::epsilon();
+  auto boxEntry = [&](const Node& node, double tFar) {
+    const glm::dvec3 t0 = (node.lo - ray.origin) * invDir;
+    const glm::dvec3 t1 = (node.hi - ray.origin) * invDir;
+    const glm::dvec3 tn = glm::min(t0, t1);
+    const glm::dvec3 tf = glm::max(t0, t1);
+    const double enter = std::max({tn.x, tn.y, tn.z, tMin});
+    const double exit = std::min({tf.x, tf.y, tf.z}) * kPad;
+    return (enter <= exit && enter < tFar) ? enter : std::numeric_limits<double>::infinity();
+  };
+
+  double best = tMax;
+  bool found = false;
+  std::uint32_t bestTri = 0;
+  double bestU = 0.0, bestV = 0.0;
+  std::uint32_t stack[kStackSize];
+  int top = 0;
+  std::uint32_t current = 0;
+  if (!std::isfinite(boxEntry(nodes_[0], best))) return false;
+  while (true) {
+    const Node& node = nodes_[current];
+    if (node.count > 0) {
+      for (std::uint32_t i = node.first; i < node.first + node.count; ++i) {
+        double t, u, v;
+        if (intersectTriangle(ray, v0_[i], e1_[i], e2_[i], tMin, best, t, u, v)) {
+          if constexpr (AnyHit) return true;
+          best = t;
+          bestTri = i;
+          bestU = u;
+          bestV = v;
+          found = true;
+        }
+      }
+    } else {
+      std::uint32_t left = current + 1, right = node.first;
+      double tl = boxEntry(nodes_[left], best);
+      double tr = boxEntry(nodes_[right], best);
+      if (tr < tl) {
+        std::swap(left, right);
+        std::swap(tl, tr);
+      }
+      if (std::isfinite(tl)) {
+        if (std::isfinite(tr)) stack[top++] = right;
+        current = left;
+        continue;
+      }
+    }
+    // Pop the next subtree whose box may still be closer than the best hit.
+    bool next = false;
+    while (top > 0) {
+      const std::uint32_t candidate = stack[--top];
+      if (std::isfinite(boxEntry(nodes_[candidate], best))) {
+        current = candidate;
+        next = true;
+        break;
+      }
+    }
+    if (!next) break;
+  }
+  if (found && hit) {
+    hit->t = best;
+    hit->triangle = triIndex_[bestTri];
+    hit->barycentric = {bestU, bestV};
+    glm::dvec3 n = glm::normalize(glm::cross(e1_[bestTri], e2_[bestTri]));
+    if (glm::dot(n, ray.dir) > 0.0) n = -n;
+    hit->normal = n;
+  }
+  return found;
+}
+
+std::optional<RayHit> Bvh::intersect(const Ray& ray, double tMin, double tMax) const {
+  RayHit hit;
+  if (!traverse<false>(ray, tMin, tMax, &hit)) return std::nullopt;
+  return hit;
+}
+
+bool Bvh::occluded(const Ray& ray, double tMin, double tMax) const {
+  return traverse<true>(ray, tMin, tMax, nullptr);
+}
+
+}  // namespace plume::scene

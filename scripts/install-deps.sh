@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package Plume's build, tests and tools need. Idempotent: does nothing
+# when all are installed. Uses sudo when not run as root.
+set -euo pipefail
+
+PACKAGES=(
+  # toolchain
+  build-essential cmake ninja-build pkg-config git
+  # core libraries
+  libopenvdb-dev libtbb-dev libblosc-dev libimath-dev libopenexr-dev libboost-iostreams-dev
+  libopenimageio-dev libeigen3-dev libglm-dev nlohmann-json3-dev libfmt-dev libhdf5-dev
+  libcli11-dev doctest-dev
+  # GL: headless OSMesa for the CLI and tests, GLFW + ImGui for the app, glad to generate the loader
+  libosmesa6-dev libglfw3-dev libimgui-dev libstb-dev python3 python3-glad
+  # tests compare against Debian's own OpenVDB Python bindings
+  python3-openvdb python3-numpy
+  # looking at the app without a display; video export
+  xvfb xauth imagemagick ffmpeg
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+echo "install-deps: installing ${missing[*]}"
+$SUDO apt-get update -qq
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"

@@ -1,0 +1,82 @@
+// plume-cli end to end: exit codes, JSON summaries, honest stage lists.
+#include <doctest/doctest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "support/test_support.h"
+
+using plume::test::runCli;
+using plume::test::TempDir;
+using Json = nlohmann::json;
+
+TEST_CASE("usage errors exit 2, bad input exits 3 naming the file") {
+  CHECK(runCli("frobnicate").exitCode == 2);
+  CHECK(runCli("").exitCode == 2);
+  auto r = runCli("info /nonexistent/scene.json");
+  CHECK(r.exitCode == 3);
+  CHECK(r.err.find("/nonexistent/scene.json") != std::string::npos);
+  r = runCli("info builtin:nope");
+  CHECK(r.exitCode == 3);
+  CHECK(r.err.find("unknown builtin scene 'nope'") != std::string::npos);
+  r = runCli("info 'builtin:sphere?res=16' --frames 5:2");
+  CHECK(r.exitCode == 2);
+}
+
+TEST_CASE("a file that is not a VDB is bad input") {
+  TempDir dir;
+  plume::test::writeFile(dir / "fake_0001.vdb", "this is not a VDB file");
+  plume::test::writeFile(dir / "scene.json", R"({"plume_scene": 1, "frames": {"start": 1, "end": 1},
+    "volume": {"type": "vdb", "files": "fake_####.vdb"},
+    "camera": {"position": [0, -4, 0], "look_at": [0, 0, 0], "fov_deg": 30}})");
+  auto r = runCli("info '" + (dir / "scene.json").string() + "'");
+  CHECK(r.exitCode == 3);
+  CHECK(r.err.find("fake_0001.vdb") != std::string::npos);
+}
+
+TEST_CASE("info --json describes the analytic ball") {
+  auto r = runCli("info 'builtin:sphere?res=16&frames=3' --json -q");
+  REQUIRE(r.exitCode == 0);
+  Json j = Json::parse(r.out);
+  CHECK(j["frames"]["count"] == 3);
+  REQUIRE(j["volume"]["frames"].size() == 1);
+  const Json& g = j["volume"]["frames"][0]["grids"][0];
+  CHECK(g["channel"] == "density");
+  CHECK(g["max"].get<double>() == doctest::Approx(1.0));
+  CHECK(j["lights"].size() == 2);
+}
+
+TEST_CASE("run lists the stages that are not available yet and writes its summary") {
+  TempDir dir;
+  auto r = runCli("run 'builtin:sphere?res=16&frames=2' --json -q --out '" + dir.path().string() + "'");
+  REQUIRE(r.exitCode == 0);
+  Json j = Json::parse(r.out);
+  CHECK(j["stages"][0]["stage"] == "scene");
+  CHECK(j["stages"][0]["available"] == true);
+  CHECK(j["stages"][0]["details"]["frames_validated"] == 2);
+  bool listsFeatures = false;
+  for (const auto& s : j["stages_not_available"]) listsFeatures |= s == "features";
+  CHECK(listsFeatures);
+  CHECK(std::filesystem::exists(dir / "run.json"));
+  CHECK(std::filesystem::exists(dir / "scene_info.json"));
+}
+
+TEST_CASE("export-vdb writes a scene that reads back with the same grids") {
+  TempDir dir;
+  auto r = runCli("export-vdb 'builtin:sphere?res=16&frames=2' '" + dir.path().string() + "' -q");
+  REQUIRE(r.exitCode == 0);
+  CHECK(std::filesystem::exists(dir / "vdb" / "sphere_0001.vdb"));
+  auto a = runCli("info 'builtin:sphere?res=16&frames=2' --json -q --frame 2");
+  auto b = runCli("info '" + (dir / "scene.json").string() + "' --json -q --frame 2");
+  REQUIRE(a.exitCode == 0);
+  REQUIRE(b.exitCode == 0);
+  Json ja = Json::parse(a.out), jb = Json::parse(b.out);
+  const Json& ga = ja["volume"]["frames"][0]["grids"][0];
+  const Json* gb = nullptr;
+  for (const Json& g : jb["volume"]["frames"][0]["grids"])
+    if (g["channel"] == "density") gb = &g;
+  REQUIRE(gb);
+  CHECK((*gb)["max"].get<double>() == doctest::Approx(ga["max"].get<double>()));
+  CHECK((*gb)["bbox_world"]["min"][0].get<double>() >= ga["bbox_world"]["min"][0].get<double>() - 1e-6);
+  CHECK(jb["cameras"]["frames"][0]["position"][1].get<double>() ==
+        doctest::Approx(ja["cameras"]["frames"][0]["position"][1].get<double>()));
+}
