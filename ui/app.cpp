@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 
+#define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 #include <glad/gl.h>
 #include <imgui.h>
@@ -55,10 +56,11 @@ class ImGuiSession {
   ImGuiSession& operator=(const ImGuiSession&) = delete;
 };
 
-/// Shown until the real scene has opened: one frame, no medium, a default camera.
-std::shared_ptr<const scene::Scene> openingScene(const std::string& spec) {
+/// Stands in for the scene while it opens, or after it failed to: one frame, no medium, a
+/// default camera, named `name`.
+std::shared_ptr<const scene::Scene> emptyScene(const std::string& spec, std::string name) {
   auto s = std::make_shared<scene::Scene>();
-  s->name = "opening " + spec + " ...";
+  s->name = std::move(name);
   s->origin = spec;
   return s;
 }
@@ -93,12 +95,11 @@ int runApp(const AppOptions& options) {
   } catch (const gpu::GpuUnavailable& e) {
     log::warn("no shared GL context for the worker ({}); previews upload on the UI thread", e.what());
   }
-  window->makeCurrent();
   ImGuiSession imgui(window->window());
   DensityPreview preview(worker.get());
 
   AppState state;
-  std::shared_ptr<const scene::Scene> current = openingScene(options.scene);
+  std::shared_ptr<const scene::Scene> current = emptyScene(options.scene, "opening " + options.scene + " ...");
   RunContext openContext;
   std::future<scene::Scene> opening = std::async(std::launch::async, [spec = options.scene, openContext] {
     return scene::openScene(spec, openContext);
@@ -125,11 +126,13 @@ int runApp(const AppOptions& options) {
         glfwSetWindowTitle(window->window(), ("Plume - " + current->name).c_str());
       } catch (const Error& e) {
         sceneExitCode = e.exitCode();
+        current = emptyScene(options.scene, "(no scene open)");
         reportError(state, "Could not open the scene", e.what());
         state.status = "could not open " + options.scene;
         log::error("{}", e.what());
       } catch (const std::exception& e) {
         sceneExitCode = 4;
+        current = emptyScene(options.scene, "(no scene open)");
         reportError(state, "Could not open the scene", e.what());
         log::error("{}", e.what());
       }

@@ -81,11 +81,11 @@ std::pair<Image, FrameSummary> computeFramePreview(const scene::Scene& scene, in
   if (scene.volume) {
     const scene::VolumeFrame volume = scene.volume->load(frame, ctx);
     for (const auto& [name, grid] : volume.scalars) {
-      const ValueRange r = grid.range();
+      const scene::ValueRange r = grid.range();
       summary.channels.push_back({name, grid.dims(), r.min, r.max});
     }
     if (volume.velocity) {
-      const ValueRange r = volume.velocity->x.range();
+      const scene::ValueRange r = volume.velocity->x.range();
       summary.channels.push_back({scene::channel::kVelocity, volume.velocity->dims(), r.min, r.max});
     }
     if (const scene::DenseGrid* density = volume.find(scene::channel::kDensity)) {

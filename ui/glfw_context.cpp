@@ -1,5 +1,6 @@
 #include "ui/glfw_context.h"
 
+#define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
 #include <fmt/format.h>
 

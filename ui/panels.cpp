@@ -304,7 +304,7 @@ bool drawViewportPanel(const scene::Scene& scene, AppState& state, const Viewpor
     h = float(w / aspect);
   const ImVec2 p0(origin.x + (avail.x - w) * 0.5f, origin.y + (avail.y - h) * 0.5f);
   const ImVec2 p1(p0.x + w, p0.y + h);
-  ImGui::Dummy(avail);
+  ImGui::InvisibleButton("##viewport_canvas", ImVec2(std::max(avail.x, 1.0f), std::max(avail.y, 1.0f)));
 
   ImDrawList* draw = ImGui::GetWindowDrawList();
   draw->PushClipRect(p0, p1, true);

@@ -147,13 +147,13 @@ std::string formatSceneDescription(const Json& j) {
     o << fmt::format("volume     {}\n", j["volume"]["source"].get<std::string>());
     for (const Json& f : j["volume"]["frames"]) {
       o << fmt::format("  frame {}\n", f["frame"].get<int>());
-      o << fmt::format("    {:<14} {:<10} {:<6} {:<10} {:>9}  {:<28} {:>12} {:>12}\n", "grid", "channel", "type",
+      o << fmt::format("    {:<14} {:<10} {:<6} {:<10} {:>9}  {:<44} {:>12} {:>12}\n", "grid", "channel", "type",
                        "class", "voxels", "world bbox", "min", "max");
       for (const Json& g : f["grids"]) {
         std::string box = g["bbox_world"].is_null()
                               ? "(empty)"
                               : fmt::format("{}–{}", v3(g["bbox_world"]["min"]), v3(g["bbox_world"]["max"]));
-        o << fmt::format("    {:<14} {:<10} {:<6} {:<10} {:>9}  {:<28} {:>12.6g} {:>12.6g}\n", g["name"].get<std::string>(),
+        o << fmt::format("    {:<14} {:<10} {:<6} {:<10} {:>9}  {:<44} {:>12.6g} {:>12.6g}\n", g["name"].get<std::string>(),
                          g["channel"].get<std::string>(), g["type"].get<std::string>(), g["class"].get<std::string>(),
                          g["active_voxels"].get<std::int64_t>(), box, g["min"].get<double>(), g["max"].get<double>());
         if (g["non_finite"].get<std::int64_t>() > 0)

@@ -78,9 +78,10 @@ class CompressionProbe : public openvdb::io::Archive {
         is.seekg(pos, std::ios_base::beg);
         readGridCompression(is);
         const std::uint32_t flags = openvdb::io::getDataCompression(is);
-        out[name] = (flags & openvdb::io::COMPRESS_BLOSC) ? "blosc"
-                    : (flags & openvdb::io::COMPRESS_ZIP) ? "zip"
-                                                          : "none";
+        out[name] = (flags & openvdb::io::COMPRESS_BLOSC)         ? "blosc"
+                    : (flags & openvdb::io::COMPRESS_ZIP)         ? "zip"
+                    : (flags & openvdb::io::COMPRESS_ACTIVE_MASK) ? "active-mask"
+                                                                  : "none";
       }
     } catch (const openvdb::Exception& e) {
       throw InputError(fmt::format("not a readable VDB file ({})", e.what()), {.file = path.string()});

@@ -43,9 +43,11 @@ struct VdbRawGrid {
 void writeVdbRaw(const std::filesystem::path& path, const std::vector<VdbRawGrid>& grids,
                  VdbCompression compression = VdbCompression::Blosc);
 
-/// Per-grid compression as stored in a VDB file: grid name → "blosc", "zip" or "none".
-/// Empty when the file has no grid offsets (streamed files). Throws InputError naming the
-/// file when it cannot be read or is not a VDB file.
+/// Per-grid compression as stored in a VDB file: grid name → "blosc", "zip", "active-mask"
+/// (inactive values masked, no codec) or "none". OpenVDB never applies ZIP to fog volumes and
+/// level sets, so in a ZIP-compressed file those grids read "active-mask" while staggered and
+/// unknown-class grids read "zip". Empty when the file has no grid offsets (streamed files).
+/// Throws InputError naming the file when it cannot be read or is not a VDB file.
 std::map<std::string, std::string> readVdbGridCompression(const std::filesystem::path& path);
 
 }  // namespace plume::scene

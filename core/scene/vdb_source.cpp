@@ -531,9 +531,17 @@ VdbSequence::Opened VdbSequence::open(const std::filesystem::path& path, std::op
   f.file = std::make_unique<openvdb::io::File>(path.string());
   try {
     f.file->open(false);
+    const std::uint32_t version = f.file->fileVersion();
+    if (version < openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION || version > openvdb::OPENVDB_FILE_VERSION)
+      throw InputError(fmt::format("corrupt or unsupported VDB header (file format version {}; this reader "
+                                   "handles {} to {})",
+                                   version, openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION, openvdb::OPENVDB_FILE_VERSION),
+                       where);
     openvdb::GridPtrVecPtr meta = f.file->readAllGridMetadata();
     for (const auto& g : *meta)
       f.grids.push_back({g->getName(), typeName(*g), openvdb::GridBase::gridClassToString(g->getGridClass())});
+  } catch (const InputError&) {
+    throw;
   } catch (const openvdb::Exception& e) {
     throw InputError(fmt::format("not a VDB file or unreadable ({})", e.what()), where);
   } catch (const std::exception& e) {
@@ -593,6 +601,7 @@ VolumeFrame VdbSequence::load(int frame, const RunContext& ctx) const {
   const std::filesystem::path path = fileFor(frame);
   Opened f = open(path, frame);
   const ErrorContext fileWhere{.file = path.string(), .frame = frame};
+  if (f.grids.empty()) throw InputError("VDB file contains no grids (empty or truncated file)", fileWhere);
   const auto sources = resolveChannels(f.grids, opt_, fileWhere, true);
   std::map<std::string, std::vector<std::pair<std::string, ChannelSource>>> byGrid;
   for (const auto& [channel, src] : sources) byGrid[src.grid].emplace_back(channel, src);

@@ -8,6 +8,12 @@
 namespace plume::scene::builtin {
 namespace {
 
+/// Restriction weight: ½ is the exact Δx² scaling of the rediscretised coarse operator; with
+/// piecewise-constant prolongation that over-corrects smooth modes near walls and obstacles,
+/// and a 0.86× damped correction measured fastest (random right-hand side, 32³ with a sphere:
+/// 24 V-cycles to 1e-9 against 151 undamped).
+constexpr double kRestrictScale = 0.43;
+
 constexpr int kDx[6] = {-1, 1, 0, 0, 0, 0};
 constexpr int kDy[6] = {0, 0, -1, 1, 0, 0};
 constexpr int kDz[6] = {0, 0, 0, 0, -1, 1};
@@ -163,7 +169,7 @@ void PoissonSystem::vcycle(const RunContext& ctx, int level, std::vector<double>
               const int i = 2 * I + di, j = 2 * J + dj, k = 2 * int(K) + dk;
               if (i < F.n.x && j < F.n.y && k < F.n.z) sum += r[(std::size_t(k) * F.n.y + j) * F.n.x + i];
             }
-        bc[cc] = 0.5 * sum;
+        bc[cc] = kRestrictScale * sum;
       }
   });
   vcycle(ctx, level + 1, xc, bc, s, set);

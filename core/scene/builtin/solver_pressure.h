@@ -11,8 +11,8 @@
 /// times Δx (world units per second).
 ///
 /// Multigrid: cell-centred coarsening by 2 (a coarse cell is fluid when any child is), the
-/// stencil rediscretised on every level, restriction = ½ × sum of children residuals (the
-/// Δx² scaling of the rediscretised operator), piecewise-constant prolongation, red-black
+/// stencil rediscretised on every level, restriction = 0.43 × sum of children residuals (the
+/// Δx² scaling ½ of the rediscretised operator, damped), piecewise-constant prolongation, red-black
 /// Gauss-Seidel smoothing (red then black before, black then red after: a symmetric V-cycle,
 /// so it is a valid CG preconditioner). All loops are parallel over z-slices and write
 /// disjoint cells; every reduction is deterministic (solver_grid.h).

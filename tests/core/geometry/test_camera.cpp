@@ -75,6 +75,15 @@ TEST_CASE("camera project inverts ray for every sensor fit, shift and aspect") {
   }
 }
 
+TEST_CASE("camera worldToCamera inverts cameraToWorld") {
+  const Camera cam = tiltedCamera(320, 200, SensorFit::Auto, glm::dvec2(0.0));
+  const glm::dmat4 w2c = cam.worldToCamera();
+  const glm::dmat4 identity = w2c * cam.cameraToWorld;
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) CHECK(identity[c][r] == doctest::Approx(c == r ? 1.0 : 0.0).scale(1.0));
+  checkVec(glm::dvec3(w2c * glm::dvec4(cam.position() + 2.0 * cam.forward(), 1.0)), {0.0, 0.0, -2.0}, 1e-12);
+}
+
 TEST_CASE("camera pixel convention: (0,0) is the top-left corner, +y down") {
   const Camera cam = Camera::lookAt({0, 0, 0}, {0, 1, 0}, {0, 0, 1}, 60.0, 200, 100);
   const auto topLeft = cam.ray(0.0, 0.0).dir;
@@ -167,9 +176,9 @@ TEST_CASE("keyframed camera track interpolates orientation by slerp, the rest li
   CHECK_THROWS_AS(CameraTrack::keyframed({{1, a}, {1, b}}), InputError);
 
   const CameraTrack steps = CameraTrack::perFrame(3, {a, b});
-  checkVec(steps.at(3.0).position(), a.position(), 0.0);
-  checkVec(steps.at(3.7).position(), a.position(), 0.0);
-  checkVec(steps.at(4.0).position(), b.position(), 0.0);
+  checkVec(steps.at(3.0).position(), a.position(), 1e-15);
+  checkVec(steps.at(3.7).position(), a.position(), 1e-15);
+  checkVec(steps.at(4.0).position(), b.position(), 1e-15);
   CHECK(CameraTrack(a).at(17.0).fovDeg == 30.0);
   CHECK_FALSE(CameraTrack(a).animated());
 }

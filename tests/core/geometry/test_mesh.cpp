@@ -190,7 +190,9 @@ TEST_CASE("BVH closest hits match brute force on a random triangle soup") {
   for (int r = 0; r < 1000; ++r) {
     Ray ray;
     ray.origin = 1.8 * glm::dvec3(uni(rng), uni(rng), uni(rng));
-    ray.dir = randomUnit(rng);
+    // Mostly rays aimed into the soup, some in random directions.
+    const glm::dvec3 target(uni(rng), uni(rng), uni(rng));
+    ray.dir = r % 4 == 0 ? randomUnit(rng) : glm::normalize(target - ray.origin);
     if (r % 10 == 0) ray.dir = glm::dvec3(0, 0, r % 20 == 0 ? 1 : -1);  // axis-parallel rays
     const double tMax = r % 3 == 0 ? 0.7 : 1e300;
     const auto expected = bruteForce(mesh, ray, 1e-9, tMax);
