@@ -1,7 +1,7 @@
 // plume: the desktop authoring app. Parses options, then hands over to ui::runApp; all state,
 // panels and GL live in ui/ and core/.
 //
-//   plume [SCENE] [--size WxH] [--screenshot FILE.png [--frames N]]
+//   plume [SCENE] [--frame F] [--size WxH] [--screenshot FILE.png [--frames N]]
 //
 // SCENE defaults to builtin:sphere. Exit codes: 0 ok, 2 usage, 4 no GL window / internal
 // error; with --screenshot, the scene's error code when it could not be opened.
@@ -17,8 +17,9 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: plume [SCENE] [--size WxH] [--screenshot FILE.png [--frames N]]\n"
+    "usage: plume [SCENE] [--frame F] [--size WxH] [--screenshot FILE.png [--frames N]]\n"
     "  SCENE             scene file, project folder or builtin:NAME (default builtin:sphere)\n"
+    "  --frame F         frame shown first (default the scene's first)\n"
     "  --size WxH        window size (default 1280x800)\n"
     "  --screenshot FILE render, save the window to FILE (PNG) and exit\n"
     "  --frames N        frames rendered before the screenshot (default 30)\n";
@@ -47,6 +48,8 @@ plume::ui::AppOptions parseOptions(int argc, char** argv) {
     } else if (arg == "--frames") {
       options.screenshotFrames = parseInt(value(), "--frames");
       if (options.screenshotFrames < 1) throw plume::UsageError("--frames must be at least 1");
+    } else if (arg == "--frame") {
+      options.frame = parseInt(value(), "--frame");
     } else if (arg == "--size") {
       const std::string_view size = value();
       const std::size_t x = size.find('x');

@@ -5,6 +5,7 @@
 #include <future>
 #include <memory>
 #include <optional>
+#include <thread>
 
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
@@ -65,6 +66,9 @@ std::shared_ptr<const scene::Scene> emptyScene(const std::string& spec, std::str
   return s;
 }
 
+/// Frames are paced to at most 60 per second.
+constexpr double kMinFrameSeconds = 1.0 / 60.0;
+
 ImTextureID textureId(const gpu::Texture2D* texture) {
   return texture ? reinterpret_cast<ImTextureID>(static_cast<std::uintptr_t>(texture->id())) : nullptr;
 }
@@ -121,7 +125,8 @@ int runApp(const AppOptions& options) {
       sceneResolved = true;
       try {
         current = std::make_shared<const scene::Scene>(opening.get());
-        state.frame = current->frameStart;
+        state.frame = options.frame.value_or(current->frameStart);
+        clampToScene(*current, state);
         state.status = "opened " + options.scene;
         glfwSetWindowTitle(window->window(), ("Plume - " + current->name).c_str());
       } catch (const Error& e) {
@@ -172,6 +177,9 @@ int runApp(const AppOptions& options) {
       }
     }
     window->swapBuffers();
+    // Without vsync (e.g. under Xvfb) the loop would spin a core that the jobs need.
+    const double frameEnd = previous + kMinFrameSeconds;
+    if (glfwGetTime() < frameEnd) std::this_thread::sleep_for(std::chrono::duration<double>(frameEnd - glfwGetTime()));
   }
   openContext.cancel.cancel();
   return 0;

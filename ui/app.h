@@ -4,12 +4,14 @@
 /// GL worker with a shared context. Errors from opening the scene are shown in a modal and the
 /// app keeps running.
 #include <filesystem>
+#include <optional>
 #include <string>
 
 namespace plume::ui {
 
 struct AppOptions {
   std::string scene = "builtin:sphere";  ///< what scene::openScene accepts
+  std::optional<int> frame;              ///< frame shown first (clamped to the scene); default its first
   int width = 1280;                      ///< window size, screen coordinates
   int height = 800;
   /// When set: render `screenshotFrames` frames once the scene has opened (or failed to) and

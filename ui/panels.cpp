@@ -224,6 +224,10 @@ bool drawTimelinePanel(const scene::Scene& scene, AppState& state, const PanelRe
   ImGui::SameLine();
   const double seconds = scene.fps > 0 ? (state.frame - scene.frameStart) / scene.fps : 0.0;
   ImGui::Text("t = %.2f s", seconds);
+  if (!state.status.empty()) {
+    ImGui::SameLine();
+    ImGui::TextDisabled("| %s", state.status.c_str());
+  }
 
   ImGui::SetNextItemWidth(-1);
   int frame = state.frame;
@@ -286,7 +290,9 @@ bool drawViewportPanel(const scene::Scene& scene, AppState& state, const Viewpor
   ImGui::SameLine();
   changed |= ImGui::Checkbox("bounds", &state.showBounds);
   ImGui::SameLine();
-  if (view.summary)
+  if (view.summary && !scene.hasMedium())
+    ImGui::TextDisabled("frame %d, no medium%s", view.summary->frame, view.busy ? ", updating..." : "");
+  else if (view.summary)
     ImGui::TextDisabled("preview of frame %d, max density %.3g%s", view.summary->frame, view.summary->maxDensity,
                         view.busy ? ", updating..." : "");
   else
@@ -324,6 +330,9 @@ bool drawViewportPanel(const scene::Scene& scene, AppState& state, const Viewpor
   draw->PopClipRect();
   draw->AddRect(p0, p1, IM_COL32(110, 110, 120, 255));
   const std::string label = fmt::format("frame {}  |  camera fov {:.1f} deg", state.frame, camera.fovDeg);
+  const ImVec2 labelSize = ImGui::CalcTextSize(label.c_str());
+  draw->AddRectFilled(ImVec2(p0.x + 1, p0.y + 1), ImVec2(p0.x + labelSize.x + 11, p0.y + labelSize.y + 7),
+                      IM_COL32(0, 0, 0, 170));
   draw->AddText(ImVec2(p0.x + 6, p0.y + 4), IM_COL32(230, 230, 230, 255), label.c_str());
   ImGui::End();
   return changed;

@@ -206,7 +206,13 @@ Image readPixels(std::uint32_t framebuffer, int attachment, int width, int heigh
   GLint previous = 0;
   glGetIntegerv(GL_READ_FRAMEBUFFER_BINDING, &previous);
   glBindFramebuffer(GL_READ_FRAMEBUFFER, framebuffer);
-  glReadBuffer(framebuffer == 0 ? GL_BACK : GLenum(GL_COLOR_ATTACHMENT0 + attachment));
+  if (framebuffer == 0) {
+    GLboolean doubleBuffered = GL_FALSE;
+    glGetBooleanv(GL_DOUBLEBUFFER, &doubleBuffered);
+    glReadBuffer(doubleBuffered ? GL_BACK : GL_FRONT);
+  } else {
+    glReadBuffer(GLenum(GL_COLOR_ATTACHMENT0 + attachment));
+  }
   glPixelStorei(GL_PACK_ALIGNMENT, 4);
   glReadPixels(0, 0, width, height, GL_RGBA, GL_FLOAT, rows.data());
   glBindFramebuffer(GL_READ_FRAMEBUFFER, GLuint(previous));

@@ -122,8 +122,9 @@ class Framebuffer {
 /// Binds the default framebuffer (the window or the headless context's surface).
 void bindDefaultFramebuffer(int width, int height);
 
-/// Reads a width × height rectangle at the origin of a framebuffer (0: the default one's back
-/// buffer) from colour attachment `attachment` as an RGBA float Image, top row first.
+/// Reads a width × height rectangle at the origin of a framebuffer as an RGBA float Image, top
+/// row first: colour attachment `attachment` of a framebuffer object, or for `framebuffer` 0
+/// the default framebuffer's back buffer (its only buffer when single-buffered, as OSMesa's).
 Image readPixels(std::uint32_t framebuffer, int attachment, int width, int height);
 
 /// A vertex array object recording attribute layouts and buffer bindings.

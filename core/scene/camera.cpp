@@ -81,9 +81,7 @@ Camera Camera::lookAt(const glm::dvec3& position, const glm::dvec3& target, cons
 }
 
 void Camera::validate(const std::string& where) const {
-  auto fail = [&](const std::string& message) {
-    throw InputError(message, {.key = where});
-  };
+  auto fail = [&](const std::string& message) { throw InputError(message, {.key = where}); };
   if (width <= 0 || height <= 0)
     fail(fmt::format("camera image size {}x{} is empty", width, height));
   if (!std::isfinite(fovDeg) || fovDeg <= 0.0 || fovDeg >= 180.0)
@@ -95,9 +93,9 @@ void Camera::validate(const std::string& where) const {
   const glm::dvec3 x(cameraToWorld[0]), y(cameraToWorld[1]), z(cameraToWorld[2]);
   const double lx = glm::length(x), ly = glm::length(y), lz = glm::length(z);
   if (!(lx > 1e-12) || !(ly > 1e-12) || !(lz > 1e-12)) fail("camera matrix has a zero axis");
-  const double skew = std::max({std::abs(glm::dot(x, y)) / (lx * ly),
-                                std::abs(glm::dot(y, z)) / (ly * lz),
-                                std::abs(glm::dot(x, z)) / (lx * lz)});
+  const double skew =
+      std::max({std::abs(glm::dot(x, y)) / (lx * ly), std::abs(glm::dot(y, z)) / (ly * lz),
+                std::abs(glm::dot(x, z)) / (lx * lz)});
   if (skew > 1e-3)
     fail(fmt::format("camera matrix axes are not orthogonal (largest axis cosine {:.3g})", skew));
   if (glm::dot(glm::cross(x, y), z) <= 0.0) fail("camera matrix is mirrored (left-handed axes)");

@@ -40,6 +40,8 @@ class DenseGrid {
   std::int64_t voxelCount() const { return std::int64_t(dims_.x) * dims_.y * dims_.z; }
   bool empty() const { return voxelCount() == 0; }
   float background() const { return background_; }
+  /// Replaces the value returned outside the array (the stored values are unchanged).
+  void setBackground(float b) { background_ = b; }
 
   const glm::dmat4& indexToWorld() const { return indexToWorld_; }
   const glm::dmat4& worldToIndex() const { return worldToIndex_; }

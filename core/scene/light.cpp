@@ -12,11 +12,11 @@ LightTrack LightTrack::keyframed(std::vector<std::pair<int, Light>> keys) {
                    [](const auto& a, const auto& b) { return a.first < b.first; });
   for (std::size_t i = 1; i < keys.size(); ++i) {
     if (keys[i].first == keys[i - 1].first)
-      throw InputError(fmt::format("light '{}' has two keyframes at frame {}",
-                                   keys[i].second.name, keys[i].first));
-    if (keys[i].second.type != keys[0].second.type)
-      throw InputError(fmt::format("light '{}' changes type at frame {}", keys[i].second.name,
+      throw InputError(fmt::format("light '{}' has two keyframes at frame {}", keys[i].second.name,
                                    keys[i].first));
+    if (keys[i].second.type != keys[0].second.type)
+      throw InputError(
+          fmt::format("light '{}' changes type at frame {}", keys[i].second.name, keys[i].first));
   }
   LightTrack track;
   track.keys_ = std::move(keys);

@@ -52,9 +52,14 @@ std::vector<std::string_view> tokenize(std::string_view line) {
 /// OBJ records Plume reads past: texture/normal data, grouping, materials, free-form geometry.
 bool ignoredRecord(std::string_view kw) {
   static constexpr std::array<std::string_view, 22> kIgnored = {
-      "vt", "vn", "vp", "o", "g", "s", "usemtl", "mtllib", "l", "p", "mg", "cstype", "deg",
-      "bmat", "step", "curv", "curv2", "surf", "parm", "trim", "hole", "end"};
+      "vt",     "vn",  "vp",   "o",    "g",    "s",     "usemtl", "mtllib", "l",    "p",    "mg",
+      "cstype", "deg", "bmat", "step", "curv", "curv2", "surf",   "parm",   "trim", "hole", "end"};
   return std::find(kIgnored.begin(), kIgnored.end(), kw) != kIgnored.end();
+}
+
+/// from_chars rejects a leading '+', which some OBJ writers emit.
+std::string_view withoutPlus(std::string_view s) {
+  return s.size() > 1 && s[0] == '+' && s[1] != '-' ? s.substr(1) : s;
 }
 
 struct ObjFace {
@@ -74,14 +79,15 @@ TriangleMesh loadObj(const std::filesystem::path& path) {
   TriangleMesh mesh;
   std::vector<ObjFace> faces;
   std::size_t lineNo = 0;
-  std::size_t pos = 0;
+  std::size_t pos = text.starts_with("\xEF\xBB\xBF") ? 3 : 0;  // UTF-8 byte-order mark
   while (pos <= text.size()) {
     std::size_t end = text.find('\n', pos);
     if (end == std::string::npos) end = text.size();
     std::string_view line(text.data() + pos, end - pos);
     pos = end + 1;
     ++lineNo;
-    if (const auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
+    if (const auto hash = line.find('#'); hash != std::string_view::npos)
+      line = line.substr(0, hash);
     const auto tokens = tokenize(line);
     if (tokens.empty()) continue;
     const std::string_view kw = tokens[0];
@@ -94,9 +100,11 @@ TriangleMesh loadObj(const std::filesystem::path& path) {
       glm::dvec3 p;
       for (int c = 0; c < 3; ++c) {
         const std::string_view tok = tokens[std::size_t(c) + 1];
+        const std::string_view digits = withoutPlus(tok);
         double value = 0.0;
-        const auto [ptr, err] = std::from_chars(tok.data(), tok.data() + tok.size(), value);
-        if (err != std::errc() || ptr != tok.data() + tok.size() || !std::isfinite(value))
+        const auto [ptr, err] =
+            std::from_chars(digits.data(), digits.data() + digits.size(), value);
+        if (err != std::errc() || ptr != digits.data() + digits.size() || !std::isfinite(value))
           fail(fmt::format("malformed vertex coordinate '{}'", tok));
         p[c] = value;
       }
@@ -108,17 +116,19 @@ TriangleMesh loadObj(const std::filesystem::path& path) {
       face.line = lineNo;
       for (std::size_t t = 1; t < tokens.size(); ++t) {
         const std::string_view tok = tokens[t];
-        const std::string_view vertex = tok.substr(0, tok.find('/'));
+        const std::string_view vertex = withoutPlus(tok.substr(0, tok.find('/')));
         long long index = 0;
-        const auto [ptr, err] = std::from_chars(vertex.data(), vertex.data() + vertex.size(), index);
+        const auto [ptr, err] =
+            std::from_chars(vertex.data(), vertex.data() + vertex.size(), index);
         if (vertex.empty() || err != std::errc() || ptr != vertex.data() + vertex.size())
           fail(fmt::format("malformed face vertex '{}'", tok));
         if (index == 0) fail("face vertex index 0 (OBJ indices start at 1)");
         if (index < 0) {
           const long long resolved = static_cast<long long>(mesh.positions.size()) + index;
           if (resolved < 0)
-            fail(fmt::format("relative vertex index {} reaches before the first vertex ({} defined)",
-                             index, mesh.positions.size()));
+            fail(
+                fmt::format("relative vertex index {} reaches before the first vertex ({} defined)",
+                            index, mesh.positions.size()));
           face.indices.push_back(resolved);
         } else {
           face.indices.push_back(index - 1);
@@ -145,7 +155,8 @@ TriangleMesh loadObj(const std::filesystem::path& path) {
                                           std::uint32_t(face.indices[k + 1])));
   }
   if (mesh.triangles.empty())
-    throw InputError(fmt::format("OBJ file has no faces ({} vertices)", vertexCount), {.file = file});
+    throw InputError(fmt::format("OBJ file has no faces ({} vertices)", vertexCount),
+                     {.file = file});
   return mesh;
 }
 
@@ -153,7 +164,8 @@ void saveObj(const std::filesystem::path& path, const TriangleMesh& mesh) {
   std::string out = "# written by Plume\n";
   out.reserve(out.size() + mesh.positions.size() * 48 + mesh.triangles.size() * 24);
   for (const auto& p : mesh.positions) out += fmt::format("v {} {} {}\n", p.x, p.y, p.z);
-  for (const auto& t : mesh.triangles) out += fmt::format("f {} {} {}\n", t.x + 1, t.y + 1, t.z + 1);
+  for (const auto& t : mesh.triangles)
+    out += fmt::format("f {} {} {}\n", t.x + 1, t.y + 1, t.z + 1);
   fs::writeTextAtomically(path, out);
 }
 
@@ -195,8 +207,8 @@ struct BuildTask {
 
 /// Möller–Trumbore; returns t (or a negative value when missed) and the barycentrics.
 inline bool intersectTriangle(const Ray& ray, const glm::dvec3& v0, const glm::dvec3& e1,
-                              const glm::dvec3& e2, double tMin, double tMax, double& t,
-                              double& u, double& v) {
+                              const glm::dvec3& e2, double tMin, double tMax, double& t, double& u,
+                              double& v) {
   const glm::dvec3 p = glm::cross(ray.dir, e2);
   const double det = glm::dot(e1, p);
   if (det == 0.0 || !std::isfinite(det)) return false;
@@ -270,7 +282,8 @@ void Bvh::build(const TriangleMesh& mesh) {
       std::uint32_t binCount[kBins] = {};
       for (std::uint32_t i = task.begin; i < task.end; ++i) {
         const std::uint32_t tri = triIndex_[i];
-        const int b = std::min(kBins - 1, int((centroid[tri][axis] - centroidBox.lo[axis]) * scale));
+        const int b =
+            std::min(kBins - 1, int((centroid[tri][axis] - centroidBox.lo[axis]) * scale));
         bins[b].extend(triBounds[tri]);
         ++binCount[b];
       }

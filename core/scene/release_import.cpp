@@ -5,7 +5,6 @@
 #include <array>
 #include <cctype>
 #include <cmath>
-#include <cstdio>
 #include <numbers>
 #include <optional>
 
@@ -164,8 +163,8 @@ class Hid {
 struct ReadContext {
   std::string file;
   std::optional<int> frame;
-  [[noreturn]] void fail(const std::string& message, const std::string& dataset = "") const {
-    throw InputError(message, {.file = file, .frame = frame, .grid = dataset});
+  [[noreturn]] void fail(const std::string& message) const {
+    throw InputError(message, {.file = file, .frame = frame});
   }
 };
 
@@ -174,25 +173,24 @@ template <typename T>
 std::vector<T> readDataset(hid_t fileId, const char* name, hid_t memType, const ReadContext& ctx,
                            std::optional<hsize_t> expected, hsize_t atLeast = 1) {
   if (H5Lexists(fileId, name, H5P_DEFAULT) <= 0)
-    ctx.fail(fmt::format("dataset '{}' is missing", name), name);
+    ctx.fail(fmt::format("dataset '{}' is missing", name));
   Hid ds(H5Dopen2(fileId, name, H5P_DEFAULT), H5Dclose);
-  if (!ds.valid()) ctx.fail(fmt::format("'{}' is not a readable dataset", name), name);
+  if (!ds.valid()) ctx.fail(fmt::format("'{}' is not a readable dataset", name));
   Hid space(H5Dget_space(ds.get()), H5Sclose);
   const hssize_t points = space.valid() ? H5Sget_simple_extent_npoints(space.get()) : -1;
-  if (points < 0) ctx.fail(fmt::format("dataset '{}' has an unreadable shape", name), name);
+  if (points < 0) ctx.fail(fmt::format("dataset '{}' has an unreadable shape", name));
   const auto count = hsize_t(points);
   if (expected && count != *expected)
-    ctx.fail(fmt::format("dataset '{}' has {} values, expected {}", name, count, *expected), name);
+    ctx.fail(fmt::format("dataset '{}' has {} values, expected {}", name, count, *expected));
   if (count < atLeast)
-    ctx.fail(fmt::format("dataset '{}' has {} values, expected at least {}", name, count, atLeast),
-             name);
+    ctx.fail(fmt::format("dataset '{}' has {} values, expected at least {}", name, count, atLeast));
   Hid fileType(H5Dget_type(ds.get()), H5Tclose);
   const H5T_class_t cls = fileType.valid() ? H5Tget_class(fileType.get()) : H5T_NO_CLASS;
   if (cls != H5T_INTEGER && cls != H5T_FLOAT)
-    ctx.fail(fmt::format("dataset '{}' is not numeric", name), name);
+    ctx.fail(fmt::format("dataset '{}' is not numeric", name));
   std::vector<T> out(count);
   if (count > 0 && H5Dread(ds.get(), memType, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
-    ctx.fail(fmt::format("dataset '{}' could not be read (corrupt or truncated file)", name), name);
+    ctx.fail(fmt::format("dataset '{}' could not be read (corrupt or truncated file)", name));
   return out;
 }
 
@@ -201,22 +199,21 @@ DenseGrid readVolume(const std::filesystem::path& file, std::optional<int> frame
   std::error_code ec;
   if (!std::filesystem::is_regular_file(file, ec)) ctx.fail("HDF5 volume file does not exist");
   Hdf5Quiet quiet;
-  if (H5Fis_hdf5(file.c_str()) <= 0)
-    ctx.fail("not an HDF5 file (or a corrupt one)");
+  if (H5Fis_hdf5(file.c_str()) <= 0) ctx.fail("not an HDF5 file (or a corrupt one)");
   Hid fileId(H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!fileId.valid()) ctx.fail("cannot open HDF5 file");
 
   const auto res = readDataset<int>(fileId.get(), "resolution", H5T_NATIVE_INT, ctx, 3);
   if (res[0] <= 0 || res[1] <= 0 || res[2] <= 0)
-    ctx.fail(fmt::format("dataset 'resolution' is {} x {} x {}, not positive", res[0], res[1], res[2]),
-             "resolution");
+    ctx.fail(
+        fmt::format("dataset 'resolution' is {} x {} x {}, not positive", res[0], res[1], res[2]));
   const auto bbMin = readDataset<double>(fileId.get(), "bb_min", H5T_NATIVE_DOUBLE, ctx, 3);
   const auto cell = readDataset<double>(fileId.get(), "cell_size", H5T_NATIVE_DOUBLE, ctx, {});
   if (!std::isfinite(bbMin[0]) || !std::isfinite(bbMin[1]) || !std::isfinite(bbMin[2]))
-    ctx.fail("dataset 'bb_min' is not finite", "bb_min");
+    ctx.fail("dataset 'bb_min' is not finite");
   // The release uses only the first component (cubic cells).
   if (!std::isfinite(cell[0]) || !(cell[0] > 0.0))
-    ctx.fail(fmt::format("dataset 'cell_size' is {}, not a positive size", cell[0]), "cell_size");
+    ctx.fail(fmt::format("dataset 'cell_size' is {}, not a positive size", cell[0]));
   const glm::ivec3 dims(res[0], res[1], res[2]);
   const auto voxels = hsize_t(dims.x) * hsize_t(dims.y) * hsize_t(dims.z);
   auto data = readDataset<float>(fileId.get(), "data", H5T_NATIVE_FLOAT, ctx, voxels);
@@ -229,8 +226,7 @@ DenseGrid readVolume(const std::filesystem::path& file, std::optional<int> frame
     const int i = int(first % dims.x), j = int(first / dims.x % dims.y),
               k = int(first / (std::size_t(dims.x) * dims.y));
     ctx.fail(fmt::format("dataset 'data' has {} NaN/Inf values, the first at cell ({}, {}, {})",
-                         nonFinite, i, j, k),
-             "data");
+                         nonFinite, i, j, k));
   }
 
   // Index (i,j,k) → GL world bb_min + (i,j,k)·cell → Blender world.
@@ -273,8 +269,8 @@ std::filesystem::path expandPattern(const std::string& pattern, int frame) {
     while (i < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[i])))
       width = width * 10 + (pattern[i++] - '0');
     if (i < pattern.size() && pattern[i] == 'd') {
-      const std::string number = zero ? fmt::format("{:0{}d}", frame, width)
-                                      : fmt::format("{:{}d}", frame, width);
+      const std::string number =
+          zero ? fmt::format("{:0{}d}", frame, width) : fmt::format("{:{}d}", frame, width);
       return pattern.substr(0, percent) + number + pattern.substr(i + 1);
     }
   }
@@ -316,7 +312,8 @@ class ReleaseVolumeSequence final : public VolumeSource {
                               int(!opt_.velocityPattern[1].empty()) +
                               int(!opt_.velocityPattern[2].empty());
     if (velocityGiven != 0 && velocityGiven != 3)
-      throw InputError("HDF5 volume sequence: give all three velocity patterns (vx, vy, vz) or none");
+      throw InputError(
+          "HDF5 volume sequence: give all three velocity patterns (vx, vy, vz) or none");
     hasVelocity_ = velocityGiven == 3;
   }
 
@@ -329,7 +326,8 @@ class ReleaseVolumeSequence final : public VolumeSource {
     const int fileFrame = frame + opt_.fileFrameOffset;
     VolumeFrame out;
     out.frame = frame;
-    out.scalars[channel::kDensity] = readVolume(expandPattern(opt_.densityPattern, fileFrame), frame);
+    out.scalars[channel::kDensity] =
+        readVolume(expandPattern(opt_.densityPattern, fileFrame), frame);
     if (!opt_.temperaturePattern.empty()) {
       DenseGrid t = readVolume(expandPattern(opt_.temperaturePattern, fileFrame), frame);
       for (float& v : t.data())
@@ -346,9 +344,9 @@ class ReleaseVolumeSequence final : public VolumeSource {
       }
       for (int c = 1; c < 3; ++c)
         if (gl[c].dims() != gl[0].dims() || gl[c].indexToWorld() != gl[0].indexToWorld())
-          throw InputError(fmt::format("velocity component lattice differs from '{}'",
-                                       files[0].string()),
-                           {.file = files[c].string(), .frame = frame});
+          throw InputError(
+              fmt::format("velocity component lattice differs from '{}'", files[0].string()),
+              {.file = files[c].string(), .frame = frame});
       // Components in Blender axes: (vx, −vz, vy) of the GL components, scaled to world units/s.
       const double s = opt_.units.velocityScale;
       auto scaled = [&](DenseGrid g, double factor) {
@@ -371,15 +369,15 @@ class ReleaseVolumeSequence final : public VolumeSource {
     out.push_back(describeGrid("density", channel::kDensity,
                                readVolume(expandPattern(opt_.densityPattern, fileFrame), frame)));
     if (!opt_.temperaturePattern.empty())
-      out.push_back(describeGrid(
-          "temperature", channel::kTemperature,
-          readVolume(expandPattern(opt_.temperaturePattern, fileFrame), frame)));
+      out.push_back(
+          describeGrid("temperature", channel::kTemperature,
+                       readVolume(expandPattern(opt_.temperaturePattern, fileFrame), frame)));
     if (hasVelocity_) {
       static constexpr const char* kNames[3] = {"vx", "vy", "vz"};
       for (int c = 0; c < 3; ++c)
-        out.push_back(describeGrid(kNames[c], channel::kVelocity,
-                                   readVolume(expandPattern(opt_.velocityPattern[c], fileFrame),
-                                              frame)));
+        out.push_back(
+            describeGrid(kNames[c], channel::kVelocity,
+                         readVolume(expandPattern(opt_.velocityPattern[c], fileFrame), frame)));
     }
     return out;
   }
@@ -402,7 +400,8 @@ DenseGrid readReleaseVolume(const std::filesystem::path& file) { return readVolu
 
 void writeReleaseVolume(const std::filesystem::path& file, const DenseGrid& grid) {
   const std::string name = file.string();
-  if (grid.empty()) throw InputError("cannot write an empty grid as an HDF5 volume", {.file = name});
+  if (grid.empty())
+    throw InputError("cannot write an empty grid as an HDF5 volume", {.file = name});
   // The layout stores an axis-aligned lattice with cubic cells in GL axes.
   const glm::dmat4 glFromIndex = glm::inverse(blenderFromGl()) * grid.indexToWorld();
   const double cell = glFromIndex[0][0];

@@ -426,6 +426,9 @@ Json convertBlenderDataExport(const Json& j, const std::filesystem::path& file) 
         glm::dmat4 m = l.at("matrix_world").mat4RowMajor();
         light["position"] = {m[3][0], m[3][1], m[3][2]};
         light["inverse_square"] = true;
+        // Blender's point-light power P (W) is a radiant intensity of P / (4π²) W/sr in Cycles
+        // (as resources/blender/export_plume_scene.py writes it).
+        light["intensity"] = l.number("strength", 1.0) / (4.0 * M_PI * M_PI);
       } else {
         l.at("type").fail(fmt::format("light type '{}' is not supported (SUN, POINT)", type));
       }

@@ -18,9 +18,8 @@ namespace {
 
 openvdb::math::Transform::Ptr makeTransform(const VdbRawGrid& g, const std::filesystem::path& path) {
   if (g.frustum) {
-    const openvdb::BBoxd box(openvdb::Vec3d(0.0),
-                             openvdb::Vec3d(std::max(g.dims.x, 1), std::max(g.dims.y, 1),
-                                            std::max(g.dims.z, 1)));
+    const openvdb::BBoxd box(openvdb::Vec3d(0.0), openvdb::Vec3d(std::max(g.dims.x, 1), std::max(g.dims.y, 1),
+                                                                 std::max(g.dims.z, 1)));
     return openvdb::math::Transform::createFrustumTransform(box, 0.5, 2.0, 1.0);
   }
   try {

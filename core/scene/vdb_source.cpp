@@ -76,7 +76,8 @@ std::vector<FrameField> findFrameFields(const std::string& s) {
         ++j;
       }
       int width = 0;
-      while (j < s.size() && std::isdigit(static_cast<unsigned char>(s[j]))) width = width * 10 + (s[j++] - '0');
+      while (j < s.size() && std::isdigit(static_cast<unsigned char>(s[j])))
+        width = width * 10 + (s[j++] - '0');
       if (j < s.size() && s[j] == 'd') {
         out.push_back({i, j + 1 - i, width, zero});
         i = j + 1;
@@ -177,8 +178,8 @@ void addChannel(std::map<std::string, ChannelSource>& out, const std::string& ch
 /// exactly like a channel before other aliases), then the channel filter. With `strict`,
 /// missing explicitly mapped or requested grids and type mismatches throw InputError.
 std::map<std::string, ChannelSource> resolveChannels(const std::vector<FileGrid>& grids,
-                                                     const VdbSequenceOptions& opt,
-                                                     const ErrorContext& where, bool strict) {
+                                                     const VdbSequenceOptions& opt, const ErrorContext& where,
+                                                     bool strict) {
   std::map<std::string, ChannelSource> out;
   std::set<std::string> used;
   for (const auto& [channel, gridName] : opt.gridMapping) {
@@ -219,7 +220,8 @@ std::map<std::string, ChannelSource> resolveChannels(const std::vector<FileGrid>
                                      "grids present: {}",
                                      c, listGrids(grids)),
                          where);
-    for (auto it = out.begin(); it != out.end();) it = wanted.count(it->first) ? std::next(it) : out.erase(it);
+    for (auto it = out.begin(); it != out.end();)
+      it = wanted.count(it->first) ? std::next(it) : out.erase(it);
   }
   for (auto it = out.begin(); it != out.end();) {
     const FileGrid& g = *findGrid(grids, it->second.grid);
@@ -249,8 +251,11 @@ struct DenseBlock {
   openvdb::Coord origin;
   glm::ivec3 dims{0};
   int components = 1;
-  std::array<std::vector<float>, 3> data;
+  std::array<DenseGrid, 3> grids;  ///< one per component, identity transform until placed
   std::array<float, 3> background{0.0f, 0.0f, 0.0f};
+
+  std::vector<float>& data(int c) { return grids[std::size_t(c)].data(); }
+  const std::vector<float>& data(int c) const { return grids[std::size_t(c)].data(); }
 
   std::size_t index(int x, int y, int z) const {
     return (std::size_t(z - origin.z()) * dims.y + (y - origin.y())) * dims.x + (x - origin.x());
@@ -280,14 +285,14 @@ DenseBlock densify(const GridT& grid, const openvdb::CoordBBox& box, const RunCo
   const ValueT bg = grid.background();
   for (int c = 0; c < N; ++c) {
     b.background[c] = component(bg, c);
-    b.data[c].assign(b.size(), b.background[c]);
+    b.grids[std::size_t(c)] = DenseGrid(b.dims, glm::dmat4(1.0), b.background[c]);
   }
   auto fill = [&](const openvdb::CoordBBox& region, const ValueT& v) {
     for (int z = region.min().z(); z <= region.max().z(); ++z)
       for (int y = region.min().y(); y <= region.max().y(); ++y) {
         const std::size_t row = b.index(region.min().x(), y, z);
         const int n = region.max().x() - region.min().x() + 1;
-        for (int c = 0; c < N; ++c) std::fill_n(b.data[c].begin() + std::ptrdiff_t(row), n, component(v, c));
+        for (int c = 0; c < N; ++c) std::fill_n(b.data(c).begin() + std::ptrdiff_t(row), n, component(v, c));
       }
   };
   typename TreeT::ValueAllCIter tiles = grid.tree().cbeginValueAll();
@@ -313,7 +318,7 @@ DenseBlock densify(const GridT& grid, const openvdb::CoordBBox& box, const RunCo
             std::size_t idx = b.index(lb.min().x(), y, z);
             for (int x = lb.min().x(); x <= lb.max().x(); ++x, ++idx) {
               const ValueT& v = leaf.getValue(openvdb::Coord(x, y, z));
-              for (int c = 0; c < N; ++c) b.data[c][idx] = component(v, c);
+              for (int c = 0; c < N; ++c) b.data(c)[idx] = component(v, c);
             }
           }
       },
@@ -348,7 +353,7 @@ void handleNonFinite(DenseBlock& b, NonFinitePolicy policy, const glm::dmat4& vd
     std::size_t first = std::numeric_limits<std::size_t>::max();
     for (std::size_t i = std::size_t(z) * slice, e = i + slice; i < e; ++i) {
       bool bad = false;
-      for (int c = 0; c < b.components; ++c) bad |= !std::isfinite(b.data[c][i]);
+      for (int c = 0; c < b.components; ++c) bad |= !std::isfinite(b.data(c)[i]);
       if (bad) {
         ++count;
         first = std::min(first, i);
@@ -368,12 +373,13 @@ void handleNonFinite(DenseBlock& b, NonFinitePolicy policy, const glm::dmat4& vd
                           b.origin.y() + int((first / std::size_t(b.dims.x)) % std::size_t(b.dims.y)),
                           b.origin.z() + int(first / slice));
   const glm::dvec3 world(vdbIndexToWorld * glm::dvec4(at.x(), at.y(), at.z(), 1.0));
-  const std::string location = fmt::format("first at voxel ({}, {}, {}), world position ({:.6g}, {:.6g}, {:.6g})",
-                                           at.x(), at.y(), at.z(), world.x, world.y, world.z);
+  const std::string location =
+      fmt::format("first at voxel ({}, {}, {}), world position ({:.6g}, {:.6g}, {:.6g})", at.x(), at.y(),
+                  at.z(), world.x, world.y, world.z);
   if (policy == NonFinitePolicy::Error)
     throw InputError(fmt::format("{} non-finite value(s) (NaN/Inf); {}", total, location), where);
   for (int c = 0; c < b.components; ++c) {
-    std::vector<float>& d = b.data[c];
+    std::vector<float>& d = b.data(c);
     float lo = std::numeric_limits<float>::infinity(), hi = -std::numeric_limits<float>::infinity();
     for (float v : d)
       if (std::isfinite(v)) {
@@ -390,15 +396,16 @@ void handleNonFinite(DenseBlock& b, NonFinitePolicy policy, const glm::dmat4& vd
       }
     }
   }
-  log::warn("{}", formatWithContext(fmt::format("{} non-finite value(s) replaced by {} ({})", total,
-                                                 policy == NonFinitePolicy::Zero ? "zero" : "the nearest finite bound",
-                                                 location),
-                                     where));
+  log::warn("{}",
+            formatWithContext(
+                fmt::format("{} non-finite value(s) replaced by {} ({})", total,
+                            policy == NonFinitePolicy::Zero ? "zero" : "the nearest finite bound", location),
+                where));
 }
 
 DenseGrid toDenseGrid(DenseBlock& b, int c, const glm::dmat4& indexToWorld) {
-  DenseGrid g(b.dims, indexToWorld, b.background[c]);
-  g.data().swap(b.data[c]);
+  DenseGrid g = std::move(b.grids[std::size_t(c)]);
+  g.setIndexToWorld(indexToWorld);
   return g;
 }
 
@@ -485,10 +492,11 @@ class VdbSequence final : public VolumeSource {
  public:
   explicit VdbSequence(VdbSequenceOptions options) : opt_(std::move(options)) {
     if (opt_.pattern.empty()) throw InputError("VDB sequence without a file pattern", {.key = "pattern"});
-    if (opt_.velocityLayout != "auto" && opt_.velocityLayout != "staggered" && opt_.velocityLayout != "centred")
-      throw InputError(fmt::format("velocity layout '{}' is not one of auto, staggered, centred",
-                                   opt_.velocityLayout),
-                       {.file = opt_.pattern, .key = "velocityLayout"});
+    if (opt_.velocityLayout != "auto" && opt_.velocityLayout != "staggered" &&
+        opt_.velocityLayout != "centred")
+      throw InputError(
+          fmt::format("velocity layout '{}' is not one of auto, staggered, centred", opt_.velocityLayout),
+          {.file = opt_.pattern, .key = "velocityLayout"});
   }
 
   std::string describe() const override { return fmt::format("VDB sequence {}", opt_.pattern); }
@@ -508,11 +516,14 @@ class VdbSequence final : public VolumeSource {
     glm::dmat3 linear{1.0};
   };
 
-  std::filesystem::path fileFor(int frame) const { return expandFramePattern(opt_.pattern, frame + opt_.fileFrameOffset); }
+  std::filesystem::path fileFor(int frame) const {
+    return expandFramePattern(opt_.pattern, frame + opt_.fileFrameOffset);
+  }
   Opened open(const std::filesystem::path& path, std::optional<int> frame) const;
   openvdb::GridBase::Ptr readGrid(Opened& f, const std::string& name, const ErrorContext& where) const;
   glm::dmat4 linearTransform(const openvdb::GridBase& g, const ErrorContext& where) const;
-  void checkConsistent(const std::string& grid, int frame, const glm::dmat4& m, const ErrorContext& where) const;
+  void checkConsistent(const std::string& grid, int frame, const glm::dmat4& m,
+                       const ErrorContext& where) const;
 
   VdbSequenceOptions opt_;
   mutable std::mutex mutex_;
@@ -532,14 +543,17 @@ VdbSequence::Opened VdbSequence::open(const std::filesystem::path& path, std::op
   try {
     f.file->open(false);
     const std::uint32_t version = f.file->fileVersion();
-    if (version < openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION || version > openvdb::OPENVDB_FILE_VERSION)
+    if (version < openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION ||
+        version > openvdb::OPENVDB_FILE_VERSION)
       throw InputError(fmt::format("corrupt or unsupported VDB header (file format version {}; this reader "
                                    "handles {} to {})",
-                                   version, openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION, openvdb::OPENVDB_FILE_VERSION),
+                                   version, openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION,
+                                   openvdb::OPENVDB_FILE_VERSION),
                        where);
     openvdb::GridPtrVecPtr meta = f.file->readAllGridMetadata();
     for (const auto& g : *meta)
-      f.grids.push_back({g->getName(), typeName(*g), openvdb::GridBase::gridClassToString(g->getGridClass())});
+      f.grids.push_back(
+          {g->getName(), typeName(*g), openvdb::GridBase::gridClassToString(g->getGridClass())});
   } catch (const InputError&) {
     throw;
   } catch (const openvdb::Exception& e) {
@@ -550,7 +564,8 @@ VdbSequence::Opened VdbSequence::open(const std::filesystem::path& path, std::op
   return f;
 }
 
-openvdb::GridBase::Ptr VdbSequence::readGrid(Opened& f, const std::string& name, const ErrorContext& where) const {
+openvdb::GridBase::Ptr VdbSequence::readGrid(Opened& f, const std::string& name,
+                                             const ErrorContext& where) const {
   try {
     return f.file->readGrid(name);
   } catch (const std::exception& e) {
@@ -561,9 +576,10 @@ openvdb::GridBase::Ptr VdbSequence::readGrid(Opened& f, const std::string& name,
 glm::dmat4 VdbSequence::linearTransform(const openvdb::GridBase& g, const ErrorContext& where) const {
   const openvdb::math::Transform& t = g.constTransform();
   if (!t.isLinear())
-    throw InputError(fmt::format("grid has a non-linear transform ({}); only linear (affine) transforms are supported",
-                                 t.mapType()),
-                     where);
+    throw InputError(
+        fmt::format("grid has a non-linear transform ({}); only linear (affine) transforms are supported",
+                    t.mapType()),
+        where);
   return vdb_detail::toGlm(t.baseMap()->getAffineMap()->getMat4());
 }
 
@@ -579,21 +595,24 @@ void VdbSequence::checkConsistent(const std::string& grid, int frame, const glm:
   const TransformRef& ref = it->second;
   if (ref.frame == frame) return;
   const glm::dvec3 size(glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2]));
-  const glm::dvec3 refSize(glm::length(ref.linear[0]), glm::length(ref.linear[1]), glm::length(ref.linear[2]));
+  const glm::dvec3 refSize(glm::length(ref.linear[0]), glm::length(ref.linear[1]),
+                           glm::length(ref.linear[2]));
   const double tol = 1e-6 * std::max({refSize.x, refSize.y, refSize.z});
   const glm::dvec3 diff = glm::abs(size - refSize);
   if (diff.x > tol || diff.y > tol || diff.z > tol)
-    throw InputError(fmt::format("voxel size ({:.6g}, {:.6g}, {:.6g}) in frame {} differs from ({:.6g}, {:.6g}, "
-                                 "{:.6g}) in frame {}, the first frame loaded; every frame needs the same lattice",
-                                 size.x, size.y, size.z, frame, refSize.x, refSize.y, refSize.z, ref.frame),
-                     where);
+    throw InputError(
+        fmt::format("voxel size ({:.6g}, {:.6g}, {:.6g}) in frame {} differs from ({:.6g}, {:.6g}, "
+                    "{:.6g}) in frame {}, the first frame loaded; every frame needs the same lattice",
+                    size.x, size.y, size.z, frame, refSize.x, refSize.y, refSize.z, ref.frame),
+        where);
   for (int a = 0; a < 3; ++a) {
     const double cosine = glm::dot(lin[a], ref.linear[a]) / (size[a] * refSize[a]);
     if (cosine < 1.0 - 1e-9)
-      throw InputError(fmt::format("grid rotation in frame {} differs from frame {}, the first frame loaded "
-                                   "(index axis {} turned by {:.4g} degrees)",
-                                   frame, ref.frame, "xyz"[a], glm::degrees(std::acos(std::clamp(cosine, -1.0, 1.0)))),
-                       where);
+      throw InputError(
+          fmt::format("grid rotation in frame {} differs from frame {}, the first frame loaded "
+                      "(index axis {} turned by {:.4g} degrees)",
+                      frame, ref.frame, "xyz"[a], glm::degrees(std::acos(std::clamp(cosine, -1.0, 1.0)))),
+          where);
   }
 }
 
@@ -621,34 +640,56 @@ VolumeFrame VdbSequence::load(int frame, const RunContext& ctx) const {
     checkConsistent(gridName, frame, fileMatrix, where);
     const openvdb::CoordBBox active = grid->evalActiveVoxelBoundingBox();
     const bool empty = active.empty() || grid->activeVoxelCount() == 0;
-    const bool staggered =
-        opt_.velocityLayout == "staggered" ||
-        (opt_.velocityLayout == "auto" && grid->getGridClass() == openvdb::GRID_STAGGERED);
+    const bool staggered = opt_.velocityLayout == "staggered" ||
+                           (opt_.velocityLayout == "auto" && grid->getGridClass() == openvdb::GRID_STAGGERED);
     bool needsCentredVelocity = false;
     for (const auto& use : uses) needsCentredVelocity |= use.first == channel::kVelocity;
 
     std::string channelNames;
     for (const auto& use : uses) channelNames += (channelNames.empty() ? "" : ", ") + use.first;
     if (empty)
-      log::warn("{}", formatWithContext(fmt::format("grid has no active voxels; channel {} is empty", channelNames),
-                                        where));
+      log::warn("{}",
+                formatWithContext(fmt::format("grid has no active voxels; channel {} is empty", channelNames),
+                                  where));
 
-    const openvdb::CoordBBox box =
-        empty ? openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(-1)) : active;
+    const openvdb::CoordBBox box = empty ? openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(-1)) : active;
     openvdb::CoordBBox readBox = box;
     if (needsCentredVelocity && staggered && !empty) readBox.max() += openvdb::Coord(1);
     DenseBlock block;
     dispatch(*grid, [&](const auto& typed) { block = densify(typed, readBox, ctx); });
     if (empty) block.dims = glm::ivec3(0);
-    handleNonFinite(block, opt_.nonFinite, fileMatrix, where, ctx);
+    handleNonFinite(block, opt_.nonFinite, opt_.worldFromFile * fileMatrix, where, ctx);
     const glm::dmat4 indexToWorld = opt_.worldFromFile * fileMatrix * translation(box.min());
 
     for (const auto& [channel, src] : uses) {
       if (channel == channel::kVelocity) {
-        const glm::ivec3 dims = empty ? glm::ivec3(0) : glm::ivec3(box.dim().x(), box.dim().y(), box.dim().z());
+        const glm::ivec3 dims =
+            empty ? glm::ivec3(0) : glm::ivec3(box.dim().x(), box.dim().y(), box.dim().z());
         const double scale = opt_.units.velocityScale;
         glm::dvec3 bg(block.background[0], block.background[1], block.background[2]);
         bg = scale * (worldLinear * bg);
+        if (!staggered) {
+          VectorGrid v{toDenseGrid(block, 0, indexToWorld), toDenseGrid(block, 1, indexToWorld),
+                       toDenseGrid(block, 2, indexToWorld)};
+          v.x.setBackground(float(bg.x));
+          v.y.setBackground(float(bg.y));
+          v.z.setBackground(float(bg.z));
+          if (rotateVectors || scale != 1.0) {
+            parallelFor(
+                ctx, 0, v.x.voxelCount(),
+                [&](std::int64_t n) {
+                  const std::size_t o = std::size_t(n);
+                  glm::dvec3 c(v.x.data()[o], v.y.data()[o], v.z.data()[o]);
+                  c = scale * (worldLinear * c);
+                  v.x.data()[o] = float(c.x);
+                  v.y.data()[o] = float(c.y);
+                  v.z.data()[o] = float(c.z);
+                },
+                4096);
+          }
+          out.velocity = std::move(v);
+          continue;
+        }
         VectorGrid v{DenseGrid(dims, indexToWorld, float(bg.x)), DenseGrid(dims, indexToWorld, float(bg.y)),
                      DenseGrid(dims, indexToWorld, float(bg.z))};
         const std::size_t rawX = std::size_t(block.dims.x), rawXY = rawX * std::size_t(block.dims.y);
@@ -659,8 +700,8 @@ VolumeFrame VdbSequence::load(int frame, const RunContext& ctx) const {
               const std::size_t r = std::size_t(z) * rawXY + std::size_t(y) * rawX + std::size_t(x);
               glm::dvec3 c;
               for (int a = 0; a < 3; ++a) {
-                const std::vector<float>& d = block.data[a];
-                c[a] = staggered ? 0.5 * (double(d[r]) + double(d[r + step[a]])) : double(d[r]);
+                const std::vector<float>& d = block.data(a);
+                c[a] = 0.5 * (double(d[r]) + double(d[r + step[a]]));
               }
               if (rotateVectors) c = worldLinear * c;
               c *= scale;
@@ -680,12 +721,11 @@ VolumeFrame VdbSequence::load(int frame, const RunContext& ctx) const {
       if (channel == channel::kTemperature &&
           (opt_.units.temperatureScale != 1.0 || opt_.units.temperatureOffset != 0.0)) {
         const double s = opt_.units.temperatureScale, o = opt_.units.temperatureOffset;
-        DenseGrid kelvin(g.dims(), indexToWorld, float(o + s * g.background()));
-        kelvin.data().swap(g.data());
-        std::vector<float>& d = kelvin.data();
-        parallelFor(ctx, 0, std::int64_t(d.size()), [&](std::int64_t i) { d[std::size_t(i)] = float(o + s * d[std::size_t(i)]); },
-                    4096);
-        g = std::move(kelvin);
+        g.setBackground(float(o + s * g.background()));
+        std::vector<float>& d = g.data();
+        parallelFor(
+            ctx, 0, std::int64_t(d.size()),
+            [&](std::int64_t i) { d[std::size_t(i)] = float(o + s * d[std::size_t(i)]); }, 4096);
       }
       out.scalars[channel] = std::move(g);
     }
@@ -722,7 +762,8 @@ std::vector<GridInfo> VdbSequence::inspect(int frame, const RunContext& ctx) con
     const openvdb::math::Transform& t = grid->constTransform();
     if (t.isLinear()) {
       const glm::dmat4 m = opt_.worldFromFile * vdb_detail::toGlm(t.baseMap()->getAffineMap()->getMat4());
-      info.voxelSize = {glm::length(glm::dvec3(m[0])), glm::length(glm::dvec3(m[1])), glm::length(glm::dvec3(m[2]))};
+      info.voxelSize = {glm::length(glm::dvec3(m[0])), glm::length(glm::dvec3(m[1])),
+                        glm::length(glm::dvec3(m[2]))};
     } else {
       const openvdb::Vec3d vs = t.voxelSize();
       info.voxelSize = {vs.x(), vs.y(), vs.z()};
@@ -781,7 +822,8 @@ std::vector<std::string> VdbSequence::channels() const {
     frame = int(*best) - opt_.fileFrameOffset;
   }
   Opened f = open(file, frame);
-  for (const auto& [channel, src] : resolveChannels(f.grids, opt_, {.file = file.string(), .frame = frame}, true))
+  for (const auto& [channel, src] :
+       resolveChannels(f.grids, opt_, {.file = file.string(), .frame = frame}, true))
     out.push_back(channel);
   return out;
 }
@@ -810,11 +852,21 @@ std::filesystem::path expandFramePattern(const std::string& pattern, int fileFra
 std::string canonicalChannelForGridName(const std::string& gridName) {
   static const std::map<std::string, std::string> kAliases = [] {
     std::map<std::string, std::string> m = {
-        {"density", channel::kDensity},   {"dens", channel::kDensity},        {"smoke", channel::kDensity},
-        {"temperature", channel::kTemperature}, {"heat", channel::kTemperature}, {"temp", channel::kTemperature},
-        {"flame", channel::kFlame},       {"flames", channel::kFlame},        {"fuel", channel::kFuel},
-        {"vel", channel::kVelocity},      {"velocity", channel::kVelocity},   {"v", channel::kVelocity},
-        {"color", kColorVector},          {"colour", kColorVector},           {"cd", kColorVector},
+        {"density", channel::kDensity},
+        {"dens", channel::kDensity},
+        {"smoke", channel::kDensity},
+        {"temperature", channel::kTemperature},
+        {"heat", channel::kTemperature},
+        {"temp", channel::kTemperature},
+        {"flame", channel::kFlame},
+        {"flames", channel::kFlame},
+        {"fuel", channel::kFuel},
+        {"vel", channel::kVelocity},
+        {"velocity", channel::kVelocity},
+        {"v", channel::kVelocity},
+        {"color", kColorVector},
+        {"colour", kColorVector},
+        {"cd", kColorVector},
     };
     const char* parts[3] = {channel::kColorR, channel::kColorG, channel::kColorB};
     for (const char* prefix : {"color", "colour", "cd"})
@@ -869,7 +921,8 @@ void writeVdbFrame(const std::filesystem::path& path, const VolumeFrame& frame, 
     r.half = half;
     grids.push_back(std::move(r));
   }
-  fs::writeAtomically(path, [&](const std::filesystem::path& tmp) { writeVdbRaw(tmp, grids, VdbCompression::Blosc); });
+  fs::writeAtomically(
+      path, [&](const std::filesystem::path& tmp) { writeVdbRaw(tmp, grids, VdbCompression::Blosc); });
 }
 
 }  // namespace plume::scene

@@ -3,6 +3,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <limits>
+
+#include "scene/vdb_source.h"
 #include "support/test_support.h"
 
 using plume::test::runCli;
@@ -79,4 +82,65 @@ TEST_CASE("export-vdb writes a scene that reads back with the same grids") {
   CHECK((*gb)["bbox_world"]["min"][0].get<double>() >= ga["bbox_world"]["min"][0].get<double>() - 1e-6);
   CHECK(jb["cameras"]["frames"][0]["position"][1].get<double>() ==
         doctest::Approx(ja["cameras"]["frames"][0]["position"][1].get<double>()));
+}
+
+namespace {
+
+/// A scene file around a one-grid VDB volume written by Plume itself.
+std::string vdbScene(const std::string& policy) {
+  std::string nonFinite = policy.empty() ? "" : ", \"non_finite\": \"" + policy + "\"";
+  return R"({"plume_scene": 1, "frames": {"start": 1, "end": 1},
+    "volume": {"type": "vdb", "files": "v_####.vdb")" + nonFinite + R"(},
+    "camera": {"position": [0, -4, 0], "look_at": [0, 0, 0], "fov_deg": 30}})";
+}
+
+}  // namespace
+
+TEST_CASE("NaN voxels: an error naming the count and first voxel, or the scene file's policy") {
+  TempDir dir;
+  plume::scene::VolumeFrame f;
+  plume::scene::DenseGrid g({4, 4, 4}, glm::dmat4(1.0), 0.0f);
+  for (float& v : g.data()) v = 0.5f;
+  g.at(1, 2, 3) = std::numeric_limits<float>::quiet_NaN();
+  g.at(2, 2, 3) = std::numeric_limits<float>::infinity();
+  f.scalars.emplace("density", g);
+  plume::scene::writeVdbFrame(dir / "v_0001.vdb", f);
+  plume::test::writeFile(dir / "scene.json", vdbScene(""));
+  auto r = runCli("run '" + (dir / "scene.json").string() + "' -q --out '" + (dir / "out").string() + "'");
+  CHECK(r.exitCode == 3);
+  CHECK(r.err.find("v_0001.vdb") != std::string::npos);
+  CHECK(r.err.find("2 non-finite") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "out" / "run.json"));
+  plume::test::writeFile(dir / "scene.json", vdbScene("zero"));
+  r = runCli("run '" + (dir / "scene.json").string() + "' -q --json --out '" + (dir / "out").string() + "'");
+  CHECK(r.exitCode == 0);
+  CHECK(r.err.find("non-finite") != std::string::npos);  // warned
+}
+
+TEST_CASE("unknown keys, wrong types and degenerate cameras exit 3 naming the key") {
+  TempDir dir;
+  plume::test::writeFile(dir / "a.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  const std::string base = R"({"plume_scene": 1, "frames": {"start": 1, "end": 1}, "surfaces": [{"obj": "a.obj"}],
+    "camera": {"position": [0, -4, 0], "look_at": [0, 0, 0], "up": UP, "fov_deg": FOV}EXTRA})";
+  auto make = [&](std::string up, std::string fov, std::string extra) {
+    std::string s = base;
+    s.replace(s.find("UP"), 2, up);
+    s.replace(s.find("FOV"), 3, fov);
+    s.replace(s.find("EXTRA"), 5, extra);
+    plume::test::writeFile(dir / "scene.json", s);
+    return runCli("info -q '" + (dir / "scene.json").string() + "'");
+  };
+  CHECK(make("[0, 0, 1]", "30", "").exitCode == 0);
+  auto r = make("[0, 0, 1]", "30", ", \"lightz\": []");
+  CHECK(r.exitCode == 3);
+  CHECK(r.err.find("/lightz") != std::string::npos);
+  r = make("[0, 0, 1]", "\"wide\"", "");
+  CHECK(r.exitCode == 3);
+  CHECK(r.err.find("/camera/fov_deg") != std::string::npos);
+  r = make("[0, 0, 0]", "30", "");
+  CHECK(r.exitCode == 3);
+  CHECK(r.err.find("up") != std::string::npos);
+  r = make("[0, 0, 1]", "0", "");
+  CHECK(r.exitCode == 3);
+  CHECK(r.err.find("/camera") != std::string::npos);
 }

@@ -166,6 +166,23 @@ TEST_SUITE("gl") {
     gpu::checkGlError("reading both attachments");
   }
 
+  TEST_CASE("the default framebuffer reads back like an FBO") {
+    test::glContext();
+    gpu::bindDefaultFramebuffer(16, 16);
+    glClearColor(0.0f, 1.0f, 0.0f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(0, 12, 4, 4);  // GL's bottom-up rows 12..15 are the Image's top rows 0..3
+    glClearColor(1.0f, 0.0f, 0.0f, 1.0f);
+    glClear(GL_COLOR_BUFFER_BIT);
+    glDisable(GL_SCISSOR_TEST);
+    const Image image = gpu::readPixels(0, 0, 16, 16);
+    gpu::checkGlError("reading the default framebuffer");
+    for (int y = 0; y < 16; ++y)
+      for (int x = 0; x < 16; ++x)
+        checkPixel(image, x, y, x < 4 && y < 4 ? std::array<int, 4>{255, 0, 0, 255} : std::array<int, 4>{0, 255, 0, 255});
+  }
+
   TEST_CASE("GL handles are move-only owners; the moved-from handle is empty and nothing is deleted twice") {
     test::glContext();
     SUBCASE("texture") {

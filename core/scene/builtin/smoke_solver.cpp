@@ -19,6 +19,7 @@
 #include <mutex>
 
 #include <fmt/format.h>
+#include <tbb/task_arena.h>
 
 #include "scene/builtin/solver_cache.h"
 #include "scene/builtin/solver_fluid.h"
@@ -248,7 +249,9 @@ std::uint64_t smokeCacheKey(const SmokeOptions& options) {
 
 std::int64_t smokeSimulationCount() { return gSimulations.load(); }
 
-void simulateSmoke(const SmokeOptions& options, const RunContext& ctx, const SmokeFrameCallback& onFrame) {
+namespace {
+
+void runSimulation(const SmokeOptions& options, const RunContext& ctx, const SmokeFrameCallback& onFrame) {
   SmokeSimulator sim(options);
   const double dt = 1.0 / (options.fps * options.substeps);
   for (int frame = 1; frame <= options.frames; ++frame) {
@@ -265,6 +268,21 @@ void simulateSmoke(const SmokeOptions& options, const RunContext& ctx, const Smo
     if (onFrame) onFrame(frame, sim.state(), stats);
     ctx.report(double(frame) / options.frames, options.fire ? "fire simulation" : "smoke simulation");
   }
+}
+
+}  // namespace
+
+void simulateSmoke(const SmokeOptions& options, const RunContext& ctx, const SmokeFrameCallback& onFrame) {
+  if (ctx.threads <= 1) {
+    runSimulation(options, ctx, onFrame);
+    return;
+  }
+  // One arena of ctx.threads workers for the whole run: the solver's thousands of short loops
+  // then run on the caller's arena (threads = 0 inside) instead of each building its own.
+  RunContext inner = ctx;
+  inner.threads = 0;
+  tbb::task_arena arena(ctx.threads);
+  arena.execute([&] { runSimulation(options, inner, onFrame); });
 }
 
 VolumeFrame makeVolumeFrame(const SmokeState& s, int frame) {

@@ -4,6 +4,16 @@
 /// (PCG or multigrid), buoyancy from temperature, vorticity confinement, optional fuel/flame
 /// combustion and a solid sphere obstacle. Bit-identical between runs and thread counts.
 /// Simulations are cached on disk (fs::cacheDir()) keyed by a hash of the options.
+///
+/// Domain: N³ cubic cells over [-s,s]×[-s,s]×[0,2s], s = domainSize/2 (Blender axes, z up,
+/// gravity −z). Solid free-slip walls on the four sides and the bottom; the top is open
+/// (pressure 0), so smoke leaves there and the continuous source keeps the plume alive.
+/// A soft spherical source near the bottom injects density and heat (fire: fuel and some heat;
+/// burning fuel releases heat, flame and smoke). Output channels: "density" (0…~1),
+/// "temperature" in Kelvin (smoke: 300 K ambient + 300 K per unit of the solver's
+/// dimensionless heat, ≈ 600–700 K at the source; fire: 300 K + 1600 K per unit, flames
+/// 1500–1900 K), "flame" (0…1) and "fuel" (0…1) for fire, and cell-centred "velocity" in
+/// world units per second. Grids map cell centre (i,j,k) to lo + Δx·(i+½, j+½, k+½).
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -56,7 +66,7 @@ std::uint64_t smokeCacheKey(const SmokeOptions& options);
 /// Statistics of the last projection of a frame (for tests and benchmarks).
 struct SolverStats {
   double maxDivergenceTimesDx = 0.0;  ///< max |∇·u|·Δx after projection
-  double maxSpeed = 0.0;              ///< max |u|
+  double maxSpeed = 0.0;              ///< max |u| as the largest |face velocity component|
   int pressureIterations = 0;         ///< CG iterations or V-cycles, summed over the frame's substeps
   double secondsPerFrame = 0.0;
   int frame = 0;

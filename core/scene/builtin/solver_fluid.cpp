@@ -94,7 +94,7 @@ inline glm::dvec3 traceBack(const SmokeState& s, const glm::dvec3& p, double dt)
 
 template <typename Body>
 void forEachCell(const RunContext& ctx, glm::ivec3 n, Body&& body) {
-  parallelFor(ctx, 0, n.z, [&](std::int64_t k) {
+  forSlices(ctx, n.z, std::int64_t(n.x) * n.y, [&](std::int64_t k) {
     for (int j = 0; j < n.y; ++j)
       for (int i = 0; i < n.x; ++i) body(i, j, int(k));
   });
@@ -151,30 +151,51 @@ glm::dvec3 sampleVelocity(const SmokeState& s, const glm::dvec3& p) {
           sampleArray(s.w, p + glm::dvec3(0.0, 0.0, 0.5))};
 }
 
-void advectField(const RunContext& ctx, const SmokeState& s, const Field3& src, Field3& dst,
-                 const glm::dvec3& offset, double dt, Advection scheme) {
+Traces traceField(const RunContext& ctx, const SmokeState& s, glm::ivec3 n, const glm::dvec3& offset,
+                  double dt, Advection scheme) {
+  Traces t;
+  t.n = n;
+  t.offset = offset;
+  const std::size_t count = std::size_t(n.x) * n.y * n.z;
+  t.back.resize(count);
+  if (scheme == Advection::MacCormack) t.forward.resize(count);
+  forEachCell(ctx, n, [&](int i, int j, int k) {
+    const glm::dvec3 a(i, j, k);
+    const std::size_t c = (std::size_t(k) * n.y + j) * n.x + i;
+    t.back[c] = traceBack(s, a - offset, dt) + offset;
+    if (scheme == Advection::MacCormack) t.forward[c] = traceBack(s, a - offset, -dt) + offset;
+  });
+  return t;
+}
+
+void advectTraced(const RunContext& ctx, const Traces& t, const Field3& src, Field3& dst, Advection scheme) {
+  PLUME_CHECK(src.n == t.n);
   dst.n = src.n;
   dst.v.resize(src.v.size());
   if (scheme == Advection::SemiLagrangian) {
     forEachCell(ctx, src.n, [&](int i, int j, int k) {
-      const glm::dvec3 a(i, j, k);
-      dst.at(i, j, k) = sampleArray(src, traceBack(s, a - offset, dt) + offset);
+      const std::size_t c = src.index(i, j, k);
+      dst.v[c] = sampleArray(src, t.back[c]);
     });
     return;
   }
+  PLUME_CHECK(t.forward.size() == t.back.size());
   Field3 forward(src.n), lo(src.n), hi(src.n);
   forEachCell(ctx, src.n, [&](int i, int j, int k) {
-    const glm::dvec3 a(i, j, k);
     const std::size_t c = src.index(i, j, k);
-    forward.v[c] = sampleArray(src, traceBack(s, a - offset, dt) + offset, &lo.v[c], &hi.v[c]);
+    forward.v[c] = sampleArray(src, t.back[c], &lo.v[c], &hi.v[c]);
   });
   forEachCell(ctx, src.n, [&](int i, int j, int k) {
-    const glm::dvec3 a(i, j, k);
     const std::size_t c = src.index(i, j, k);
-    const double backward = sampleArray(forward, traceBack(s, a - offset, -dt) + offset);
+    const double backward = sampleArray(forward, t.forward[c]);
     const double corrected = forward.v[c] + 0.5 * (src.v[c] - backward);
     dst.v[c] = std::clamp(corrected, lo.v[c], hi.v[c]);
   });
+}
+
+void advectField(const RunContext& ctx, const SmokeState& s, const Field3& src, Field3& dst,
+                 const glm::dvec3& offset, double dt, Advection scheme) {
+  advectTraced(ctx, traceField(ctx, s, src.n, offset, dt, scheme), src, dst, scheme);
 }
 
 double maxDivergenceTimesDx(const RunContext& ctx, const SmokeState& s) {
@@ -267,8 +288,9 @@ void SmokeSimulator::advect(const RunContext& ctx, double dt) {
   advectField(ctx, s, s.u, u, {0.5, 0.0, 0.0}, dt, scheme);
   advectField(ctx, s, s.v, v, {0.0, 0.5, 0.0}, dt, scheme);
   advectField(ctx, s, s.w, w, {0.0, 0.0, 0.5}, dt, scheme);
+  const Traces centres = traceField(ctx, s, s.density.n, glm::dvec3(0.0), dt, scheme);
   auto scalar = [&](Field3& f) {
-    advectField(ctx, s, f, tmp, glm::dvec3(0.0), dt, scheme);
+    advectTraced(ctx, centres, f, tmp, scheme);
     std::swap(f.v, tmp.v);
   };
   scalar(s.density);
@@ -280,10 +302,10 @@ void SmokeSimulator::advect(const RunContext& ctx, double dt) {
   s.u = std::move(u);
   s.v = std::move(v);
   s.w = std::move(w);
-  parallelFor(ctx, 0, s.density.size(), [&](std::int64_t c) {
+  forCells(ctx, s.density.size(), [&](std::int64_t c) {
     const std::size_t q = std::size_t(c);
     if (s.solid[q]) s.density.v[q] = s.heat.v[q] = s.fuel.v[q] = s.flame.v[q] = 0.0;
-  }, kReduceBlock);
+  });
 }
 
 void SmokeSimulator::react(const RunContext& ctx, double dt) {
@@ -292,7 +314,7 @@ void SmokeSimulator::react(const RunContext& ctx, double dt) {
   const double cool = std::exp(-dt * (fire ? kFireCooling : kSmokeCooling));
   const double burnFraction = 1.0 - std::exp(-kBurnRate * dt);
   const double flameKeep = std::exp(-dt / kFlameDecay);
-  parallelFor(ctx, 0, s.density.size(), [&](std::int64_t c) {
+  forCells(ctx, s.density.size(), [&](std::int64_t c) {
     const std::size_t q = std::size_t(c);
     double heat = s.heat.v[q];
     if (fire) {
@@ -308,7 +330,7 @@ void SmokeSimulator::react(const RunContext& ctx, double dt) {
       s.flame.v[q] = flame;
     }
     s.heat.v[q] = heat * cool;
-  }, kReduceBlock);
+  });
 }
 
 void SmokeSimulator::addForces(const RunContext& ctx, double dt) {

@@ -71,6 +71,22 @@ glm::dvec3 sampleVelocity(const SmokeState& s, const glm::dvec3& p);
 void advectField(const RunContext& ctx, const SmokeState& s, const Field3& src, Field3& dst,
                  const glm::dvec3& offset, double dt, Advection scheme);
 
+/// Back-traced positions (array coordinates of the departure points) of every element of an
+/// array, for advecting several fields located at the same points with one trace.
+struct Traces {
+  glm::ivec3 n{0};
+  glm::dvec3 offset{0.0};
+  std::vector<glm::dvec3> back;     ///< departure point over −dt
+  std::vector<glm::dvec3> forward;  ///< arrival point over +dt (MacCormack only)
+};
+
+/// Traces of an array of dims n whose elements sit at cell-index positions a − offset.
+Traces traceField(const RunContext& ctx, const SmokeState& s, glm::ivec3 n, const glm::dvec3& offset,
+                  double dt, Advection scheme);
+
+/// advectField with precomputed traces (same dims and offset as src).
+void advectTraced(const RunContext& ctx, const Traces& traces, const Field3& src, Field3& dst, Advection scheme);
+
 /// Max over fluid cells of |sum of outward face velocities| (= |∇·u|·Δx, world units/s).
 double maxDivergenceTimesDx(const RunContext& ctx, const SmokeState& s);
 

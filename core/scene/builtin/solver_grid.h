@@ -42,12 +42,53 @@ struct Field3 {
 /// Items per reduction block (fixed: independent of the thread count).
 inline constexpr std::int64_t kReduceBlock = 4096;
 
+/// Loops over fewer cells than this run on the calling thread: below it the cost of waking
+/// workers exceeds the work (coarse multigrid levels, small test grids).
+inline constexpr std::int64_t kParallelCells = 32768;
+/// Cells per parallel chunk (at least).
+inline constexpr std::int64_t kChunkCells = 8192;
+
+/// Calls body(k) for k in [0, slices), each slice holding cellsPerSlice cells; parallel (through
+/// parallelFor) only when the loop is large. Bodies must write disjoint cells.
+template <typename Body>
+void forSlices(const RunContext& ctx, std::int64_t slices, std::int64_t cellsPerSlice, Body&& body) {
+  if (slices * cellsPerSlice < kParallelCells) {
+    ctx.cancel.check();
+    for (std::int64_t k = 0; k < slices; ++k) body(k);
+    return;
+  }
+  const std::int64_t grain = std::max<std::int64_t>(1, kChunkCells / std::max<std::int64_t>(1, cellsPerSlice));
+  parallelFor(ctx, 0, slices, body, grain);
+}
+
+/// Calls body(i) for i in [0, count) (flat loop over cells), parallel only when large.
+template <typename Body>
+void forCells(const RunContext& ctx, std::int64_t count, Body&& body) {
+  if (count < kParallelCells) {
+    ctx.cancel.check();
+    for (std::int64_t i = 0; i < count; ++i) body(i);
+    return;
+  }
+  parallelFor(ctx, 0, count, body, kChunkCells);
+}
+
+/// Calls body(b) for every reduction block of a range of count items.
+template <typename Body>
+void forBlocks(const RunContext& ctx, std::int64_t count, Body&& body) {
+  const std::int64_t blocks = (count + kReduceBlock - 1) / kReduceBlock;
+  if (count < kParallelCells) {
+    for (std::int64_t b = 0; b < blocks; ++b) body(b);
+    return;
+  }
+  parallelFor(ctx, 0, blocks, body, std::max<std::int64_t>(1, kChunkCells / kReduceBlock));
+}
+
 /// Deterministic sum of term(i) for i in [0, count).
 template <typename Term>
 double deterministicSum(const RunContext& ctx, std::int64_t count, Term&& term) {
   const std::int64_t blocks = (count + kReduceBlock - 1) / kReduceBlock;
   std::vector<double> partial(std::size_t(std::max<std::int64_t>(blocks, 0)), 0.0);
-  parallelFor(ctx, 0, blocks, [&](std::int64_t b) {
+  forBlocks(ctx, count, [&](std::int64_t b) {
     const std::int64_t end = std::min(count, (b + 1) * kReduceBlock);
     double s = 0.0;
     for (std::int64_t i = b * kReduceBlock; i < end; ++i) s += term(i);
@@ -63,7 +104,7 @@ template <typename Term>
 double deterministicMax(const RunContext& ctx, std::int64_t count, Term&& term) {
   const std::int64_t blocks = (count + kReduceBlock - 1) / kReduceBlock;
   std::vector<double> partial(std::size_t(std::max<std::int64_t>(blocks, 0)), 0.0);
-  parallelFor(ctx, 0, blocks, [&](std::int64_t b) {
+  forBlocks(ctx, count, [&](std::int64_t b) {
     const std::int64_t end = std::min(count, (b + 1) * kReduceBlock);
     double m = 0.0;
     for (std::int64_t i = b * kReduceBlock; i < end; ++i) m = std::max(m, term(i));

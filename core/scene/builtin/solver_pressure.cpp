@@ -95,7 +95,7 @@ void PoissonSystem::applyLevel(const RunContext& ctx, int level, const std::vect
                                std::vector<double>& y) const {
   const PoissonLevel& L = levels_[std::size_t(level)];
   const std::size_t slice = std::size_t(L.n.x) * L.n.y;
-  parallelFor(ctx, 0, L.n.z, [&](std::int64_t k) {
+  forSlices(ctx, L.n.z, std::int64_t(L.n.x) * L.n.y, [&](std::int64_t k) {
     for (std::size_t c = std::size_t(k) * slice, e = c + slice; c < e; ++c)
       y[c] = L.fluid[c] ? double(L.diag[c]) * x[c] - neighbourSum(L, x, c) : 0.0;
   });
@@ -105,7 +105,7 @@ void PoissonSystem::residualLevel(const RunContext& ctx, int level, const std::v
                                   const std::vector<double>& b, std::vector<double>& r) const {
   const PoissonLevel& L = levels_[std::size_t(level)];
   const std::size_t slice = std::size_t(L.n.x) * L.n.y;
-  parallelFor(ctx, 0, L.n.z, [&](std::int64_t k) {
+  forSlices(ctx, L.n.z, std::int64_t(L.n.x) * L.n.y, [&](std::int64_t k) {
     for (std::size_t c = std::size_t(k) * slice, e = c + slice; c < e; ++c)
       r[c] = L.fluid[c] ? b[c] - (double(L.diag[c]) * x[c] - neighbourSum(L, x, c)) : 0.0;
   });
@@ -118,7 +118,7 @@ void PoissonSystem::apply(const RunContext& ctx, const Field3& x, Field3& y) con
 void PoissonSystem::smooth(const RunContext& ctx, int level, std::vector<double>& x,
                            const std::vector<double>& b, int color) const {
   const PoissonLevel& L = levels_[std::size_t(level)];
-  parallelFor(ctx, 0, L.n.z, [&](std::int64_t k) {
+  forSlices(ctx, L.n.z, std::int64_t(L.n.x) * L.n.y, [&](std::int64_t k) {
     for (int j = 0; j < L.n.y; ++j) {
       const std::size_t row = (std::size_t(k) * L.n.y + j) * L.n.x;
       for (int i = int((color + j + k) & 1); i < L.n.x; i += 2) {
@@ -153,7 +153,7 @@ void PoissonSystem::vcycle(const RunContext& ctx, int level, std::vector<double>
   const PoissonLevel& C = levels_[l + 1];
   std::vector<double>& bc = s.b[l + 1];
   std::vector<double>& xc = s.x[l + 1];
-  parallelFor(ctx, 0, C.n.z, [&](std::int64_t K) {
+  forSlices(ctx, C.n.z, std::int64_t(C.n.x) * C.n.y, [&](std::int64_t K) {
     for (int J = 0; J < C.n.y; ++J)
       for (int I = 0; I < C.n.x; ++I) {
         const std::size_t cc = (std::size_t(K) * C.n.y + J) * C.n.x + I;
@@ -173,7 +173,7 @@ void PoissonSystem::vcycle(const RunContext& ctx, int level, std::vector<double>
       }
   });
   vcycle(ctx, level + 1, xc, bc, s, set);
-  parallelFor(ctx, 0, F.n.z, [&](std::int64_t k) {
+  forSlices(ctx, F.n.z, std::int64_t(F.n.x) * F.n.y, [&](std::int64_t k) {
     for (int j = 0; j < F.n.y; ++j)
       for (int i = 0; i < F.n.x; ++i) {
         const std::size_t c = (std::size_t(k) * F.n.y + j) * F.n.x + i;
@@ -238,10 +238,10 @@ PoissonResult PoissonSystem::solvePcg(const RunContext& ctx, const Field3& b, Fi
   Field3 r(b.n), z(b.n), p(b.n), q(b.n);
   auto precondition = [&] {
     if (pre == Preconditioner::Jacobi) {
-      parallelFor(ctx, 0, count, [&](std::int64_t c) {
+      forCells(ctx, count, [&](std::int64_t c) {
         const std::size_t u = std::size_t(c);
         z.v[u] = L.fluid[u] ? r.v[u] / double(L.diag[u]) : 0.0;
-      }, kReduceBlock);
+      });
     } else {
       z.fill(0.0);
       vcycle(ctx, 0, z.v, r.v, s, set);
@@ -264,11 +264,11 @@ PoissonResult PoissonSystem::solvePcg(const RunContext& ctx, const Field3& b, Fi
       const double pq = dot(p, q);
       if (!(pq > 0.0)) break;
       const double alpha = rz / pq;
-      parallelFor(ctx, 0, count, [&](std::int64_t c) {
+      forCells(ctx, count, [&](std::int64_t c) {
         const std::size_t u = std::size_t(c);
         x.v[u] += alpha * p.v[u];
         r.v[u] -= alpha * q.v[u];
-      }, kReduceBlock);
+      });
       ++result.iterations;
       rmax = maxAbs(ctx, r);
       if (rmax <= set.tolerance) break;
@@ -276,10 +276,10 @@ PoissonResult PoissonSystem::solvePcg(const RunContext& ctx, const Field3& b, Fi
       const double rzNew = dot(r, z);
       const double beta = rzNew / rz;
       rz = rzNew;
-      parallelFor(ctx, 0, count, [&](std::int64_t c) {
+      forCells(ctx, count, [&](std::int64_t c) {
         const std::size_t u = std::size_t(c);
         p.v[u] = z.v[u] + beta * p.v[u];
-      }, kReduceBlock);
+      });
     }
     result.residualMax = residualMax(ctx, b, x, r);
     if (result.iterations >= set.maxIterations) break;

@@ -32,7 +32,8 @@ void checkVec(const glm::dvec3& a, const glm::dvec3& b, double eps) {
 }
 
 Camera tiltedCamera(int width, int height, SensorFit fit, glm::dvec2 shift) {
-  Camera cam = Camera::lookAt({3.0, -4.0, 2.0}, {0.2, 0.1, 1.0}, {0.0, 0.0, 1.0}, 35.0, width, height);
+  Camera cam =
+      Camera::lookAt({3.0, -4.0, 2.0}, {0.2, 0.1, 1.0}, {0.0, 0.0, 1.0}, 35.0, width, height);
   cam.fit = fit;
   cam.fovDeg = 42.0;
   cam.shift = shift;
@@ -80,8 +81,10 @@ TEST_CASE("camera worldToCamera inverts cameraToWorld") {
   const glm::dmat4 w2c = cam.worldToCamera();
   const glm::dmat4 identity = w2c * cam.cameraToWorld;
   for (int c = 0; c < 4; ++c)
-    for (int r = 0; r < 4; ++r) CHECK(identity[c][r] == doctest::Approx(c == r ? 1.0 : 0.0).scale(1.0));
-  checkVec(glm::dvec3(w2c * glm::dvec4(cam.position() + 2.0 * cam.forward(), 1.0)), {0.0, 0.0, -2.0}, 1e-12);
+    for (int r = 0; r < 4; ++r)
+      CHECK(identity[c][r] == doctest::Approx(c == r ? 1.0 : 0.0).scale(1.0));
+  checkVec(glm::dvec3(w2c * glm::dvec4(cam.position() + 2.0 * cam.forward(), 1.0)),
+           {0.0, 0.0, -2.0}, 1e-12);
 }
 
 TEST_CASE("camera pixel convention: (0,0) is the top-left corner, +y down") {
@@ -148,7 +151,8 @@ TEST_CASE("degenerate cameras are refused") {
   CHECK_NOTHROW(cam.validate("/camera"));
   Camera zeroAxis = cam;
   zeroAxis.cameraToWorld[1] = glm::dvec4(0.0);
-  CHECK_THROWS_WITH_AS(zeroAxis.validate("/cameras/0"), doctest::Contains("/cameras/0"), InputError);
+  CHECK_THROWS_WITH_AS(zeroAxis.validate("/cameras/0"), doctest::Contains("/cameras/0"),
+                       InputError);
   Camera mirrored = cam;
   mirrored.cameraToWorld[0] = -mirrored.cameraToWorld[0];
   CHECK_THROWS_AS(mirrored.validate(), InputError);
@@ -184,8 +188,12 @@ TEST_CASE("keyframed camera track interpolates orientation by slerp, the rest li
 }
 
 TEST_CASE("keyframed light track interpolates linearly, direction normalised") {
-  Light a{.name = "key", .type = LightType::Directional, .position = {0, 0, 0},
-          .direction = {1, 0, 0}, .color = {1, 0, 0}, .intensity = 2.0};
+  Light a{.name = "key",
+          .type = LightType::Directional,
+          .position = {0, 0, 0},
+          .direction = {1, 0, 0},
+          .color = {1, 0, 0},
+          .intensity = 2.0};
   Light b = a;
   b.position = {4, 0, 0};
   b.direction = {0, 1, 0};

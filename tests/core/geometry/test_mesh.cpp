@@ -19,7 +19,8 @@ using plume::test::writeFile;
 namespace {
 
 /// Reference closest hit by testing every triangle (same Möller–Trumbore arithmetic as the BVH).
-std::optional<RayHit> bruteForce(const TriangleMesh& mesh, const Ray& ray, double tMin, double tMax) {
+std::optional<RayHit> bruteForce(const TriangleMesh& mesh, const Ray& ray, double tMin,
+                                 double tMax) {
   std::optional<RayHit> best;
   for (std::uint32_t i = 0; i < mesh.triangles.size(); ++i) {
     const auto tri = mesh.triangles[i];
@@ -37,7 +38,8 @@ std::optional<RayHit> bruteForce(const TriangleMesh& mesh, const Ray& ray, doubl
     const double v = glm::dot(ray.dir, q) * inv;
     if (v < 0.0 || u + v > 1.0) continue;
     const double t = glm::dot(e2, q) * inv;
-    if (t > tMin && t < (best ? best->t : tMax)) best = RayHit{.t = t, .triangle = i, .barycentric = {u, v}};
+    if (t > tMin && t < (best ? best->t : tMax))
+      best = RayHit{.t = t, .triangle = i, .barycentric = {u, v}};
   }
   return best;
 }
@@ -51,7 +53,8 @@ TriangleMesh sphereMesh(const glm::dvec3& c, double r, int rings, int segments) 
     for (int j = 0; j < segments; ++j) {
       const double phi = 2.0 * std::numbers::pi * j / segments;
       mesh.positions.push_back(c + r * glm::dvec3(std::sin(theta) * std::cos(phi),
-                                                  std::sin(theta) * std::sin(phi), std::cos(theta)));
+                                                  std::sin(theta) * std::sin(phi),
+                                                  std::cos(theta)));
     }
   }
   mesh.positions.push_back(c - glm::dvec3(0, 0, r));
@@ -81,8 +84,8 @@ glm::dvec3 randomUnit(std::mt19937_64& rng) {
 TEST_CASE("OBJ: triangles, comments and ignored records") {
   TempDir tmp;
   writeFile(tmp / "tri.obj",
-            "# a test\nmtllib x.mtl\no thing\ng group\ns off\nusemtl red\n"
-            "v 0 0 0\nv 1 0 0\r\nv 0 1 0   # trailing comment\nv 0 0 1 1.0\n"
+            "\xEF\xBB\xBF# a test\nmtllib x.mtl\no thing\ng group\ns off\nusemtl red\n"
+            "v 0 0 0\nv +1 0 0\r\nv 0 1e0 0   # trailing comment\nv 0 0 1 1.0\n"
             "vt 0 0\nvn 0 0 1\n\n"
             "f 1 2 3\nf 1/1 2/1 4/1\nf 1//1 3//1 4//1\nf 2/1/1 3/1/1 4/1/1\n");
   const TriangleMesh mesh = plume::scene::loadObj(tmp / "tri.obj");
@@ -144,8 +147,8 @@ TEST_CASE("OBJ: errors name the file and the line") {
   writeFile(tmp / "empty.obj", "# nothing\nv 0 0 0\n");
   CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "empty.obj"), doctest::Contains("no faces"),
                        InputError);
-  CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "missing.obj"),
-                       doctest::Contains("missing.obj"), InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "missing.obj"), doctest::Contains("missing.obj"),
+                       InputError);
 }
 
 TEST_CASE("OBJ: save and load round trip") {
@@ -155,8 +158,10 @@ TEST_CASE("OBJ: save and load round trip") {
   const TriangleMesh back = plume::scene::loadObj(tmp / "out" / "s.obj");
   REQUIRE(back.positions.size() == mesh.positions.size());
   REQUIRE(back.triangles.size() == mesh.triangles.size());
-  for (std::size_t i = 0; i < mesh.positions.size(); ++i) CHECK(back.positions[i] == mesh.positions[i]);
-  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) CHECK(back.triangles[i] == mesh.triangles[i]);
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i)
+    CHECK(back.positions[i] == mesh.positions[i]);
+  for (std::size_t i = 0; i < mesh.triangles.size(); ++i)
+    CHECK(back.triangles[i] == mesh.triangles[i]);
 }
 
 TEST_CASE("mesh transform and face normals") {
@@ -164,7 +169,7 @@ TEST_CASE("mesh transform and face normals") {
   mesh.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
   mesh.triangles = {{0, 1, 2}};
   glm::dmat4 m(1.0);
-  m[0] = {0, 1, 0, 0};  // x → y
+  m[0] = {0, 1, 0, 0};   // x → y
   m[1] = {-1, 0, 0, 0};  // y → −x
   m[3] = {5, 6, 7, 1};
   mesh.transform(m);
@@ -217,8 +222,8 @@ TEST_CASE("BVH against a sphere mesh: distances, normals, any-hit ranges") {
   const TriangleMesh mesh = sphereMesh(c, radius, rings, segments);
   const Bvh bvh(mesh);
   // Chordal error of the tessellation bounds how far inside the true sphere a facet lies.
-  const double sag = radius * (1.0 - std::cos(std::numbers::pi / rings) *
-                                         std::cos(std::numbers::pi / segments));
+  const double sag =
+      radius * (1.0 - std::cos(std::numbers::pi / rings) * std::cos(std::numbers::pi / segments));
   std::mt19937_64 rng(7);
   for (int i = 0; i < 200; ++i) {
     const glm::dvec3 d = randomUnit(rng);

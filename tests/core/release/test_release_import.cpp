@@ -7,7 +7,6 @@
 #endif
 
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <numbers>
 #include <vector>
@@ -48,7 +47,8 @@ Json rowMajor(const glm::dmat4& m) {
 Json releaseCamera(const glm::dvec3& location, const glm::dvec3& view, double filmX, double filmY) {
   const double focal = 130.0;
   const double angleX = 2.0 * std::atan(filmX / (2.0 * focal));
-  const double angleY = 2.0 * std::atan(24.0 / (2.0 * focal));  // the release's inconsistent angle_y
+  const double angleY =
+      2.0 * std::atan(24.0 / (2.0 * focal));  // the release's inconsistent angle_y
   // Camera frame in GL axes: z = −direction, y = orthonormalised (0,1,0), x = y × z.
   const glm::dvec3 z = -glm::normalize(glFromBlender(view));
   const glm::dvec3 y = glm::normalize(glm::dvec3(0, 1, 0) - z.y * z);
@@ -59,8 +59,10 @@ Json releaseCamera(const glm::dvec3& location, const glm::dvec3& view, double fi
   world[2] = glm::dvec4(z, 0);
   world[3] = glm::dvec4(glFromBlender(location), 1);
   const double f = 1.0 / std::tan(angleX / 2.0), aspect = filmX / filmY, n = 0.001, fa = 100.0;
-  Json proj = {{f, 0, 0, 0}, {0, f * aspect, 0, 0},
-               {0, 0, -(fa + n) / (fa - n), -2 * fa * n / (fa - n)}, {0, 0, -1, 0}};
+  Json proj = {{f, 0, 0, 0},
+               {0, f * aspect, 0, 0},
+               {0, 0, -(fa + n) / (fa - n), -2 * fa * n / (fa - n)},
+               {0, 0, -1, 0}};
   return {{"camera",
            {{"location", {location.x, location.y, location.z}},
             {"view_vector", {view.x, view.y, view.z}},
@@ -137,7 +139,8 @@ TEST_CASE("release camera json becomes a Blender-axes Plume camera") {
   TempDir tmp;
   const glm::dvec3 location(-47.5, -30.4, 13.5);
   const glm::dvec3 view = glm::normalize(glm::dvec3(0.876, 0.470, -0.105));
-  plume::test::writeFile(tmp / "camera_001.json", releaseCamera(location, view, 36.0, 36.0).dump(1));
+  plume::test::writeFile(tmp / "camera_001.json",
+                         releaseCamera(location, view, 36.0, 36.0).dump(1));
   const Camera cam = plume::scene::readReleaseCamera(tmp / "camera_001.json", 512, 512);
   checkVec(cam.position(), location, 1e-12);
   checkVec(cam.forward(), view, 1e-12);
@@ -157,7 +160,8 @@ TEST_CASE("release camera json becomes a Blender-axes Plume camera") {
   const Json file = releaseCamera(location, view, 36.0, 36.0);
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c)
-      CHECK(worldGl[c][r] == doctest::Approx(file["camera"]["world"][r][c].get<double>()).epsilon(1e-12));
+      CHECK(worldGl[c][r] ==
+            doctest::Approx(file["camera"]["world"][r][c].get<double>()).epsilon(1e-12));
 }
 
 TEST_CASE("release camera: a tall film uses angle_y, the other half-extent from the aspect") {
@@ -315,7 +319,8 @@ TEST_CASE("release HDF5 volume: missing, mis-sized and corrupt data name file an
   auto scalarCell = sets;
   scalarCell["cell_size"] = {{0.25}, false, true};
   writeHdf5(tmp / "scalar_cell.h5", scalarCell);
-  CHECK(plume::scene::readReleaseVolume(tmp / "scalar_cell.h5").voxelSize().x == doctest::Approx(0.25));
+  CHECK(plume::scene::readReleaseVolume(tmp / "scalar_cell.h5").voxelSize().x ==
+        doctest::Approx(0.25));
 
   plume::test::writeFile(tmp / "garbage.h5", "this is not an HDF5 file\n");
   CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "garbage.h5"),
@@ -337,7 +342,8 @@ TEST_CASE("release volume sequence: density, temperature units and velocity axes
   for (int frame : {4, 5}) {
     writeHdf5(tmp / fmt::format("density_{:03d}.h5", frame),
               volumeDatasets(nx, ny, nz, {0, 0, 0}, 0.1, frame));
-    writeHdf5(tmp / fmt::format("temp_{:03d}.h5", frame), volumeDatasets(nx, ny, nz, {0, 0, 0}, 0.1));
+    writeHdf5(tmp / fmt::format("temp_{:03d}.h5", frame),
+              volumeDatasets(nx, ny, nz, {0, 0, 0}, 0.1));
     const char* names[3] = {"vx", "vy", "vz"};
     for (int c = 0; c < 3; ++c) {
       auto sets = volumeDatasets(nx, ny, nz, {0, 0, 0}, 0.1);

@@ -8,6 +8,7 @@
 #include "scene/builtin/smoke_solver.h"
 #include "scene/builtin/solver_cache.h"
 #include "scene/builtin/solver_fluid.h"
+#include "scene/builtin/solver_grid.h"
 #include "scene/builtin/solver_pressure.h"
 #include "support/test_support.h"
 #include "util/hash.h"
@@ -126,7 +127,8 @@ TEST_CASE("projection leaves the field incompressible for PCG and multigrid") {
 }
 
 TEST_CASE("results are bit-identical between runs and thread counts") {
-  SmokeOptions o = smallOptions(24, 6);
+  // 32³ = kParallelCells: the fine-level loops and reductions really run in parallel.
+  SmokeOptions o = smallOptions(32, 4);
   o.advection = Advection::MacCormack;
   RunContext one, two, all;
   one.threads = 1;
@@ -136,6 +138,7 @@ TEST_CASE("results are bit-identical between runs and thread counts") {
   const SmokeState b = runAndCheck(o, two);
   const SmokeState c = runAndCheck(o, all);
   const SmokeState d = runAndCheck(o, two);
+  REQUIRE(std::int64_t(o.resolution) * o.resolution * o.resolution >= kParallelCells);
   CHECK(sameBits(a.density, b.density));
   CHECK(sameBits(a.density, c.density));
   CHECK(sameBits(b.density, d.density));
@@ -143,7 +146,7 @@ TEST_CASE("results are bit-identical between runs and thread counts") {
   CHECK(sameBits(a.w, b.w));
   CHECK(sameBits(a.u, c.u));
 
-  SmokeOptions m = smallOptions(16, 4);
+  SmokeOptions m = smallOptions(32, 3);
   m.pressure = PressureSolver::Multigrid;
   m.fire = true;
   CHECK(sameBits(runAndCheck(m, one).flame, runAndCheck(m, two).flame));

@@ -35,8 +35,10 @@ std::string inputErrorOf(Fn&& fn) {
 
 bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
 
-VdbRawGrid unitDensity(const std::string& name = "density", const glm::dmat4& m = glm::scale(glm::dmat4(1.0), glm::dvec3(0.1))) {
-  return scalarGrid(name, {0, 0, 0}, {2, 2, 2}, [](int, int, int) { return 1.0f; }, m);
+VdbRawGrid unitDensity(const std::string& name = "density",
+                       const glm::dmat4& m = glm::scale(glm::dmat4(1.0), glm::dvec3(0.1))) {
+  return scalarGrid(
+      name, {0, 0, 0}, {2, 2, 2}, [](int, int, int) { return 1.0f; }, m);
 }
 
 std::shared_ptr<const VolumeSource> source(const std::string& pattern, VdbSequenceOptions o = {}) {
@@ -147,13 +149,15 @@ TEST_CASE("vdb error: vec3 grid where a float channel is expected, and the rever
   CHECK(has(b, "vec3 grid"));
   // An aliased grid of the wrong type is refused the same way.
   TempDir dir2("plume-vdb-err");
-  writeVdbRaw(dir2 / "a.vdb", {vectorGrid("density", {0, 0, 0}, {1, 1, 1}, [](int, int, int) { return glm::dvec3(1.0); })});
+  writeVdbRaw(dir2 / "a.vdb",
+              {vectorGrid("density", {0, 0, 0}, {1, 1, 1}, [](int, int, int) { return glm::dvec3(1.0); })});
   CHECK(has(inputErrorOf([&] { source((dir2 / "a.vdb").string())->load(0, {}); }), "grid 'density'"));
 }
 
 TEST_CASE("vdb error: nonexistent file and not-a-VDB file name the file") {
   TempDir dir("plume-vdb-err");
-  const std::string missing = inputErrorOf([&] { source((dir.path() / "nope_####.vdb").string())->load(3, {}); });
+  const std::string missing =
+      inputErrorOf([&] { source((dir.path() / "nope_####.vdb").string())->load(3, {}); });
   CHECK(has(missing, "nope_0003.vdb"));
   CHECK(has(missing, "does not exist"));
   CHECK(has(missing, "frame 3"));
@@ -164,7 +168,8 @@ TEST_CASE("vdb error: nonexistent file and not-a-VDB file name the file") {
   CHECK(has(inputErrorOf([&] { source((dir / "text.vdb").string())->inspect(0, {}); }), "not a VDB file"));
   test::writeFile(dir / "trunc.vdb", std::string("\x20\x42\x44\x56\x00\x00\x00\x00", 8));
   CHECK(has(inputErrorOf([&] { source((dir / "trunc.vdb").string())->load(0, {}); }), "trunc.vdb"));
-  CHECK(has(inputErrorOf([&] { source((dir.path() / "none_####.vdb").string())->channels(); }), "no file matches"));
+  CHECK(has(inputErrorOf([&] { source((dir.path() / "none_####.vdb").string())->channels(); }),
+            "no file matches"));
 }
 
 TEST_CASE("vdb error: non-linear (frustum) transforms are refused with a clear message") {

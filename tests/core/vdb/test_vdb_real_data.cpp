@@ -8,10 +8,12 @@
 #include <cstdlib>
 #include <string>
 
+#include <glm/gtc/matrix_transform.hpp>
 #include <nlohmann/json.hpp>
 
 #include "scene/vdb_source.h"
 #include "support/test_support.h"
+#include "util/fs.h"
 
 using namespace plume;
 using namespace plume::scene;
@@ -33,7 +35,8 @@ bool ciRequiresEverything() {
 
 /// Runs scripts/vdb_minmax.py on a file; returns its JSON (or throws on failure).
 nlohmann::json pythonMinMax(const std::filesystem::path& file) {
-  const std::string cmd = fmt::format("{} '{}/scripts/vdb_minmax.py' '{}'", kPython, PLUME_SOURCE_DIR, file.string());
+  const std::string cmd =
+      fmt::format("{} '{}/scripts/vdb_minmax.py' '{}'", kPython, PLUME_SOURCE_DIR, file.string());
   FILE* pipe = ::popen(cmd.c_str(), "r");
   REQUIRE(pipe != nullptr);
   std::string out;
@@ -49,7 +52,10 @@ bool closeRel(double a, double b, double rel = 1e-6) {
 }
 
 /// Compares inspect() of frame 12 with python's per-grid ranges; returns a summary line per grid.
-std::string compareScene(const std::string& scene, const std::string& expectStorage) {
+/// `fogStorage` is expected for fog volumes, `otherStorage` for other classes (OpenVDB leaves
+/// ZIP off fog volumes, so a ZIP cache reads "active-mask" there).
+std::string compareScene(const std::string& scene, const std::string& fogStorage,
+                         const std::string& otherStorage) {
   auto dir = test::sharedScene(scene);
   if (!dir) return {};
   const auto file = *dir / "vdb" / fmt::format("{}_{:04d}.vdb", scene, 12);
@@ -65,13 +71,14 @@ std::string compareScene(const std::string& scene, const std::string& expectStor
     const nlohmann::json& p = py[g.name];
     CHECK(g.activeVoxels == p["active"].get<std::int64_t>());
     CHECK(g.nonFinite == 0);
+    CHECK(g.storage == (g.gridClass == "fog volume" ? fogStorage : otherStorage));
     if (g.type == "float") {
       CHECK(p["type"] == "float");
       CHECK(closeRel(g.min, p["min"].get<double>()));
       CHECK(closeRel(g.max, p["max"].get<double>()));
-      CHECK(g.storage == expectStorage);
-      summary += fmt::format("  {} {}: [{:.9g}, {:.9g}] ours [{:.9g}, {:.9g}], {} active, {}\n", scene, g.name,
-                             p["min"].get<double>(), p["max"].get<double>(), g.min, g.max, g.activeVoxels, g.storage);
+      summary += fmt::format("  {} {}: [{:.9g}, {:.9g}] ours [{:.9g}, {:.9g}], {} active, {}\n", scene,
+                             g.name, p["min"].get<double>(), p["max"].get<double>(), g.min, g.max,
+                             g.activeVoxels, g.storage);
     } else {
       REQUIRE(g.type == "vec3");
       CHECK(p["type"] == "vec3s");
@@ -89,9 +96,10 @@ std::string compareScene(const std::string& scene, const std::string& expectStor
       summary += fmt::format(
           "  {} {} ({}): evalMinMax ({:.6g}, {:.6g}, {:.6g})..({:.6g}, {:.6g}, {:.6g}); components "
           "({:.6g}, {:.6g}, {:.6g})..({:.6g}, {:.6g}, {:.6g}); |v| [{:.6g}, {:.6g}]; {} active, {}\n",
-          scene, g.name, g.gridClass, p["min"][0].get<double>(), p["min"][1].get<double>(), p["min"][2].get<double>(),
-          p["max"][0].get<double>(), p["max"][1].get<double>(), p["max"][2].get<double>(), g.minVec.x, g.minVec.y,
-          g.minVec.z, g.maxVec.x, g.maxVec.y, g.maxVec.z, g.min, g.max, g.activeVoxels, g.storage);
+          scene, g.name, g.gridClass, p["min"][0].get<double>(), p["min"][1].get<double>(),
+          p["min"][2].get<double>(), p["max"][0].get<double>(), p["max"][1].get<double>(),
+          p["max"][2].get<double>(), g.minVec.x, g.minVec.y, g.minVec.z, g.maxVec.x, g.maxVec.y, g.maxVec.z,
+          g.min, g.max, g.activeVoxels, g.storage);
     }
   }
   return summary;
@@ -104,7 +112,8 @@ bool skipUnlessReady() {
   }
   if (!pythonHasOpenVdb()) {
     if (ciRequiresEverything()) {
-      FAIL_CHECK("CI=true but /usr/bin/python3 cannot import openvdb/pyopenvdb (apt-get install python3-openvdb)");
+      FAIL_CHECK(
+          "CI=true but /usr/bin/python3 cannot import openvdb/pyopenvdb (apt-get install python3-openvdb)");
     } else {
       MESSAGE("SKIP: /usr/bin/python3 cannot import openvdb or pyopenvdb (python3-openvdb); test skipped");
     }
@@ -117,8 +126,8 @@ bool skipUnlessReady() {
 
 TEST_CASE("vdb real data: inspect ranges match python3-openvdb evalMinMax (frame 12)") {
   if (skipUnlessReady()) return;
-  std::string summary = compareScene("offset_plume", "half, active-mask");
-  summary += compareScene("small_fire", "full, active-mask");
+  std::string summary = compareScene("offset_plume", "half, blosc", "half, blosc");
+  summary += compareScene("small_fire", "full, active-mask", "full, zip");
   MESSAGE("per-grid ranges (python vs Plume):\n" << summary);
 }
 
@@ -129,8 +138,14 @@ TEST_CASE("vdb real data: frame 12 loads with cell-centred velocity and the doma
       MESSAGE("SKIP: ../shared/data is absent; real-data VDB load skipped");
       return;
     }
+    const nlohmann::json doc = nlohmann::json::parse(fs::readText(*dir / "scene.json"));
+    const nlohmann::json& domain = doc["domain"];
+    const auto shift = domain["vdb_world_to_blender_world_translation"].get<std::vector<double>>();
+    const auto bboxMin = domain["bbox_min"].get<std::vector<double>>();
+    const auto bboxMax = domain["bbox_max"].get<std::vector<double>>();
     VdbSequenceOptions o;
     o.pattern = (*dir / "vdb" / fmt::format("{}_####.vdb", scene)).string();
+    o.worldFromFile = glm::translate(glm::dmat4(1.0), glm::dvec3(shift[0], shift[1], shift[2]));
     auto src = makeVdbSequence(o);
     const VolumeFrame fr = src->load(12, {});
     const auto infos = src->inspect(12, {});
@@ -143,6 +158,15 @@ TEST_CASE("vdb real data: frame 12 loads with cell-centred velocity and the doma
       if (g.name == "density") {
         CHECK(d.dims() == g.indexMax - g.indexMin + 1);
         CHECK(d.range().max == g.max);
+        // Mantaflow cell ijk is centred at bbox_min + (ijk + 0.5) · voxel size in Blender world.
+        const glm::dvec4 c0 = d.indexToWorld() * glm::dvec4(0.0, 0.0, 0.0, 1.0);
+        for (int a = 0; a < 3; ++a) CHECK(c0[a] == doctest::Approx(bboxMin[a] + (g.indexMin[a] + 0.5) * 0.0625));
+      }
+      if (g.name == "shadow") {  // Blender's viewport shadow covers the whole domain
+        for (int a = 0; a < 3; ++a) {
+          CHECK(g.worldBounds.lo[a] == doctest::Approx(bboxMin[a]));
+          CHECK(g.worldBounds.hi[a] == doctest::Approx(bboxMax[a]));
+        }
       }
       if (g.name == "velocity") {
         CHECK(g.gridClass == "staggered");

@@ -49,11 +49,14 @@ TEST_CASE("vdb: frame patterns expand # runs and printf fields") {
 }
 
 TEST_CASE("vdb: grid name aliases map to canonical channels") {
-  for (const char* n : {"density", "dens", "smoke", "Density"}) CHECK(canonicalChannelForGridName(n) == "density");
-  for (const char* n : {"temperature", "heat", "temp"}) CHECK(canonicalChannelForGridName(n) == "temperature");
+  for (const char* n : {"density", "dens", "smoke", "Density"})
+    CHECK(canonicalChannelForGridName(n) == "density");
+  for (const char* n : {"temperature", "heat", "temp"})
+    CHECK(canonicalChannelForGridName(n) == "temperature");
   for (const char* n : {"flame", "flames"}) CHECK(canonicalChannelForGridName(n) == "flame");
   CHECK(canonicalChannelForGridName("fuel") == "fuel");
-  for (const char* n : {"vel", "velocity", "v", "Velocity"}) CHECK(canonicalChannelForGridName(n) == "velocity");
+  for (const char* n : {"vel", "velocity", "v", "Velocity"})
+    CHECK(canonicalChannelForGridName(n) == "velocity");
   CHECK(canonicalChannelForGridName("color") == "color");
   CHECK(canonicalChannelForGridName("Cd") == "color");
   CHECK(canonicalChannelForGridName("color_r") == "color_r");
@@ -193,7 +196,8 @@ TEST_CASE("vdb: affine transform with rotation and translation gives the right w
                        glm::rotate(glm::dmat4(1.0), glm::radians(30.0), glm::dvec3(0.0, 0.0, 1.0)) *
                        glm::scale(glm::dmat4(1.0), glm::dvec3(0.5));
   const glm::ivec3 origin(2, 0, -1), dims(3, 4, 5);
-  writeVdbRaw(file, {scalarGrid("density", origin, dims, [](int, int, int) { return 1.0f; }, m)});
+  writeVdbRaw(file, {scalarGrid(
+                        "density", origin, dims, [](int, int, int) { return 1.0f; }, m)});
   VdbSequenceOptions o;
   o.worldFromFile = glm::translate(glm::dmat4(1.0), glm::dvec3(10.0, 0.0, 0.0));
   auto src = single(file, o);
@@ -227,13 +231,14 @@ TEST_CASE("vdb: aliases, vec3 colour split and explicit mapping override") {
   TempDir dir("plume-vdb");
   const auto file = dir / "aliases.vdb";
   auto c = [](float k) { return [k](int x, int, int) { return k + float(x); }; };
-  writeVdbRaw(file, {scalarGrid("smoke", {0, 0, 0}, {2, 2, 2}, c(1.0f)),
-                     scalarGrid("density", {0, 0, 0}, {2, 2, 2}, c(2.0f)),
-                     scalarGrid("heat", {0, 0, 0}, {2, 2, 2}, c(3.0f)),
-                     scalarGrid("flames", {0, 0, 0}, {2, 2, 2}, c(4.0f)),
-                     scalarGrid("shadow", {0, 0, 0}, {2, 2, 2}, c(5.0f)),
-                     vectorGrid("Cd", {0, 0, 0}, {2, 2, 2}, [](int, int, int) { return glm::dvec3(0.1, 0.2, 0.3); }),
-                     vectorGrid("vel", {0, 0, 0}, {2, 2, 2}, [](int, int, int) { return glm::dvec3(1, 2, 3); })});
+  writeVdbRaw(
+      file,
+      {scalarGrid("smoke", {0, 0, 0}, {2, 2, 2}, c(1.0f)),
+       scalarGrid("density", {0, 0, 0}, {2, 2, 2}, c(2.0f)),
+       scalarGrid("heat", {0, 0, 0}, {2, 2, 2}, c(3.0f)), scalarGrid("flames", {0, 0, 0}, {2, 2, 2}, c(4.0f)),
+       scalarGrid("shadow", {0, 0, 0}, {2, 2, 2}, c(5.0f)),
+       vectorGrid("Cd", {0, 0, 0}, {2, 2, 2}, [](int, int, int) { return glm::dvec3(0.1, 0.2, 0.3); }),
+       vectorGrid("vel", {0, 0, 0}, {2, 2, 2}, [](int, int, int) { return glm::dvec3(1, 2, 3); })});
   {
     VolumeFrame fr = single(file)->load(0, {});
     CHECK(fr.find("density")->at(0, 0, 0) == 2.0f);  // exact name wins over the "smoke" alias
@@ -245,8 +250,8 @@ TEST_CASE("vdb: aliases, vec3 colour split and explicit mapping override") {
     REQUIRE(fr.velocity);
     CHECK(fr.velocity->at(1, 1, 1) == glm::dvec3(1, 2, 3));  // class unknown: centred
     CHECK(fr.find("shadow") == nullptr);
-    CHECK(single(file)->channels() ==
-          std::vector<std::string>{"color_b", "color_g", "color_r", "density", "flame", "temperature", "velocity"});
+    CHECK(single(file)->channels() == std::vector<std::string>{"color_b", "color_g", "color_r", "density",
+                                                               "flame", "temperature", "velocity"});
   }
   {
     VdbSequenceOptions o;
@@ -271,9 +276,11 @@ TEST_CASE("vdb: aliases, vec3 colour split and explicit mapping override") {
 TEST_CASE("vdb: units map temperature to Kelvin and scale velocity, density untouched") {
   TempDir dir("plume-vdb");
   const auto file = dir / "units.vdb";
-  writeVdbRaw(file, {scalarGrid("temperature", {0, 0, 0}, {2, 1, 1}, [](int x, int, int) { return 0.5f * float(x); }),
-                     scalarGrid("density", {0, 0, 0}, {2, 1, 1}, [](int, int, int) { return 0.75f; }),
-                     vectorGrid("velocity", {0, 0, 0}, {2, 1, 1}, [](int, int, int) { return glm::dvec3(1, -2, 4); })});
+  writeVdbRaw(
+      file,
+      {scalarGrid("temperature", {0, 0, 0}, {2, 1, 1}, [](int x, int, int) { return 0.5f * float(x); }),
+       scalarGrid("density", {0, 0, 0}, {2, 1, 1}, [](int, int, int) { return 0.75f; }),
+       vectorGrid("velocity", {0, 0, 0}, {2, 1, 1}, [](int, int, int) { return glm::dvec3(1, -2, 4); })});
   VdbSequenceOptions o;
   o.units.temperatureScale = 1000.0;
   o.units.temperatureOffset = 300.0;
@@ -364,7 +371,8 @@ TEST_CASE("vdb: sequences read the file of each frame with the offset; concurren
   std::vector<float> got(4, -1.0f);
   std::vector<std::thread> threads;
   for (int f = 0; f < 4; ++f)
-    threads.emplace_back([&, f] { got[std::size_t(f)] = src->load(f, {.threads = 1}).find("density")->at(0, 0, 0); });
+    threads.emplace_back(
+        [&, f] { got[std::size_t(f)] = src->load(f, {.threads = 1}).find("density")->at(0, 0, 0); });
   for (auto& t : threads) t.join();
   CHECK(got == std::vector<float>{10.0f, 11.0f, 12.0f, 13.0f});
   o.pattern = (dir.path() / "seq_%04d.vdb").string();
@@ -412,6 +420,7 @@ TEST_CASE("vdb: writeVdbFrame round trip (cell-centred velocity, BLOSC, half)") 
     CHECK(findInfo(infos, "density")->storage == (half ? "half, blosc" : "full, blosc"));
   }
   int leftovers = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir.path())) leftovers += e.path().extension() != ".vdb";
+  for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+    leftovers += e.path().extension() != ".vdb";
   CHECK(leftovers == 0);
 }
