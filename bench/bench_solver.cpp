@@ -2,10 +2,13 @@
 ///
 /// Default: seconds per frame of builtin:rising-smoke at 32³ and 64³ for PCG and multigrid,
 /// semi-Lagrangian and MacCormack advection, 1 and 2 threads, with the final frame's relative
-/// divergence max|∇·u|·Δx / max|u| and the mean pressure iterations per substep.
+/// divergence max|∇·u|·Δx / max|u| and the mean pressure iterations per substep. Wall seconds
+/// come from SolverStats; CPU seconds (all threads of the process) show the work itself when
+/// the machine is shared.
 /// `bench_solver look [N] [smoke|fire] [frames]` prints per-frame plume statistics instead
 /// (density centroid height, top of the plume, maxima), used to tune the look.
-#include <chrono>
+#include <algorithm>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -17,6 +20,12 @@ using namespace plume;
 using namespace plume::scene::builtin;
 
 namespace {
+
+double processCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
 
 void look(int n, bool fire, int frames) {
   SmokeOptions o;
@@ -56,8 +65,8 @@ int main(int argc, char** argv) {
   }
   const int frames = argc > 1 ? std::atoi(argv[1]) : 12;
   std::printf("builtin:rising-smoke, %d frames, substeps 2, seconds per frame (mean over the frames)\n", frames);
-  std::printf("%4s  %-9s  %-15s  %7s  %9s  %12s  %10s\n", "N", "pressure", "advection", "threads", "s/frame",
-              "iters/step", "rel_div");
+  std::printf("%4s  %-9s  %-15s  %7s  %9s  %12s  %12s  %10s\n", "N", "pressure", "advection", "threads",
+              "s/frame", "cpu s/frame", "iters/step", "rel_div");
   for (int n : {32, 64})
     for (PressureSolver p : {PressureSolver::Pcg, PressureSolver::Multigrid})
       for (Advection a : {Advection::SemiLagrangian, Advection::MacCormack})
@@ -70,14 +79,17 @@ int main(int argc, char** argv) {
           RunContext ctx;
           ctx.threads = threads;
           double seconds = 0.0, iterations = 0.0, rel = 0.0;
+          const double cpu0 = processCpuSeconds();
           simulateSmoke(o, ctx, [&](int, const SmokeState&, const SolverStats& st) {
             seconds += st.secondsPerFrame;
             iterations += st.pressureIterations;
             rel = st.relativeDivergence();
           });
-          std::printf("%4d  %-9s  %-15s  %7d  %9.4f  %12.1f  %10.2e\n", n, p == PressureSolver::Pcg ? "pcg" : "multigrid",
+          const double cpu = processCpuSeconds() - cpu0;
+          std::printf("%4d  %-9s  %-15s  %7d  %9.4f  %12.4f  %12.1f  %10.2e\n", n,
+                      p == PressureSolver::Pcg ? "pcg" : "multigrid",
                       a == Advection::MacCormack ? "maccormack" : "semi-lagrangian", threads, seconds / frames,
-                      iterations / (frames * o.substeps), rel);
+                      cpu / frames, iterations / (frames * o.substeps), rel);
           std::fflush(stdout);
         }
   return 0;

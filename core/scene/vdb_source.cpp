@@ -13,7 +13,6 @@
 
 #include <algorithm>
 #include <array>
-#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <limits>
@@ -143,7 +142,6 @@ struct ChannelSource {
   std::string grid;
   bool vector = false;  ///< the channel reads a vec3 grid
   int component = -1;   ///< for a vec3 grid split into scalars (colour): 0, 1, 2
-  bool explicitMapping = false;
 };
 
 std::string listGrids(const std::vector<FileGrid>& grids) {
@@ -164,13 +162,13 @@ bool isVectorChannel(const std::string& channel) {
 
 /// Adds the channels a grid provides under `channel` (colour vec3 → three components).
 void addChannel(std::map<std::string, ChannelSource>& out, const std::string& channel,
-                const std::string& grid, bool explicitMapping) {
+                const std::string& grid) {
   if (channel == kColorVector) {
     const char* parts[3] = {channel::kColorR, channel::kColorG, channel::kColorB};
     for (int c = 0; c < 3; ++c)
-      if (!out.count(parts[c])) out[parts[c]] = {grid, true, c, explicitMapping};
+      if (!out.count(parts[c])) out[parts[c]] = {grid, true, c};
   } else if (!out.count(channel)) {
-    out[channel] = {grid, isVectorChannel(channel), -1, explicitMapping};
+    out[channel] = {grid, isVectorChannel(channel), -1};
   }
 }
 
@@ -191,7 +189,7 @@ std::map<std::string, ChannelSource> resolveChannels(const std::vector<FileGrid>
                                    gridName, channel, listGrids(grids)),
                        ctx);
     }
-    addChannel(out, channel, gridName, true);
+    addChannel(out, channel, gridName);
     used.insert(gridName);
   }
   std::vector<const FileGrid*> order;
@@ -203,7 +201,7 @@ std::map<std::string, ChannelSource> resolveChannels(const std::vector<FileGrid>
     if (used.count(g->name)) continue;
     const std::string channel = canonicalChannelForGridName(g->name);
     if (channel.empty()) continue;
-    addChannel(out, channel, g->name, false);
+    addChannel(out, channel, g->name);
   }
   if (!opt.channels.empty()) {
     std::set<std::string> wanted;

@@ -11,6 +11,10 @@
 
 namespace plume {
 
+/// The shared task arena for a thread count (created once, reused by every loop: creating an
+/// arena per call costs more than many short loops do).
+tbb::task_arena& taskArena(int threads);
+
 /// Calls body(i) for i in [begin, end) on ctx.threads workers (0 = all). Polls cancellation
 /// once per chunk of `grain` items; throws Cancelled after the loop if it was cancelled.
 template <typename Body>
@@ -30,8 +34,7 @@ void parallelFor(const RunContext& ctx, std::int64_t begin, std::int64_t end, Bo
       body(i);
     }
   } else if (ctx.threads > 1) {
-    tbb::task_arena arena(ctx.threads);
-    arena.execute(run);
+    taskArena(ctx.threads).execute(run);
   } else {
     run();
   }

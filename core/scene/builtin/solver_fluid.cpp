@@ -64,12 +64,15 @@ double valueNoise(std::uint64_t channel, const glm::dvec3& p, double t) {
 
 /// Trilinear interpolation of an array at array coordinates q (clamped into the array);
 /// lo/hi receive the extrema of the 8 values used.
-inline double sampleArray(const Field3& f, glm::dvec3 q, double* lo = nullptr, double* hi = nullptr) {
-  q = glm::clamp(q, glm::dvec3(0.0), glm::dvec3(f.n - 1));
-  const int i = std::clamp(int(q.x), 0, f.n.x - 2);
-  const int j = std::clamp(int(q.y), 0, f.n.y - 2);
-  const int k = std::clamp(int(q.z), 0, f.n.z - 2);
-  const double fx = q.x - i, fy = q.y - j, fz = q.z - k;
+[[gnu::always_inline]] inline double sampleArray(const Field3& f, const glm::dvec3& q, double* lo = nullptr,
+                                                 double* hi = nullptr) {
+  const double qx = std::clamp(q.x, 0.0, double(f.n.x - 1));
+  const double qy = std::clamp(q.y, 0.0, double(f.n.y - 1));
+  const double qz = std::clamp(q.z, 0.0, double(f.n.z - 1));
+  const int i = std::min(int(qx), f.n.x - 2);
+  const int j = std::min(int(qy), f.n.y - 2);
+  const int k = std::min(int(qz), f.n.z - 2);
+  const double fx = qx - i, fy = qy - j, fz = qz - k;
   const std::size_t sx = 1, sy = std::size_t(f.n.x), sz = std::size_t(f.n.x) * f.n.y;
   const std::size_t c = f.index(i, j, k);
   const double v000 = f.v[c], v100 = f.v[c + sx], v010 = f.v[c + sy], v110 = f.v[c + sx + sy];

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <thread>
 
 #include "scene/builtin/smoke_solver.h"
 #include "scene/builtin/solver_cache.h"
@@ -342,4 +343,33 @@ TEST_CASE("a corrupt cache file is re-simulated; bad options are input errors") 
   bad.fps = 0.0;
   CHECK_THROWS_AS(makeSmokeSource(bad, ctx), InputError);
   CHECK(smokeCacheKey(o) != smokeCacheKey(bad));
+}
+
+TEST_CASE("concurrent loads of one cache entry simulate once and agree") {
+  ScopedCache cache;
+  SmokeOptions o = smallOptions(12, 3);
+  RunContext ctx;
+  // Two sources hold separate lock-file descriptors, so they contend exactly like two processes.
+  auto a = makeSmokeSource(o, ctx);
+  auto b = makeSmokeSource(o, ctx);
+  const std::int64_t before = smokeSimulationCount();
+  VolumeFrame fa, fb, fc;
+  std::thread t1([&] { fa = a->load(3, ctx); });
+  std::thread t2([&] { fb = b->load(3, ctx); });
+  std::thread t3([&] { fc = a->load(1, ctx); });
+  t1.join();
+  t2.join();
+  t3.join();
+  CHECK(smokeSimulationCount() == before + 1);
+  CHECK(fa.find(channel::kDensity)->data() == fb.find(channel::kDensity)->data());
+  CHECK(fc.frame == 1);
+  int binFiles = 0, otherFiles = 0;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(cache.path())) {
+    if (!e.is_regular_file()) continue;
+    const std::string name = e.path().filename().string();
+    if (e.path().extension() == ".bin") ++binFiles;
+    else if (name != "lock" && name != "options.txt") ++otherFiles;
+  }
+  CHECK(binFiles == 3);
+  CHECK(otherFiles == 0);  // no temporaries left behind
 }

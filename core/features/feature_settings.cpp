@@ -1,0 +1,64 @@
+#include "features/feature_settings.h"
+
+#include <string>
+
+#include <fmt/format.h>
+
+#include "util/error.h"
+
+namespace plume::features {
+
+namespace {
+
+void requireRange(double v, double lo, double hi, bool loOpen, const char* name) {
+  bool ok = (loOpen ? v > lo : v >= lo) && v <= hi;
+  if (!ok)
+    throw InputError(fmt::format("feature setting {} = {} is outside {}{}, {}]", name, v, loOpen ? "(" : "[", lo, hi),
+                     {.key = std::string("/features/") + name});
+}
+
+}  // namespace
+
+void FeatureSettings::validate() const {
+  requireRange(width, 1, 16384, false, "width");
+  requireRange(height, 0, 16384, false, "height");
+  requireRange(stepVoxels, 0.0, 8.0, true, "step_voxels");
+  requireRange(nodeStepVoxels, 0.0, 8.0, true, "node_step_voxels");
+  requireRange(ambientStepVoxels, 0.0, 8.0, true, "ambient_step_voxels");
+  requireRange(supersamples, 1, 256, false, "supersamples");
+  requireRange(ambientDirections, 1, 1024, false, "ambient_directions");
+  requireRange(terminationTransmittance, 0.0, 0.1, false, "termination_transmittance");
+  requireRange(maskThreshold, 0.0, 0.999999, false, "mask_threshold");
+  requireRange(backgroundTemperature, 0.0, 1e6, false, "background_temperature");
+  requireRange(surfaceTemperature, 0.0, 1e6, false, "surface_temperature");
+}
+
+FeatureSettings presetSettings(std::string_view name) {
+  FeatureSettings s;
+  if (name == "draft") {
+    s.stepVoxels = 1.0;
+    s.nodeStepVoxels = 1.0;
+    s.ambientStepVoxels = 2.0;
+    s.supersamples = 1;
+    s.ambientDirections = 8;
+  } else if (name == "standard") {
+    s.stepVoxels = 0.5;
+    s.nodeStepVoxels = 0.5;
+    s.ambientStepVoxels = 1.0;
+    s.supersamples = 2;
+    s.ambientDirections = 16;
+  } else if (name == "reference") {
+    s.stepVoxels = 0.125;
+    s.nodeStepVoxels = 0.125;
+    s.ambientStepVoxels = 0.25;
+    s.supersamples = 16;
+    s.ambientDirections = 64;
+    s.terminationTransmittance = 1e-6;
+  } else {
+    throw InputError(fmt::format("unknown feature quality '{}' (draft, standard, reference)", name),
+                     {.key = "/features/quality"});
+  }
+  return s;
+}
+
+}  // namespace plume::features

@@ -1,0 +1,421 @@
+#include "features/frame_features.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <optional>
+
+#include <fmt/format.h>
+#include <glm/gtc/constants.hpp>
+
+#include "features/march.h"
+#include "features/radiance.h"
+#include "scene/mesh.h"
+#include "util/error.h"
+#include "util/parallel.h"
+
+namespace plume::features {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// σ_ε of eq. (16): the extinction of air, bounding the mean free path by 2000.
+constexpr double kSigmaEpsilon = 1.0 / 2000.0;
+
+/// What the pixel march reads at a node: σ and the products σ·φ of every feature.
+struct NodeSource {
+  float sigma = 0.0f;
+  glm::vec3 scatter{0.0f};   ///< σ · in-scattered radiance × albedo
+  glm::vec3 emission{0.0f};  ///< emission coefficient (already per unit length)
+  float meanFreePath = 0.0f; ///< σ / (σ + σ_ε)
+  float temperature = 0.0f;  ///< σ · Kelvin
+};
+
+/// Radical inverse in base b (Halton sequence).
+double radicalInverse(int base, int i) {
+  double inv = 1.0 / base, f = inv, r = 0.0;
+  while (i > 0) {
+    r += f * (i % base);
+    i /= base;
+    f *= inv;
+  }
+  return r;
+}
+
+/// The surfaces of a frame merged into one mesh with a BVH.
+struct SurfaceSet {
+  scene::TriangleMesh mesh;
+  scene::Bvh bvh;
+  std::vector<int> triangleSurface;  ///< merged triangle → index in scene.surfaces
+  double scale = 1.0;                ///< size of the bounds, for ray offsets
+};
+
+SurfaceSet buildSurfaces(const scene::Scene& scene, int frame) {
+  SurfaceSet s;
+  for (std::size_t i = 0; i < scene.surfaces.size(); ++i) {
+    const scene::Surface& surf = scene.surfaces[i];
+    if (!surf.source) continue;
+    scene::TriangleMesh m = surf.source->mesh(frame);
+    auto base = std::uint32_t(s.mesh.positions.size());
+    s.mesh.positions.insert(s.mesh.positions.end(), m.positions.begin(), m.positions.end());
+    for (const glm::uvec3& t : m.triangles) {
+      s.mesh.triangles.push_back(t + glm::uvec3(base));
+      s.triangleSurface.push_back(int(i));
+    }
+  }
+  if (!s.mesh.triangles.empty()) {
+    s.bvh = scene::Bvh(s.mesh);
+    glm::dvec3 size = s.mesh.bounds().size();
+    s.scale = std::max({size.x, size.y, size.z, 1e-6});
+  }
+  return s;
+}
+
+/// Frame lights split into the ones with a direction and the summed ambient radiance.
+struct FrameLights {
+  std::vector<scene::Light> directed;
+  glm::dvec3 ambient{0.0};
+};
+
+FrameLights frameLights(const scene::Scene& scene, int frame) {
+  FrameLights out;
+  for (const scene::LightTrack& track : scene.lights) {
+    scene::Light l = track.at(frame);
+    if (l.type == scene::LightType::Ambient)
+      out.ambient += l.radiance();
+    else
+      out.directed.push_back(l);
+  }
+  return out;
+}
+
+/// Light arriving at a point from a directed light, before any shadowing: direction of
+/// propagation, distance to the light, and radiance (directional: irradiance; point: radiant
+/// intensity, over r² when the light falls off).
+struct Incident {
+  glm::dvec3 propagation{0.0};
+  double distance = 1e300;
+  glm::dvec3 radiance{0.0};
+};
+
+Incident incident(const scene::Light& l, const glm::dvec3& x) {
+  Incident in;
+  if (l.type == scene::LightType::Point) {
+    glm::dvec3 v = x - l.position;
+    in.distance = glm::length(v);
+    in.propagation = in.distance > 0.0 ? v / in.distance : glm::dvec3(0.0, 0.0, -1.0);
+    in.radiance = l.radiance();
+    if (l.inverseSquare) in.radiance /= std::max(in.distance * in.distance, 1e-12);
+  } else {
+    in.propagation = glm::normalize(l.direction);
+    in.radiance = l.radiance();
+  }
+  return in;
+}
+
+/// Outgoing radiance of a diffuse surface point: albedo/π · Σ_l E_l (N·L) · T_medium · V_surface
+/// plus albedo × ambient radiance (uniform world light on an unoccluded hemisphere).
+glm::dvec3 shadeSurface(const scene::Surface& surf, const glm::dvec3& x, const glm::dvec3& normal,
+                        const FrameLights& lights, const PreparedVolume& vol, const SurfaceSet& set,
+                        double stepVoxels) {
+  glm::dvec3 sum(0.0);
+  const double eps = 1e-6 * set.scale;
+  for (const scene::Light& l : lights.directed) {
+    Incident in = incident(l, x);
+    glm::dvec3 toLight = -in.propagation;
+    double cosine = glm::dot(normal, toLight);
+    if (cosine <= 0.0) continue;
+    scene::Ray shadowRay{x + normal * eps, toLight};
+    if (set.bvh.occluded(shadowRay, eps, in.distance)) continue;
+    double tau = 0.0;
+    if (!vol.empty()) {
+      IndexRay r = vol.toIndex(shadowRay.origin, toLight);
+      double t0, t1;
+      if (vol.clip(r, 0.0, in.distance, &t0, &t1))
+        tau = vol.opticalDepth(r, t0, t1, PreparedVolume::stepLength(r, stepVoxels));
+    }
+    sum += in.radiance * cosine * std::exp(-tau);
+  }
+  return surf.color * (sum / glm::pi<double>() + lights.ambient);
+}
+
+std::vector<NodeSource> buildSources(const PreparedVolume& vol, const NodeFields& nodes, const scene::Scene& scene,
+                                     const FrameLights& lights, const glm::dvec3& cameraPos, const RunContext& ctx) {
+  std::vector<NodeSource> src(std::size_t(vol.nodeCount()));
+  const bool emit = !vol.emission.empty();
+  for (std::size_t n = 0; n < src.size(); ++n) {
+    float s = vol.sigma[n];
+    src[n].sigma = s;
+    src[n].meanFreePath = float(double(s) / (double(s) + kSigmaEpsilon));
+    if (vol.hasTemperature) src[n].temperature = s * vol.temperature[n];
+    if (emit) src[n].emission = vol.emission[n];
+  }
+  const glm::ivec3 dims = vol.dims;
+  parallelFor(
+      ctx, 0, std::int64_t(nodes.active.size()),
+      [&](std::int64_t a) {
+        std::uint32_t n = nodes.active[std::size_t(a)];
+        int i = int(n % std::uint32_t(dims.x));
+        int j = int((n / std::uint32_t(dims.x)) % std::uint32_t(dims.y));
+        int k = int(n / (std::uint32_t(dims.x) * std::uint32_t(dims.y)));
+        glm::dvec3 x = vol.nodeWorld(i, j, k);
+        glm::dvec3 toEye = cameraPos - x;
+        double len = glm::length(toEye);
+        toEye = len > 0.0 ? toEye / len : glm::dvec3(0.0, 0.0, 1.0);
+        glm::dvec3 in(0.0);
+        for (std::size_t l = 0; l < lights.directed.size(); ++l) {
+          Incident inc = incident(lights.directed[l], x);
+          double phase = phaseTwoLobe(scene.medium, glm::dot(inc.propagation, toEye));
+          in += inc.radiance * phase * std::exp(-double(nodes.lightDepth[l][n]));
+        }
+        if (!nodes.ambientVisibility.empty()) in += lights.ambient * double(nodes.ambientVisibility[n]);
+        src[n].scatter = glm::vec3(double(vol.sigma[n]) * glm::dvec3(vol.albedoAt(n)) * in);
+      },
+      64);
+  return src;
+}
+
+/// Accumulated values of one pixel ray.
+struct RaySample {
+  glm::dvec3 rgb{0.0};
+  double meanFreePath = 0.0;
+  double temperature = 0.0;
+  double transmittance = 1.0;
+  bool surfaceHit = false;
+  int objectId = 0;
+};
+
+}  // namespace
+
+const std::vector<float>& FrameFeatures::channel(const std::string& name) const {
+  auto it = channels.find(name);
+  if (it == channels.end()) throw InternalError(fmt::format("feature channel '{}' was not computed", name));
+  return it->second;
+}
+
+scene::Camera featureCamera(const scene::Scene& scene, int frame, const FeatureSettings& settings) {
+  scene::Camera cam = scene.camera.at(frame);
+  int w = settings.width;
+  int h = settings.height > 0 ? settings.height
+                              : std::max(1, int(std::lround(double(w) * cam.height / std::max(cam.width, 1))));
+  cam.width = w;
+  cam.height = h;
+  return cam;
+}
+
+FrameFeatures computeFrameFeatures(const scene::Scene& scene, int frame, const FeatureSettings& settings,
+                                   const RunContext& ctx) {
+  auto start = Clock::now();
+  scene::VolumeFrame vf;
+  vf.frame = frame;
+  if (scene.hasMedium()) vf = scene.volume->load(frame, ctx);
+  double load = secondsSince(start);
+  FrameFeatures f = computeFrameFeatures(scene, vf, frame, settings, ctx);
+  f.timings.load = load;
+  f.timings.total += load;
+  return f;
+}
+
+FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::VolumeFrame& volume, int frame,
+                                   const FeatureSettings& settings, const RunContext& ctx) {
+  settings.validate();
+  const auto start = Clock::now();
+  FrameFeatures out;
+  out.frame = frame;
+
+  auto t = Clock::now();
+  auto vol = std::make_shared<PreparedVolume>(prepareVolume(scene, volume, settings));
+  out.timings.prepare = secondsSince(t);
+
+  const scene::Camera cam = featureCamera(scene, frame, settings);
+  cam.validate("camera");
+  const glm::dvec3 camPos = cam.position();
+  const FrameLights lights = frameLights(scene, frame);
+
+  auto nodes = std::make_shared<NodeFields>();
+  if (!vol->empty()) {
+    ctx.report(0.0, "camera optical depth");
+    t = Clock::now();
+    nodes->cameraDepth = cameraOpticalDepth(*vol, camPos, settings.nodeStepVoxels, ctx);
+    out.timings.cameraDepth = secondsSince(t);
+    for (std::size_t n = 0; n < vol->sigma.size(); ++n)
+      if (vol->sigma[n] > 0.0f) nodes->active.push_back(std::uint32_t(n));
+
+    ctx.report(0.2, "shadows");
+    t = Clock::now();
+    for (const scene::Light& l : lights.directed)
+      nodes->lightDepth.push_back(lightOpticalDepth(*vol, nodes->active, l, settings.nodeStepVoxels, ctx));
+    out.timings.shadows = secondsSince(t);
+
+    if (lights.ambient != glm::dvec3(0.0)) {
+      ctx.report(0.4, "ambient visibility");
+      t = Clock::now();
+      nodes->ambientVisibility =
+          ambientVisibility(*vol, nodes->active, settings.ambientDirections, settings.ambientStepVoxels, ctx);
+      out.timings.ambient = secondsSince(t);
+    }
+  }
+
+  t = Clock::now();
+  std::vector<NodeSource> src;
+  if (!vol->empty()) src = buildSources(*vol, *nodes, scene, lights, camPos, ctx);
+  out.timings.sources = secondsSince(t);
+
+  t = Clock::now();
+  std::optional<SurfaceSet> surfaces;
+  if (scene.hasSurfaces()) {
+    surfaces = buildSurfaces(scene, frame);
+    if (surfaces->mesh.triangles.empty()) surfaces.reset();
+  }
+  out.timings.surfaces = secondsSince(t);
+
+  // Pixel rays.
+  ctx.report(0.6, "line-of-sight integration");
+  t = Clock::now();
+  const int W = cam.width, H = cam.height;
+  out.width = W;
+  out.height = H;
+  const std::size_t pixels = std::size_t(W) * H;
+  const bool hasTemp = vol->hasTemperature;
+  std::vector<float> ir(pixels), ig(pixels), ib(pixels), tr(pixels), mfp(pixels), mask(pixels), oid(pixels);
+  std::vector<float> temp(hasTemp ? pixels : 0);
+  std::vector<float> labL(pixels), labA(pixels), labB(pixels), tone(pixels);
+
+  const int spp = settings.supersamples;
+  std::vector<glm::dvec2> offsets(std::size_t(spp), glm::dvec2(0.5));
+  if (spp > 1)
+    for (int s = 0; s < spp; ++s) offsets[std::size_t(s)] = {radicalInverse(2, s + 1), radicalInverse(3, s + 1)};
+  const double term = settings.terminationTransmittance;
+  const double step = settings.stepVoxels;
+
+  auto traceSample = [&](double px, double py) {
+    RaySample rs;
+    scene::Ray ray = cam.ray(px, py);
+    double tEnd = 1e300;
+    std::optional<scene::RayHit> hit;
+    if (surfaces) {
+      hit = surfaces->bvh.intersect(ray, 1e-9, 1e300);
+      if (hit) tEnd = hit->t;
+    }
+    double tau = 0.0, T = 1.0;
+    bool terminated = false;
+    if (!vol->empty()) {
+      IndexRay r = vol->toIndex(ray.origin, ray.dir);
+      double ta, tb;
+      if (vol->clip(r, 0.0, tEnd, &ta, &tb)) {
+        const double dt = PreparedVolume::stepLength(r, step);
+        const glm::ivec3 dims = vol->dims;
+        marchSteps(*vol, vol->macroActive, r, ta, tb, dt, [&](const glm::dvec3& p, double len) {
+          float s = 0.0f, m = 0.0f, c = 0.0f;
+          glm::vec3 q(0.0f);
+          forTrilinear(dims, p, [&](std::size_t n, float w) {
+            const NodeSource& ns = src[n];
+            s += w * ns.sigma;
+            q += w * (ns.scatter + ns.emission);
+            m += w * ns.meanFreePath;
+            c += w * ns.temperature;
+          });
+          double dtau = double(s) * len;
+          double a = s > 0.0f ? -std::expm1(-dtau) / double(s) : len;
+          double w = T * a;
+          rs.rgb += w * glm::dvec3(q);
+          rs.meanFreePath += w * m;
+          rs.temperature += w * c;
+          tau += dtau;
+          T = std::exp(-tau);
+          if (T < term) {
+            if (s > 0.0f) {
+              double rem = T / double(s);
+              rs.rgb += rem * glm::dvec3(q);
+              rs.meanFreePath += rem * m;
+              rs.temperature += rem * c;
+            }
+            T = 0.0;
+            terminated = true;
+            return false;
+          }
+          return true;
+        });
+      }
+    }
+    rs.transmittance = T;
+    if (hit && !terminated) {
+      rs.surfaceHit = true;
+      const scene::Surface& surf = scene.surfaces[std::size_t(surfaces->triangleSurface[hit->triangle])];
+      glm::dvec3 x = ray.origin + hit->t * ray.dir;
+      rs.rgb += T * shadeSurface(surf, x, hit->normal, lights, *vol, *surfaces, settings.nodeStepVoxels);
+      rs.temperature += T * settings.surfaceTemperature;
+      if (T > 0.5) rs.objectId = surf.objectId;
+      rs.transmittance = 0.0;
+    } else if (hit) {
+      rs.surfaceHit = true;
+      rs.transmittance = 0.0;
+    } else {
+      rs.temperature += T * settings.backgroundTemperature;
+    }
+    return rs;
+  };
+
+  parallelFor(ctx, 0, H, [&](std::int64_t y) {
+    for (int x = 0; x < W; ++x) {
+      glm::dvec3 rgb(0.0);
+      double m = 0.0, c = 0.0, T = 0.0;
+      bool anyHit = false;
+      int id = 0;
+      for (int s = 0; s < spp; ++s) {
+        RaySample rs = traceSample(x + offsets[std::size_t(s)].x, double(y) + offsets[std::size_t(s)].y);
+        rgb += rs.rgb;
+        m += rs.meanFreePath;
+        c += rs.temperature;
+        T += rs.transmittance;
+        anyHit = anyHit || rs.surfaceHit;
+        if (s == 0) id = rs.objectId;
+      }
+      const double inv = 1.0 / spp;
+      rgb *= inv;
+      T *= inv;
+      std::size_t p = std::size_t(y) * W + x;
+      auto finite = [](double v) {
+        return float(std::clamp(v, -double(std::numeric_limits<float>::max()), double(std::numeric_limits<float>::max())));
+      };
+      ir[p] = finite(rgb.r);
+      ig[p] = finite(rgb.g);
+      ib[p] = finite(rgb.b);
+      tr[p] = float(T);
+      mfp[p] = float(std::clamp(m * inv, 0.0, 1.0 / kSigmaEpsilon));
+      if (hasTemp) temp[p] = finite(c * inv);
+      mask[p] = (1.0 - T > settings.maskThreshold || anyHit) ? 1.0f : 0.0f;
+      oid[p] = float(id);
+      glm::dvec3 lab = linearRgbToLab(glm::dvec3(ir[p], ig[p], ib[p]));
+      labL[p] = finite(lab.x);
+      labA[p] = finite(lab.y);
+      labB[p] = finite(lab.z);
+      tone[p] = float(toneMapLightness(lab.x));
+    }
+  });
+  out.timings.march = secondsSince(t);
+
+  out.channels["intensity_r"] = std::move(ir);
+  out.channels["intensity_g"] = std::move(ig);
+  out.channels["intensity_b"] = std::move(ib);
+  out.channels["intensity_l"] = std::move(labL);
+  out.channels["intensity_astar"] = std::move(labA);
+  out.channels["intensity_bstar"] = std::move(labB);
+  out.channels["intensity_l_tonemapped"] = std::move(tone);
+  out.channels["transmittance"] = std::move(tr);
+  out.channels["mean_free_path"] = std::move(mfp);
+  if (hasTemp) out.channels["temperature"] = std::move(temp);
+  out.channels["mask"] = std::move(mask);
+  out.channels["object_id"] = std::move(oid);
+  out.volume = vol;
+  out.nodes = nodes;
+  out.timings.total = secondsSince(start);
+  ctx.report(1.0, "features");
+  return out;
+}
+
+}  // namespace plume::features

@@ -1,0 +1,82 @@
+#pragma once
+/// The per-frame feature engine, first half (paper §5.1–5.2): the line-of-sight operator 𝓘 of
+/// eq. (8) along pixel rays and the screen features built on it.
+///
+/// 𝓘(u; p_fp, φ) = ∫_0^{D(u)} T(u, ζ)σ(ζ) φ(ζ) dζ + T(u, D(u)) φ_surface, with T the running
+/// transmittance of the pixel ray itself. Discretisation: midpoint steps of `stepVoxels`; in a
+/// step of length Δ with extinction σ the free-path weight is T_start·(1 − exp(−σΔ)), exact
+/// for piecewise-constant σ, so the weights and T(D) sum to 1 (eq. 7) and as σ → ∞ all weight
+/// lands on the first non-vacuum step (p_fp → δ at the limiting surface, §4.4). Node fields are
+/// interpolated as products σ_n·φ_n and divided by the interpolated σ (product-then-interpolate,
+/// spec §4.3). A ray whose transmittance drops below `terminationTransmittance` stops and hands
+/// its remaining weight to the last sample.
+///
+/// Channels (W×H floats, row 0 at the top):
+///   intensity_r/g/b  single scattering (eqs. 9–10): Σ_l T_l ρ(μ) radiance_l α + ambient
+///                    visibility × ambient radiance × α, plus emission; surfaces add
+///                    T(D)·(albedo/π · Σ_l E_l (N·L) · shadow + albedo · ambient)
+///   intensity_l, intensity_astar, intensity_bstar  CIE L*a*b* of the linear intensity
+///   intensity_l_tonemapped  tone-mapped lightness (learning stage's operator)
+///   transmittance    mean over the pixel's rays of exp(−τ) to the exit or surface, a ray that
+///                    hits a surface counting 0 (eq. 15 read as plain transmittance, spec §5.7)
+///   mean_free_path   𝓘[1/(σ + σ_ε)] (eq. 16), σ_ε = 1/2000, in [0, 2000]
+///   temperature      eq. (13) with the background or surface temperature behind (only when
+///                    the frame has a temperature grid)
+///   mask             1 where 1 − transmittance > maskThreshold or a surface is hit, else 0
+///   object_id        objectId of the surface hit by the pixel's first ray when the
+///                    transmittance to it exceeds 0.5; 0 otherwise (medium or nothing)
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "features/feature_settings.h"
+#include "features/volume_fields.h"
+#include "scene/scene.h"
+#include "util/run_context.h"
+
+namespace plume::features {
+
+/// Wall seconds per stage of computeFrameFeatures.
+struct StageTimings {
+  double load = 0.0;          ///< volume frame load (source I/O or simulation cache)
+  double prepare = 0.0;       ///< σ, albedo, emission, macro grid
+  double cameraDepth = 0.0;   ///< camera optical depth at nodes
+  double shadows = 0.0;       ///< light optical depths at active nodes
+  double ambient = 0.0;       ///< ambient visibility at active nodes
+  double sources = 0.0;       ///< node radiance and products for the march
+  double surfaces = 0.0;      ///< mesh loading and BVH build
+  double march = 0.0;         ///< pixel rays (𝓘) and per-pixel channels
+  double total = 0.0;
+};
+
+struct FrameFeatures {
+  int frame = 0;
+  int width = 0;
+  int height = 0;
+  std::map<std::string, std::vector<float>> channels;  ///< width·height values each, row-major
+  StageTimings timings;
+  /// The frame's prepared volume and node fields (camera depth for ψ = −T), for later stages.
+  std::shared_ptr<const PreparedVolume> volume;
+  std::shared_ptr<const NodeFields> nodes;
+
+  bool has(const std::string& name) const { return channels.count(name) != 0; }
+  /// Channel by name; throws InternalError when absent.
+  const std::vector<float>& channel(const std::string& name) const;
+  float at(const std::string& name, int x, int y) const { return channel(name)[std::size_t(y) * width + x]; }
+};
+
+/// Computes the features of one frame: loads the volume, prepares it, computes node fields and
+/// marches the pixel rays of the frame's camera rescaled to the settings' resolution.
+/// Throws InputError for bad input or settings, Cancelled when ctx is cancelled.
+FrameFeatures computeFrameFeatures(const scene::Scene& scene, int frame, const FeatureSettings& settings,
+                                   const RunContext& ctx);
+
+/// Same, from an already loaded volume frame (tests and callers that cache frames).
+FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::VolumeFrame& volume, int frame,
+                                   const FeatureSettings& settings, const RunContext& ctx);
+
+/// The camera of a frame with its pixel grid rescaled to the settings' resolution.
+scene::Camera featureCamera(const scene::Scene& scene, int frame, const FeatureSettings& settings);
+
+}  // namespace plume::features

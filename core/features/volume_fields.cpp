@@ -1,0 +1,320 @@
+#include "features/volume_fields.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+#include <glm/gtc/constants.hpp>
+
+#include "features/march.h"
+#include "features/radiance.h"
+#include "util/error.h"
+#include "util/parallel.h"
+
+namespace plume::features {
+
+namespace {
+
+bool sameLattice(const scene::DenseGrid& a, const scene::DenseGrid& b) {
+  if (a.dims() != b.dims()) return false;
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r)
+      if (std::abs(a.indexToWorld()[c][r] - b.indexToWorld()[c][r]) > 1e-9 * (1.0 + std::abs(a.indexToWorld()[c][r])))
+        return false;
+  return true;
+}
+
+/// Values of `grid` at the nodes of `vol` (copied when it shares the lattice, trilinear
+/// resampling otherwise). Throws InputError for non-finite values.
+std::vector<float> onLattice(const PreparedVolume& vol, const scene::DenseGrid& grid, const scene::DenseGrid& density,
+                             const std::string& name, int frame) {
+  std::vector<float> out;
+  if (sameLattice(grid, density)) {
+    out = grid.data();
+  } else {
+    out.resize(std::size_t(vol.nodeCount()));
+    glm::dmat4 m = grid.worldToIndex() * vol.indexToWorld;
+    for (int k = 0; k < vol.dims.z; ++k)
+      for (int j = 0; j < vol.dims.y; ++j)
+        for (int i = 0; i < vol.dims.x; ++i)
+          out[vol.index(i, j, k)] = grid.sampleTrilinear(glm::dvec3(m * glm::dvec4(i, j, k, 1.0)));
+  }
+  for (float v : out)
+    if (!std::isfinite(v)) throw InputError("grid holds non-finite values", {.frame = frame, .grid = name});
+  return out;
+}
+
+void buildMacroGrids(PreparedVolume& v) {
+  const int b = kMacroBlock;
+  v.macroDims = (v.dims + 1 + (b - 1)) / b;
+  std::size_t count = std::size_t(v.macroDims.x) * v.macroDims.y * v.macroDims.z;
+  v.macroSigma.assign(count, 0.0f);
+  v.macroActive.assign(count, 0.0f);
+  // Samples in macro cell m (index coordinate in [m·b − 1, (m+1)·b − 1)) touch nodes
+  // m·b − 1 … (m+1)·b − 1, so node n feeds cells n/b … (n+1)/b.
+  for (int k = 0; k < v.dims.z; ++k)
+    for (int j = 0; j < v.dims.y; ++j)
+      for (int i = 0; i < v.dims.x; ++i) {
+        std::size_t n = v.index(i, j, k);
+        float s = v.sigma[n];
+        float a = s;
+        if (!v.emission.empty()) a += v.emission[n].x + v.emission[n].y + v.emission[n].z;
+        if (a <= 0.0f) continue;
+        glm::ivec3 node(i, j, k);
+        glm::ivec3 lo = node / b;
+        glm::ivec3 hi = glm::min((node + 1) / b, v.macroDims - 1);
+        for (int mz = lo.z; mz <= hi.z; ++mz)
+          for (int my = lo.y; my <= hi.y; ++my)
+            for (int mx = lo.x; mx <= hi.x; ++mx) {
+              std::size_t m = (std::size_t(mz) * v.macroDims.y + my) * v.macroDims.x + mx;
+              v.macroSigma[m] = std::max(v.macroSigma[m], s);
+              v.macroActive[m] = std::max(v.macroActive[m], a);
+            }
+      }
+}
+
+}  // namespace
+
+IndexRay PreparedVolume::toIndex(const glm::dvec3& o, const glm::dvec3& d) const {
+  IndexRay r;
+  r.origin = glm::dvec3(worldToIndex * glm::dvec4(o, 1.0));
+  r.dir = glm::dmat3(worldToIndex) * d;
+  return r;
+}
+
+double PreparedVolume::stepLength(const IndexRay& r, double voxels) {
+  double speed = glm::length(r.dir);
+  return speed > 0.0 ? voxels / speed : 1e300;
+}
+
+bool PreparedVolume::clip(const IndexRay& r, double tMin, double tMax, double* t0, double* t1) const {
+  return clipIndexBox(r, glm::dvec3(-1.0), glm::dvec3(dims), tMin, tMax, t0, t1);
+}
+
+float PreparedVolume::sampleSigma(const glm::dvec3& p) const {
+  float s = 0.0f;
+  forTrilinear(dims, p, [&](std::size_t n, float w) { s += w * sigma[n]; });
+  return s;
+}
+
+double PreparedVolume::opticalDepth(const IndexRay& r, double t0, double t1, double step, double cap) const {
+  double tau = 0.0;
+  marchSteps(*this, macroSigma, r, t0, t1, step, [&](double s0, double s1, const glm::dvec3& p) {
+    tau += double(sampleSigma(p)) * (s1 - s0);
+    return tau < cap;
+  });
+  return tau;
+}
+
+PreparedVolume prepareVolume(const scene::Scene& scene, const scene::VolumeFrame& frame,
+                             const FeatureSettings& settings) {
+  PreparedVolume v;
+  v.constantAlbedo = glm::vec3(glm::clamp(scene.medium.albedo, glm::dvec3(0.0), glm::dvec3(1.0)));
+  const scene::DenseGrid* density = scene.hasMedium() ? frame.find(scene::channel::kDensity) : nullptr;
+  if (!density || density->empty()) return v;
+
+  v.dims = density->dims();
+  v.indexToWorld = density->indexToWorld();
+  v.worldToIndex = density->worldToIndex();
+  for (int c = 0; c < 8; ++c) {
+    glm::dvec3 corner((c & 1) ? v.dims.x : -1.0, (c & 2) ? v.dims.y : -1.0, (c & 4) ? v.dims.z : -1.0);
+    v.worldBounds.extend(glm::dvec3(v.indexToWorld * glm::dvec4(corner, 1.0)));
+  }
+
+  const double scale = scene.extinctionScale;
+  const std::size_t count = std::size_t(v.nodeCount());
+  v.sigma.resize(count);
+  const std::vector<float>& d = density->data();
+  for (std::size_t n = 0; n < count; ++n) {
+    if (!std::isfinite(d[n])) throw InputError("density holds non-finite values", {.frame = frame.frame, .grid = "density"});
+    double s = std::max(0.0, double(d[n])) * scale;
+    v.sigma[n] = float(std::min(s, double(std::numeric_limits<float>::max()) * 1e-8));
+    v.maxSigma = std::max(v.maxSigma, double(v.sigma[n]));
+  }
+
+  // Albedo from colour grids (Mantaflow's are density-weighted: colour ≈ density × smoke colour).
+  const scene::DenseGrid* cr = frame.find(scene::channel::kColorR);
+  const scene::DenseGrid* cg = frame.find(scene::channel::kColorG);
+  const scene::DenseGrid* cb = frame.find(scene::channel::kColorB);
+  if (settings.useColorGrids && cr && cg && cb) {
+    std::vector<float> ch[3] = {onLattice(v, *cr, *density, "color_r", frame.frame),
+                                onLattice(v, *cg, *density, "color_g", frame.frame),
+                                onLattice(v, *cb, *density, "color_b", frame.frame)};
+    bool weighted = true;
+    for (int c = 0; c < 3 && weighted; ++c)
+      for (std::size_t n = 0; n < count; ++n)
+        if (ch[c][n] > std::max(0.0f, d[n]) * 1.001f + 1e-6f) {
+          weighted = false;
+          break;
+        }
+    v.albedo.resize(count);
+    for (std::size_t n = 0; n < count; ++n) {
+      glm::vec3 a;
+      for (int c = 0; c < 3; ++c) {
+        float x = ch[c][n];
+        if (weighted) x = d[n] > 1e-6f ? x / d[n] : v.constantAlbedo[c];
+        a[c] = std::clamp(x, 0.0f, 1.0f);
+      }
+      v.albedo[n] = a;
+    }
+  }
+
+  // Temperature in Kelvin (the source's unit mapping already applied).
+  if (const scene::DenseGrid* tg = frame.find(scene::channel::kTemperature)) {
+    v.temperature = onLattice(v, *tg, *density, "temperature", frame.frame);
+    v.hasTemperature = true;
+  }
+
+  const scene::Medium& m = scene.medium;
+  if (m.emission == scene::Medium::Emission::Planck && v.hasTemperature) {
+    // Absorbed fraction (1 − α) times Planck radiance, once per node (spec §5.1 counts it
+    // once per light; Plume counts it once, as eq. 10 does): ε = σ (1 − α) B · scale.
+    v.emission.resize(count);
+    for (std::size_t n = 0; n < count; ++n) {
+      glm::vec3 a = v.albedoAt(n);
+      glm::dvec3 e;
+      for (int c = 0; c < 3; ++c)
+        e[c] = double(v.sigma[n]) * (1.0 - a[c]) * planckRadiance(kPlanckLambda[c], v.temperature[n]) * m.emissionScale;
+      v.emission[n] = glm::vec3(e);
+    }
+  } else if (m.emission == scene::Medium::Emission::CyclesBlackbody) {
+    if (const scene::DenseGrid* eg = frame.find(m.emissionChannel)) {
+      std::vector<float> ch = onLattice(v, *eg, *density, m.emissionChannel, frame.frame);
+      v.emission.resize(count);
+      for (std::size_t n = 0; n < count; ++n) {
+        double x = ch[n];
+        double kelvin = x > m.emissionThreshold ? m.blackbodyOffset + m.blackbodyScale * x : 0.0;
+        v.emission[n] = glm::vec3(cyclesBlackbodyEmission(kelvin, m.emissionScale));
+      }
+    }
+  }
+  if (!v.emission.empty()) {
+    bool any = false;
+    for (const glm::vec3& e : v.emission) any = any || e.x > 0.0f || e.y > 0.0f || e.z > 0.0f;
+    if (!any) v.emission.clear();
+  }
+  buildMacroGrids(v);
+  return v;
+}
+
+std::vector<std::uint32_t> activeNodes(const PreparedVolume& vol) {
+  const glm::ivec3 d = vol.dims;
+  std::vector<std::uint8_t> a(std::size_t(vol.nodeCount()), 0), b(a.size(), 0);
+  for (std::size_t n = 0; n < a.size(); ++n) a[n] = vol.sigma[n] > 0.0f;
+  // Separable dilation by one node along x, y, z.
+  const std::size_t stride[3] = {1, std::size_t(d.x), std::size_t(d.x) * d.y};
+  for (int axis = 0; axis < 3; ++axis) {
+    for (int k = 0; k < d.z; ++k)
+      for (int j = 0; j < d.y; ++j)
+        for (int i = 0; i < d.x; ++i) {
+          std::size_t n = vol.index(i, j, k);
+          int c = axis == 0 ? i : axis == 1 ? j : k;
+          int len = d[axis];
+          std::uint8_t v = a[n];
+          if (c > 0) v |= a[n - stride[axis]];
+          if (c + 1 < len) v |= a[n + stride[axis]];
+          b[n] = v;
+        }
+    std::swap(a, b);
+  }
+  std::vector<std::uint32_t> out;
+  for (std::size_t n = 0; n < a.size(); ++n)
+    if (a[n]) out.push_back(std::uint32_t(n));
+  return out;
+}
+
+std::vector<glm::dvec3> fibonacciDirections(int n) {
+  std::vector<glm::dvec3> dirs(std::size_t(std::max(n, 0)));
+  const double golden = glm::pi<double>() * (3.0 - std::sqrt(5.0));
+  for (int i = 0; i < n; ++i) {
+    double z = 1.0 - (2.0 * i + 1.0) / n;
+    double r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    double phi = golden * i;
+    dirs[std::size_t(i)] = {r * std::cos(phi), r * std::sin(phi), z};
+  }
+  return dirs;
+}
+
+std::vector<float> cameraOpticalDepth(const PreparedVolume& vol, const glm::dvec3& cameraPos, double stepVoxels,
+                                      const RunContext& ctx) {
+  std::vector<float> tau(std::size_t(vol.nodeCount()), 0.0f);
+  if (vol.maxSigma <= 0.0) return tau;
+  const glm::dvec3 camIndex = glm::dvec3(vol.worldToIndex * glm::dvec4(cameraPos, 1.0));
+  parallelFor(ctx, 0, std::int64_t(vol.dims.z) * vol.dims.y, [&](std::int64_t row) {
+    int k = int(row / vol.dims.y), j = int(row % vol.dims.y);
+    for (int i = 0; i < vol.dims.x; ++i) {
+      glm::dvec3 node(i, j, k);
+      double dist = glm::length(vol.nodeWorld(i, j, k) - cameraPos);
+      if (!(dist > 0.0)) continue;
+      IndexRay r{camIndex, (node - camIndex) / dist};
+      double t0, t1;
+      if (!vol.clip(r, 0.0, dist, &t0, &t1)) continue;
+      tau[vol.index(i, j, k)] = float(vol.opticalDepth(r, t0, t1, PreparedVolume::stepLength(r, stepVoxels)));
+    }
+  });
+  return tau;
+}
+
+std::vector<float> lightOpticalDepth(const PreparedVolume& vol, const std::vector<std::uint32_t>& active,
+                                     const scene::Light& light, double stepVoxels, const RunContext& ctx) {
+  std::vector<float> tau(std::size_t(vol.nodeCount()), 0.0f);
+  const glm::ivec3 dims = vol.dims;
+  const glm::dmat3 lin(vol.worldToIndex);
+  const glm::dvec3 lightIndex = glm::dvec3(vol.worldToIndex * glm::dvec4(light.position, 1.0));
+  parallelFor(
+      ctx, 0, std::int64_t(active.size()),
+      [&](std::int64_t a) {
+        std::uint32_t n = active[std::size_t(a)];
+        int i = int(n % std::uint32_t(dims.x));
+        int j = int((n / std::uint32_t(dims.x)) % std::uint32_t(dims.y));
+        int k = int(n / (std::uint32_t(dims.x) * std::uint32_t(dims.y)));
+        glm::dvec3 node(i, j, k);
+        IndexRay r;
+        double tMax = 1e300;
+        if (light.type == scene::LightType::Point) {
+          glm::dvec3 toLight = light.position - vol.nodeWorld(i, j, k);
+          tMax = glm::length(toLight);
+          if (!(tMax > 0.0)) return;
+          r = {node, (lightIndex - node) / tMax};
+        } else {
+          r = {node, lin * (-light.direction)};
+        }
+        double t0, t1;
+        if (!vol.clip(r, 0.0, tMax, &t0, &t1)) return;
+        tau[n] = float(vol.opticalDepth(r, t0, t1, PreparedVolume::stepLength(r, stepVoxels)));
+      },
+      64);
+  return tau;
+}
+
+std::vector<float> ambientVisibility(const PreparedVolume& vol, const std::vector<std::uint32_t>& active,
+                                     int directions, double stepVoxels, const RunContext& ctx) {
+  std::vector<float> vis(std::size_t(vol.nodeCount()), 0.0f);
+  const glm::dmat3 lin(vol.worldToIndex);
+  std::vector<IndexRay> dirs;
+  for (const glm::dvec3& w : fibonacciDirections(directions)) dirs.push_back({glm::dvec3(0.0), lin * w});
+  const glm::ivec3 dims = vol.dims;
+  parallelFor(
+      ctx, 0, std::int64_t(active.size()),
+      [&](std::int64_t a) {
+        std::uint32_t n = active[std::size_t(a)];
+        glm::dvec3 node(int(n % std::uint32_t(dims.x)), int((n / std::uint32_t(dims.x)) % std::uint32_t(dims.y)),
+                        int(n / (std::uint32_t(dims.x) * std::uint32_t(dims.y))));
+        double sum = 0.0;
+        for (const IndexRay& d : dirs) {
+          IndexRay r{node, d.dir};
+          double t0, t1;
+          if (!vol.clip(r, 0.0, 1e300, &t0, &t1)) {
+            sum += 1.0;
+            continue;
+          }
+          sum += std::exp(-vol.opticalDepth(r, t0, t1, PreparedVolume::stepLength(r, stepVoxels), 40.0));
+        }
+        vis[n] = float(sum / double(dirs.size()));
+      },
+      16);
+  return vis;
+}
+
+}  // namespace plume::features
