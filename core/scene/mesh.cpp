@@ -79,7 +79,9 @@ TriangleMesh loadObj(const std::filesystem::path& path) {
   TriangleMesh mesh;
   std::vector<ObjFace> faces;
   std::size_t lineNo = 0;
-  std::size_t pos = text.starts_with("\xEF\xBB\xBF") ? 3 : 0;  // UTF-8 byte-order mark
+  const bool hasBom = text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF &&
+                      static_cast<unsigned char>(text[1]) == 0xBB && static_cast<unsigned char>(text[2]) == 0xBF;
+  std::size_t pos = hasBom ? 3 : 0;  // skip a UTF-8 byte-order mark
   while (pos <= text.size()) {
     std::size_t end = text.find('\n', pos);
     if (end == std::string::npos) end = text.size();
