@@ -21,7 +21,8 @@ struct FeatureSettings {
   double nodeStepVoxels = 0.5;
   /// Step of the ambient-visibility marches, in voxels, (0, 8] (default 1).
   double ambientStepVoxels = 1.0;
-  /// Rays per pixel on a deterministic Halton (2,3) pattern, 1..256 (default 2; 1 = pixel centre).
+  /// Rays per pixel on a deterministic Halton (2,3) pattern centred on the pixel, 1..256
+  /// (default 2; 1 = the pixel centre).
   int supersamples = 2;
   /// Directions of the ambient (world light) visibility, on a Fibonacci sphere, 1..1024
   /// (default 16).

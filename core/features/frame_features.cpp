@@ -26,14 +26,21 @@ double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(
 /// σ_ε of eq. (16): the extinction of air, bounding the mean free path by 2000.
 constexpr double kSigmaEpsilon = 1.0 / 2000.0;
 
-/// What the pixel march reads at a node: σ and the products σ·φ of every feature.
+/// What the pixel march reads at a node. Scattered radiance and temperature are interpolated
+/// as values and multiplied by the interpolated σ (so active vacuum nodes next to the medium
+/// give the limiting surface its light); emission is already a coefficient per unit length.
 struct NodeSource {
   float sigma = 0.0f;
-  glm::vec3 scatter{0.0f};   ///< σ · in-scattered radiance × albedo
-  glm::vec3 emission{0.0f};  ///< emission coefficient (already per unit length)
-  float meanFreePath = 0.0f; ///< σ / (σ + σ_ε)
-  float temperature = 0.0f;  ///< σ · Kelvin
+  glm::vec3 radiance{0.0f};  ///< albedo × in-scattered radiance (eq. 10, scattering part)
+  glm::vec3 emission{0.0f};  ///< emission coefficient (Planck mode)
+  float blackbody = 0.0f;    ///< blackbody temperature, K (Cycles mode)
+  float temperature = 0.0f;  ///< Kelvin
 };
+
+/// Steps whose optical depth bound max(σ_start, σ_mid, σ_end)·Δ exceeds this are halved, so
+/// the onset of a dense medium is found to a fraction of a step (surface limit, §4.4).
+constexpr double kRefineOpticalDepth = 0.25;
+constexpr int kMaxRefineDepth = 40;
 
 /// Radical inverse in base b (Halton sequence).
 double radicalInverse(int base, int i) {
@@ -148,11 +155,12 @@ std::vector<NodeSource> buildSources(const PreparedVolume& vol, const NodeFields
   std::vector<NodeSource> src(std::size_t(vol.nodeCount()));
   const bool emit = !vol.emission.empty();
   for (std::size_t n = 0; n < src.size(); ++n) {
-    float s = vol.sigma[n];
-    src[n].sigma = s;
-    src[n].meanFreePath = float(double(s) / (double(s) + kSigmaEpsilon));
-    if (vol.hasTemperature) src[n].temperature = s * vol.temperature[n];
-    if (emit) src[n].emission = vol.emission[n];
+    src[n].sigma = vol.sigma[n];
+    if (vol.hasTemperature) src[n].temperature = vol.temperature[n];
+    if (!vol.blackbodyTemperature.empty())
+      src[n].blackbody = vol.blackbodyTemperature[n];
+    else if (emit)
+      src[n].emission = vol.emission[n];
   }
   const glm::ivec3 dims = vol.dims;
   parallelFor(
@@ -173,7 +181,7 @@ std::vector<NodeSource> buildSources(const PreparedVolume& vol, const NodeFields
           in += inc.radiance * phase * std::exp(-double(nodes.lightDepth[l][n]));
         }
         if (!nodes.ambientVisibility.empty()) in += lights.ambient * double(nodes.ambientVisibility[n]);
-        src[n].scatter = glm::vec3(double(vol.sigma[n]) * glm::dvec3(vol.albedoAt(n)) * in);
+        src[n].radiance = glm::vec3(glm::dvec3(vol.albedoAt(n)) * in);
       },
       64);
   return src;
@@ -242,8 +250,7 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
     t = Clock::now();
     nodes->cameraDepth = cameraOpticalDepth(*vol, camPos, settings.nodeStepVoxels, ctx);
     out.timings.cameraDepth = secondsSince(t);
-    for (std::size_t n = 0; n < vol->sigma.size(); ++n)
-      if (vol->sigma[n] > 0.0f) nodes->active.push_back(std::uint32_t(n));
+    nodes->active = activeNodes(*vol);
 
     ctx.report(0.2, "shadows");
     t = Clock::now();
@@ -287,8 +294,16 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
 
   const int spp = settings.supersamples;
   std::vector<glm::dvec2> offsets(std::size_t(spp), glm::dvec2(0.5));
-  if (spp > 1)
-    for (int s = 0; s < spp; ++s) offsets[std::size_t(s)] = {radicalInverse(2, s + 1), radicalInverse(3, s + 1)};
+  if (spp > 1) {
+    // Halton (2,3) points shifted so that their mean is the pixel centre (an unshifted prefix
+    // is biased off-centre for small counts, e.g. (0.375, 0.5) for two points).
+    glm::dvec2 mean(0.0);
+    for (int s = 0; s < spp; ++s) {
+      offsets[std::size_t(s)] = {radicalInverse(2, s + 1), radicalInverse(3, s + 1)};
+      mean += offsets[std::size_t(s)] / double(spp);
+    }
+    for (glm::dvec2& o : offsets) o += glm::dvec2(0.5) - mean;
+  }
   const double term = settings.terminationTransmittance;
   const double step = settings.stepVoxels;
 
@@ -309,36 +324,55 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
       if (vol->clip(r, 0.0, tEnd, &ta, &tb)) {
         const double dt = PreparedVolume::stepLength(r, step);
         const glm::ivec3 dims = vol->dims;
-        marchSteps(*vol, vol->macroActive, r, ta, tb, dt, [&](const glm::dvec3& p, double len) {
-          float s = 0.0f, m = 0.0f, c = 0.0f;
-          glm::vec3 q(0.0f);
+        const double minLen = dt * 1e-12;
+        const bool cycles = !vol->blackbodyTemperature.empty();
+        // One piece [s0, s1] of a step with σ at its ends known; returns false when the ray
+        // terminates. Pieces whose optical depth bound is large are halved (dense onsets).
+        auto piece = [&](auto&& self, double s0, double s1, double sig0, double sig1, int depth) -> bool {
+          const double len = s1 - s0;
+          const double mid = 0.5 * (s0 + s1);
+          const glm::dvec3 p = r.origin + mid * r.dir;
+          NodeSource v;
           forTrilinear(dims, p, [&](std::size_t n, float w) {
             const NodeSource& ns = src[n];
-            s += w * ns.sigma;
-            q += w * (ns.scatter + ns.emission);
-            m += w * ns.meanFreePath;
-            c += w * ns.temperature;
+            v.sigma += w * ns.sigma;
+            v.radiance += w * ns.radiance;
+            v.emission += w * ns.emission;
+            v.blackbody += w * ns.blackbody;
+            v.temperature += w * ns.temperature;
           });
-          double dtau = double(s) * len;
-          double a = s > 0.0f ? -std::expm1(-dtau) / double(s) : len;
-          double w = T * a;
-          rs.rgb += w * glm::dvec3(q);
-          rs.meanFreePath += w * m;
-          rs.temperature += w * c;
+          const double s = v.sigma;
+          if (std::max({sig0, s, sig1}) * len > kRefineOpticalDepth && depth < kMaxRefineDepth && len > minLen) {
+            if (!self(self, s0, mid, sig0, s, depth + 1)) return false;
+            return self(self, mid, s1, s, sig1, depth + 1);
+          }
+          if (cycles && v.blackbody > 0.0f) v.emission = glm::vec3(cyclesBlackbodyEmission(v.blackbody, vol->blackbodyIntensity));
+          const double dtau = s * len;
+          const double absorbed = -std::expm1(-dtau);           // 1 − exp(−σΔ)
+          const double perSigma = s > 0.0 ? absorbed / s : len;  // (1 − exp(−σΔ)) / σ
+          rs.rgb += T * (absorbed * glm::dvec3(v.radiance) + perSigma * glm::dvec3(v.emission));
+          rs.meanFreePath += T * absorbed / (s + kSigmaEpsilon);
+          rs.temperature += T * absorbed * double(v.temperature);
           tau += dtau;
           T = std::exp(-tau);
           if (T < term) {
-            if (s > 0.0f) {
-              double rem = T / double(s);
-              rs.rgb += rem * glm::dvec3(q);
-              rs.meanFreePath += rem * m;
-              rs.temperature += rem * c;
-            }
+            // The rest of the ray (weight T) takes this sample's values: eq. (7) stays 1.
+            rs.rgb += T * (glm::dvec3(v.radiance) + (s > 0.0 ? glm::dvec3(v.emission) / s : glm::dvec3(0.0)));
+            rs.meanFreePath += T / (s + kSigmaEpsilon);
+            rs.temperature += T * double(v.temperature);
             T = 0.0;
             terminated = true;
             return false;
           }
           return true;
+        };
+        double prevEnd = -1.0, prevSigma = 0.0;
+        marchSteps(*vol, vol->macroActive, r, ta, tb, dt, [&](double s0, double s1, const glm::dvec3&) {
+          double sig0 = s0 == prevEnd ? prevSigma : double(vol->sampleSigma(r.origin + s0 * r.dir));
+          double sig1 = double(vol->sampleSigma(r.origin + s1 * r.dir));
+          prevEnd = s1;
+          prevSigma = sig1;
+          return piece(piece, s0, s1, sig0, sig1, 0);
         });
       }
     }

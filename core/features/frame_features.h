@@ -6,15 +6,21 @@
 /// transmittance of the pixel ray itself. Discretisation: midpoint steps of `stepVoxels`; in a
 /// step of length Δ with extinction σ the free-path weight is T_start·(1 − exp(−σΔ)), exact
 /// for piecewise-constant σ, so the weights and T(D) sum to 1 (eq. 7) and as σ → ∞ all weight
-/// lands on the first non-vacuum step (p_fp → δ at the limiting surface, §4.4). Node fields are
-/// interpolated as products σ_n·φ_n and divided by the interpolated σ (product-then-interpolate,
-/// spec §4.3). A ray whose transmittance drops below `terminationTransmittance` stops and hands
-/// its remaining weight to the last sample.
+/// lands on the first non-vacuum step (p_fp → δ at the limiting surface, §4.4); steps whose
+/// optical depth is large are halved (up to 40 times) so the onset is located to a small
+/// fraction of a step. φ is interpolated at the sample and multiplied by the interpolated σ
+/// (interpolate-then-multiply, spec §4.3's second flavour): the released code's
+/// product-then-interpolate gives a self-shadowed limit (nodes inside a dense medium see no
+/// light) instead of the lit surface; here the vacuum nodes next to the medium carry the light
+/// of the limiting surface. A ray whose transmittance drops below `terminationTransmittance`
+/// stops and hands its remaining weight to the last sample.
 ///
 /// Channels (W×H floats, row 0 at the top):
 ///   intensity_r/g/b  single scattering (eqs. 9–10): Σ_l T_l ρ(μ) radiance_l α + ambient
-///                    visibility × ambient radiance × α, plus emission; surfaces add
-///                    T(D)·(albedo/π · Σ_l E_l (N·L) · shadow + albedo · ambient)
+///                    visibility × ambient radiance × α (a uniform radiance; the phase function
+///                    integrates to 1), plus emission; surfaces add
+///                    T(D)·(albedo/π · Σ_l E_l (N·L) · shadow + albedo · ambient). Background
+///                    radiance is not included (composite background × transmittance).
 ///   intensity_l, intensity_astar, intensity_bstar  CIE L*a*b* of the linear intensity
 ///   intensity_l_tonemapped  tone-mapped lightness (learning stage's operator)
 ///   transmittance    mean over the pixel's rays of exp(−τ) to the exit or surface, a ray that

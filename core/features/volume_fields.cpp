@@ -182,9 +182,12 @@ PreparedVolume prepareVolume(const scene::Scene& scene, const scene::VolumeFrame
     if (const scene::DenseGrid* eg = frame.find(m.emissionChannel)) {
       std::vector<float> ch = onLattice(v, *eg, *density, m.emissionChannel, frame.frame);
       v.emission.resize(count);
+      v.blackbodyTemperature.resize(count);
+      v.blackbodyIntensity = m.emissionScale;
       for (std::size_t n = 0; n < count; ++n) {
         double x = ch[n];
         double kelvin = x > m.emissionThreshold ? m.blackbodyOffset + m.blackbodyScale * x : 0.0;
+        v.blackbodyTemperature[n] = float(std::clamp(kelvin, 0.0, 1e6));
         v.emission[n] = glm::vec3(cyclesBlackbodyEmission(kelvin, m.emissionScale));
       }
     }
@@ -192,7 +195,10 @@ PreparedVolume prepareVolume(const scene::Scene& scene, const scene::VolumeFrame
   if (!v.emission.empty()) {
     bool any = false;
     for (const glm::vec3& e : v.emission) any = any || e.x > 0.0f || e.y > 0.0f || e.z > 0.0f;
-    if (!any) v.emission.clear();
+    if (!any) {
+      v.emission.clear();
+      v.blackbodyTemperature.clear();
+    }
   }
   buildMacroGrids(v);
   return v;

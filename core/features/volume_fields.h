@@ -43,7 +43,12 @@ struct PreparedVolume {
   std::vector<float> sigma;        ///< extinction per world unit at nodes, ≥ 0, finite
   std::vector<glm::vec3> albedo;   ///< per node; empty: `constantAlbedo` everywhere
   glm::vec3 constantAlbedo{0.9f};
-  std::vector<glm::vec3> emission; ///< emission coefficient (radiance per unit length); empty: none
+  std::vector<glm::vec3> emission; ///< emission coefficient (radiance per unit length) at nodes; empty: none
+  /// Cycles blackbody mode: blackbody temperature (K) at nodes, 0 at or below the threshold.
+  /// Cycles interpolates this temperature and evaluates the emission at the sample point, so
+  /// the march does too (interpolating C⁴ instead overestimates flame edges). Empty otherwise.
+  std::vector<float> blackbodyTemperature;
+  double blackbodyIntensity = 1.0;  ///< Principled Volume's blackbody intensity (emissionScale)
   std::vector<float> temperature;  ///< Kelvin at nodes; empty when the frame has no temperature
   bool hasTemperature = false;
 
