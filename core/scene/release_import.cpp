@@ -285,22 +285,7 @@ std::filesystem::path expandPattern(const std::string& pattern, int frame) {
 }
 
 GridInfo describeGrid(const std::string& name, const std::string& channelName, const DenseGrid& g) {
-  GridInfo info;
-  info.name = name;
-  info.channel = channelName;
-  info.type = "float";
-  info.gridClass = "fog volume";
-  info.storage = "float32, HDF5";
-  info.indexMin = glm::ivec3(0);
-  info.indexMax = g.dims() - 1;
-  info.worldBounds = g.worldBounds();
-  info.voxelSize = g.voxelSize();
-  const ValueRange r = g.range();
-  info.min = r.min;
-  info.max = r.max;
-  info.nonFinite = r.nonFinite;
-  info.activeVoxels = g.voxelCount();
-  return info;
+  return describeDenseGrid(name, channelName, g, "fog volume", "float32, HDF5");
 }
 
 class ReleaseVolumeSequence final : public VolumeSource {

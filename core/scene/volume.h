@@ -68,6 +68,11 @@ struct GridInfo {
   std::int64_t nonFinite = 0;
 };
 
+/// Describes a dense grid for `info`: voxels whose value differs from the background count as
+/// active (their index box and world box, finite min/max over them, non-finite count).
+GridInfo describeDenseGrid(const std::string& name, const std::string& channel, const DenseGrid& grid,
+                           const std::string& gridClass, const std::string& storage);
+
 /// Produces volume frames. Implementations are thread-safe for concurrent load() calls.
 class VolumeSource {
  public:

@@ -236,22 +236,8 @@ class BallSource final : public VolumeSource {
 
   std::vector<GridInfo> inspect(int frame, const RunContext& ctx) const override {
     VolumeFrame f = load(frame, ctx);
-    const DenseGrid& g = f.scalars.at(channel::kDensity);
-    GridInfo info;
-    info.name = info.channel = channel::kDensity;
-    info.type = "float";
-    info.gridClass = "fog volume";
-    info.storage = "analytic";
-    info.indexMin = glm::ivec3(0);
-    info.indexMax = g.dims() - 1;
-    info.worldBounds = g.worldBounds();
-    info.voxelSize = g.voxelSize();
-    ValueRange r = g.range();
-    info.min = r.min;
-    info.max = r.max;
-    info.nonFinite = r.nonFinite;
-    for (float v : g.data()) info.activeVoxels += v != 0.0f;
-    return {info};
+    return {describeDenseGrid(channel::kDensity, channel::kDensity, f.scalars.at(channel::kDensity), "fog volume",
+                              "analytic")};
   }
 
  private:

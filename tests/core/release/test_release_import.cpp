@@ -14,7 +14,10 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "scene/release_import.h"
+#include "scene/scene.h"
 #include "support/test_support.h"
 #include "util/error.h"
 
@@ -383,4 +386,39 @@ TEST_CASE("release volume sequence: density, temperature units and velocity axes
   partial.densityPattern = opt.densityPattern;
   partial.velocityPattern[0] = opt.velocityPattern[0];
   CHECK_THROWS_AS(plume::scene::makeReleaseVolumeSequence(partial), InputError);
+}
+
+TEST_CASE("a scene file reads the release layout: camera and light sequences and HDF5 volumes") {
+  TempDir tmp;
+  // Two frames of a 4×3×2 density in GL axes, cell size 0.5, the camera orbiting a little.
+  glm::dmat4 indexToWorld = blenderFromGl();
+  indexToWorld = glm::scale(indexToWorld, glm::dvec3(0.5));
+  for (int f = 1; f <= 2; ++f) {
+    DenseGrid g({4, 3, 2}, indexToWorld, 0.0f);
+    for (float& v : g.data()) v = 0.25f * float(f);
+    plume::scene::writeReleaseVolume(tmp / fmt::format("volume/density_{:03d}.h5", f), g);
+    plume::test::writeFile(tmp / fmt::format("camera/camera_{:03d}.json", f),
+                           releaseCamera({10.0 + f, -50.0, 5.0}, {-0.2, 1.0, -0.1}, 36.0, 36.0).dump());
+    plume::test::writeFile(tmp / fmt::format("light/light_{:03d}.json", f),
+                           fmt::format(R"({{"lights": [{{"location": [-500, -500, {}], "power": 1.9}}]}})", 600 + f));
+  }
+  plume::test::writeFile(tmp / "scene.json", R"({
+    "plume_scene": 1, "frames": {"start": 1, "end": 2, "fps": 24},
+    "volume": {"type": "release_hdf5", "density": "volume/density_%03d.h5"},
+    "medium": {"extinction_scale": 0.3, "albedo": 0.9},
+    "camera": {"width": 512, "height": 512, "release_files": "camera/camera_%03d.json",
+               "first_frame": 1, "last_frame": 2},
+    "release_lights": {"files": "light/light_%03d.json", "colors": [[1.5, 1.04, 0.34]]}
+  })");
+  plume::scene::Scene s = plume::scene::openScene((tmp / "scene.json").string(), {});
+  CHECK(s.frameCount() == 2);
+  checkVec(s.camera.at(2).position(), {12.0, -50.0, 5.0}, 1e-9);
+  checkVec(s.camera.at(1).forward(), glm::normalize(glm::dvec3(-0.2, 1.0, -0.1)), 1e-9);
+  REQUIRE(s.lights.size() == 1);
+  CHECK(s.lights[0].animated());
+  checkVec(s.lights[0].at(2).position, {-500, -500, 602}, 1e-12);
+  checkVec(s.lights[0].at(1).radiance(), glm::dvec3(1.5, 1.04, 0.34) * 1.9, 1e-12);
+  plume::scene::VolumeFrame v = s.volume->load(2, {});
+  REQUIRE(v.find("density"));
+  CHECK(v.find("density")->range().max == doctest::Approx(0.5));
 }
