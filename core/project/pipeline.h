@@ -1,6 +1,7 @@
 #pragma once
 /// The end-to-end driver behind `plume-cli run`: performs every pipeline stage Plume has and
-/// reports, honestly, the stages not yet available (no placeholder output is ever written).
+/// reports, honestly, the stages not yet available (nothing is written for a stage that does
+/// not exist yet).
 #include <filesystem>
 #include <string>
 #include <vector>

@@ -73,6 +73,11 @@ struct GridInfo {
 GridInfo describeDenseGrid(const std::string& name, const std::string& channel, const DenseGrid& grid,
                            const std::string& gridClass, const std::string& storage);
 
+/// The same for a vector grid: min/max are of the vector length, minVec/maxVec per component;
+/// non-zero vectors count as active.
+GridInfo describeVectorGrid(const std::string& name, const std::string& channel, const VectorGrid& grid,
+                            const std::string& gridClass, const std::string& storage);
+
 /// Produces volume frames. Implementations are thread-safe for concurrent load() calls.
 class VolumeSource {
  public:

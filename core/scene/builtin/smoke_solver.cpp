@@ -68,48 +68,7 @@ GridInfo describeGrid(const std::string& name, const DenseGrid& g, const char* g
 }
 
 GridInfo describeVelocity(const VectorGrid& v) {
-  GridInfo info = describeGrid(channel::kVelocity, v.x, "unknown");
-  info.type = "vec3";
-  info.min = info.max = 0.0;
-  info.activeVoxels = info.nonFinite = 0;
-  info.indexMin = glm::ivec3(0);
-  info.indexMax = glm::ivec3(-1);
-  info.worldBounds = Box3{};
-  bool any = false;
-  const glm::ivec3 n = v.dims();
-  for (int k = 0; k < n.z; ++k)
-    for (int j = 0; j < n.y; ++j)
-      for (int i = 0; i < n.x; ++i) {
-        const glm::dvec3 u = v.at(i, j, k);
-        if (!std::isfinite(u.x) || !std::isfinite(u.y) || !std::isfinite(u.z)) {
-          ++info.nonFinite;
-          continue;
-        }
-        if (u == glm::dvec3(0.0)) continue;
-        const double speed = glm::length(u);
-        if (!any) {
-          info.minVec = info.maxVec = u;
-          info.min = info.max = speed;
-          info.indexMin = info.indexMax = glm::ivec3(i, j, k);
-          any = true;
-        }
-        info.minVec = glm::min(info.minVec, u);
-        info.maxVec = glm::max(info.maxVec, u);
-        info.min = std::min(info.min, speed);
-        info.max = std::max(info.max, speed);
-        info.indexMin = glm::min(info.indexMin, glm::ivec3(i, j, k));
-        info.indexMax = glm::max(info.indexMax, glm::ivec3(i, j, k));
-        ++info.activeVoxels;
-      }
-  if (any) {
-    for (int c = 0; c < 8; ++c) {
-      const glm::dvec3 corner((c & 1) ? info.indexMax.x + 0.5 : info.indexMin.x - 0.5,
-                              (c & 2) ? info.indexMax.y + 0.5 : info.indexMin.y - 0.5,
-                              (c & 4) ? info.indexMax.z + 0.5 : info.indexMin.z - 0.5);
-      info.worldBounds.extend(glm::dvec3(v.x.indexToWorld() * glm::dvec4(corner, 1.0)));
-    }
-  }
-  return info;
+  return describeVectorGrid(channel::kVelocity, channel::kVelocity, v, "unknown", "plume solver cache");
 }
 
 class SmokeSource final : public VolumeSource {
