@@ -1,0 +1,164 @@
+#include "features/feature_io.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "util/fs.h"
+#include "util/image.h"
+
+namespace plume::features {
+namespace {
+
+using json::Json;
+
+/// Piecewise-linear colour map through evenly spaced control colours.
+glm::dvec3 lookup(const std::vector<glm::dvec3>& stops, double t) {
+  t = std::clamp(t, 0.0, 1.0) * double(stops.size() - 1);
+  std::size_t i = std::min(stops.size() - 2, std::size_t(t));
+  double f = t - double(i);
+  return stops[i] * (1.0 - f) + stops[i + 1] * f;
+}
+
+/// Perceptually ordered sequential map (dark blue → teal → yellow, after viridis).
+const std::vector<glm::dvec3> kSequential = {{0.267, 0.005, 0.329}, {0.229, 0.322, 0.546}, {0.128, 0.567, 0.551},
+                                             {0.369, 0.789, 0.383}, {0.993, 0.906, 0.144}};
+/// Diverging map (blue ← white → red) for signed channels.
+const std::vector<glm::dvec3> kDiverging = {{0.230, 0.299, 0.754}, {0.706, 0.796, 0.965}, {0.865, 0.865, 0.865},
+                                            {0.957, 0.733, 0.620}, {0.706, 0.016, 0.150}};
+
+double percentile(std::vector<float> v, double q) {
+  if (v.empty()) return 0.0;
+  std::size_t k = std::min(v.size() - 1, std::size_t(q * double(v.size() - 1) + 0.5));
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+  return v[k];
+}
+
+/// Finite values of a channel inside the mask (everything when the frame has no mask or the
+/// mask is empty).
+std::vector<float> maskedValues(const FrameFeatures& f, const std::vector<float>& values) {
+  std::vector<float> out;
+  const std::vector<float>* mask = f.has("mask") ? &f.channel("mask") : nullptr;
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (std::isfinite(values[i]) && (!mask || (*mask)[i] > 0.5f)) out.push_back(values[i]);
+  if (out.empty())
+    for (float v : values)
+      if (std::isfinite(v)) out.push_back(v);
+  return out;
+}
+
+}  // namespace
+
+std::filesystem::path featureImagePath(const std::filesystem::path& dir, int frame) {
+  return dir / fmt::format("features_{:04d}.exr", frame);
+}
+
+std::filesystem::path featureMetadataPath(const std::filesystem::path& dir, int frame) {
+  return dir / fmt::format("features_{:04d}.json", frame);
+}
+
+void writeFeatureFrame(const std::filesystem::path& dir, const FrameFeatures& f, const Json& metadata) {
+  if (f.channels.empty()) throw InternalError(fmt::format("frame {} has no feature channels", f.frame));
+  Image img(f.width, f.height, int(f.channels.size()));
+  int c = 0;
+  for (const auto& [name, values] : f.channels) {
+    if (values.size() != std::size_t(f.width) * f.height)
+      throw InternalError(fmt::format("feature channel '{}' has {} values for {}×{}", name, values.size(), f.width, f.height));
+    img.channelNames.push_back(name);
+    for (std::size_t i = 0; i < values.size(); ++i) img.pixels[i * img.channels + c] = values[i];
+    ++c;
+  }
+  writeImage(featureImagePath(dir, f.frame), img, false, true);
+  Json meta = metadata;
+  meta["frame"] = f.frame;
+  meta["width"] = f.width;
+  meta["height"] = f.height;
+  meta["channels"] = img.channelNames;
+  meta["timings_s"] = {{"load", f.timings.load},           {"prepare", f.timings.prepare},
+                       {"camera_depth", f.timings.cameraDepth}, {"shadows", f.timings.shadows},
+                       {"ambient", f.timings.ambient},     {"sources", f.timings.sources},
+                       {"surfaces", f.timings.surfaces},   {"march", f.timings.march},
+                       {"total", f.timings.total}};
+  fs::writeTextAtomically(featureMetadataPath(dir, f.frame), meta.dump(1));
+}
+
+FrameFeatures readFeatureFrame(const std::filesystem::path& dir, int frame, Json* metadata) {
+  std::filesystem::path exr = featureImagePath(dir, frame);
+  Image img = readImage(exr);
+  Json meta = json::parseFile(featureMetadataPath(dir, frame));
+  if (std::size_t(img.channels) != img.channelNames.size())
+    throw InputError("feature image has unnamed channels", {.file = exr.string(), .frame = frame});
+  FrameFeatures f;
+  f.frame = frame;
+  f.width = img.width;
+  f.height = img.height;
+  for (int c = 0; c < img.channels; ++c) {
+    std::vector<float>& v = f.channels[img.channelNames[c]];
+    v.resize(std::size_t(img.width) * img.height);
+    for (std::size_t i = 0; i < v.size(); ++i) v[i] = img.pixels[i * img.channels + c];
+  }
+  if (meta.value("width", 0) != f.width || meta.value("height", 0) != f.height)
+    throw InputError("feature metadata does not match the image size", {.file = featureMetadataPath(dir, frame).string(), .frame = frame});
+  if (metadata) *metadata = std::move(meta);
+  return f;
+}
+
+ColorMap colorMapFor(const std::string& channel) {
+  for (const char* signedPrefix : {"apparent_normal", "gaussian_curvature", "mean_curvature", "apparent_relative_velocity_u",
+                                   "apparent_relative_velocity_v", "silhouette_distance", "intensity_astar", "intensity_bstar"})
+    if (channel.rfind(signedPrefix, 0) == 0) return ColorMap::Diverging;
+  return ColorMap::Sequential;
+}
+
+Image previewChannel(const FrameFeatures& f, const std::string& channel) {
+  const std::vector<float>& values = f.channel(channel);
+  std::vector<float> inside = maskedValues(f, values);
+  const ColorMap map = colorMapFor(channel);
+  double lo = percentile(inside, 0.01), hi = percentile(inside, 0.99);
+  if (map == ColorMap::Diverging) {
+    double m = std::max(std::abs(lo), std::abs(hi));
+    lo = -m;
+    hi = m;
+  }
+  const double span = hi > lo ? hi - lo : 1.0;
+  Image img(f.width, f.height, 3);
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    double v = std::isfinite(values[i]) ? values[i] : lo;
+    glm::dvec3 c = lookup(map == ColorMap::Diverging ? kDiverging : kSequential, (v - lo) / span);
+    for (int k = 0; k < 3; ++k) img.pixels[i * 3 + k] = float(c[k]);
+  }
+  return img;
+}
+
+Image previewIntensity(const FrameFeatures& f) {
+  const auto& r = f.channel("intensity_r");
+  const auto& g = f.channel("intensity_g");
+  const auto& b = f.channel("intensity_b");
+  std::vector<float> lum(r.size());
+  for (std::size_t i = 0; i < r.size(); ++i) lum[i] = 0.2126f * r[i] + 0.7152f * g[i] + 0.0722f * b[i];
+  double white = percentile(maskedValues(f, lum), 0.99);
+  double exposure = white > 0.0 ? 1.0 / white : 1.0;
+  Image img(f.width, f.height, 3);
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const float rgb[3] = {r[i], g[i], b[i]};
+    for (int k = 0; k < 3; ++k) {
+      double x = std::max(0.0, double(rgb[k]) * exposure * 2.0);
+      img.pixels[i * 3 + k] = linearToSrgb(float(x / (1.0 + x)));
+    }
+  }
+  return img;
+}
+
+std::vector<std::filesystem::path> writeFeaturePreviews(const std::filesystem::path& dir, const FrameFeatures& f) {
+  std::vector<std::filesystem::path> out;
+  if (f.has("intensity_r") && f.has("intensity_g") && f.has("intensity_b")) {
+    out.push_back(dir / fmt::format("preview_intensity_{:04d}.png", f.frame));
+    writeImage(out.back(), previewIntensity(f));
+  }
+  for (const auto& [name, values] : f.channels) {
+    out.push_back(dir / fmt::format("preview_{}_{:04d}.png", name, f.frame));
+    writeImage(out.back(), previewChannel(f, name));
+  }
+  return out;
+}
+
+}  // namespace plume::features

@@ -1,0 +1,42 @@
+#pragma once
+/// The feature cache on disk and the feature views: one multi-channel EXR per frame with named
+/// channels (32-bit float, linear, row 0 at the top) plus a JSON sidecar with the metadata, and
+/// colour-mapped PNG previews of each channel (the "feature views" the app paints over).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "features/frame_features.h"
+#include "util/image.h"
+#include "util/json_reader.h"
+
+namespace plume::features {
+
+/// File names of a frame in a feature folder: features_0042.exr / .json.
+std::filesystem::path featureImagePath(const std::filesystem::path& dir, int frame);
+std::filesystem::path featureMetadataPath(const std::filesystem::path& dir, int frame);
+
+/// Writes the frame's channels (sorted by name) as one EXR and `metadata` plus the frame's
+/// size, channel list and stage timings as the JSON sidecar. Both atomically.
+void writeFeatureFrame(const std::filesystem::path& dir, const FrameFeatures& features, const json::Json& metadata);
+
+/// Reads a frame written by writeFeatureFrame (channels and size; node fields are not stored).
+/// Throws InputError naming the file when it is missing, unreadable or inconsistent.
+FrameFeatures readFeatureFrame(const std::filesystem::path& dir, int frame, json::Json* metadata = nullptr);
+
+/// How a channel is shown: signed channels (normals, curvatures, velocities, silhouette
+/// distance) on a diverging map symmetric about 0, the others on a sequential map, both over
+/// robust ranges (the 1st–99th percentile of the finite values inside the mask).
+enum class ColorMap { Sequential, Diverging };
+ColorMap colorMapFor(const std::string& channel);
+
+/// An RGB preview of one channel (values in [0,1], sRGB-ready), W×H×3.
+Image previewChannel(const FrameFeatures& features, const std::string& channel);
+/// The intensity channels tone-mapped (x/(1+x) on the exposure-normalised radiance) to sRGB.
+Image previewIntensity(const FrameFeatures& features);
+
+/// Writes preview_<channel>_NNNN.png for every channel and preview_intensity_NNNN.png.
+/// Returns the written paths.
+std::vector<std::filesystem::path> writeFeaturePreviews(const std::filesystem::path& dir, const FrameFeatures& features);
+
+}  // namespace plume::features
