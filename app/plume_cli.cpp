@@ -7,6 +7,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "features/feature_catalog.h"
+#include "features/feature_run.h"
 #include "project/pipeline.h"
 #include "scene/builtin/builtin_scenes.h"
 #include "scene/scene.h"
@@ -147,6 +149,41 @@ int cmdRun(const Globals& g, const std::string& spec, const std::string& out, co
   return 0;
 }
 
+int cmdFeatures(const Globals& g, const std::string& spec, const std::string& frames, const std::string& quality,
+                const std::string& out, bool preview, bool list, int width) {
+  ProgressPrinter progress(!g.quiet);
+  plume::RunContext ctx = makeContext(g, progress);
+  plume::scene::Scene scene = plume::scene::openScene(spec, ctx);
+  if (list) {
+    Json entries = Json::array();
+    std::string text = fmt::format("feature channels of {}\n", spec);
+    for (const auto& c : plume::features::featureCatalog(scene)) {
+      entries.push_back({{"channel", c.name}, {"paper", c.paper}, {"meaning", c.meaning}, {"yielded", c.yielded},
+                         {"reason", c.reason}});
+      text += fmt::format("  {} {:<32} {:<14} {} ({})\n", c.yielded ? "yes" : " no", c.name, c.paper, c.meaning, c.reason);
+    }
+    emit(g, {{"scene", spec}, {"channels", entries}}, text);
+    return 0;
+  }
+  plume::features::FeatureRunOptions o;
+  o.preset = quality;
+  o.settings = plume::features::presetSettings(quality);
+  if (width > 0) o.settings.width = width;
+  o.frames = frames.empty() ? plume::FrameRange{scene.frameStart, scene.frameEnd, 1}.frames()
+                            : plume::parseFrameRange(frames).frames();
+  o.outDir = out;
+  o.previews = preview;
+  Json summary = plume::features::computeFeatureSequence(scene, o, ctx);
+  std::string text = fmt::format("features of {} ({} preset): {} frame(s), {:.2f} s/frame, {}\n", spec, quality,
+                                 summary["frames"].size(), summary["seconds_per_frame"].get<double>(),
+                                 summary["all_finite"].get<bool>() ? "all finite" : "NON-FINITE VALUES");
+  for (const auto& [name, c] : summary["channels"].items())
+    text += fmt::format("  {:<32} [{:.4g}, {:.4g}]\n", name, c["min"].get<double>(), c["max"].get<double>());
+  if (!out.empty()) text += fmt::format("  wrote {}\n", out);
+  emit(g, summary, text);
+  return summary["all_finite"].get<bool>() ? 0 : 4;
+}
+
 int cmdBuiltins(const Globals& g) {
   Json list = Json::array();
   std::string text;
@@ -197,9 +234,21 @@ int main(int argc, char** argv) {
   run->add_option("--out", out, "output folder (default plume-out)");
   run->add_option("--frames", frames, "A:B[:S] (default: all)");
 
+  std::string quality = "standard";
+  bool preview = false, listChannels = false;
+  int featureWidth = 0;
+  auto* feat = app.add_subcommand("features", "feature channels per frame (paper §4–5) as EXR, with previews");
+  feat->add_option("SCENE", scene)->required();
+  feat->add_option("--frames", frames, "A:B[:S] (default: all)");
+  feat->add_option("--quality", quality, "draft | standard | reference")->check(CLI::IsMember({"draft", "standard", "reference"}));
+  feat->add_option("--out", out, "feature folder (features_NNNN.exr + .json)");
+  feat->add_option("--width", featureWidth, "output width in pixels (default: the preset's)");
+  feat->add_flag("--preview", preview, "also write colour-mapped PNGs of every channel");
+  feat->add_flag("--list", listChannels, "list the channels this scene yields and why, compute nothing");
+
   auto* builtins = app.add_subcommand("builtins", "list the builtin scenes and their options");
 
-  for (CLI::App* sub : {info, exp, imp, run, builtins}) {
+  for (CLI::App* sub : {info, exp, imp, run, feat, builtins}) {
     sub->add_option("--threads", g.threads, "worker threads (0 = all)")->check(CLI::NonNegativeNumber);
     sub->add_option("--seed", g.seed, "random seed");
     sub->add_flag("--json", g.json, "print one JSON summary on stdout");
@@ -219,6 +268,8 @@ int main(int argc, char** argv) {
     if (*exp) return cmdExport(g, scene, dir, frames, half);
     if (*imp) return cmdImport(g, input, output);
     if (*run) return cmdRun(g, scene, out, frames);
+    if (*feat) return cmdFeatures(g, scene, frames, quality, *feat->get_option("--out") ? out : std::string(), preview,
+                                  listChannels, featureWidth);
     if (*builtins) return cmdBuiltins(g);
   } catch (const plume::Error& e) {
     std::fprintf(stderr, "\nplume-cli: error: %s\n", e.what());

@@ -144,3 +144,25 @@ TEST_CASE("unknown keys, wrong types and degenerate cameras exit 3 naming the ke
   CHECK(r.exitCode == 3);
   CHECK(r.err.find("/camera") != std::string::npos);
 }
+
+TEST_CASE("features writes finite channels, previews and lists what a scene yields") {
+  TempDir dir;
+  auto r = runCli("features 'builtin:sphere?res=16&frames=2' --frames 1:2 --quality draft --width 32 --preview --json -q --out '" +
+                  dir.path().string() + "'");
+  REQUIRE(r.exitCode == 0);
+  Json j = Json::parse(r.out);
+  CHECK(j["all_finite"] == true);
+  CHECK(j["frames"].size() == 2);
+  CHECK(std::filesystem::exists(dir / "features_0002.exr"));
+  CHECK(std::filesystem::exists(dir / "features_0002.json"));
+  CHECK(std::filesystem::exists(dir / "preview_intensity_0001.png"));
+  CHECK_FALSE(j["channels"].contains("temperature"));
+  r = runCli("features --list 'builtin:rising-smoke?res=16&frames=3' --json -q");
+  REQUIRE(r.exitCode == 0);
+  Json list = Json::parse(r.out);
+  int yielded = 0;
+  for (const auto& c : list["channels"])
+    if (c["channel"] == "temperature" || c["channel"] == "apparent_relative_velocity_u") yielded += c["yielded"].get<bool>();
+  CHECK(yielded == 2);
+  CHECK(runCli("features 'builtin:sphere?res=16' --quality ultra -q").exitCode == 2);
+}

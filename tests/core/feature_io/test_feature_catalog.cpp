@@ -1,0 +1,43 @@
+// The catalog `features --list` prints is what the engine computes, scene by scene.
+#include <doctest/doctest.h>
+
+#include <set>
+
+#include "features/feature_catalog.h"
+#include "features/frame_features.h"
+#include "scene/scene.h"
+
+using namespace plume;
+
+namespace {
+
+void checkCatalogMatchesEngine(const std::string& spec, int frame) {
+  INFO(spec);
+  scene::Scene s = scene::openScene(spec, {});
+  features::FeatureSettings settings = features::presetSettings("draft");
+  settings.width = 24;
+  features::FrameFeatures f = features::computeFrameFeatures(s, frame, settings, {});
+  std::set<std::string> computed, listed;
+  for (const auto& [name, values] : f.channels) computed.insert(name);
+  for (const auto& c : features::featureCatalog(s))
+    if (c.yielded) listed.insert(c.name);
+  CHECK(computed == listed);
+}
+
+}  // namespace
+
+TEST_CASE("a static ball yields no temperature and no velocity channels") {
+  scene::Scene s = scene::openScene("builtin:sphere?res=16", {});
+  for (const auto& c : features::featureCatalog(s)) {
+    if (c.name == "temperature" || c.name.rfind("apparent_relative_velocity", 0) == 0) {
+      CHECK_FALSE(c.yielded);
+      CHECK_FALSE(c.reason.empty());
+    }
+  }
+  checkCatalogMatchesEngine("builtin:sphere?res=16", 1);
+}
+
+TEST_CASE("simulated smoke yields temperature and velocity; surfaces alone yield no medium-only channel") {
+  checkCatalogMatchesEngine("builtin:rising-smoke?res=16&frames=3", 2);
+  checkCatalogMatchesEngine("builtin:surface?frames=3", 2);
+}
