@@ -140,9 +140,9 @@ int cmdRun(const Globals& g, const std::string& spec, const std::string& out, co
   std::string text = fmt::format("plume run {} → {}\n", spec, out);
   for (const auto& s : report.stages) {
     if (s.available)
-      text += fmt::format("  {:<20} done in {:.2f} s\n", s.name, s.seconds);
+      text += fmt::format("  {:<34} done in {:.2f} s\n", s.name, s.seconds);
     else
-      text += fmt::format("  {:<20} not available yet ({})\n", s.name, s.paper);
+      text += fmt::format("  {:<34} not available yet ({})\n", s.name, s.paper);
   }
   for (const auto& p : report.outputs) text += fmt::format("  wrote {}\n", p);
   emit(g, report.toJson(), text);

@@ -2,6 +2,9 @@
 
 #include <chrono>
 
+#include "features/feature_io.h"
+#include "features/feature_run.h"
+#include "features/frame_features.h"
 #include "scene/scene.h"
 #include "scene/scene_info.h"
 #include "util/fs.h"
@@ -18,7 +21,7 @@ double secondsSince(Clock::time_point t0) {
 
 /// Later stages, in pipeline order, with the paper section each implements.
 const std::vector<std::pair<std::string, std::string>> kLaterStages = {
-    {"features", "§4–5 volumetric features and basis fields"},
+    {"basis fields and standardisation", "§5.3–5.4 the ten basis fields, smoothing, shot statistics"},
     {"exemplar selection", "§6 automatic exemplar frames"},
     {"training", "§7 colour, width, length and orientation models"},
     {"transfer", "§7–8 transfer with controlled fluctuations"},
@@ -90,6 +93,28 @@ RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, c
                           {"surfaces", scene.surfaces.size()},
                           {"info", infoPath.string()}}};
   report.stages.push_back(sceneStage);
+
+  // Stage 2: per-frame features (standard preset) into out/features, with the feature views
+  // of the middle frame.
+  t0 = Clock::now();
+  features::FeatureRunOptions fo;
+  fo.frames = frames;
+  fo.settings = features::presetSettings("standard");
+  fo.outDir = options.outDir / "features";
+  json::Json featureSummary = features::computeFeatureSequence(scene, fo, ctx);
+  const int middle = frames[frames.size() / 2];
+  std::vector<std::filesystem::path> previews =
+      features::writeFeaturePreviews(fo.outDir, features::readFeatureFrame(fo.outDir, middle));
+  report.outputs.push_back(fo.outDir.string());
+  report.stages.push_back({"features", "§5.2 feature channels per frame", true, secondsSince(t0),
+                           {{"folder", fo.outDir.string()},
+                            {"channels", featureSummary["channel_names"]},
+                            {"all_finite", featureSummary["all_finite"]},
+                            {"seconds_per_frame", featureSummary["seconds_per_frame"]},
+                            {"previews_frame", middle},
+                            {"previews", previews.size()}}});
+  if (!featureSummary["all_finite"].get<bool>())
+    throw InternalError(fmt::format("non-finite feature values in {}", fo.outDir.string()));
 
   for (const auto& [name, paper] : kLaterStages) report.stages.push_back({name, paper, false, 0.0, nullptr});
 

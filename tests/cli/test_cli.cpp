@@ -56,9 +56,13 @@ TEST_CASE("run lists the stages that are not available yet and writes its summar
   CHECK(j["stages"][0]["stage"] == "scene");
   CHECK(j["stages"][0]["available"] == true);
   CHECK(j["stages"][0]["details"]["frames_validated"] == 2);
-  bool listsFeatures = false;
-  for (const auto& s : j["stages_not_available"]) listsFeatures |= s == "features";
-  CHECK(listsFeatures);
+  CHECK(j["stages"][1]["stage"] == "features");
+  CHECK(j["stages"][1]["available"] == true);
+  CHECK(j["stages"][1]["details"]["all_finite"] == true);
+  bool listsStrokes = false;
+  for (const auto& s : j["stages_not_available"]) listsStrokes |= s == "strokes";
+  CHECK(listsStrokes);
+  CHECK(std::filesystem::exists(dir / "features" / "features_0002.exr"));
   CHECK(std::filesystem::exists(dir / "run.json"));
   CHECK(std::filesystem::exists(dir / "scene_info.json"));
 }
