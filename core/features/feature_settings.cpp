@@ -31,6 +31,8 @@ void FeatureSettings::validate() const {
   requireRange(maskThreshold, 0.0, 0.999999, false, "mask_threshold");
   requireRange(backgroundTemperature, 0.0, 1e6, false, "background_temperature");
   requireRange(surfaceTemperature, 0.0, 1e6, false, "surface_temperature");
+  requireRange(curvatureFilterVoxels, 0.0, 32.0, false, "curvature_filter_voxels");
+  requireRange(normalFilterVoxels, 0.0, 32.0, false, "normal_filter_voxels");
 }
 
 FeatureSettings presetSettings(std::string_view name) {
@@ -41,12 +43,14 @@ FeatureSettings presetSettings(std::string_view name) {
     s.ambientStepVoxels = 2.0;
     s.supersamples = 1;
     s.ambientDirections = 8;
+    s.curvatureFilterVoxels = 3.2;
   } else if (name == "standard") {
     s.stepVoxels = 0.5;
     s.nodeStepVoxels = 0.5;
     s.ambientStepVoxels = 1.0;
     s.supersamples = 2;
     s.ambientDirections = 16;
+    s.curvatureFilterVoxels = 3.2;
   } else if (name == "reference") {
     s.stepVoxels = 0.125;
     s.nodeStepVoxels = 0.125;
@@ -54,6 +58,7 @@ FeatureSettings presetSettings(std::string_view name) {
     s.supersamples = 16;
     s.ambientDirections = 64;
     s.terminationTransmittance = 1e-6;
+    s.curvatureFilterVoxels = 3.2;
   } else {
     throw InputError(fmt::format("unknown feature quality '{}' (draft, standard, reference)", name),
                      {.key = "/features/quality"});

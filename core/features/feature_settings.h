@@ -39,6 +39,17 @@ struct FeatureSettings {
   double backgroundTemperature = 300.0;
   /// Temperature (K) of surfaces, eq. (13) (default 300).
   double surfaceTemperature = 300.0;
+  /// σ of the Gaussian prefilter of the camera transmittance T before the curvatures are taken
+  /// (spec §2.6, §5.3), in voxels of the density lattice, [0, 32] (default 3.2: the released
+  /// code's 0.025 × lattice extent on its 128-node RisingSmoke axis; 0 = no filter). It shapes
+  /// the feature rather than its accuracy, so every preset keeps it.
+  double curvatureFilterVoxels = 3.2;
+  /// σ of the Gaussian prefilter of T before the apparent normals are taken, in voxels,
+  /// [0, 32] (default 3.2, sharing T̃ with the curvatures; 0 = the released code's unfiltered T,
+  /// spec §5.4). In the dense limit T is a binary mask of the voxelised medium and the spline
+  /// gradient of an unfiltered mask follows its voxel staircase (about 7° mean error on a dense
+  /// 128³ ball); the prefilter restores the paper's convergence to the surface normal (§4.4).
+  double normalFilterVoxels = 3.2;
 
   /// Throws InputError naming the first member out of range.
   void validate() const;

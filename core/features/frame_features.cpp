@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <glm/gtc/constants.hpp>
 
+#include "features/apparent_geometry.h"
 #include "features/march.h"
 #include "features/radiance.h"
 #include "scene/mesh.h"
@@ -80,6 +81,17 @@ SurfaceSet buildSurfaces(const scene::Scene& scene, int frame) {
     s.scale = std::max({size.x, size.y, size.z, 1e-6});
   }
   return s;
+}
+
+/// Vertex positions of the surfaces at `frame`, merged in buildSurfaces' order.
+std::vector<glm::dvec3> mergedPositions(const scene::Scene& scene, int frame) {
+  std::vector<glm::dvec3> out;
+  for (const scene::Surface& surf : scene.surfaces) {
+    if (!surf.source) continue;
+    scene::TriangleMesh m = surf.source->mesh(frame);
+    out.insert(out.end(), m.positions.begin(), m.positions.end());
+  }
+  return out;
 }
 
 /// Frame lights split into the ones with a direction and the summed ambient radiance.
@@ -195,6 +207,7 @@ struct RaySample {
   double transmittance = 1.0;
   bool surfaceHit = false;
   int objectId = 0;
+  LineValues line{};  ///< 𝓘 of the LineIntegrands, component by component
 };
 
 }  // namespace
@@ -280,6 +293,64 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
   }
   out.timings.surfaces = secondsSince(t);
 
+  // Geometric and motion integrands (eqs. 11, 12, 14), marched with the built-in channels.
+  t = Clock::now();
+  const ViewFrame view(cam);
+  LineIntegrands line;
+  std::shared_ptr<const scene::DenseGrid> tGrid, tFiltered;
+  const bool sharedFilter = settings.normalFilterVoxels == settings.curvatureFilterVoxels;
+  if (!vol->empty()) {
+    const std::vector<float> tNodes = nodeTransmittance(*nodes);
+    tFiltered = std::make_shared<const scene::DenseGrid>(
+        splineGrid(gaussianFilter(tNodes, vol->dims, settings.curvatureFilterVoxels, ctx), vol->dims));
+    if (!sharedFilter)
+      tGrid = std::make_shared<const scene::DenseGrid>(
+          splineGrid(gaussianFilter(tNodes, vol->dims, settings.normalFilterVoxels, ctx), vol->dims));
+  }
+  int normalAt = 0, curvatureAt = 0;
+  if (sharedFilter) {
+    normalAt = line.add(makeGeometryIntegrand(tFiltered, vol->worldToIndex, view));
+    curvatureAt = normalAt + 3;
+  } else {
+    normalAt = line.add(makeNormalIntegrand(tGrid, vol->worldToIndex, view));
+    curvatureAt = line.add(makeCurvatureIntegrand(tFiltered, vol->worldToIndex));
+  }
+  out.timings.geometry = secondsSince(t);
+
+  // Apparent relative velocity only where something can move on screen: the frame has velocity
+  // (also when its medium is still vacuum, so a shot keeps one channel set), or surfaces are
+  // seen while they or the camera move.
+  t = Clock::now();
+  bool animatedSurface = false;
+  for (const scene::Surface& surf : scene.surfaces) animatedSurface = animatedSurface || (surf.source && surf.source->animated());
+  const bool volumeMotion = scene.hasMedium() && volume.velocity && !volume.velocity->empty();
+  const bool surfaceMotion = surfaces && (animatedSurface || scene.camera.animated());
+  const bool motion = volumeMotion || surfaceMotion;
+  int velocityAt = -1;
+  if (motion) {
+    // Eq. (14) differences frame n → n+1; the last frame of a shot has no next frame, so it
+    // uses n−1 → n (camera motion kept, unlike the released code's zero camera motion there).
+    const bool lastFrame = scene.frameCount() > 1 && frame >= scene.frameEnd;
+    const int fa = lastFrame ? frame - 1 : frame;
+    const int fb = lastFrame || scene.frameCount() == 1 ? frame : frame + 1;
+    MotionCameras cams{featureCamera(scene, fa, settings), featureCamera(scene, fb, settings),
+                       1.0 / (scene.fps > 0.0 ? scene.fps : 24.0)};
+    std::vector<glm::vec2> nodeVelocity;
+    if (!vol->empty())
+      nodeVelocity = nodeScreenVelocity(*vol, *nodes, volume.velocity ? &*volume.velocity : nullptr, cams, lastFrame, ctx);
+    std::vector<glm::dvec3> posA, posB;
+    if (surfaces) {
+      posA = lastFrame ? (animatedSurface ? mergedPositions(scene, fa) : surfaces->mesh.positions)
+                       : surfaces->mesh.positions;
+      posB = lastFrame ? surfaces->mesh.positions
+                       : (animatedSurface ? mergedPositions(scene, fb) : surfaces->mesh.positions);
+    }
+    velocityAt = line.add(makeVelocityIntegrand(std::move(nodeVelocity), vol->dims, cams, std::move(posA),
+                                                std::move(posB), lastFrame));
+  }
+  out.timings.velocity = secondsSince(t);
+  const int lineComponents = line.components();
+
   // Pixel rays.
   ctx.report(0.6, "line-of-sight integration");
   t = Clock::now();
@@ -291,6 +362,7 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
   std::vector<float> ir(pixels), ig(pixels), ib(pixels), tr(pixels), mfp(pixels), mask(pixels), oid(pixels);
   std::vector<float> temp(hasTemp ? pixels : 0);
   std::vector<float> labL(pixels), labA(pixels), labB(pixels), tone(pixels);
+  std::vector<std::vector<float>> lineOut(static_cast<std::size_t>(lineComponents), std::vector<float>(pixels));
 
   const int spp = settings.supersamples;
   std::vector<glm::dvec2> offsets(std::size_t(spp), glm::dvec2(0.5));
@@ -353,6 +425,12 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
           rs.rgb += T * (absorbed * glm::dvec3(v.radiance) + perSigma * glm::dvec3(v.emission));
           rs.meanFreePath += T * absorbed / (s + kSigmaEpsilon);
           rs.temperature += T * absorbed * double(v.temperature);
+          LineValues phi{};
+          const bool lineSample = lineComponents > 0 && s > 0.0;
+          if (lineSample) {
+            line.sample(p, phi.data());
+            for (int c = 0; c < lineComponents; ++c) rs.line[std::size_t(c)] += T * absorbed * phi[std::size_t(c)];
+          }
           tau += dtau;
           T = std::exp(-tau);
           if (T < term) {
@@ -360,6 +438,8 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
             rs.rgb += T * (glm::dvec3(v.radiance) + (s > 0.0 ? glm::dvec3(v.emission) / s : glm::dvec3(0.0)));
             rs.meanFreePath += T / (s + kSigmaEpsilon);
             rs.temperature += T * double(v.temperature);
+            if (lineSample)
+              for (int c = 0; c < lineComponents; ++c) rs.line[std::size_t(c)] += T * phi[std::size_t(c)];
             T = 0.0;
             terminated = true;
             return false;
@@ -383,6 +463,12 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
       glm::dvec3 x = ray.origin + hit->t * ray.dir;
       rs.rgb += T * shadeSurface(surf, x, hit->normal, lights, *vol, *surfaces, settings.nodeStepVoxels);
       rs.temperature += T * settings.surfaceTemperature;
+      if (lineComponents > 0) {
+        SurfacePoint sp{x, hit->normal, surfaces->mesh.triangles[hit->triangle], hit->barycentric};
+        LineValues phi{};
+        line.surface(sp, phi.data());
+        for (int c = 0; c < lineComponents; ++c) rs.line[std::size_t(c)] += T * phi[std::size_t(c)];
+      }
       if (T > 0.5) rs.objectId = surf.objectId;
       rs.transmittance = 0.0;
     } else if (hit) {
@@ -400,6 +486,7 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
       double m = 0.0, c = 0.0, T = 0.0;
       bool anyHit = false;
       int id = 0;
+      LineValues lineSum{};
       for (int s = 0; s < spp; ++s) {
         RaySample rs = traceSample(x + offsets[std::size_t(s)].x, double(y) + offsets[std::size_t(s)].y);
         rgb += rs.rgb;
@@ -408,6 +495,7 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
         T += rs.transmittance;
         anyHit = anyHit || rs.surfaceHit;
         if (s == 0) id = rs.objectId;
+        for (int c = 0; c < lineComponents; ++c) lineSum[std::size_t(c)] += rs.line[std::size_t(c)];
       }
       const double inv = 1.0 / spp;
       rgb *= inv;
@@ -429,6 +517,7 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
       labA[p] = finite(lab.y);
       labB[p] = finite(lab.z);
       tone[p] = float(toneMapLightness(lab.x));
+      for (int c = 0; c < lineComponents; ++c) lineOut[std::size_t(c)][p] = finite(lineSum[std::size_t(c)] * inv);
     }
   });
   out.timings.march = secondsSince(t);
@@ -445,6 +534,21 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
   if (hasTemp) out.channels["temperature"] = std::move(temp);
   out.channels["mask"] = std::move(mask);
   out.channels["object_id"] = std::move(oid);
+  out.channels["apparent_normal_x"] = std::move(lineOut[std::size_t(normalAt)]);
+  out.channels["apparent_normal_y"] = std::move(lineOut[std::size_t(normalAt + 1)]);
+  out.channels["apparent_normal_z"] = std::move(lineOut[std::size_t(normalAt + 2)]);
+  out.channels["gaussian_curvature"] = std::move(lineOut[std::size_t(curvatureAt)]);
+  out.channels["mean_curvature"] = std::move(lineOut[std::size_t(curvatureAt + 1)]);
+  if (velocityAt >= 0) {
+    std::vector<float> u = std::move(lineOut[std::size_t(velocityAt)]);
+    std::vector<float> v = std::move(lineOut[std::size_t(velocityAt + 1)]);
+    std::vector<float> norm(pixels);
+    for (std::size_t p = 0; p < pixels; ++p)
+      norm[p] = float(std::min(std::hypot(double(u[p]), double(v[p])), double(std::numeric_limits<float>::max())));
+    out.channels["apparent_relative_velocity_u"] = std::move(u);
+    out.channels["apparent_relative_velocity_v"] = std::move(v);
+    out.channels["apparent_relative_velocity_norm"] = std::move(norm);
+  }
   out.volume = vol;
   out.nodes = nodes;
   out.timings.total = secondsSince(start);

@@ -31,6 +31,24 @@
 ///   mask             1 where 1 − transmittance > maskThreshold or a surface is hit, else 0
 ///   object_id        objectId of the surface hit by the pixel's first ray when the
 ///                    transmittance to it exceeds 0.5; 0 otherwise (medium or nothing)
+///   apparent_normal_x/y/z  𝓘[∇T/|∇T|] (eq. 12, spec §5.4) of the camera transmittance T at the
+///                    nodes, prefiltered with normalFilterVoxels (the released code does not
+///                    filter; see that setting), cubic B-spline gradient at each sample, in the
+///                    view frame (x right,
+///                    y up, z toward the camera: facing surfaces have n_z > 0); the surface term
+///                    is the mesh's geometric normal. Not renormalised: |n| ≤ opacity.
+///   gaussian_curvature, mean_curvature  𝓘[κ_G], 𝓘[κ_m] (eq. 11, spec §5.3) from Goldman's
+///                    formulae on ψ = −T̃, T̃ = T prefiltered with curvatureFilterVoxels; world
+///                    units (1/length², 1/length); a dense sphere of radius R gives 1/R², 1/R.
+///                    Surfaces contribute 0 (mesh curvature is not estimated).
+///   apparent_relative_velocity_u/v/norm  𝓘[v̂] (eq. 14, spec §5.6) in fit-axis image
+///                    dimensions per second, u right, v up, camera motion included (the last
+///                    frame of a shot differences frames n−1 → n); surfaces move with their
+///                    meshes. Only when the frame has velocity, or surfaces are seen while they
+///                    or the camera move. The norm is |(u, v)| of the integrated values.
+///
+/// All of them share one march: the built-in channels and the LineIntegrands of
+/// apparent_geometry.h are accumulated with the same free-path weights in one pass.
 #include <map>
 #include <memory>
 #include <string>
@@ -52,6 +70,8 @@ struct StageTimings {
   double ambient = 0.0;       ///< ambient visibility at active nodes
   double sources = 0.0;       ///< node radiance and products for the march
   double surfaces = 0.0;      ///< mesh loading and BVH build
+  double geometry = 0.0;      ///< T and prefiltered T̃ spline fields (normals, curvatures)
+  double velocity = 0.0;      ///< node screen velocities and surface motion (eq. 14)
   double march = 0.0;         ///< pixel rays (𝓘) and per-pixel channels
   double total = 0.0;
 };
