@@ -139,11 +139,11 @@ Image previewIntensity(const FrameFeatures& f) {
   double exposure = white > 0.0 ? 1.0 / white : 1.0;
   Image img(f.width, f.height, 3);
   for (std::size_t i = 0; i < r.size(); ++i) {
+    // Reinhard on luminance, hue kept: the 99th-percentile luminance maps to 0.5.
+    const double l = std::max(0.0, double(lum[i]) * exposure);
+    const double scale = l > 0.0 ? (l / (1.0 + l)) / l * exposure : 0.0;
     const float rgb[3] = {r[i], g[i], b[i]};
-    for (int k = 0; k < 3; ++k) {
-      double x = std::max(0.0, double(rgb[k]) * exposure * 2.0);
-      img.pixels[i * 3 + k] = linearToSrgb(float(x / (1.0 + x)));
-    }
+    for (int k = 0; k < 3; ++k) img.pixels[i * 3 + k] = linearToSrgb(float(std::max(0.0, double(rgb[k]) * scale)));
   }
   return img;
 }

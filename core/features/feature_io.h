@@ -32,7 +32,8 @@ ColorMap colorMapFor(const std::string& channel);
 
 /// An RGB preview of one channel (values in [0,1], sRGB-ready), W×H×3.
 Image previewChannel(const FrameFeatures& features, const std::string& channel);
-/// The intensity channels tone-mapped (x/(1+x) on the exposure-normalised radiance) to sRGB.
+/// The intensity channels tone-mapped to sRGB: Reinhard on the luminance normalised by its
+/// 99th percentile inside the mask, hue preserved.
 Image previewIntensity(const FrameFeatures& features);
 
 /// Writes preview_<channel>_NNNN.png for every channel and preview_intensity_NNNN.png.
