@@ -34,6 +34,8 @@ std::vector<ChannelEntry> featureCatalog(const scene::Scene& scene) {
   add("intensity_astar", "§5.2.1", "CIE a* of the intensity", content, contentReason);
   add("intensity_bstar", "§5.2.1", "CIE b* of the intensity", content, contentReason);
   add("intensity_l_tonemapped", "§5.2.1", "tone-mapped lightness", content, contentReason);
+  add("intensity_l_gradient", "§5.2.1", "magnitude of the tone-mapped lightness gradient (per pixel)", content,
+      contentReason);
   add("transmittance", "§5.2.6 eq. 15", "fraction of the background seen through the pixel", content, contentReason);
   add("mean_free_path", "§5.2.7 eq. 16", "apparent mean free path, 𝓘[1/(σ + σ_ε)], in [0, 2000]", content, contentReason);
   add("temperature", "§5.2.4 eq. 13", "apparent temperature (K)", temperature,
@@ -44,6 +46,8 @@ std::vector<ChannelEntry> featureCatalog(const scene::Scene& scene) {
     add(std::string("apparent_normal_") + c, "§5.2.3 eq. 11–12", "apparent normal in view space", content, contentReason);
   add("gaussian_curvature", "§5.2.2", "apparent Gaussian curvature (1/length²)", content, contentReason);
   add("mean_curvature", "§5.2.2", "apparent mean curvature (1/length)", content, contentReason);
+  add("silhouette_distance", "§5.2.8 eq. 17", "expected signed distance from silhouettes (image widths)", content,
+      contentReason);
   for (const char* c : {"u", "v", "norm"})
     add(std::string("apparent_relative_velocity_") + c, "§5.2.5 eq. 14", "screen velocity relative to the camera", motion,
         motionReason);

@@ -76,7 +76,7 @@ void writeFeatureFrame(const std::filesystem::path& dir, const FrameFeatures& f,
   meta["timings_s"] = {{"load", f.timings.load},           {"prepare", f.timings.prepare},
                        {"camera_depth", f.timings.cameraDepth}, {"shadows", f.timings.shadows},
                        {"ambient", f.timings.ambient},     {"sources", f.timings.sources},
-                       {"surfaces", f.timings.surfaces},   {"march", f.timings.march},
+                       {"surfaces", f.timings.surfaces},   {"march", f.timings.march},  {"screen", f.timings.screen},
                        {"total", f.timings.total}};
   fs::writeTextAtomically(featureMetadataPath(dir, f.frame), meta.dump(1));
 }

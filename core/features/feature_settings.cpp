@@ -26,6 +26,7 @@ void FeatureSettings::validate() const {
   requireRange(nodeStepVoxels, 0.0, 8.0, true, "node_step_voxels");
   requireRange(ambientStepVoxels, 0.0, 8.0, true, "ambient_step_voxels");
   requireRange(supersamples, 1, 256, false, "supersamples");
+  requireRange(silhouetteThresholds, 1, 512, false, "silhouetteThresholds");
   requireRange(ambientDirections, 1, 1024, false, "ambient_directions");
   requireRange(terminationTransmittance, 0.0, 0.1, false, "termination_transmittance");
   requireRange(maskThreshold, 0.0, 0.999999, false, "mask_threshold");
@@ -44,6 +45,7 @@ FeatureSettings presetSettings(std::string_view name) {
     s.supersamples = 1;
     s.ambientDirections = 8;
     s.curvatureFilterVoxels = 3.2;
+    s.silhouetteThresholds = 16;
   } else if (name == "standard") {
     s.stepVoxels = 0.5;
     s.nodeStepVoxels = 0.5;
@@ -59,6 +61,7 @@ FeatureSettings presetSettings(std::string_view name) {
     s.ambientDirections = 64;
     s.terminationTransmittance = 1e-6;
     s.curvatureFilterVoxels = 3.2;
+    s.silhouetteThresholds = 128;
   } else {
     throw InputError(fmt::format("unknown feature quality '{}' (draft, standard, reference)", name),
                      {.key = "/features/quality"});

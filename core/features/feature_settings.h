@@ -51,6 +51,10 @@ struct FeatureSettings {
   /// 128³ ball); the prefilter restores the paper's convergence to the surface normal (§4.4).
   double normalFilterVoxels = 3.2;
 
+  /// Thresholds of the distance-from-silhouettes expectation (eq. 17): Gauss–Legendre nodes
+  /// over the threshold distribution, 1..512 (default 32; bench_silhouette measures the error).
+  int silhouetteThresholds = 32;
+
   /// Throws InputError naming the first member out of range.
   void validate() const;
 };

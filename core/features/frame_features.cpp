@@ -10,8 +10,10 @@
 #include <glm/gtc/constants.hpp>
 
 #include "features/apparent_geometry.h"
+#include "features/image_ops.h"
 #include "features/march.h"
 #include "features/radiance.h"
+#include "features/silhouette.h"
 #include "scene/mesh.h"
 #include "util/error.h"
 #include "util/parallel.h"
@@ -549,6 +551,14 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
     out.channels["apparent_relative_velocity_v"] = std::move(v);
     out.channels["apparent_relative_velocity_norm"] = std::move(norm);
   }
+  // Image-space channels (§5.2.1, §5.2.8): distance from silhouettes over the transmittance
+  // level sets, and the magnitude of the tone-mapped lightness gradient.
+  t = Clock::now();
+  SilhouetteSettings silhouette;
+  silhouette.thresholds = settings.silhouetteThresholds;
+  out.channels["silhouette_distance"] = silhouetteDistance(out.channel("transmittance"), W, H, silhouette, ctx);
+  out.channels["intensity_l_gradient"] = vectorNorm(bsplineGradient(out.channel("intensity_l_tonemapped"), W, H, ctx));
+  out.timings.screen = secondsSince(t);
   out.volume = vol;
   out.nodes = nodes;
   out.timings.total = secondsSince(start);

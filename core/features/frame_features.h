@@ -29,6 +29,10 @@
 ///   temperature      eq. (13) with the background or surface temperature behind (only when
 ///                    the frame has a temperature grid)
 ///   mask             1 where 1 − transmittance > maskThreshold or a surface is hit, else 0
+///   silhouette_distance  eq. (17): expected signed distance to the transmittance level sets
+///                    over thresholds η ~ N(0.9, 0.2²) on [0,1], fraction of the image width,
+///                    positive inside (outside the frame counts as vacuum)
+///   intensity_l_gradient  |∇| of the tone-mapped lightness (cubic B-spline, per pixel)
 ///   object_id        objectId of the surface hit by the pixel's first ray when the
 ///                    transmittance to it exceeds 0.5; 0 otherwise (medium or nothing)
 ///   apparent_normal_x/y/z  𝓘[∇T/|∇T|] (eq. 12, spec §5.4) of the camera transmittance T at the
@@ -73,6 +77,7 @@ struct StageTimings {
   double geometry = 0.0;      ///< T and prefiltered T̃ spline fields (normals, curvatures)
   double velocity = 0.0;      ///< node screen velocities and surface motion (eq. 14)
   double march = 0.0;         ///< pixel rays (𝓘) and per-pixel channels
+  double screen = 0.0;        ///< distance from silhouettes and intensity gradient (image space)
   double total = 0.0;
 };
 
