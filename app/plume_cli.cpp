@@ -116,7 +116,8 @@ int cmdImport(const Globals& g, const std::string& input, const std::string& out
   Json converted = plume::scene::convertBlenderDataExport(doc, in);
   // Paths in the converted document are relative to the input; rebase them onto the output.
   std::filesystem::path outDir = std::filesystem::absolute(output).parent_path();
-  std::filesystem::path volume = std::filesystem::absolute(in.parent_path()) / converted["volume"]["files"].get<std::string>();
+  std::filesystem::path volume =
+      std::filesystem::absolute(in.parent_path()) / converted["volume"]["files"].get<std::string>();
   converted["volume"]["files"] = std::filesystem::relative(volume, outDir).string();
   // Read it back before writing, so a file Plume cannot open is never produced.
   plume::scene::sceneFromJson(converted, in.string(), in.parent_path());
@@ -158,9 +159,13 @@ int cmdFeatures(const Globals& g, const std::string& spec, const std::string& fr
     Json entries = Json::array();
     std::string text = fmt::format("feature channels of {}\n", spec);
     for (const auto& c : plume::features::featureCatalog(scene)) {
-      entries.push_back({{"channel", c.name}, {"paper", c.paper}, {"meaning", c.meaning}, {"yielded", c.yielded},
+      entries.push_back({{"channel", c.name},
+                         {"paper", c.paper},
+                         {"meaning", c.meaning},
+                         {"yielded", c.yielded},
                          {"reason", c.reason}});
-      text += fmt::format("  {} {:<32} {:<14} {} ({})\n", c.yielded ? "yes" : " no", c.name, c.paper, c.meaning, c.reason);
+      text +=
+          fmt::format("  {} {:<32} {:<14} {} ({})\n", c.yielded ? "yes" : " no", c.name, c.paper, c.meaning, c.reason);
     }
     emit(g, {{"scene", spec}, {"channels", entries}}, text);
     return 0;
@@ -225,7 +230,8 @@ int main(int argc, char** argv) {
   exp->add_option("--frames", frames, "A:B (default: all)");
   exp->add_flag("--half", half, "half-precision grids");
 
-  auto* imp = app.add_subcommand("import", "convert a Blender data export (../shared/data scene.json) into a Plume scene file");
+  auto* imp =
+      app.add_subcommand("import", "convert a Blender data export (../shared/data scene.json) into a Plume scene file");
   imp->add_option("INPUT", input, "scene.json or its folder")->required();
   imp->add_option("OUTPUT", output, "Plume scene file to write")->required();
 
@@ -240,7 +246,8 @@ int main(int argc, char** argv) {
   auto* feat = app.add_subcommand("features", "feature channels per frame (paper §4–5) as EXR, with previews");
   feat->add_option("SCENE", scene)->required();
   feat->add_option("--frames", frames, "A:B[:S] (default: all)");
-  feat->add_option("--quality", quality, "draft | standard | reference")->check(CLI::IsMember({"draft", "standard", "reference"}));
+  feat->add_option("--quality", quality, "draft | standard | reference")
+      ->check(CLI::IsMember({"draft", "standard", "reference"}));
   feat->add_option("--out", out, "feature folder (features_NNNN.exr + .json)");
   feat->add_option("--width", featureWidth, "output width in pixels (default: the preset's)");
   feat->add_flag("--preview", preview, "also write colour-mapped PNGs of every channel");
@@ -268,8 +275,9 @@ int main(int argc, char** argv) {
     if (*exp) return cmdExport(g, scene, dir, frames, half);
     if (*imp) return cmdImport(g, input, output);
     if (*run) return cmdRun(g, scene, out, frames);
-    if (*feat) return cmdFeatures(g, scene, frames, quality, *feat->get_option("--out") ? out : std::string(), preview,
-                                  listChannels, featureWidth);
+    if (*feat)
+      return cmdFeatures(g, scene, frames, quality, *feat->get_option("--out") ? out : std::string(), preview,
+                         listChannels, featureWidth);
     if (*builtins) return cmdBuiltins(g);
   } catch (const plume::Error& e) {
     std::fprintf(stderr, "\nplume-cli: error: %s\n", e.what());

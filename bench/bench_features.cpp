@@ -115,10 +115,18 @@ int main(int argc, char** argv) {
 
   RunContext ctx;
   ctx.threads = threads;
-  const std::vector<std::string> channels = {"intensity_r", "intensity_g", "intensity_b", "intensity_l",
-                                             "transmittance", "mean_free_path", "temperature",
-                                             "apparent_normal_z", "mean_curvature", "gaussian_curvature",
-                                             "apparent_relative_velocity_u", "apparent_relative_velocity_v"};
+  const std::vector<std::string> channels = {"intensity_r",
+                                             "intensity_g",
+                                             "intensity_b",
+                                             "intensity_l",
+                                             "transmittance",
+                                             "mean_free_path",
+                                             "temperature",
+                                             "apparent_normal_z",
+                                             "mean_curvature",
+                                             "gaussian_curvature",
+                                             "apparent_relative_velocity_u",
+                                             "apparent_relative_velocity_v"};
   try {
     for (const Job& job : jobs) {
       scene::Scene scene = scene::openScene(job.scene, ctx);
@@ -126,8 +134,8 @@ int main(int argc, char** argv) {
       vf.frame = job.frame;
       if (scene.hasMedium()) vf = scene.volume->load(job.frame, ctx);
       std::printf("\n%s frame %d, %d threads, width %d\n", job.scene.c_str(), job.frame, threads, width);
-      std::printf("%-10s %8s %8s %8s %8s %8s %8s %8s %8s %8s |", "preset", "total_s", "prepare", "cam_tau",
-                  "shadows", "ambient", "sources", "geometry", "velocity", "march");
+      std::printf("%-10s %8s %8s %8s %8s %8s %8s %8s %8s %8s |", "preset", "total_s", "prepare", "cam_tau", "shadows",
+                  "ambient", "sources", "geometry", "velocity", "march");
       for (const auto& c : channels) std::printf(" %10.10s", c.c_str());
       std::printf(" %10s %10s %10s\n", "normal_deg", "kmean_med", "kgauss_med");
       features::FrameFeatures ref;
@@ -138,8 +146,8 @@ int main(int argc, char** argv) {
         s.width = width;
         features::FrameFeatures f = features::computeFrameFeatures(scene, vf, job.frame, s, ctx);
         const auto& t = f.timings;
-        std::printf("%-10s %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f |", preset.c_str(), t.total,
-                    t.prepare, t.cameraDepth, t.shadows, t.ambient, t.sources, t.geometry, t.velocity, t.march);
+        std::printf("%-10s %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f %8.3f |", preset.c_str(), t.total, t.prepare,
+                    t.cameraDepth, t.shadows, t.ambient, t.sources, t.geometry, t.velocity, t.march);
         const bool compare = preset != "reference" && reference;
         for (const auto& c : channels) std::printf(" %10.4g", compare ? relativeL2(f, ref, c) : NAN);
         std::printf(" %10.4g %10.4g %10.4g\n", compare ? normalAngle(f, ref) : NAN,

@@ -59,7 +59,8 @@ std::vector<float> blobsField(int n) {
 }
 
 double hashUnit(int x, int y, int octave) {
-  std::uint32_t h = std::uint32_t(x) * 0x8da6b343u ^ std::uint32_t(y) * 0xd8163841u ^ std::uint32_t(octave) * 0xcb1ab31fu;
+  std::uint32_t h =
+      std::uint32_t(x) * 0x8da6b343u ^ std::uint32_t(y) * 0xd8163841u ^ std::uint32_t(octave) * 0xcb1ab31fu;
   h ^= h >> 13;
   h *= 0x5bd1e995u;
   h ^= h >> 15;
@@ -130,9 +131,12 @@ int main(int argc, char** argv) {
       }
       return std::atoi(argv[++i]);
     };
-    if (!std::strcmp(argv[i], "--size")) size = next();
-    else if (!std::strcmp(argv[i], "--reference-thresholds")) refCount = next();
-    else if (!std::strcmp(argv[i], "--threads")) threads = next();
+    if (!std::strcmp(argv[i], "--size"))
+      size = next();
+    else if (!std::strcmp(argv[i], "--reference-thresholds"))
+      refCount = next();
+    else if (!std::strcmp(argv[i], "--threads"))
+      threads = next();
     else {
       std::fprintf(stderr, "usage: bench_silhouette [--size N] [--reference-thresholds N] [--threads N]\n");
       return 2;
@@ -145,8 +149,10 @@ int main(int argc, char** argv) {
       const char* name;
       std::vector<float> t;
     };
-    std::vector<Field> fields = {{"disc", discField(size)}, {"two blobs", blobsField(size)}, {"plume", plumeField(size)}};
-    std::printf("distance from silhouettes, %d×%d, reference %d thresholds, threads %d\n", size, size, refCount, threads);
+    std::vector<Field> fields = {
+        {"disc", discField(size)}, {"two blobs", blobsField(size)}, {"plume", plumeField(size)}};
+    std::printf("distance from silhouettes, %d×%d, reference %d thresholds, threads %d\n", size, size, refCount,
+                threads);
     for (const Field& f : fields) {
       features::SilhouetteSettings set;
       auto start = std::chrono::steady_clock::now();
@@ -164,8 +170,8 @@ int main(int argc, char** argv) {
         double s = seconds(start);
         Errors e = compare(fast, ref, f.t, size);
         Errors c = compare(fast, fine, f.t, size);
-        std::printf("  %4d %10.1f %10.1f %12.4f %12.3f %12.5f %10.3f\n", k, 1e3 * s, refSeconds / s, e.relL2, e.maxPixels,
-                    c.relL2, c.maxPixels);
+        std::printf("  %4d %10.1f %10.1f %12.4f %12.3f %12.5f %10.3f\n", k, 1e3 * s, refSeconds / s, e.relL2,
+                    e.maxPixels, c.relL2, c.maxPixels);
         std::fflush(stdout);
       }
     }

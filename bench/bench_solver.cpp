@@ -8,9 +8,9 @@
 /// `bench_solver look [N] [smoke|fire] [frames]` prints per-frame plume statistics instead
 /// (density centroid height, top of the plume, maxima), used to tune the look.
 #include <algorithm>
-#include <ctime>
 #include <cstdio>
 #include <cstdlib>
+#include <ctime>
 #include <string>
 
 #include "scene/builtin/smoke_solver.h"
@@ -49,9 +49,9 @@ void look(int n, bool fire, int frames) {
           maxf = std::max(maxf, s.flame.at(i, j, k));
         }
     if (f % 5 == 0 || f == 1)
-      std::printf("%5d  %10.3f  %13.3f  %11.3f  %5.0f  %9.3f  %9.3f  %7.1e  %5d  %7.3f\n", f, mass > 0 ? mz / mass : 0.0,
-                  top, maxd, kelvinFromHeat(maxh, fire), maxf, st.maxSpeed, st.relativeDivergence(),
-                  st.pressureIterations, st.secondsPerFrame);
+      std::printf("%5d  %10.3f  %13.3f  %11.3f  %5.0f  %9.3f  %9.3f  %7.1e  %5d  %7.3f\n", f,
+                  mass > 0 ? mz / mass : 0.0, top, maxd, kelvinFromHeat(maxh, fire), maxf, st.maxSpeed,
+                  st.relativeDivergence(), st.pressureIterations, st.secondsPerFrame);
   });
 }
 
@@ -65,8 +65,8 @@ int main(int argc, char** argv) {
   }
   const int frames = argc > 1 ? std::atoi(argv[1]) : 12;
   std::printf("builtin:rising-smoke, %d frames, substeps 2, seconds per frame (mean over the frames)\n", frames);
-  std::printf("%4s  %-9s  %-15s  %7s  %9s  %12s  %12s  %10s\n", "N", "pressure", "advection", "threads",
-              "s/frame", "cpu s/frame", "iters/step", "rel_div");
+  std::printf("%4s  %-9s  %-15s  %7s  %9s  %12s  %12s  %10s\n", "N", "pressure", "advection", "threads", "s/frame",
+              "cpu s/frame", "iters/step", "rel_div");
   for (int n : {32, 64})
     for (PressureSolver p : {PressureSolver::Pcg, PressureSolver::Multigrid})
       for (Advection a : {Advection::SemiLagrangian, Advection::MacCormack})

@@ -105,9 +105,8 @@ int runApp(const AppOptions& options) {
   AppState state;
   std::shared_ptr<const scene::Scene> current = emptyScene(options.scene, "opening " + options.scene + " ...");
   RunContext openContext;
-  std::future<scene::Scene> opening = std::async(std::launch::async, [spec = options.scene, openContext] {
-    return scene::openScene(spec, openContext);
-  });
+  std::future<scene::Scene> opening = std::async(
+      std::launch::async, [spec = options.scene, openContext] { return scene::openScene(spec, openContext); });
   bool sceneResolved = false;
   int sceneExitCode = 0;
   state.status = "opening " + options.scene;

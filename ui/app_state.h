@@ -10,18 +10,18 @@
 namespace plume::ui {
 
 struct AppState {
-  int frame = 1;                ///< current frame, kept within the scene's [frameStart, frameEnd]
-  bool playing = false;         ///< playback running
-  bool loop = true;             ///< playback wraps to frameStart after frameEnd (else stops)
-  float playbackSpeed = 1.0f;   ///< multiple of the scene's fps, (0, 8]
-  double playbackClock = 0.0;   ///< seconds of playback not yet turned into frames, [0, 1/fps)
+  int frame = 1;                    ///< current frame, kept within the scene's [frameStart, frameEnd]
+  bool playing = false;             ///< playback running
+  bool loop = true;                 ///< playback wraps to frameStart after frameEnd (else stops)
+  float playbackSpeed = 1.0f;       ///< multiple of the scene's fps, (0, 8]
+  double playbackClock = 0.0;       ///< seconds of playback not yet turned into frames, [0, 1/fps)
   std::vector<int> exemplarFrames;  ///< frames chosen as exemplars, ascending
-  int selectedExemplar = -1;    ///< index into exemplarFrames; -1: none
-  bool showBounds = true;       ///< viewport: draw the volume's world bounding box
-  bool showDensity = true;      ///< viewport: draw the max-density projection
-  std::string status;           ///< one line for the status bar
-  std::string errorTitle;       ///< title of the error modal
-  std::string errorMessage;     ///< shown in a modal while non-empty; cleared when dismissed
+  int selectedExemplar = -1;        ///< index into exemplarFrames; -1: none
+  bool showBounds = true;           ///< viewport: draw the volume's world bounding box
+  bool showDensity = true;          ///< viewport: draw the max-density projection
+  std::string status;               ///< one line for the status bar
+  std::string errorTitle;           ///< title of the error modal
+  std::string errorMessage;         ///< shown in a modal while non-empty; cleared when dismissed
 };
 
 /// Clamps the frame into the scene's range (and the selection into the exemplar list).

@@ -24,9 +24,9 @@ class GpuWorker;
 
 /// One loaded channel of a frame.
 struct ChannelSummary {
-  std::string name;         ///< canonical channel name ("density", "velocity", ...)
-  glm::ivec3 dims{0};       ///< cells per axis
-  double min = 0.0;         ///< finite value range (vector channels: of the x component)
+  std::string name;    ///< canonical channel name ("density", "velocity", ...)
+  glm::ivec3 dims{0};  ///< cells per axis
+  double min = 0.0;    ///< finite value range (vector channels: of the x component)
   double max = 0.0;
 };
 
@@ -34,9 +34,9 @@ struct ChannelSummary {
 struct FrameSummary {
   int frame = 0;
   std::vector<ChannelSummary> channels;
-  scene::Box3 volumeBounds;                 ///< world bounds of the density grid (empty: none)
-  std::vector<scene::Box3> surfaceBounds;   ///< per scene surface, world space, this frame
-  double maxDensity = 0.0;                  ///< largest density met by a preview ray
+  scene::Box3 volumeBounds;                ///< world bounds of the density grid (empty: none)
+  std::vector<scene::Box3> surfaceBounds;  ///< per scene surface, world space, this frame
+  double maxDensity = 0.0;                 ///< largest density met by a preview ray
 };
 
 /// Max density along camera rays through `density`: an image of `camera`'s aspect whose larger

@@ -14,7 +14,9 @@ std::string lastGlfwError() {
   return fmt::format("{} (GLFW error 0x{:x})", description ? description : "unknown", code);
 }
 
-void* glfwProcAddress(const char* name) { return reinterpret_cast<void*>(glfwGetProcAddress(name)); }
+void* glfwProcAddress(const char* name) {
+  return reinterpret_cast<void*>(glfwGetProcAddress(name));
+}
 
 }  // namespace
 
@@ -22,7 +24,9 @@ GlfwLibrary::GlfwLibrary() {
   if (!glfwInit()) throw gpu::GpuUnavailable("GLFW could not initialise: " + lastGlfwError());
 }
 
-GlfwLibrary::~GlfwLibrary() { glfwTerminate(); }
+GlfwLibrary::~GlfwLibrary() {
+  glfwTerminate();
+}
 
 std::unique_ptr<GlfwWindowContext> GlfwWindowContext::create(const WindowOptions& options,
                                                              const GlfwWindowContext* share) {
@@ -32,12 +36,11 @@ std::unique_ptr<GlfwWindowContext> GlfwWindowContext::create(const WindowOptions
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
   glfwWindowHint(GLFW_VISIBLE, options.visible ? GLFW_TRUE : GLFW_FALSE);
-  GLFWwindow* window = glfwCreateWindow(options.width, options.height, options.title.c_str(), nullptr,
-                                        share ? share->window_ : nullptr);
+  GLFWwindow* window =
+      glfwCreateWindow(options.width, options.height, options.title.c_str(), nullptr, share ? share->window_ : nullptr);
   if (!window)
-    throw gpu::GpuUnavailable(
-        fmt::format("could not open a {}x{} window with an OpenGL 4.5 core context: {}", options.width,
-                    options.height, lastGlfwError()));
+    throw gpu::GpuUnavailable(fmt::format("could not open a {}x{} window with an OpenGL 4.5 core context: {}",
+                                          options.width, options.height, lastGlfwError()));
   return std::unique_ptr<GlfwWindowContext>(new GlfwWindowContext(window));
 }
 
@@ -60,15 +63,21 @@ void GlfwWindowContext::doneCurrent() {
   if (glfwGetCurrentContext() == window_) glfwMakeContextCurrent(nullptr);
 }
 
-gpu::ProcAddressFn GlfwWindowContext::procAddress() const { return &glfwProcAddress; }
+gpu::ProcAddressFn GlfwWindowContext::procAddress() const {
+  return &glfwProcAddress;
+}
 
 std::string GlfwWindowContext::describe() const {
   return description_.empty() ? std::string("GLFW window (never made current)") : description_;
 }
 
-bool GlfwWindowContext::shouldClose() const { return glfwWindowShouldClose(window_) != 0; }
+bool GlfwWindowContext::shouldClose() const {
+  return glfwWindowShouldClose(window_) != 0;
+}
 
-void GlfwWindowContext::swapBuffers() { glfwSwapBuffers(window_); }
+void GlfwWindowContext::swapBuffers() {
+  glfwSwapBuffers(window_);
+}
 
 glm::ivec2 GlfwWindowContext::framebufferSize() const {
   int w = 0, h = 0;

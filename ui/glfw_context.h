@@ -26,10 +26,10 @@ class GlfwLibrary {
 };
 
 struct WindowOptions {
-  int width = 1280;          ///< window size in screen coordinates
+  int width = 1280;  ///< window size in screen coordinates
   int height = 800;
   std::string title = "Plume";
-  bool visible = true;       ///< false: a hidden window, used for shared worker contexts
+  bool visible = true;  ///< false: a hidden window, used for shared worker contexts
 };
 
 /// A GLFW window and its OpenGL 4.5 core context.

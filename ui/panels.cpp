@@ -9,15 +9,17 @@
 namespace plume::ui {
 namespace {
 
-constexpr ImGuiWindowFlags kTiled = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
-                                    ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoBringToFrontOnFocus;
+constexpr ImGuiWindowFlags kTiled = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                                    ImGuiWindowFlags_NoBringToFrontOnFocus;
 
 void placeWindow(const PanelRect& rect) {
   ImGui::SetNextWindowPos(rect.pos, ImGuiCond_Always);
   ImGui::SetNextWindowSize(rect.size, ImGuiCond_Always);
 }
 
-void text(const std::string& s) { ImGui::TextUnformatted(s.c_str()); }
+void text(const std::string& s) {
+  ImGui::TextUnformatted(s.c_str());
+}
 
 std::string vec3Text(const glm::dvec3& v, int digits = 3) {
   return fmt::format("({:.{}f}, {:.{}f}, {:.{}f})", v.x, digits, v.y, digits, v.z, digits);
@@ -77,8 +79,7 @@ Layout computeLayout(ImVec2 displaySize) {
 
 // === Scene panel
 
-bool drawScenePanel(const scene::Scene& scene, AppState& state, const FrameSummary* summary,
-                    const PanelRect& rect) {
+bool drawScenePanel(const scene::Scene& scene, AppState& state, const FrameSummary* summary, const PanelRect& rect) {
   bool changed = false;
   placeWindow(rect);
   if (!ImGui::Begin("Scene", nullptr, kTiled)) {
@@ -104,15 +105,15 @@ bool drawScenePanel(const scene::Scene& scene, AppState& state, const FrameSumma
       if (beginKeyValueTable("medium")) {
         row("extinction", fmt::format("{:g} x density / unit", scene.extinctionScale));
         row("albedo", vec3Text(scene.medium.albedo, 2));
-        row("phase g", scene.medium.gBlend > 0
-                           ? fmt::format("{:g} / {:g} (blend {:g})", scene.medium.g1, scene.medium.g2, scene.medium.gBlend)
-                           : fmt::format("{:g}", scene.medium.g1));
+        row("phase g", scene.medium.gBlend > 0 ? fmt::format("{:g} / {:g} (blend {:g})", scene.medium.g1,
+                                                             scene.medium.g2, scene.medium.gBlend)
+                                               : fmt::format("{:g}", scene.medium.g1));
         row("emission", emissionName(scene.medium.emission));
         ImGui::EndTable();
       }
       const bool current = summary && summary->frame == state.frame;
-      if (ImGui::BeginTable("grids", 3, ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg |
-                                            ImGuiTableFlags_BordersInnerH)) {
+      if (ImGui::BeginTable(
+              "grids", 3, ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerH)) {
         ImGui::TableSetupColumn("grid");
         ImGui::TableSetupColumn("cells");
         ImGui::TableSetupColumn("range");
@@ -161,9 +162,8 @@ bool drawScenePanel(const scene::Scene& scene, AppState& state, const FrameSumma
       std::string where;
       if (light.type == scene::LightType::Point) where = " at " + vec3Text(light.position, 2);
       if (light.type == scene::LightType::Directional) where = " along " + vec3Text(light.direction, 2);
-      ImGui::TextWrapped("%s: %s x%g%s%s", light.name.empty() ? "light" : light.name.c_str(),
-                         lightTypeName(light.type), light.intensity, where.c_str(),
-                         scene.lights[i].animated() ? " (animated)" : "");
+      ImGui::TextWrapped("%s: %s x%g%s%s", light.name.empty() ? "light" : light.name.c_str(), lightTypeName(light.type),
+                         light.intensity, where.c_str(), scene.lights[i].animated() ? " (animated)" : "");
     }
   }
 
@@ -171,7 +171,8 @@ bool drawScenePanel(const scene::Scene& scene, AppState& state, const FrameSumma
   if (ImGui::CollapsingHeader(surfacesHeader.c_str(), ImGuiTreeNodeFlags_DefaultOpen)) {
     if (scene.surfaces.empty()) ImGui::TextDisabled("no surfaces");
     for (const scene::Surface& s : scene.surfaces) {
-      ImGui::BulletText("%s (id %d)%s", s.name.c_str(), s.objectId, s.source && s.source->animated() ? ", animated" : "");
+      ImGui::BulletText("%s (id %d)%s", s.name.c_str(), s.objectId,
+                        s.source && s.source->animated() ? ", animated" : "");
       if (s.source) ImGui::TextDisabled("  %s", s.source->describe().c_str());
     }
   }
@@ -278,8 +279,7 @@ std::vector<Segment2> projectBoxEdges(const scene::Box3& box, const scene::Camer
   return out;
 }
 
-bool drawViewportPanel(const scene::Scene& scene, AppState& state, const ViewportView& view,
-                       const PanelRect& rect) {
+bool drawViewportPanel(const scene::Scene& scene, AppState& state, const ViewportView& view, const PanelRect& rect) {
   bool changed = false;
   placeWindow(rect);
   if (!ImGui::Begin("Viewport", nullptr, kTiled)) {
@@ -321,8 +321,7 @@ bool drawViewportPanel(const scene::Scene& scene, AppState& state, const Viewpor
   };
   if (state.showBounds && view.summary) {
     auto drawBox = [&](const scene::Box3& box, ImU32 color) {
-      for (const Segment2& s : projectBoxEdges(box, camera))
-        draw->AddLine(toScreen(s.a), toScreen(s.b), color, 1.5f);
+      for (const Segment2& s : projectBoxEdges(box, camera)) draw->AddLine(toScreen(s.a), toScreen(s.b), color, 1.5f);
     };
     drawBox(view.summary->volumeBounds, IM_COL32(90, 200, 255, 255));
     for (const scene::Box3& box : view.summary->surfaceBounds) drawBox(box, IM_COL32(120, 230, 120, 255));

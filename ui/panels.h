@@ -38,10 +38,10 @@ bool drawTimelinePanel(const scene::Scene& scene, AppState& state, const PanelRe
 
 /// What the viewport shows besides the scene itself.
 struct ViewportView {
-  ImTextureID densityTexture = nullptr;  ///< preview of summary->frame; null: none yet
-  const FrameSummary* summary = nullptr; ///< of the shown preview
-  bool busy = false;                     ///< a newer preview is being computed
-  std::string error;                     ///< last preview failure
+  ImTextureID densityTexture = nullptr;   ///< preview of summary->frame; null: none yet
+  const FrameSummary* summary = nullptr;  ///< of the shown preview
+  bool busy = false;                      ///< a newer preview is being computed
+  std::string error;                      ///< last preview failure
 };
 
 /// The scene through its camera at the current frame: the max-density preview image, the

@@ -23,7 +23,9 @@ int reflectIndex(int i, int n) {
 }
 
 /// (∂index/∂world)ᵀ: maps index-space gradients to world-space ones.
-glm::dmat3 gradientMap(const glm::dmat4& worldToIndex) { return glm::transpose(glm::dmat3(worldToIndex)); }
+glm::dmat3 gradientMap(const glm::dmat4& worldToIndex) {
+  return glm::transpose(glm::dmat3(worldToIndex));
+}
 
 /// n̂ = g/|g| in the view frame, 0 where |g| < kGradientGuard (eq. 12).
 void viewNormal(const glm::dvec3& g, const ViewFrame& view, double* out) {
@@ -128,12 +130,17 @@ class VelocityIntegrand final : public LineIntegrand {
  public:
   VelocityIntegrand(std::vector<glm::vec2> nodes, glm::ivec3 dims, MotionCameras cams, std::vector<glm::dvec3> a,
                     std::vector<glm::dvec3> b, bool lastFrame)
-      : nodes_(std::move(nodes)), dims_(dims), cams_(std::move(cams)), a_(std::move(a)), b_(std::move(b)),
+      : nodes_(std::move(nodes)),
+        dims_(dims),
+        cams_(std::move(cams)),
+        a_(std::move(a)),
+        b_(std::move(b)),
         lastFrame_(lastFrame) {}
   int components() const override { return 2; }
   void sample(const glm::dvec3& p, double* out) const override {
     glm::dvec2 v(0.0);
-    if (!nodes_.empty()) forTrilinear(dims_, p, [&](std::size_t n, float w) { v += double(w) * glm::dvec2(nodes_[n]); });
+    if (!nodes_.empty())
+      forTrilinear(dims_, p, [&](std::size_t n, float w) { v += double(w) * glm::dvec2(nodes_[n]); });
     out[0] = v.x;
     out[1] = v.y;
   }
@@ -169,8 +176,8 @@ class VelocityIntegrand final : public LineIntegrand {
 int LineIntegrands::add(std::unique_ptr<LineIntegrand> integrand) {
   const int n = integrand->components();
   if (components_ + n > kMaxLineComponents)
-    throw InternalError(fmt::format("line integrands need {} components, at most {}", components_ + n,
-                                    kMaxLineComponents));
+    throw InternalError(
+        fmt::format("line integrands need {} components, at most {}", components_ + n, kMaxLineComponents));
   const int offset = components_;
   offsets_.push_back(offset);
   items_.push_back(std::move(integrand));
@@ -261,8 +268,8 @@ glm::dvec2 MotionCameras::velocity(const glm::dvec3& x, const glm::dvec3& moved)
 }
 
 std::vector<glm::vec2> nodeScreenVelocity(const PreparedVolume& vol, const NodeFields& nodes,
-                                          const scene::VectorGrid* velocity, const MotionCameras& cams,
-                                          bool lastFrame, const RunContext& ctx) {
+                                          const scene::VectorGrid* velocity, const MotionCameras& cams, bool lastFrame,
+                                          const RunContext& ctx) {
   std::vector<glm::vec2> out(std::size_t(vol.nodeCount()), glm::vec2(0.0f));
   const glm::ivec3 dims = vol.dims;
   const bool hasVelocity = velocity && !velocity->empty();

@@ -36,9 +36,9 @@ inline constexpr double kGradientGuard = 1e-5;
 /// The first surface hit of a pixel ray, for the surface term T(u, D)·φ_surface of eq. (8).
 struct SurfacePoint {
   glm::dvec3 position{0.0};
-  glm::dvec3 normal{0.0};      ///< unit geometric normal facing the ray origin (world)
-  glm::uvec3 vertices{0u};     ///< the hit triangle's vertex indices in the merged mesh
-  glm::dvec2 barycentric{0.0}; ///< weights of vertices 1 and 2
+  glm::dvec3 normal{0.0};       ///< unit geometric normal facing the ray origin (world)
+  glm::uvec3 vertices{0u};      ///< the hit triangle's vertex indices in the merged mesh
+  glm::dvec2 barycentric{0.0};  ///< weights of vertices 1 and 2
 };
 
 /// One quantity φ that 𝓘 integrates beside the march's built-in channels.
@@ -126,8 +126,8 @@ struct MotionCameras {
 /// only). For the last frame of a shot the caller passes a = previous, b = current camera and
 /// the node is at its current position.
 std::vector<glm::vec2> nodeScreenVelocity(const PreparedVolume& vol, const NodeFields& nodes,
-                                          const scene::VectorGrid* velocity, const MotionCameras& cams,
-                                          bool lastFrame, const RunContext& ctx);
+                                          const scene::VectorGrid* velocity, const MotionCameras& cams, bool lastFrame,
+                                          const RunContext& ctx);
 
 /// Eq. (14) integrand: the node velocities interpolated trilinearly; the surface term moves the
 /// hit point with its triangle from `surfaceA` to `surfaceB` (merged vertex positions at the

@@ -81,7 +81,8 @@ BasisFields computeBasisFields(const BasisSources& s, const RunContext& ctx, dou
     out.intensityGradientNorm = vectorNorm(g);
     addPair(out, kBasisPairNames[0], g, normGuard);
   }
-  if (s.silhouetteDistance) addPair(out, kBasisPairNames[1], bsplineGradient(*s.silhouetteDistance, W, H, ctx), normGuard);
+  if (s.silhouetteDistance)
+    addPair(out, kBasisPairNames[1], bsplineGradient(*s.silhouetteDistance, W, H, ctx), normGuard);
   if (s.normalX) addPair(out, kBasisPairNames[2], pack(*s.normalX, *s.normalY, W, H), normGuard);
   if (s.velocityU) {
     VectorField v = pack(*s.velocityU, *s.velocityV, W, H);
@@ -139,22 +140,25 @@ struct SpaceTimeOperator {
 
   void apply(const std::vector<double>& x, std::vector<double>& out, const RunContext& ctx) const {
     const std::size_t plane = std::size_t(width) * height;
-    parallelFor(ctx, 0, lines(), [&](std::int64_t line) {
-      forLine(line, [&](int t, int y, std::size_t row) {
-        for (int i = 0; i < width; ++i) {
-          const std::size_t p = row + i;
-          const double v = x[p];
-          double r = (*weight)[p] * v;
-          if (i > 0) r += cx * (v - x[p - 1]);
-          if (i + 1 < width) r += cx * (v - x[p + 1]);
-          if (y > 0) r += cy * (v - x[p - width]);
-          if (y + 1 < height) r += cy * (v - x[p + width]);
-          if (t > 0) r += ct * (v - x[p - plane]);
-          if (t + 1 < frames) r += ct * (v - x[p + plane]);
-          out[p] = r;
-        }
-      });
-    }, 4);
+    parallelFor(
+        ctx, 0, lines(),
+        [&](std::int64_t line) {
+          forLine(line, [&](int t, int y, std::size_t row) {
+            for (int i = 0; i < width; ++i) {
+              const std::size_t p = row + i;
+              const double v = x[p];
+              double r = (*weight)[p] * v;
+              if (i > 0) r += cx * (v - x[p - 1]);
+              if (i + 1 < width) r += cx * (v - x[p + 1]);
+              if (y > 0) r += cy * (v - x[p - width]);
+              if (y + 1 < height) r += cy * (v - x[p + width]);
+              if (t > 0) r += ct * (v - x[p - plane]);
+              if (t + 1 < frames) r += ct * (v - x[p + plane]);
+              out[p] = r;
+            }
+          });
+        },
+        4);
   }
 
   double diagonal(std::size_t p) const {
@@ -172,12 +176,15 @@ struct SpaceTimeOperator {
 double dot(const SpaceTimeOperator& op, const std::vector<double>& a, const std::vector<double>& b,
            const RunContext& ctx) {
   std::vector<double> partial(std::size_t(op.lines()), 0.0);
-  parallelFor(ctx, 0, op.lines(), [&](std::int64_t line) {
-    const std::size_t row = std::size_t(line) * op.width;
-    double s = 0.0;
-    for (int i = 0; i < op.width; ++i) s += a[row + i] * b[row + i];
-    partial[std::size_t(line)] = s;
-  }, 16);
+  parallelFor(
+      ctx, 0, op.lines(),
+      [&](std::int64_t line) {
+        const std::size_t row = std::size_t(line) * op.width;
+        double s = 0.0;
+        for (int i = 0; i < op.width; ++i) s += a[row + i] * b[row + i];
+        partial[std::size_t(line)] = s;
+      },
+      16);
   double s = 0.0;
   for (double v : partial) s += v;
   return s;
@@ -186,10 +193,13 @@ double dot(const SpaceTimeOperator& op, const std::vector<double>& a, const std:
 /// body(i) for every unknown, in parallel by grid lines.
 template <typename Body>
 void forEachUnknown(const SpaceTimeOperator& op, const RunContext& ctx, Body&& body) {
-  parallelFor(ctx, 0, op.lines(), [&](std::int64_t line) {
-    const std::size_t row = std::size_t(line) * op.width;
-    for (int i = 0; i < op.width; ++i) body(row + std::size_t(i));
-  }, 16);
+  parallelFor(
+      ctx, 0, op.lines(),
+      [&](std::int64_t line) {
+        const std::size_t row = std::size_t(line) * op.width;
+        for (int i = 0; i < op.width; ++i) body(row + std::size_t(i));
+      },
+      16);
 }
 
 /// Jacobi-preconditioned conjugate gradient from x = 0.
@@ -291,12 +301,10 @@ BasisFields smoothBasisWindow(const std::vector<const BasisFields*>& window, std
   out.velocityNorm = mid.velocityNorm;
   for (const auto& [name, field] : mid.fields) {
     const std::string suffix = "_perp";
-    if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
-      continue;
+    if (name.size() <= suffix.size() || name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) continue;
     std::vector<const VectorField*> fields;
     for (const BasisFields* f : window) {
-      if (!f || !f->has(name))
-        throw InputError(fmt::format("basis smoothing: a frame of the window lacks '{}'", name));
+      if (!f || !f->has(name)) throw InputError(fmt::format("basis smoothing: a frame of the window lacks '{}'", name));
       fields.push_back(&f->field(name));
     }
     VectorField smooth = smoothVectorWindow(fields, centre, settings, ctx, masks);

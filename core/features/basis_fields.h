@@ -39,9 +39,8 @@
 namespace plume::features {
 
 /// Names of the five pairs; the basis names are `<pair>_perp` and `<pair>_para`.
-inline constexpr std::string_view kBasisPairNames[5] = {"intensity_gradient", "silhouette_guided",
-                                                        "apparent_normal", "apparent_relative_velocity",
-                                                        "mean_free_path_gradient"};
+inline constexpr std::string_view kBasisPairNames[5] = {"intensity_gradient", "silhouette_guided", "apparent_normal",
+                                                        "apparent_relative_velocity", "mean_free_path_gradient"};
 
 /// A normalised vector field and its −90° rotation.
 struct BasisPair {
@@ -74,8 +73,9 @@ struct BasisFields {
   int width = 0;
   int height = 0;
   std::map<std::string, VectorField> fields;  ///< `<pair>_perp`, `<pair>_para`
-  std::vector<float> intensityGradientNorm;   ///< |∇ lightness| per pixel → intensity_l_gradient (empty when no lightness)
-  std::vector<float> velocityNorm;            ///< |v| → apparent_relative_velocity_norm (empty when no velocity)
+  std::vector<float>
+      intensityGradientNorm;        ///< |∇ lightness| per pixel → intensity_l_gradient (empty when no lightness)
+  std::vector<float> velocityNorm;  ///< |v| → apparent_relative_velocity_norm (empty when no velocity)
 
   bool has(const std::string& name) const { return fields.count(name) != 0; }
   /// Field by name; throws InternalError when absent.

@@ -6,9 +6,12 @@ namespace plume::features {
 
 std::vector<ChannelEntry> featureCatalog(const scene::Scene& scene) {
   const std::vector<std::string> volumeChannels = scene.volume ? scene.volume->channels() : std::vector<std::string>{};
-  auto has = [&](const char* c) { return std::find(volumeChannels.begin(), volumeChannels.end(), c) != volumeChannels.end(); };
+  auto has = [&](const char* c) {
+    return std::find(volumeChannels.begin(), volumeChannels.end(), c) != volumeChannels.end();
+  };
   bool animatedSurface = false;
-  for (const scene::Surface& s : scene.surfaces) animatedSurface = animatedSurface || (s.source && s.source->animated());
+  for (const scene::Surface& s : scene.surfaces)
+    animatedSurface = animatedSurface || (s.source && s.source->animated());
 
   const bool content = scene.hasMedium() || scene.hasSurfaces();
   const std::string contentReason = scene.hasMedium() && scene.hasSurfaces() ? "medium and surfaces"
@@ -29,7 +32,8 @@ std::vector<ChannelEntry> featureCatalog(const scene::Scene& scene) {
     out.push_back({std::move(name), std::move(paper), std::move(meaning), yielded, std::move(reason)});
   };
   for (const char* c : {"r", "g", "b"})
-    add(std::string("intensity_") + c, "§5.2.1 eq. 9–10", "single-scattered and emitted radiance (linear)", content, contentReason);
+    add(std::string("intensity_") + c, "§5.2.1 eq. 9–10", "single-scattered and emitted radiance (linear)", content,
+        contentReason);
   add("intensity_l", "§5.2.1", "CIE L* of the intensity", content, contentReason);
   add("intensity_astar", "§5.2.1", "CIE a* of the intensity", content, contentReason);
   add("intensity_bstar", "§5.2.1", "CIE b* of the intensity", content, contentReason);
@@ -37,20 +41,22 @@ std::vector<ChannelEntry> featureCatalog(const scene::Scene& scene) {
   add("intensity_l_gradient", "§5.2.1", "magnitude of the tone-mapped lightness gradient (per pixel)", content,
       contentReason);
   add("transmittance", "§5.2.6 eq. 15", "fraction of the background seen through the pixel", content, contentReason);
-  add("mean_free_path", "§5.2.7 eq. 16", "apparent mean free path, 𝓘[1/(σ + σ_ε)], in [0, 2000]", content, contentReason);
+  add("mean_free_path", "§5.2.7 eq. 16", "apparent mean free path, 𝓘[1/(σ + σ_ε)], in [0, 2000]", content,
+      contentReason);
   add("temperature", "§5.2.4 eq. 13", "apparent temperature (K)", temperature,
       temperature ? "the volume has a temperature grid" : "no temperature grid");
   add("mask", "§5.2", "pixels the medium or a surface covers", content, contentReason);
   add("object_id", "§5.2", "surface object id (0 medium or nothing), for region labels", content, contentReason);
   for (const char* c : {"x", "y", "z"})
-    add(std::string("apparent_normal_") + c, "§5.2.3 eq. 11–12", "apparent normal in view space", content, contentReason);
+    add(std::string("apparent_normal_") + c, "§5.2.3 eq. 11–12", "apparent normal in view space", content,
+        contentReason);
   add("gaussian_curvature", "§5.2.2", "apparent Gaussian curvature (1/length²)", content, contentReason);
   add("mean_curvature", "§5.2.2", "apparent mean curvature (1/length)", content, contentReason);
   add("silhouette_distance", "§5.2.8 eq. 17", "expected signed distance from silhouettes (image widths)", content,
       contentReason);
   for (const char* c : {"u", "v", "norm"})
-    add(std::string("apparent_relative_velocity_") + c, "§5.2.5 eq. 14", "screen velocity relative to the camera", motion,
-        motionReason);
+    add(std::string("apparent_relative_velocity_") + c, "§5.2.5 eq. 14", "screen velocity relative to the camera",
+        motion, motionReason);
   return out;
 }
 

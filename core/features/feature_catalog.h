@@ -14,7 +14,7 @@ struct ChannelEntry {
   std::string paper;    ///< paper section / equation
   std::string meaning;  ///< one sentence
   bool yielded = false;
-  std::string reason;   ///< why it is (not) computed for this scene
+  std::string reason;  ///< why it is (not) computed for this scene
 };
 
 /// Every channel the engine knows, marked yielded or not for this scene, in a stable order.

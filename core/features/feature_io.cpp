@@ -20,11 +20,11 @@ glm::dvec3 lookup(const std::vector<glm::dvec3>& stops, double t) {
 }
 
 /// Perceptually ordered sequential map (dark blue → teal → yellow, after viridis).
-const std::vector<glm::dvec3> kSequential = {{0.267, 0.005, 0.329}, {0.229, 0.322, 0.546}, {0.128, 0.567, 0.551},
-                                             {0.369, 0.789, 0.383}, {0.993, 0.906, 0.144}};
+const std::vector<glm::dvec3> kSequential = {
+    {0.267, 0.005, 0.329}, {0.229, 0.322, 0.546}, {0.128, 0.567, 0.551}, {0.369, 0.789, 0.383}, {0.993, 0.906, 0.144}};
 /// Diverging map (blue ← white → red) for signed channels.
-const std::vector<glm::dvec3> kDiverging = {{0.230, 0.299, 0.754}, {0.706, 0.796, 0.965}, {0.865, 0.865, 0.865},
-                                            {0.957, 0.733, 0.620}, {0.706, 0.016, 0.150}};
+const std::vector<glm::dvec3> kDiverging = {
+    {0.230, 0.299, 0.754}, {0.706, 0.796, 0.965}, {0.865, 0.865, 0.865}, {0.957, 0.733, 0.620}, {0.706, 0.016, 0.150}};
 
 double percentile(std::vector<float> v, double q) {
   if (v.empty()) return 0.0;
@@ -62,7 +62,8 @@ void writeFeatureFrame(const std::filesystem::path& dir, const FrameFeatures& f,
   int c = 0;
   for (const auto& [name, values] : f.channels) {
     if (values.size() != std::size_t(f.width) * f.height)
-      throw InternalError(fmt::format("feature channel '{}' has {} values for {}×{}", name, values.size(), f.width, f.height));
+      throw InternalError(
+          fmt::format("feature channel '{}' has {} values for {}×{}", name, values.size(), f.width, f.height));
     img.channelNames.push_back(name);
     for (std::size_t i = 0; i < values.size(); ++i) img.pixels[i * img.channels + c] = values[i];
     ++c;
@@ -73,11 +74,11 @@ void writeFeatureFrame(const std::filesystem::path& dir, const FrameFeatures& f,
   meta["width"] = f.width;
   meta["height"] = f.height;
   meta["channels"] = img.channelNames;
-  meta["timings_s"] = {{"load", f.timings.load},           {"prepare", f.timings.prepare},
-                       {"camera_depth", f.timings.cameraDepth}, {"shadows", f.timings.shadows},
-                       {"ambient", f.timings.ambient},     {"sources", f.timings.sources},
-                       {"surfaces", f.timings.surfaces},   {"march", f.timings.march},  {"screen", f.timings.screen},
-                       {"total", f.timings.total}};
+  meta["timings_s"] = {
+      {"load", f.timings.load},         {"prepare", f.timings.prepare}, {"camera_depth", f.timings.cameraDepth},
+      {"shadows", f.timings.shadows},   {"ambient", f.timings.ambient}, {"sources", f.timings.sources},
+      {"surfaces", f.timings.surfaces}, {"march", f.timings.march},     {"screen", f.timings.screen},
+      {"total", f.timings.total}};
   fs::writeTextAtomically(featureMetadataPath(dir, f.frame), meta.dump(1));
 }
 
@@ -97,14 +98,16 @@ FrameFeatures readFeatureFrame(const std::filesystem::path& dir, int frame, Json
     for (std::size_t i = 0; i < v.size(); ++i) v[i] = img.pixels[i * img.channels + c];
   }
   if (meta.value("width", 0) != f.width || meta.value("height", 0) != f.height)
-    throw InputError("feature metadata does not match the image size", {.file = featureMetadataPath(dir, frame).string(), .frame = frame});
+    throw InputError("feature metadata does not match the image size",
+                     {.file = featureMetadataPath(dir, frame).string(), .frame = frame});
   if (metadata) *metadata = std::move(meta);
   return f;
 }
 
 ColorMap colorMapFor(const std::string& channel) {
-  for (const char* signedPrefix : {"apparent_normal", "gaussian_curvature", "mean_curvature", "apparent_relative_velocity_u",
-                                   "apparent_relative_velocity_v", "silhouette_distance", "intensity_astar", "intensity_bstar"})
+  for (const char* signedPrefix :
+       {"apparent_normal", "gaussian_curvature", "mean_curvature", "apparent_relative_velocity_u",
+        "apparent_relative_velocity_v", "silhouette_distance", "intensity_astar", "intensity_bstar"})
     if (channel.rfind(signedPrefix, 0) == 0) return ColorMap::Diverging;
   return ColorMap::Sequential;
 }

@@ -38,6 +38,7 @@ Image previewIntensity(const FrameFeatures& features);
 
 /// Writes preview_<channel>_NNNN.png for every channel and preview_intensity_NNNN.png.
 /// Returns the written paths.
-std::vector<std::filesystem::path> writeFeaturePreviews(const std::filesystem::path& dir, const FrameFeatures& features);
+std::vector<std::filesystem::path> writeFeaturePreviews(const std::filesystem::path& dir,
+                                                        const FrameFeatures& features);
 
 }  // namespace plume::features

@@ -47,10 +47,14 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
       c["non_finite"] = c.value("non_finite", std::int64_t(0)) + bad;
     }
     if (!options.outDir.empty()) {
-      Json meta = {{"scene", scene.origin}, {"preset", options.preset}, {"settings",
-                   {{"width", options.settings.width}, {"height", options.settings.height},
-                    {"step_voxels", options.settings.stepVoxels}, {"supersamples", options.settings.supersamples},
-                    {"ambient_directions", options.settings.ambientDirections}}}};
+      Json meta = {{"scene", scene.origin},
+                   {"preset", options.preset},
+                   {"settings",
+                    {{"width", options.settings.width},
+                     {"height", options.settings.height},
+                     {"step_voxels", options.settings.stepVoxels},
+                     {"supersamples", options.settings.supersamples},
+                     {"ambient_directions", options.settings.ambientDirections}}}};
       writeFeatureFrame(options.outDir, f, meta);
       fj["file"] = featureImagePath(options.outDir, frame).string();
       if (options.previews) {

@@ -24,7 +24,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+double secondsSince(Clock::time_point t) {
+  return std::chrono::duration<double>(Clock::now() - t).count();
+}
 
 /// σ_ε of eq. (16): the extinction of air, bounding the mean free path by 2000.
 constexpr double kSigmaEpsilon = 1.0 / 2000.0;
@@ -324,7 +326,8 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
   // seen while they or the camera move.
   t = Clock::now();
   bool animatedSurface = false;
-  for (const scene::Surface& surf : scene.surfaces) animatedSurface = animatedSurface || (surf.source && surf.source->animated());
+  for (const scene::Surface& surf : scene.surfaces)
+    animatedSurface = animatedSurface || (surf.source && surf.source->animated());
   const bool volumeMotion = scene.hasMedium() && volume.velocity && !volume.velocity->empty();
   const bool surfaceMotion = surfaces && (animatedSurface || scene.camera.animated());
   const bool motion = volumeMotion || surfaceMotion;
@@ -339,7 +342,8 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
                        1.0 / (scene.fps > 0.0 ? scene.fps : 24.0)};
     std::vector<glm::vec2> nodeVelocity;
     if (!vol->empty())
-      nodeVelocity = nodeScreenVelocity(*vol, *nodes, volume.velocity ? &*volume.velocity : nullptr, cams, lastFrame, ctx);
+      nodeVelocity =
+          nodeScreenVelocity(*vol, *nodes, volume.velocity ? &*volume.velocity : nullptr, cams, lastFrame, ctx);
     std::vector<glm::dvec3> posA, posB;
     if (surfaces) {
       posA = lastFrame ? (animatedSurface ? mergedPositions(scene, fa) : surfaces->mesh.positions)
@@ -347,8 +351,8 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
       posB = lastFrame ? surfaces->mesh.positions
                        : (animatedSurface ? mergedPositions(scene, fb) : surfaces->mesh.positions);
     }
-    velocityAt = line.add(makeVelocityIntegrand(std::move(nodeVelocity), vol->dims, cams, std::move(posA),
-                                                std::move(posB), lastFrame));
+    velocityAt = line.add(
+        makeVelocityIntegrand(std::move(nodeVelocity), vol->dims, cams, std::move(posA), std::move(posB), lastFrame));
   }
   out.timings.velocity = secondsSince(t);
   const int lineComponents = line.components();
@@ -420,9 +424,10 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
             if (!self(self, s0, mid, sig0, s, depth + 1)) return false;
             return self(self, mid, s1, s, sig1, depth + 1);
           }
-          if (cycles && v.blackbody > 0.0f) v.emission = glm::vec3(cyclesBlackbodyEmission(v.blackbody, vol->blackbodyIntensity));
+          if (cycles && v.blackbody > 0.0f)
+            v.emission = glm::vec3(cyclesBlackbodyEmission(v.blackbody, vol->blackbodyIntensity));
           const double dtau = s * len;
-          const double absorbed = -std::expm1(-dtau);           // 1 − exp(−σΔ)
+          const double absorbed = -std::expm1(-dtau);            // 1 − exp(−σΔ)
           const double perSigma = s > 0.0 ? absorbed / s : len;  // (1 − exp(−σΔ)) / σ
           rs.rgb += T * (absorbed * glm::dvec3(v.radiance) + perSigma * glm::dvec3(v.emission));
           rs.meanFreePath += T * absorbed / (s + kSigmaEpsilon);
@@ -504,7 +509,8 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
       T *= inv;
       std::size_t p = std::size_t(y) * W + x;
       auto finite = [](double v) {
-        return float(std::clamp(v, -double(std::numeric_limits<float>::max()), double(std::numeric_limits<float>::max())));
+        return float(
+            std::clamp(v, -double(std::numeric_limits<float>::max()), double(std::numeric_limits<float>::max())));
       };
       ir[p] = finite(rgb.r);
       ig[p] = finite(rgb.g);

@@ -67,17 +67,17 @@ namespace plume::features {
 
 /// Wall seconds per stage of computeFrameFeatures.
 struct StageTimings {
-  double load = 0.0;          ///< volume frame load (source I/O or simulation cache)
-  double prepare = 0.0;       ///< σ, albedo, emission, macro grid
-  double cameraDepth = 0.0;   ///< camera optical depth at nodes
-  double shadows = 0.0;       ///< light optical depths at active nodes
-  double ambient = 0.0;       ///< ambient visibility at active nodes
-  double sources = 0.0;       ///< node radiance and products for the march
-  double surfaces = 0.0;      ///< mesh loading and BVH build
-  double geometry = 0.0;      ///< T and prefiltered T̃ spline fields (normals, curvatures)
-  double velocity = 0.0;      ///< node screen velocities and surface motion (eq. 14)
-  double march = 0.0;         ///< pixel rays (𝓘) and per-pixel channels
-  double screen = 0.0;        ///< distance from silhouettes and intensity gradient (image space)
+  double load = 0.0;         ///< volume frame load (source I/O or simulation cache)
+  double prepare = 0.0;      ///< σ, albedo, emission, macro grid
+  double cameraDepth = 0.0;  ///< camera optical depth at nodes
+  double shadows = 0.0;      ///< light optical depths at active nodes
+  double ambient = 0.0;      ///< ambient visibility at active nodes
+  double sources = 0.0;      ///< node radiance and products for the march
+  double surfaces = 0.0;     ///< mesh loading and BVH build
+  double geometry = 0.0;     ///< T and prefiltered T̃ spline fields (normals, curvatures)
+  double velocity = 0.0;     ///< node screen velocities and surface motion (eq. 14)
+  double march = 0.0;        ///< pixel rays (𝓘) and per-pixel channels
+  double screen = 0.0;       ///< distance from silhouettes and intensity gradient (image space)
   double total = 0.0;
 };
 

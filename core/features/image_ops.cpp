@@ -93,7 +93,8 @@ std::vector<float> gaussianBlur(const std::vector<float>& image, int width, int 
     const float* row = image.data() + std::size_t(yi) * width;
     for (int x = 0; x < width; ++x) {
       double s = 0.0;
-      for (int k = -radius; k <= radius; ++k) s += kernel[std::size_t(k + radius)] * row[std::clamp(x + k, 0, width - 1)];
+      for (int k = -radius; k <= radius; ++k)
+        s += kernel[std::size_t(k + radius)] * row[std::clamp(x + k, 0, width - 1)];
       tmp[std::size_t(yi) * width + x] = float(s);
     }
   });
@@ -123,12 +124,11 @@ float sampleBilinear(const std::vector<float>& image, int width, int height, dou
   return float(top * (1.0 - fy) + bottom * fy);
 }
 
-std::vector<float> cropCentre(const std::vector<float>& image, int width, int height, int cropWidth,
-                              int cropHeight) {
+std::vector<float> cropCentre(const std::vector<float>& image, int width, int height, int cropWidth, int cropHeight) {
   checkSize(image, width, height, "cropCentre");
   if (cropWidth < 0 || cropHeight < 0 || cropWidth > width || cropHeight > height)
-    throw InputError(fmt::format("cropCentre: {}×{} window does not fit a {}×{} image", cropWidth, cropHeight,
-                                 width, height));
+    throw InputError(
+        fmt::format("cropCentre: {}×{} window does not fit a {}×{} image", cropWidth, cropHeight, width, height));
   const int ox = (width - cropWidth) / 2, oy = (height - cropHeight) / 2;
   std::vector<float> out(std::size_t(cropWidth) * cropHeight);
   for (int y = 0; y < cropHeight; ++y)
@@ -199,35 +199,41 @@ std::vector<float> squaredDistanceTransform(const std::vector<float>& cost, int 
   std::vector<float> colDist(n), out(n);
   std::vector<std::int32_t> colArg(n);
   // Columns: row index of the best site in the column.
-  parallelFor(ctx, 0, width, [&](std::int64_t xi) {
-    const int x = int(xi);
-    const std::size_t hs = static_cast<std::size_t>(height);
-    std::vector<float> f(hs), d(hs);
-    std::vector<int> arg(hs), v(hs);
-    std::vector<double> z(hs + 1);
-    for (int y = 0; y < height; ++y) f[std::size_t(y)] = cost[std::size_t(y) * width + x];
-    distanceLine(f.data(), height, d.data(), arg.data(), v.data(), z.data());
-    for (int y = 0; y < height; ++y) {
-      colDist[std::size_t(y) * width + x] = d[std::size_t(y)];
-      colArg[std::size_t(y) * width + x] = arg[std::size_t(y)];
-    }
-  }, 16);
+  parallelFor(
+      ctx, 0, width,
+      [&](std::int64_t xi) {
+        const int x = int(xi);
+        const std::size_t hs = static_cast<std::size_t>(height);
+        std::vector<float> f(hs), d(hs);
+        std::vector<int> arg(hs), v(hs);
+        std::vector<double> z(hs + 1);
+        for (int y = 0; y < height; ++y) f[std::size_t(y)] = cost[std::size_t(y) * width + x];
+        distanceLine(f.data(), height, d.data(), arg.data(), v.data(), z.data());
+        for (int y = 0; y < height; ++y) {
+          colDist[std::size_t(y) * width + x] = d[std::size_t(y)];
+          colArg[std::size_t(y) * width + x] = arg[std::size_t(y)];
+        }
+      },
+      16);
   if (nearest) nearest->assign(n, -1);
-  parallelFor(ctx, 0, height, [&](std::int64_t yi) {
-    const int y = int(yi);
-    const std::size_t ws = static_cast<std::size_t>(width);
-    std::vector<int> arg(ws), v(ws);
-    std::vector<double> z(ws + 1);
-    const std::size_t row = std::size_t(y) * width;
-    distanceLine(colDist.data() + row, width, out.data() + row, arg.data(), v.data(), z.data());
-    if (nearest)
-      for (int x = 0; x < width; ++x) {
-        int bx = arg[std::size_t(x)];
-        if (bx < 0) continue;
-        int by = colArg[row + std::size_t(bx)];
-        (*nearest)[row + x] = by < 0 ? -1 : by * width + bx;
-      }
-  }, 16);
+  parallelFor(
+      ctx, 0, height,
+      [&](std::int64_t yi) {
+        const int y = int(yi);
+        const std::size_t ws = static_cast<std::size_t>(width);
+        std::vector<int> arg(ws), v(ws);
+        std::vector<double> z(ws + 1);
+        const std::size_t row = std::size_t(y) * width;
+        distanceLine(colDist.data() + row, width, out.data() + row, arg.data(), v.data(), z.data());
+        if (nearest)
+          for (int x = 0; x < width; ++x) {
+            int bx = arg[std::size_t(x)];
+            if (bx < 0) continue;
+            int by = colArg[row + std::size_t(bx)];
+            (*nearest)[row + x] = by < 0 ? -1 : by * width + bx;
+          }
+      },
+      16);
   return out;
 }
 

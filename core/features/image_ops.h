@@ -53,8 +53,7 @@ float sampleBilinear(const std::vector<float>& image, int width, int height, dou
 
 /// The centred cropWidth × cropHeight window of an image (offsets (W − cw)/2, (H − ch)/2,
 /// rounded down). Throws InputError when the window does not fit.
-std::vector<float> cropCentre(const std::vector<float>& image, int width, int height, int cropWidth,
-                              int cropHeight);
+std::vector<float> cropCentre(const std::vector<float>& image, int width, int height, int cropWidth, int cropHeight);
 
 /// Value used for "no site" in the distance transforms (larger than any squared distance of
 /// an image up to 2^15 pixels on a side).

@@ -21,12 +21,14 @@ void SilhouetteSettings::validate() const {
 
 namespace {
 
-double normalCdf(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
+double normalCdf(double z) {
+  return 0.5 * std::erfc(-z / std::sqrt(2.0));
+}
 
 void checkImage(const std::vector<float>& image, int width, int height) {
   if (width < 1 || height < 1 || image.size() != std::size_t(width) * std::size_t(height))
-    throw InputError(fmt::format("silhouette: transmittance has {} values, expected {}×{}", image.size(), width,
-                                 height));
+    throw InputError(
+        fmt::format("silhouette: transmittance has {} values, expected {}×{}", image.size(), width, height));
 }
 
 /// The transmittance padded with a one-pixel vacuum border (T = 1), (W + 2) × (H + 2).
@@ -64,15 +66,18 @@ void levelDistance(const std::vector<float>& padded, int width, int height, doub
   }
   out.assign(std::size_t(width) * height, 0.0f);
   if (!anyIn || !anyOut) return;
-  parallelFor(ctx, 0, ph, [&](std::int64_t yi) {
-    const int y = int(yi);
-    for (int x = 0; x < pw; ++x) {
-      std::size_t i = std::size_t(y) * pw + x;
-      bool b = (x > 0 && side[i - 1] != side[i]) || (x + 1 < pw && side[i + 1] != side[i]) ||
-               (y > 0 && side[i - pw] != side[i]) || (y + 1 < ph && side[i + pw] != side[i]);
-      if (b) cost[i] = 0.0f;
-    }
-  }, 16);
+  parallelFor(
+      ctx, 0, ph,
+      [&](std::int64_t yi) {
+        const int y = int(yi);
+        for (int x = 0; x < pw; ++x) {
+          std::size_t i = std::size_t(y) * pw + x;
+          bool b = (x > 0 && side[i - 1] != side[i]) || (x + 1 < pw && side[i + 1] != side[i]) ||
+                   (y > 0 && side[i - pw] != side[i]) || (y + 1 < ph && side[i + pw] != side[i]);
+          if (b) cost[i] = 0.0f;
+        }
+      },
+      16);
   std::vector<std::int32_t> nearest;
   squaredDistanceTransform(cost, pw, ph, ctx, &nearest);
   // Crossing of the level set on the edge to the right of / below each pixel, as the fraction
@@ -82,47 +87,53 @@ void levelDistance(const std::vector<float>& padded, int width, int height, doub
     const double ta = padded[a], tb = padded[b];
     return float(std::clamp((eta - ta) / (tb - ta), 0.0, 1.0));
   };
-  parallelFor(ctx, 0, ph, [&](std::int64_t yi) {
-    const int y = int(yi);
-    for (int x = 0; x < pw; ++x) {
-      const std::size_t i = std::size_t(y) * pw + x;
-      if (x + 1 < pw && side[i] != side[i + 1]) right[i] = crossing(i, i + 1);
-      if (y + 1 < ph && side[i] != side[i + pw]) down[i] = crossing(i, i + pw);
-    }
-  }, 16);
-  parallelFor(ctx, 0, height, [&](std::int64_t yi) {
-    const int uy = int(yi) + 1;
-    for (int ux = 1; ux <= width; ++ux) {
-      const std::size_t ui = std::size_t(uy) * pw + ux;
-      // Candidate boundary pixels: the nearest one of u and of its 4-neighbours (so that ties
-      // across a medial axis see both sides); each is searched with the edges of its 3×3
-      // neighbourhood.
-      std::int32_t cand[5] = {nearest[ui], nearest[ui - 1], nearest[ui + 1], nearest[ui - pw], nearest[ui + pw]};
-      double best = std::numeric_limits<double>::max();
-      for (int c = 0; c < 5; ++c) {
-        const std::int32_t b = cand[c];
-        if (b < 0 || std::find(cand, cand + c, b) != cand + c) continue;
-        const int bx = b % pw, by = b / pw;
-        for (int qy = std::max(by - 1, 0); qy <= std::min(by + 1, ph - 1); ++qy)
-          for (int qx = std::max(bx - 2, 0); qx <= std::min(bx + 1, pw - 2); ++qx) {
-            const float e = right[std::size_t(qy) * pw + qx];
-            if (e < 0.0f) continue;
-            const double cx = qx + double(e) - ux, cy = double(qy - uy);
-            best = std::min(best, cx * cx + cy * cy);
+  parallelFor(
+      ctx, 0, ph,
+      [&](std::int64_t yi) {
+        const int y = int(yi);
+        for (int x = 0; x < pw; ++x) {
+          const std::size_t i = std::size_t(y) * pw + x;
+          if (x + 1 < pw && side[i] != side[i + 1]) right[i] = crossing(i, i + 1);
+          if (y + 1 < ph && side[i] != side[i + pw]) down[i] = crossing(i, i + pw);
+        }
+      },
+      16);
+  parallelFor(
+      ctx, 0, height,
+      [&](std::int64_t yi) {
+        const int uy = int(yi) + 1;
+        for (int ux = 1; ux <= width; ++ux) {
+          const std::size_t ui = std::size_t(uy) * pw + ux;
+          // Candidate boundary pixels: the nearest one of u and of its 4-neighbours (so that ties
+          // across a medial axis see both sides); each is searched with the edges of its 3×3
+          // neighbourhood.
+          std::int32_t cand[5] = {nearest[ui], nearest[ui - 1], nearest[ui + 1], nearest[ui - pw], nearest[ui + pw]};
+          double best = std::numeric_limits<double>::max();
+          for (int c = 0; c < 5; ++c) {
+            const std::int32_t b = cand[c];
+            if (b < 0 || std::find(cand, cand + c, b) != cand + c) continue;
+            const int bx = b % pw, by = b / pw;
+            for (int qy = std::max(by - 1, 0); qy <= std::min(by + 1, ph - 1); ++qy)
+              for (int qx = std::max(bx - 2, 0); qx <= std::min(bx + 1, pw - 2); ++qx) {
+                const float e = right[std::size_t(qy) * pw + qx];
+                if (e < 0.0f) continue;
+                const double cx = qx + double(e) - ux, cy = double(qy - uy);
+                best = std::min(best, cx * cx + cy * cy);
+              }
+            for (int qy = std::max(by - 2, 0); qy <= std::min(by + 1, ph - 2); ++qy)
+              for (int qx = std::max(bx - 1, 0); qx <= std::min(bx + 1, pw - 1); ++qx) {
+                const float e = down[std::size_t(qy) * pw + qx];
+                if (e < 0.0f) continue;
+                const double cx = double(qx - ux), cy = qy + double(e) - uy;
+                best = std::min(best, cx * cx + cy * cy);
+              }
           }
-        for (int qy = std::max(by - 2, 0); qy <= std::min(by + 1, ph - 2); ++qy)
-          for (int qx = std::max(bx - 1, 0); qx <= std::min(bx + 1, pw - 1); ++qx) {
-            const float e = down[std::size_t(qy) * pw + qx];
-            if (e < 0.0f) continue;
-            const double cx = double(qx - ux), cy = qy + double(e) - uy;
-            best = std::min(best, cx * cx + cy * cy);
-          }
-      }
-      if (best == std::numeric_limits<double>::max()) continue;
-      const double d = std::sqrt(best);
-      out[std::size_t(uy - 1) * width + (ux - 1)] = float(side[ui] ? d : -d);
-    }
-  }, 8);
+          if (best == std::numeric_limits<double>::max()) continue;
+          const double d = std::sqrt(best);
+          out[std::size_t(uy - 1) * width + (ux - 1)] = float(side[ui] ? d : -d);
+        }
+      },
+      8);
 }
 
 }  // namespace
@@ -189,8 +200,8 @@ ThresholdQuadrature thresholdQuadrature(const SilhouetteSettings& s, double minT
   return q;
 }
 
-std::vector<float> signedDistanceToLevel(const std::vector<float>& transmittance, int width, int height,
-                                         double eta, const RunContext& ctx) {
+std::vector<float> signedDistanceToLevel(const std::vector<float>& transmittance, int width, int height, double eta,
+                                         const RunContext& ctx) {
   checkImage(transmittance, width, height);
   std::vector<float> out;
   levelDistance(padWithVacuum(transmittance, width, height), width, height, eta, ctx, out);
@@ -198,8 +209,7 @@ std::vector<float> signedDistanceToLevel(const std::vector<float>& transmittance
 }
 
 std::vector<float> silhouetteDistance(const std::vector<float>& transmittance, int width, int height,
-                                      const SilhouetteSettings& settings, const RunContext& ctx,
-                                      double unitPixels) {
+                                      const SilhouetteSettings& settings, const RunContext& ctx, double unitPixels) {
   checkImage(transmittance, width, height);
   settings.validate();
   const double unit = unitPixels > 0.0 ? unitPixels : double(width);
@@ -217,20 +227,19 @@ std::vector<float> silhouetteDistance(const std::vector<float>& transmittance, i
   return out;
 }
 
-std::vector<float> silhouetteDistanceInFrame(const std::vector<float>& context, int contextWidth,
-                                             int contextHeight, int frameWidth, int frameHeight,
-                                             const SilhouetteSettings& settings, const RunContext& ctx) {
+std::vector<float> silhouetteDistanceInFrame(const std::vector<float>& context, int contextWidth, int contextHeight,
+                                             int frameWidth, int frameHeight, const SilhouetteSettings& settings,
+                                             const RunContext& ctx) {
   if (frameWidth < 1 || frameHeight < 1 || frameWidth > contextWidth || frameHeight > contextHeight)
     throw InputError(fmt::format("silhouette: a {}×{} frame does not fit the {}×{} context image", frameWidth,
                                  frameHeight, contextWidth, contextHeight));
-  std::vector<float> full =
-      silhouetteDistance(context, contextWidth, contextHeight, settings, ctx, double(frameWidth));
+  std::vector<float> full = silhouetteDistance(context, contextWidth, contextHeight, settings, ctx, double(frameWidth));
   return cropCentre(full, contextWidth, contextHeight, frameWidth, frameHeight);
 }
 
 std::vector<float> silhouetteDistanceReference(const std::vector<float>& transmittance, int width, int height,
-                                               const SilhouetteSettings& settings, int count,
-                                               const RunContext& ctx, double unitPixels) {
+                                               const SilhouetteSettings& settings, int count, const RunContext& ctx,
+                                               double unitPixels) {
   checkImage(transmittance, width, height);
   settings.validate();
   if (count < 1) throw InputError(fmt::format("silhouette reference: {} thresholds", count));

@@ -76,8 +76,8 @@ void gaussLegendre(int n, std::vector<double>& nodes, std::vector<double>& weigh
 /// Sub-pixel signed distance in pixels from each pixel to the level set {T = η} (positive where
 /// T ≤ η), with vacuum (T = 1) outside the image; all zeros when the padded binarisation is
 /// uniform (η < min T, or η ≥ 1).
-std::vector<float> signedDistanceToLevel(const std::vector<float>& transmittance, int width, int height,
-                                         double eta, const RunContext& ctx);
+std::vector<float> signedDistanceToLevel(const std::vector<float>& transmittance, int width, int height, double eta,
+                                         const RunContext& ctx);
 
 /// Eq. (17) by the fast method. unitPixels: pixels per unit of distance (0 = the image width).
 /// Throws InputError for a size mismatch or bad settings.
@@ -88,14 +88,14 @@ std::vector<float> silhouetteDistance(const std::vector<float>& transmittance, i
 /// Eq. (17) on a context transmittance image of contextWidth × contextHeight pixels whose
 /// central frameWidth × frameHeight window is the output frame (same pixel density), cropped to
 /// that window, in fractions of the frame width. Throws InputError when the frame does not fit.
-std::vector<float> silhouetteDistanceInFrame(const std::vector<float>& context, int contextWidth,
-                                             int contextHeight, int frameWidth, int frameHeight,
-                                             const SilhouetteSettings& settings, const RunContext& ctx);
+std::vector<float> silhouetteDistanceInFrame(const std::vector<float>& context, int contextWidth, int contextHeight,
+                                             int frameWidth, int frameHeight, const SilhouetteSettings& settings,
+                                             const RunContext& ctx);
 
 /// Reference for eq. (17): `count` equal-probability thresholds, exact pixel-centre distance
 /// transforms, no sub-pixel location (see the header comment). Slow; tests and benchmarks only.
 std::vector<float> silhouetteDistanceReference(const std::vector<float>& transmittance, int width, int height,
-                                               const SilhouetteSettings& settings, int count,
-                                               const RunContext& ctx, double unitPixels = 0.0);
+                                               const SilhouetteSettings& settings, int count, const RunContext& ctx,
+                                               double unitPixels = 0.0);
 
 }  // namespace plume::features

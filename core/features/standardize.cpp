@@ -84,7 +84,8 @@ std::size_t pixelCount(const Channels& c) {
   std::size_t n = 0;
   bool first = true;
   for (const auto& [name, v] : c) {
-    if (first) n = v.size();
+    if (first)
+      n = v.size();
     else if (v.size() != n)
       throw InputError(fmt::format("standardization: channel '{}' has {} values, others {}", name, v.size(), n));
     first = false;
@@ -105,7 +106,9 @@ double percentile(std::vector<float> v, double p) {
   return a + (rank - double(lo)) * (b - a);
 }
 
-double positiveOr1(double v) { return (v > 0.0 && std::isfinite(v)) ? v : 1.0; }
+double positiveOr1(double v) {
+  return (v > 0.0 && std::isfinite(v)) ? v : 1.0;
+}
 
 }  // namespace
 
@@ -226,8 +229,8 @@ Channels standardizeChannels(const Channels& raw, const StandardizationStats& s)
   map("gaussian_curvature", [&](double x) { return x / c; });
   map("mean_curvature", [&](double x) { return x / std::sqrt(c); });
   const double v = positiveOr1(s.velocityScale);
-  for (const char* name : {"apparent_relative_velocity_u", "apparent_relative_velocity_v",
-                           "apparent_relative_velocity_norm"})
+  for (const char* name :
+       {"apparent_relative_velocity_u", "apparent_relative_velocity_v", "apparent_relative_velocity_norm"})
     map(name, [&](double x) { return x / v; });
   map("transmittance", [](double x) { return 2.0 * x - 1.0; });
   const double m = positiveOr1(s.meanFreePathScale);

@@ -9,17 +9,17 @@
 ///
 /// | channel | standardised value |
 /// |---|---|
-/// | intensity_l (raw CIE L*) | L̃ = T_∞·tanh(θ_T·L*/200) (= T_∞(2 sigmoid(θ_T L*/100) − 1)), θ_T = ln((1 + T_1/T_∞)/(1 − T_1/T_∞)), T_∞ = 1.5, T_1 = 0.6; then −1 + 2(L̃ − min)/(max − min) over all pixels |
-/// | intensity_astar, intensity_bstar | (a*/100 − mean)/m with means over all pixels and one m = max(|a − ā|, |b − b̄|) for both |
-/// | intensity_l_gradient | clip to [0, g_max], g_max = mean + 2·std (masked); 2g/g_max − 1 |
-/// | gaussian_curvature, mean_curvature | κ_G/C, κ_m/√C with C = max(P(|κ_G|), P(|κ_m|)²) |
-/// | apparent_relative_velocity_u/v/norm | ÷ max(P(|u|), P(|v|)); left raw when |v| ≤ 1e-9 everywhere (the t_obj/l_obj factor of the released code cancels) |
-/// | transmittance | 2T − 1 (paper §5.3 lists transmittance among the standardised features; the released code computes this and then saves the raw T, a quirk spec §7 flags) |
-/// | mean_free_path, temperature | 2x/P(|x|) − 1 |
-/// | silhouette_distance | ξ / max ξ over all pixels |
-/// | apparent_normal_x/y/z | unchanged |
-/// Degenerate statistics (empty mask, zero range or scale, max ξ ≤ 0) fall back to a scale of 1
-/// (an offset of 0), so outputs are always finite. Channels other than these are not output.
+/// | intensity_l (raw CIE L*) | L̃ = T_∞·tanh(θ_T·L*/200) (= T_∞(2 sigmoid(θ_T L*/100) − 1)), θ_T = ln((1 + T_1/T_∞)/(1
+/// − T_1/T_∞)), T_∞ = 1.5, T_1 = 0.6; then −1 + 2(L̃ − min)/(max − min) over all pixels | | intensity_astar,
+/// intensity_bstar | (a*/100 − mean)/m with means over all pixels and one m = max(|a − ā|, |b − b̄|) for both | |
+/// intensity_l_gradient | clip to [0, g_max], g_max = mean + 2·std (masked); 2g/g_max − 1 | | gaussian_curvature,
+/// mean_curvature | κ_G/C, κ_m/√C with C = max(P(|κ_G|), P(|κ_m|)²) | | apparent_relative_velocity_u/v/norm | ÷
+/// max(P(|u|), P(|v|)); left raw when |v| ≤ 1e-9 everywhere (the t_obj/l_obj factor of the released code cancels) | |
+/// transmittance | 2T − 1 (paper §5.3 lists transmittance among the standardised features; the released code computes
+/// this and then saves the raw T, a quirk spec §7 flags) | | mean_free_path, temperature | 2x/P(|x|) − 1 | |
+/// silhouette_distance | ξ / max ξ over all pixels | | apparent_normal_x/y/z | unchanged | Degenerate statistics (empty
+/// mask, zero range or scale, max ξ ≤ 0) fall back to a scale of 1 (an offset of 0), so outputs are always finite.
+/// Channels other than these are not output.
 #include <map>
 #include <string>
 #include <vector>
@@ -30,9 +30,9 @@ namespace plume::features {
 
 /// Parameters of the standardisation (spec §7 and §14).
 struct StandardizationSettings {
-  double toneInfinity = 1.5;  ///< T_∞ = L_M of the tone map, > toneOne (default 1.5)
-  double toneOne = 0.6;       ///< T_1: tone-mapped value of L* = 100, (0, T_∞) (default 0.6)
-  double q = 1.0;             ///< percentile (100 − q), q in [0, 100) (default 1 → 99th)
+  double toneInfinity = 1.5;              ///< T_∞ = L_M of the tone map, > toneOne (default 1.5)
+  double toneOne = 0.6;                   ///< T_1: tone-mapped value of L* = 100, (0, T_∞) (default 0.6)
+  double q = 1.0;                         ///< percentile (100 − q), q in [0, 100) (default 1 → 99th)
   double maskTransmittance = 1.0 - 1e-5;  ///< masked statistics use T < this (default 1 − 1e-5)
   double gradientSigmas = 2.0;            ///< gradient clip at mean + this·std, ≥ 0 (default 2)
 
@@ -43,18 +43,18 @@ struct StandardizationSettings {
 /// Shot statistics; every member is a plain number so the JSON round trip is exact.
 struct StandardizationStats {
   StandardizationSettings settings;
-  int frames = 0;                 ///< frames pooled
-  double lightnessMin = 0.0;      ///< min of L̃ over all pixels
-  double lightnessMax = 0.0;      ///< max of L̃
-  double aMean = 0.0;             ///< mean of a*/100
-  double bMean = 0.0;             ///< mean of b*/100
-  double abScale = 1.0;           ///< m of the a*, b* row
-  double gradientMax = 1.0;       ///< g_max
-  double curvatureScale = 1.0;    ///< C
-  double velocityScale = 1.0;     ///< divisor of u, v and norm (1 when the velocity is zero)
-  double meanFreePathScale = 1.0; ///< P(|d_s|)
-  double temperatureScale = 1.0;  ///< P(|C_s|)
-  double silhouetteMax = 1.0;     ///< max ξ
+  int frames = 0;                  ///< frames pooled
+  double lightnessMin = 0.0;       ///< min of L̃ over all pixels
+  double lightnessMax = 0.0;       ///< max of L̃
+  double aMean = 0.0;              ///< mean of a*/100
+  double bMean = 0.0;              ///< mean of b*/100
+  double abScale = 1.0;            ///< m of the a*, b* row
+  double gradientMax = 1.0;        ///< g_max
+  double curvatureScale = 1.0;     ///< C
+  double velocityScale = 1.0;      ///< divisor of u, v and norm (1 when the velocity is zero)
+  double meanFreePathScale = 1.0;  ///< P(|d_s|)
+  double temperatureScale = 1.0;   ///< P(|C_s|)
+  double silhouetteMax = 1.0;      ///< max ξ
 };
 
 void to_json(nlohmann::json& j, const StandardizationStats& s);

@@ -127,7 +127,8 @@ PreparedVolume prepareVolume(const scene::Scene& scene, const scene::VolumeFrame
   v.sigma.resize(count);
   const std::vector<float>& d = density->data();
   for (std::size_t n = 0; n < count; ++n) {
-    if (!std::isfinite(d[n])) throw InputError("density holds non-finite values", {.frame = frame.frame, .grid = "density"});
+    if (!std::isfinite(d[n]))
+      throw InputError("density holds non-finite values", {.frame = frame.frame, .grid = "density"});
     double s = std::max(0.0, double(d[n])) * scale;
     v.sigma[n] = float(std::min(s, double(std::numeric_limits<float>::max()) * 1e-8));
     v.maxSigma = std::max(v.maxSigma, double(v.sigma[n]));

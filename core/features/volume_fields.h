@@ -40,16 +40,16 @@ struct PreparedVolume {
   glm::dmat4 worldToIndex{1.0};
   scene::Box3 worldBounds;  ///< world box of the support (one voxel past the outer node centres)
 
-  std::vector<float> sigma;        ///< extinction per world unit at nodes, ≥ 0, finite
-  std::vector<glm::vec3> albedo;   ///< per node; empty: `constantAlbedo` everywhere
+  std::vector<float> sigma;       ///< extinction per world unit at nodes, ≥ 0, finite
+  std::vector<glm::vec3> albedo;  ///< per node; empty: `constantAlbedo` everywhere
   glm::vec3 constantAlbedo{0.9f};
-  std::vector<glm::vec3> emission; ///< emission coefficient (radiance per unit length) at nodes; empty: none
+  std::vector<glm::vec3> emission;  ///< emission coefficient (radiance per unit length) at nodes; empty: none
   /// Cycles blackbody mode: blackbody temperature (K) at nodes, 0 at or below the threshold.
   /// Cycles interpolates this temperature and evaluates the emission at the sample point, so
   /// the march does too (interpolating C⁴ instead overestimates flame edges). Empty otherwise.
   std::vector<float> blackbodyTemperature;
   double blackbodyIntensity = 1.0;  ///< Principled Volume's blackbody intensity (emissionScale)
-  std::vector<float> temperature;  ///< Kelvin at nodes; empty when the frame has no temperature
+  std::vector<float> temperature;   ///< Kelvin at nodes; empty when the frame has no temperature
   bool hasTemperature = false;
 
   glm::ivec3 macroDims{0};
@@ -61,9 +61,7 @@ struct PreparedVolume {
   std::size_t index(int i, int j, int k) const { return (std::size_t(k) * dims.y + j) * dims.x + i; }
   bool empty() const { return maxSigma <= 0.0 && emission.empty(); }
   glm::vec3 albedoAt(std::size_t n) const { return albedo.empty() ? constantAlbedo : albedo[n]; }
-  glm::dvec3 nodeWorld(int i, int j, int k) const {
-    return glm::dvec3(indexToWorld * glm::dvec4(i, j, k, 1.0));
-  }
+  glm::dvec3 nodeWorld(int i, int j, int k) const { return glm::dvec3(indexToWorld * glm::dvec4(i, j, k, 1.0)); }
   /// World ray → index ray (same parameter t).
   IndexRay toIndex(const glm::dvec3& worldOrigin, const glm::dvec3& worldDir) const;
   /// World step length of `voxels` voxels along an index ray.

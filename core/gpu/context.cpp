@@ -46,21 +46,20 @@ void loadGl(ProcAddressFn fn) {
   const int major = GLAD_VERSION_MAJOR(version);
   const int minor = GLAD_VERSION_MINOR(version);
   if (major < 4 || (major == 4 && minor < 5))
-    throw GpuUnavailable(fmt::format("OpenGL 4.5 core is needed; the context offers {}.{} ({})", major,
-                                     minor, glString(GL_VERSION)));
+    throw GpuUnavailable(
+        fmt::format("OpenGL 4.5 core is needed; the context offers {}.{} ({})", major, minor, glString(GL_VERSION)));
   GLint profile = 0;
   glGetIntegerv(GL_CONTEXT_PROFILE_MASK, &profile);
   if (!(profile & GL_CONTEXT_CORE_PROFILE_BIT))
-    throw GpuUnavailable(fmt::format("OpenGL 4.5 core is needed; the context is not a core profile ({})",
-                                     glString(GL_VERSION)));
+    throw GpuUnavailable(
+        fmt::format("OpenGL 4.5 core is needed; the context is not a core profile ({})", glString(GL_VERSION)));
 }
 
 void checkGlError(const char* what) {
   std::vector<std::string> errors;
   for (GLenum code = glGetError(); code != GL_NO_ERROR && errors.size() < 8; code = glGetError())
     errors.emplace_back(glErrorName(code));
-  if (!errors.empty())
-    throw InternalError(fmt::format("OpenGL error after {}: {}", what, fmt::join(errors, ", ")));
+  if (!errors.empty()) throw InternalError(fmt::format("OpenGL error after {}: {}", what, fmt::join(errors, ", ")));
 }
 
 std::string describeCurrentGl() {

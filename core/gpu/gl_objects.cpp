@@ -22,7 +22,9 @@ GLenum internalFormat(TextureFormat format) {
 
 }  // namespace
 
-int channelCount(TextureFormat format) { return format == TextureFormat::R32F ? 1 : 4; }
+int channelCount(TextureFormat format) {
+  return format == TextureFormat::R32F ? 1 : 4;
+}
 
 // === Buffer
 
@@ -30,8 +32,7 @@ Buffer::~Buffer() {
   if (id_) glDeleteBuffers(1, &id_);
 }
 
-Buffer::Buffer(Buffer&& other) noexcept
-    : id_(std::exchange(other.id_, 0)), size_(std::exchange(other.size_, 0)) {}
+Buffer::Buffer(Buffer&& other) noexcept : id_(std::exchange(other.id_, 0)), size_(std::exchange(other.size_, 0)) {}
 
 Buffer& Buffer::operator=(Buffer&& other) noexcept {
   if (this != &other) {
@@ -105,8 +106,8 @@ Texture2D Texture2D::fromImage(const Image& image, TextureFormat format) {
 void Texture2D::upload(const Image& image) {
   PLUME_CHECK(id_ != 0);
   if (image.width != width_ || image.height != height_)
-    throw InternalError(fmt::format("texture upload of a {}x{} image into a {}x{} texture", image.width,
-                                    image.height, width_, height_));
+    throw InternalError(fmt::format("texture upload of a {}x{} image into a {}x{} texture", image.width, image.height,
+                                    width_, height_));
   if (image.channels != 1 && image.channels != 3 && image.channels != 4)
     throw InternalError(fmt::format("texture upload needs 1, 3 or 4 channels, got {}", image.channels));
   const int out = channelCount(format_);
@@ -161,8 +162,8 @@ Framebuffer Framebuffer::create(int width, int height, std::vector<TextureFormat
   GLint maxAttachments = 0;
   glGetIntegerv(GL_MAX_COLOR_ATTACHMENTS, &maxAttachments);
   if (int(formats.size()) > maxAttachments)
-    throw InternalError(fmt::format("{} colour attachments requested, the driver allows {}", formats.size(),
-                                    maxAttachments));
+    throw InternalError(
+        fmt::format("{} colour attachments requested, the driver allows {}", formats.size(), maxAttachments));
   Framebuffer fb;
   glCreateFramebuffers(1, &fb.id_);
   if (!fb.id_) throw InternalError("glCreateFramebuffers returned no framebuffer");
@@ -177,8 +178,8 @@ Framebuffer Framebuffer::create(int width, int height, std::vector<TextureFormat
   glNamedFramebufferDrawBuffers(fb.id_, GLsizei(drawBuffers.size()), drawBuffers.data());
   const GLenum status = glCheckNamedFramebufferStatus(fb.id_, GL_FRAMEBUFFER);
   if (status != GL_FRAMEBUFFER_COMPLETE)
-    throw InternalError(fmt::format("framebuffer {}x{} with {} attachments is incomplete (status 0x{:x})",
-                                    width, height, formats.size(), status));
+    throw InternalError(fmt::format("framebuffer {}x{} with {} attachments is incomplete (status 0x{:x})", width,
+                                    height, formats.size(), status));
   return fb;
 }
 
@@ -285,7 +286,9 @@ Fence Fence::insert() {
   return fence;
 }
 
-bool Fence::signalled() const { return wait(0); }
+bool Fence::signalled() const {
+  return wait(0);
+}
 
 bool Fence::wait(std::uint64_t timeoutNs) const {
   PLUME_CHECK(sync_ != nullptr);

@@ -140,8 +140,7 @@ class VertexArray {
   static VertexArray create();
   /// Feeds attribute `location` with `components` floats per vertex from `buffer`, starting at
   /// byte `offset` with `stride` bytes between vertices. The buffer must outlive its use here.
-  void setFloatAttribute(int location, const Buffer& buffer, int components, int stride,
-                         std::size_t offset = 0);
+  void setFloatAttribute(int location, const Buffer& buffer, int components, int stride, std::size_t offset = 0);
   void bind() const;
 
   std::uint32_t id() const { return id_; }

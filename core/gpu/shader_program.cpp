@@ -57,8 +57,8 @@ std::string programLog(GLuint program) {
 std::string_view embeddedSource(const ProgramDesc& desc, const std::string& file) {
   std::string_view source = embedded::shaders::find(file);
   if (source.empty())
-    throw InternalError(fmt::format("shader program '{}': no embedded shader file '{}' (is it in shaders/?)",
-                                    desc.name, file));
+    throw InternalError(
+        fmt::format("shader program '{}': no embedded shader file '{}' (is it in shaders/?)", desc.name, file));
   return source;
 }
 
@@ -172,8 +172,8 @@ ShaderProgram ShaderProgram::fromSources(const ProgramDesc& desc, std::string_vi
   GLint ok = GL_FALSE;
   glGetProgramiv(program.id_, GL_LINK_STATUS, &ok);
   if (ok != GL_TRUE)
-    throw InternalError(fmt::format("shader program '{}' ({} + {}) failed to link:\n{}", desc.name,
-                                    desc.vertexFile, desc.fragmentFile, programLog(program.id_)));
+    throw InternalError(fmt::format("shader program '{}' ({} + {}) failed to link:\n{}", desc.name, desc.vertexFile,
+                                    desc.fragmentFile, programLog(program.id_)));
 
   const auto where = fmt::format("shader program '{}' ({} + {})", desc.name, desc.vertexFile, desc.fragmentFile);
   for (const auto& [name, type] : activeResources(program.id_, false)) {
@@ -181,29 +181,30 @@ ShaderProgram ShaderProgram::fromSources(const ProgramDesc& desc, std::string_vi
     if (it == desc.uniforms.end())
       throw InternalError(fmt::format("{}: active uniform '{}' is not declared in its ProgramDesc", where, name));
     if (glType(it->type) != type)
-      throw InternalError(fmt::format("{}: uniform '{}' is declared {} but has another type in GLSL", where,
-                                      name, glslTypeName(it->type)));
+      throw InternalError(fmt::format("{}: uniform '{}' is declared {} but has another type in GLSL", where, name,
+                                      glslTypeName(it->type)));
   }
   for (const UniformDecl& u : desc.uniforms) {
     const GLint location = glGetUniformLocation(program.id_, u.name.c_str());
     if (location < 0)
-      throw InternalError(fmt::format("{}: declared uniform '{}' is not an active uniform (missing or unused)",
-                                      where, u.name));
+      throw InternalError(
+          fmt::format("{}: declared uniform '{}' is not an active uniform (missing or unused)", where, u.name));
     program.slots_.push_back({location, false});
   }
   for (const auto& [name, type] : activeResources(program.id_, true)) {
-    auto it = std::find_if(desc.attributes.begin(), desc.attributes.end(), [&](const auto& a) { return a.name == name; });
+    auto it =
+        std::find_if(desc.attributes.begin(), desc.attributes.end(), [&](const auto& a) { return a.name == name; });
     if (it == desc.attributes.end())
       throw InternalError(fmt::format("{}: active attribute '{}' is not declared in its ProgramDesc", where, name));
     if (glType(it->type) != type)
-      throw InternalError(fmt::format("{}: attribute '{}' is declared {} but has another type in GLSL", where,
-                                      name, glslTypeName(it->type)));
+      throw InternalError(fmt::format("{}: attribute '{}' is declared {} but has another type in GLSL", where, name,
+                                      glslTypeName(it->type)));
   }
   for (const AttributeDecl& a : desc.attributes) {
     const GLint location = glGetAttribLocation(program.id_, a.name.c_str());
     if (location != a.location)
-      throw InternalError(fmt::format("{}: attribute '{}' is declared at location {} but GLSL has {}", where,
-                                      a.name, a.location, location));
+      throw InternalError(fmt::format("{}: attribute '{}' is declared at location {} but GLSL has {}", where, a.name,
+                                      a.location, location));
   }
   return program;
 }
@@ -255,8 +256,8 @@ void ShaderProgram::use() const {
   for (std::size_t i = 0; i < slots_.size(); ++i)
     if (!slots_[i].assigned) unset.push_back(desc_.uniforms[i].name);
   if (!unset.empty())
-    throw InternalError(fmt::format("shader program '{}' used before setting uniform(s) {}", desc_.name,
-                                    fmt::join(unset, ", ")));
+    throw InternalError(
+        fmt::format("shader program '{}' used before setting uniform(s) {}", desc_.name, fmt::join(unset, ", ")));
   glUseProgram(id_);
 }
 

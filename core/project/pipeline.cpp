@@ -58,9 +58,9 @@ RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, c
   int first = options.frameStart ? options.frameStart : scene.frameStart;
   int last = options.frameEnd ? options.frameEnd : scene.frameEnd;
   if (first < scene.frameStart || last > scene.frameEnd || last < first)
-    throw InputError(fmt::format("frames {}–{} are outside the scene's range {}–{}", first, last, scene.frameStart,
-                                 scene.frameEnd),
-                     {.file = sceneSpec});
+    throw InputError(
+        fmt::format("frames {}–{} are outside the scene's range {}–{}", first, last, scene.frameStart, scene.frameEnd),
+        {.file = sceneSpec});
   std::vector<int> frames;
   for (int f = first; f <= last; f += std::max(1, options.frameStep)) frames.push_back(f);
   Json perFrame = Json::array();
@@ -72,9 +72,11 @@ RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, c
       scene::VolumeFrame vf = scene.volume->load(frames[i], ctx);
       for (const auto& [name, grid] : vf.scalars) {
         scene::ValueRange r = grid.range();
-        fj["channels"][name] = {{"min", r.min}, {"max", r.max}, {"dims", {grid.dims().x, grid.dims().y, grid.dims().z}}};
+        fj["channels"][name] = {
+            {"min", r.min}, {"max", r.max}, {"dims", {grid.dims().x, grid.dims().y, grid.dims().z}}};
       }
-      if (vf.velocity) fj["channels"]["velocity"] = {{"dims", {vf.velocity->dims().x, vf.velocity->dims().y, vf.velocity->dims().z}}};
+      if (vf.velocity)
+        fj["channels"]["velocity"] = {{"dims", {vf.velocity->dims().x, vf.velocity->dims().y, vf.velocity->dims().z}}};
     }
     for (const scene::Surface& s : scene.surfaces) fj["surfaces"][s.name] = s.source->mesh(frames[i]).triangles.size();
     perFrame.push_back(fj);
@@ -85,7 +87,10 @@ RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, c
   std::filesystem::path infoPath = options.outDir / "scene_info.json";
   fs::writeTextAtomically(infoPath, Json({{"description", description}, {"frames", perFrame}}).dump(1));
   report.outputs.push_back(infoPath.string());
-  StageReport sceneStage{"scene", "§3 input: volumes, cameras, lights, surfaces", true, secondsSince(t0),
+  StageReport sceneStage{"scene",
+                         "§3 input: volumes, cameras, lights, surfaces",
+                         true,
+                         secondsSince(t0),
                          {{"frames_validated", frames.size()},
                           {"first", first},
                           {"last", last},
@@ -106,7 +111,10 @@ RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, c
   std::vector<std::filesystem::path> previews =
       features::writeFeaturePreviews(fo.outDir, features::readFeatureFrame(fo.outDir, middle));
   report.outputs.push_back(fo.outDir.string());
-  report.stages.push_back({"features", "§5.2 feature channels per frame", true, secondsSince(t0),
+  report.stages.push_back({"features",
+                           "§5.2 feature channels per frame",
+                           true,
+                           secondsSince(t0),
                            {{"folder", fo.outDir.string()},
                             {"channels", featureSummary["channel_names"]},
                             {"all_finite", featureSummary["all_finite"]},

@@ -19,11 +19,11 @@ struct RunOptions {
 };
 
 struct StageReport {
-  std::string name;     ///< "scene", "features", ...
-  std::string paper;    ///< paper section
+  std::string name;   ///< "scene", "features", ...
+  std::string paper;  ///< paper section
   bool available = false;
   double seconds = 0.0;
-  json::Json details;   ///< figures and output paths (available stages)
+  json::Json details;  ///< figures and output paths (available stages)
 };
 
 struct RunReport {

@@ -56,19 +56,18 @@ glm::dmat4 frameMatrix(const glm::dvec3& right, const glm::dvec3& up, const glm:
 
 }  // namespace
 
-Camera Camera::lookAt(const glm::dvec3& position, const glm::dvec3& target, const glm::dvec3& up,
-                      double verticalFovDeg, int width, int height) {
+Camera Camera::lookAt(const glm::dvec3& position, const glm::dvec3& target, const glm::dvec3& up, double verticalFovDeg,
+                      int width, int height) {
   const glm::dvec3 view = target - position;
   const double viewLength = glm::length(view);
   if (!finite(position) || !finite(target) || !(viewLength > 0.0))
-    throw InputError(fmt::format("camera target equals the camera position ({}, {}, {})",
-                                 position.x, position.y, position.z));
+    throw InputError(
+        fmt::format("camera target equals the camera position ({}, {}, {})", position.x, position.y, position.z));
   const double upLength = glm::length(up);
   if (!finite(up) || !(upLength > 0.0)) throw InputError("camera up vector is zero");
   const glm::dvec3 forward = view / viewLength;
   const glm::dvec3 side = glm::cross(forward, up / upLength);
-  if (glm::length(side) < 1e-9)
-    throw InputError("camera up vector is parallel to the viewing direction");
+  if (glm::length(side) < 1e-9) throw InputError("camera up vector is parallel to the viewing direction");
   Camera cam;
   const glm::dvec3 right = glm::normalize(side);
   cam.cameraToWorld = frameMatrix(right, glm::cross(right, forward), -forward, position);
@@ -82,8 +81,7 @@ Camera Camera::lookAt(const glm::dvec3& position, const glm::dvec3& target, cons
 
 void Camera::validate(const std::string& where) const {
   auto fail = [&](const std::string& message) { throw InputError(message, {.key = where}); };
-  if (width <= 0 || height <= 0)
-    fail(fmt::format("camera image size {}x{} is empty", width, height));
+  if (width <= 0 || height <= 0) fail(fmt::format("camera image size {}x{} is empty", width, height));
   if (!std::isfinite(fovDeg) || fovDeg <= 0.0 || fovDeg >= 180.0)
     fail(fmt::format("camera field of view {} degrees is outside (0, 180)", fovDeg));
   if (!std::isfinite(shift.x) || !std::isfinite(shift.y)) fail("camera lens shift is not finite");
@@ -93,11 +91,9 @@ void Camera::validate(const std::string& where) const {
   const glm::dvec3 x(cameraToWorld[0]), y(cameraToWorld[1]), z(cameraToWorld[2]);
   const double lx = glm::length(x), ly = glm::length(y), lz = glm::length(z);
   if (!(lx > 1e-12) || !(ly > 1e-12) || !(lz > 1e-12)) fail("camera matrix has a zero axis");
-  const double skew =
-      std::max({std::abs(glm::dot(x, y)) / (lx * ly), std::abs(glm::dot(y, z)) / (ly * lz),
-                std::abs(glm::dot(x, z)) / (lx * lz)});
-  if (skew > 1e-3)
-    fail(fmt::format("camera matrix axes are not orthogonal (largest axis cosine {:.3g})", skew));
+  const double skew = std::max({std::abs(glm::dot(x, y)) / (lx * ly), std::abs(glm::dot(y, z)) / (ly * lz),
+                                std::abs(glm::dot(x, z)) / (lx * lz)});
+  if (skew > 1e-3) fail(fmt::format("camera matrix axes are not orthogonal (largest axis cosine {:.3g})", skew));
   if (glm::dot(glm::cross(x, y), z) <= 0.0) fail("camera matrix is mirrored (left-handed axes)");
   if (!(clipNear > 0.0) || !(clipFar > clipNear) || !std::isfinite(clipFar))
     fail(fmt::format("camera clip range [{}, {}] is not 0 < near < far", clipNear, clipFar));
@@ -112,8 +108,7 @@ glm::dmat4 Camera::worldToCamera() const {
     m[c][1] = f.up[c];
     m[c][2] = f.back[c];
   }
-  m[3] = glm::dvec4(-glm::dot(f.right, f.position), -glm::dot(f.up, f.position),
-                    -glm::dot(f.back, f.position), 1.0);
+  m[3] = glm::dvec4(-glm::dot(f.right, f.position), -glm::dot(f.up, f.position), -glm::dot(f.back, f.position), 1.0);
   return m;
 }
 
@@ -158,22 +153,22 @@ std::optional<glm::dvec3> Camera::project(const glm::dvec3& world) const {
   return glm::dvec3(0.5 * (ndcX + 1.0) * width, 0.5 * (1.0 - ndcY) * height, depth);
 }
 
-CameraTrack::CameraTrack(Camera fixed) { keys_.push_back({0, std::move(fixed)}); }
+CameraTrack::CameraTrack(Camera fixed) {
+  keys_.push_back({0, std::move(fixed)});
+}
 
 CameraTrack CameraTrack::perFrame(int firstFrame, std::vector<Camera> cameras) {
   if (cameras.empty()) throw InputError("camera track has no cameras");
   CameraTrack track;
   track.stepwise_ = true;
   track.keys_.reserve(cameras.size());
-  for (std::size_t i = 0; i < cameras.size(); ++i)
-    track.keys_.push_back({firstFrame + int(i), std::move(cameras[i])});
+  for (std::size_t i = 0; i < cameras.size(); ++i) track.keys_.push_back({firstFrame + int(i), std::move(cameras[i])});
   return track;
 }
 
 CameraTrack CameraTrack::keyframed(std::vector<std::pair<int, Camera>> keys) {
   if (keys.empty()) throw InputError("camera track has no keyframes");
-  std::stable_sort(keys.begin(), keys.end(),
-                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::stable_sort(keys.begin(), keys.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
   for (std::size_t i = 1; i < keys.size(); ++i)
     if (keys[i].first == keys[i - 1].first)
       throw InputError(fmt::format("camera track has two keyframes at frame {}", keys[i].first));
@@ -187,8 +182,8 @@ Camera CameraTrack::at(double frame) const {
   if (keys_.size() == 1 || frame <= keys_.front().first) return keys_.front().second;
   if (frame >= keys_.back().first) return keys_.back().second;
   // First key strictly after `frame`; the interval is [hi−1, hi).
-  auto hi = std::upper_bound(keys_.begin(), keys_.end(), frame,
-                             [](double f, const auto& key) { return f < key.first; });
+  auto hi =
+      std::upper_bound(keys_.begin(), keys_.end(), frame, [](double f, const auto& key) { return f < key.first; });
   const auto lo = hi - 1;
   if (stepwise_ || frame == lo->first) return lo->second;
   const Camera& a = lo->second;

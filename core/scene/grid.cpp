@@ -49,8 +49,8 @@ Bspline1d bspline1d(double x) {
 /// True when index-space position p is so far outside the array that every tap of a kernel
 /// with the given reach (cells from the sample point) lies outside.
 bool beyondReach(const glm::dvec3& p, const glm::ivec3& dims, double reach) {
-  return !(p.x > -reach && p.y > -reach && p.z > -reach && p.x < dims.x - 1 + reach &&
-           p.y < dims.y - 1 + reach && p.z < dims.z - 1 + reach);
+  return !(p.x > -reach && p.y > -reach && p.z > -reach && p.x < dims.x - 1 + reach && p.y < dims.y - 1 + reach &&
+           p.z < dims.z - 1 + reach);
 }
 
 }  // namespace
@@ -115,8 +115,7 @@ float DenseGrid::sampleTrilinear(const glm::dvec3& p) const {
   return float(v);
 }
 
-void DenseGrid::evalCubic(const glm::dvec3& p, float* value, glm::dvec3* gradient,
-                          glm::dmat3* hessian) const {
+void DenseGrid::evalCubic(const glm::dvec3& p, float* value, glm::dvec3* gradient, glm::dmat3* hessian) const {
   if (empty() || beyondReach(p, dims_, 2.0)) {
     if (value) *value = background_;
     if (gradient) *gradient = glm::dvec3(0.0);
@@ -124,8 +123,8 @@ void DenseGrid::evalCubic(const glm::dvec3& p, float* value, glm::dvec3* gradien
     return;
   }
   const Bspline1d bx = bspline1d(p.x), by = bspline1d(p.y), bz = bspline1d(p.z);
-  const bool inside = bx.base >= 0 && by.base >= 0 && bz.base >= 0 && bx.base + 3 < dims_.x &&
-                      by.base + 3 < dims_.y && bz.base + 3 < dims_.z;
+  const bool inside = bx.base >= 0 && by.base >= 0 && bz.base >= 0 && bx.base + 3 < dims_.x && by.base + 3 < dims_.y &&
+                      bz.base + 3 < dims_.z;
   const bool wantGrad = gradient != nullptr;
   const bool wantHess = hessian != nullptr;
   double v = 0.0;

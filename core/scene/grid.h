@@ -51,9 +51,7 @@ class DenseGrid {
   /// World-space box of the cells' outer faces.
   Box3 worldBounds() const;
 
-  std::size_t linearIndex(int i, int j, int k) const {
-    return (std::size_t(k) * dims_.y + j) * dims_.x + i;
-  }
+  std::size_t linearIndex(int i, int j, int k) const { return (std::size_t(k) * dims_.y + j) * dims_.x + i; }
   float& at(int i, int j, int k) { return data_[linearIndex(i, j, k)]; }
   float at(int i, int j, int k) const { return data_[linearIndex(i, j, k)]; }
   /// Value at a cell, background outside the array.

@@ -16,11 +16,11 @@ enum class LightType {
 struct Light {
   std::string name;
   LightType type = LightType::Point;
-  glm::dvec3 position{0.0};             ///< world units (point)
+  glm::dvec3 position{0.0};              ///< world units (point)
   glm::dvec3 direction{0.0, 0.0, -1.0};  ///< unit vector the light travels along (directional)
-  glm::dvec3 color{1.0};                ///< linear RGB
-  double intensity = 1.0;               ///< scalar multiplier of colour
-  bool inverseSquare = false;           ///< point lights: 1/r² falloff (off: constant, as the paper's scenes)
+  glm::dvec3 color{1.0};                 ///< linear RGB
+  double intensity = 1.0;                ///< scalar multiplier of colour
+  bool inverseSquare = false;            ///< point lights: 1/r² falloff (off: constant, as the paper's scenes)
 
   glm::dvec3 radiance() const { return color * intensity; }
 };

@@ -88,8 +88,7 @@ TriangleMesh loadObj(const std::filesystem::path& path) {
     std::string_view line(text.data() + pos, end - pos);
     pos = end + 1;
     ++lineNo;
-    if (const auto hash = line.find('#'); hash != std::string_view::npos)
-      line = line.substr(0, hash);
+    if (const auto hash = line.find('#'); hash != std::string_view::npos) line = line.substr(0, hash);
     const auto tokens = tokenize(line);
     if (tokens.empty()) continue;
     const std::string_view kw = tokens[0];
@@ -97,40 +96,35 @@ TriangleMesh loadObj(const std::filesystem::path& path) {
       throw InputError(fmt::format("line {}: {}", lineNo, message), {.file = file});
     };
     if (kw == "v") {
-      if (tokens.size() < 4)
-        fail(fmt::format("vertex needs 3 coordinates, found {}", tokens.size() - 1));
+      if (tokens.size() < 4) fail(fmt::format("vertex needs 3 coordinates, found {}", tokens.size() - 1));
       glm::dvec3 p;
       for (int c = 0; c < 3; ++c) {
         const std::string_view tok = tokens[std::size_t(c) + 1];
         const std::string_view digits = withoutPlus(tok);
         double value = 0.0;
-        const auto [ptr, err] =
-            std::from_chars(digits.data(), digits.data() + digits.size(), value);
+        const auto [ptr, err] = std::from_chars(digits.data(), digits.data() + digits.size(), value);
         if (err != std::errc() || ptr != digits.data() + digits.size() || !std::isfinite(value))
           fail(fmt::format("malformed vertex coordinate '{}'", tok));
         p[c] = value;
       }
       mesh.positions.push_back(p);
     } else if (kw == "f") {
-      if (tokens.size() < 4)
-        fail(fmt::format("face needs at least 3 vertices, found {}", tokens.size() - 1));
+      if (tokens.size() < 4) fail(fmt::format("face needs at least 3 vertices, found {}", tokens.size() - 1));
       ObjFace face;
       face.line = lineNo;
       for (std::size_t t = 1; t < tokens.size(); ++t) {
         const std::string_view tok = tokens[t];
         const std::string_view vertex = withoutPlus(tok.substr(0, tok.find('/')));
         long long index = 0;
-        const auto [ptr, err] =
-            std::from_chars(vertex.data(), vertex.data() + vertex.size(), index);
+        const auto [ptr, err] = std::from_chars(vertex.data(), vertex.data() + vertex.size(), index);
         if (vertex.empty() || err != std::errc() || ptr != vertex.data() + vertex.size())
           fail(fmt::format("malformed face vertex '{}'", tok));
         if (index == 0) fail("face vertex index 0 (OBJ indices start at 1)");
         if (index < 0) {
           const long long resolved = static_cast<long long>(mesh.positions.size()) + index;
           if (resolved < 0)
-            fail(
-                fmt::format("relative vertex index {} reaches before the first vertex ({} defined)",
-                            index, mesh.positions.size()));
+            fail(fmt::format("relative vertex index {} reaches before the first vertex ({} defined)", index,
+                             mesh.positions.size()));
           face.indices.push_back(resolved);
         } else {
           face.indices.push_back(index - 1);
@@ -148,17 +142,15 @@ TriangleMesh loadObj(const std::filesystem::path& path) {
   for (const ObjFace& face : faces) {
     for (long long index : face.indices)
       if (index >= vertexCount)
-        throw InputError(fmt::format("line {}: face refers to vertex {} but the file defines {}",
-                                     face.line, index + 1, vertexCount),
-                         {.file = file});
+        throw InputError(
+            fmt::format("line {}: face refers to vertex {} but the file defines {}", face.line, index + 1, vertexCount),
+            {.file = file});
     for (std::size_t k = 1; k + 1 < face.indices.size(); ++k)
-      mesh.triangles.push_back(glm::uvec3(std::uint32_t(face.indices[0]),
-                                          std::uint32_t(face.indices[k]),
+      mesh.triangles.push_back(glm::uvec3(std::uint32_t(face.indices[0]), std::uint32_t(face.indices[k]),
                                           std::uint32_t(face.indices[k + 1])));
   }
   if (mesh.triangles.empty())
-    throw InputError(fmt::format("OBJ file has no faces ({} vertices)", vertexCount),
-                     {.file = file});
+    throw InputError(fmt::format("OBJ file has no faces ({} vertices)", vertexCount), {.file = file});
   return mesh;
 }
 
@@ -166,8 +158,7 @@ void saveObj(const std::filesystem::path& path, const TriangleMesh& mesh) {
   std::string out = "# written by Plume\n";
   out.reserve(out.size() + mesh.positions.size() * 48 + mesh.triangles.size() * 24);
   for (const auto& p : mesh.positions) out += fmt::format("v {} {} {}\n", p.x, p.y, p.z);
-  for (const auto& t : mesh.triangles)
-    out += fmt::format("f {} {} {}\n", t.x + 1, t.y + 1, t.z + 1);
+  for (const auto& t : mesh.triangles) out += fmt::format("f {} {} {}\n", t.x + 1, t.y + 1, t.z + 1);
   fs::writeTextAtomically(path, out);
 }
 
@@ -208,9 +199,8 @@ struct BuildTask {
 };
 
 /// Möller–Trumbore; returns t (or a negative value when missed) and the barycentrics.
-inline bool intersectTriangle(const Ray& ray, const glm::dvec3& v0, const glm::dvec3& e1,
-                              const glm::dvec3& e2, double tMin, double tMax, double& t, double& u,
-                              double& v) {
+inline bool intersectTriangle(const Ray& ray, const glm::dvec3& v0, const glm::dvec3& e1, const glm::dvec3& e2,
+                              double tMin, double tMax, double& t, double& u, double& v) {
   const glm::dvec3 p = glm::cross(ray.dir, e2);
   const double det = glm::dot(e1, p);
   if (det == 0.0 || !std::isfinite(det)) return false;
@@ -227,7 +217,9 @@ inline bool intersectTriangle(const Ray& ray, const glm::dvec3& v0, const glm::d
 
 }  // namespace
 
-Bvh::Bvh(const TriangleMesh& mesh) { build(mesh); }
+Bvh::Bvh(const TriangleMesh& mesh) {
+  build(mesh);
+}
 
 void Bvh::build(const TriangleMesh& mesh) {
   const auto n = static_cast<std::uint32_t>(mesh.triangles.size());
@@ -238,8 +230,7 @@ void Bvh::build(const TriangleMesh& mesh) {
   for (std::uint32_t i = 0; i < n; ++i) {
     const glm::uvec3 t = mesh.triangles[i];
     if (t.x >= vertexCount || t.y >= vertexCount || t.z >= vertexCount)
-      throw InputError(fmt::format("triangle {} refers to a vertex beyond the mesh's {} vertices",
-                                   i, vertexCount));
+      throw InputError(fmt::format("triangle {} refers to a vertex beyond the mesh's {} vertices", i, vertexCount));
     for (int k = 0; k < 3; ++k) triBounds[i].extend(mesh.positions[t[k]]);
     centroid[i] = 0.5 * (triBounds[i].lo + triBounds[i].hi);
   }
@@ -284,8 +275,7 @@ void Bvh::build(const TriangleMesh& mesh) {
       std::uint32_t binCount[kBins] = {};
       for (std::uint32_t i = task.begin; i < task.end; ++i) {
         const std::uint32_t tri = triIndex_[i];
-        const int b =
-            std::min(kBins - 1, int((centroid[tri][axis] - centroidBox.lo[axis]) * scale));
+        const int b = std::min(kBins - 1, int((centroid[tri][axis] - centroidBox.lo[axis]) * scale));
         bins[b].extend(triBounds[tri]);
         ++binCount[b];
       }
@@ -320,10 +310,9 @@ void Bvh::build(const TriangleMesh& mesh) {
       continue;
     }
     const double scale = kBins / extent[bestAxis];
-    const auto middle = std::partition(
-        triIndex_.begin() + task.begin, triIndex_.begin() + task.end, [&](std::uint32_t tri) {
-          const int b = std::min(kBins - 1,
-                                 int((centroid[tri][bestAxis] - centroidBox.lo[bestAxis]) * scale));
+    const auto middle =
+        std::partition(triIndex_.begin() + task.begin, triIndex_.begin() + task.end, [&](std::uint32_t tri) {
+          const int b = std::min(kBins - 1, int((centroid[tri][bestAxis] - centroidBox.lo[bestAxis]) * scale));
           return b <= bestSplit;
         });
     const auto mid = static_cast<std::uint32_t>(middle - triIndex_.begin());

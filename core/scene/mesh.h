@@ -33,10 +33,10 @@ TriangleMesh loadObj(const std::filesystem::path& path);
 void saveObj(const std::filesystem::path& path, const TriangleMesh& mesh);
 
 struct RayHit {
-  double t = 0.0;                ///< distance along the ray
+  double t = 0.0;  ///< distance along the ray
   std::uint32_t triangle = 0;
-  glm::dvec2 barycentric{0.0};   ///< (u, v) weights of vertices 1 and 2
-  glm::dvec3 normal{0.0};        ///< unit geometric normal facing the ray origin
+  glm::dvec2 barycentric{0.0};  ///< (u, v) weights of vertices 1 and 2
+  glm::dvec3 normal{0.0};       ///< unit geometric normal facing the ray origin
 };
 
 /// Bounding volume hierarchy over a mesh (binned SAH). Immutable after build; thread-safe queries.

@@ -38,8 +38,7 @@ Camera readReleaseCamera(const std::filesystem::path& file, int width, int heigh
   const glm::dvec3 view = viewReader.vec3();
   const double filmX = cam.at("film_x").number();
   const double filmY = cam.at("film_y").number();
-  if (!(filmX > 0.0) || !(filmY > 0.0))
-    cam.fail(fmt::format("film size {} x {} mm is not positive", filmX, filmY));
+  if (!(filmX > 0.0) || !(filmY > 0.0)) cam.fail(fmt::format("film size {} x {} mm is not positive", filmX, filmY));
   // The release's camera uses angle_x when the film is at least as wide as tall, else angle_y;
   // the other half-extent follows the film aspect (square pixels).
   const bool horizontal = filmX >= filmY;
@@ -93,16 +92,14 @@ Camera readReleaseCamera(const std::filesystem::path& file, int width, int heigh
   return out;
 }
 
-std::vector<Light> readReleaseLights(const std::filesystem::path& file,
-                                     const std::vector<glm::dvec3>& baseColors) {
+std::vector<Light> readReleaseLights(const std::filesystem::path& file, const std::vector<glm::dvec3>& baseColors) {
   const json::Json doc = json::parseFile(file);
   const json::Reader root(doc, file.string());
   const json::Reader list = root.at("lights");
   root.finish();
   const std::size_t n = list.size();
   if (!baseColors.empty() && baseColors.size() != n)
-    list.fail(fmt::format("file lists {} lights but the scene settings define {} light colours", n,
-                          baseColors.size()));
+    list.fail(fmt::format("file lists {} lights but the scene settings define {} light colours", n, baseColors.size()));
   std::vector<Light> lights;
   for (std::size_t i = 0; i < n; ++i) {
     const json::Reader entry = list[i];
@@ -172,8 +169,7 @@ struct ReadContext {
 template <typename T>
 std::vector<T> readDataset(hid_t fileId, const char* name, hid_t memType, const ReadContext& ctx,
                            std::optional<hsize_t> expected, hsize_t atLeast = 1) {
-  if (H5Lexists(fileId, name, H5P_DEFAULT) <= 0)
-    ctx.fail(fmt::format("dataset '{}' is missing", name));
+  if (H5Lexists(fileId, name, H5P_DEFAULT) <= 0) ctx.fail(fmt::format("dataset '{}' is missing", name));
   Hid ds(H5Dopen2(fileId, name, H5P_DEFAULT), H5Dclose);
   if (!ds.valid()) ctx.fail(fmt::format("'{}' is not a readable dataset", name));
   Hid space(H5Dget_space(ds.get()), H5Sclose);
@@ -182,12 +178,10 @@ std::vector<T> readDataset(hid_t fileId, const char* name, hid_t memType, const 
   const auto count = hsize_t(points);
   if (expected && count != *expected)
     ctx.fail(fmt::format("dataset '{}' has {} values, expected {}", name, count, *expected));
-  if (count < atLeast)
-    ctx.fail(fmt::format("dataset '{}' has {} values, expected at least {}", name, count, atLeast));
+  if (count < atLeast) ctx.fail(fmt::format("dataset '{}' has {} values, expected at least {}", name, count, atLeast));
   Hid fileType(H5Dget_type(ds.get()), H5Tclose);
   const H5T_class_t cls = fileType.valid() ? H5Tget_class(fileType.get()) : H5T_NO_CLASS;
-  if (cls != H5T_INTEGER && cls != H5T_FLOAT)
-    ctx.fail(fmt::format("dataset '{}' is not numeric", name));
+  if (cls != H5T_INTEGER && cls != H5T_FLOAT) ctx.fail(fmt::format("dataset '{}' is not numeric", name));
   std::vector<T> out(count);
   if (count > 0 && H5Dread(ds.get(), memType, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
     ctx.fail(fmt::format("dataset '{}' could not be read (corrupt or truncated file)", name));
@@ -205,8 +199,7 @@ DenseGrid readVolume(const std::filesystem::path& file, std::optional<int> frame
 
   const auto res = readDataset<int>(fileId.get(), "resolution", H5T_NATIVE_INT, ctx, 3);
   if (res[0] <= 0 || res[1] <= 0 || res[2] <= 0)
-    ctx.fail(
-        fmt::format("dataset 'resolution' is {} x {} x {}, not positive", res[0], res[1], res[2]));
+    ctx.fail(fmt::format("dataset 'resolution' is {} x {} x {}, not positive", res[0], res[1], res[2]));
   const auto bbMin = readDataset<double>(fileId.get(), "bb_min", H5T_NATIVE_DOUBLE, ctx, 3);
   const auto cell = readDataset<double>(fileId.get(), "cell_size", H5T_NATIVE_DOUBLE, ctx, {});
   if (!std::isfinite(bbMin[0]) || !std::isfinite(bbMin[1]) || !std::isfinite(bbMin[2]))
@@ -225,8 +218,7 @@ DenseGrid readVolume(const std::filesystem::path& file, std::optional<int> frame
   if (nonFinite > 0) {
     const int i = int(first % dims.x), j = int(first / dims.x % dims.y),
               k = int(first / (std::size_t(dims.x) * dims.y));
-    ctx.fail(fmt::format("dataset 'data' has {} NaN/Inf values, the first at cell ({}, {}, {})",
-                         nonFinite, i, j, k));
+    ctx.fail(fmt::format("dataset 'data' has {} NaN/Inf values, the first at cell ({}, {}, {})", nonFinite, i, j, k));
   }
 
   // Index (i,j,k) → GL world bb_min + (i,j,k)·cell → Blender world.
@@ -240,8 +232,7 @@ DenseGrid readVolume(const std::filesystem::path& file, std::optional<int> frame
 
 void writeDataset(hid_t fileId, const char* name, hid_t fileType, hid_t memType, const void* values,
                   std::vector<hsize_t> shape, bool compress, const std::string& file) {
-  Hid space(shape.empty() ? H5Screate(H5S_SCALAR)
-                          : H5Screate_simple(int(shape.size()), shape.data(), nullptr),
+  Hid space(shape.empty() ? H5Screate(H5S_SCALAR) : H5Screate_simple(int(shape.size()), shape.data(), nullptr),
             H5Sclose);
   Hid props(H5Pcreate(H5P_DATASET_CREATE), H5Pclose);
   if (compress && !shape.empty() && shape[0] > 0) {
@@ -249,8 +240,7 @@ void writeDataset(hid_t fileId, const char* name, hid_t fileType, hid_t memType,
     H5Pset_chunk(props.get(), 1, &chunk);
     H5Pset_deflate(props.get(), 4);
   }
-  Hid ds(H5Dcreate2(fileId, name, fileType, space.get(), H5P_DEFAULT, props.get(), H5P_DEFAULT),
-         H5Dclose);
+  Hid ds(H5Dcreate2(fileId, name, fileType, space.get(), H5P_DEFAULT, props.get(), H5P_DEFAULT), H5Dclose);
   if (!ds.valid() || H5Dwrite(ds.get(), memType, H5S_ALL, H5S_ALL, H5P_DEFAULT, values) < 0)
     throw InputError(fmt::format("cannot write dataset '{}'", name), {.file = file, .grid = name});
 }
@@ -269,8 +259,7 @@ std::filesystem::path expandPattern(const std::string& pattern, int frame) {
     while (i < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[i])))
       width = width * 10 + (pattern[i++] - '0');
     if (i < pattern.size() && pattern[i] == 'd') {
-      const std::string number =
-          zero ? fmt::format("{:0{}d}", frame, width) : fmt::format("{:{}d}", frame, width);
+      const std::string number = zero ? fmt::format("{:0{}d}", frame, width) : fmt::format("{:{}d}", frame, width);
       return pattern.substr(0, percent) + number + pattern.substr(i + 1);
     }
   }
@@ -278,8 +267,7 @@ std::filesystem::path expandPattern(const std::string& pattern, int frame) {
   if (hash != std::string::npos) {
     std::size_t end = hash;
     while (end < pattern.size() && pattern[end] == '#') ++end;
-    return pattern.substr(0, hash) + fmt::format("{:0{}d}", frame, int(end - hash)) +
-           pattern.substr(end);
+    return pattern.substr(0, hash) + fmt::format("{:0{}d}", frame, int(end - hash)) + pattern.substr(end);
   }
   return pattern;
 }
@@ -291,32 +279,25 @@ GridInfo describeGrid(const std::string& name, const std::string& channelName, c
 class ReleaseVolumeSequence final : public VolumeSource {
  public:
   explicit ReleaseVolumeSequence(ReleaseVolumeOptions options) : opt_(std::move(options)) {
-    if (opt_.densityPattern.empty())
-      throw InputError("HDF5 volume sequence needs a density file pattern");
-    const int velocityGiven = int(!opt_.velocityPattern[0].empty()) +
-                              int(!opt_.velocityPattern[1].empty()) +
+    if (opt_.densityPattern.empty()) throw InputError("HDF5 volume sequence needs a density file pattern");
+    const int velocityGiven = int(!opt_.velocityPattern[0].empty()) + int(!opt_.velocityPattern[1].empty()) +
                               int(!opt_.velocityPattern[2].empty());
     if (velocityGiven != 0 && velocityGiven != 3)
-      throw InputError(
-          "HDF5 volume sequence: give all three velocity patterns (vx, vy, vz) or none");
+      throw InputError("HDF5 volume sequence: give all three velocity patterns (vx, vy, vz) or none");
     hasVelocity_ = velocityGiven == 3;
   }
 
-  std::string describe() const override {
-    return fmt::format("HDF5 volume sequence {}", opt_.densityPattern);
-  }
+  std::string describe() const override { return fmt::format("HDF5 volume sequence {}", opt_.densityPattern); }
 
   VolumeFrame load(int frame, const RunContext& ctx) const override {
     ctx.cancel.check();
     const int fileFrame = frame + opt_.fileFrameOffset;
     VolumeFrame out;
     out.frame = frame;
-    out.scalars[channel::kDensity] =
-        readVolume(expandPattern(opt_.densityPattern, fileFrame), frame);
+    out.scalars[channel::kDensity] = readVolume(expandPattern(opt_.densityPattern, fileFrame), frame);
     if (!opt_.temperaturePattern.empty()) {
       DenseGrid t = readVolume(expandPattern(opt_.temperaturePattern, fileFrame), frame);
-      for (float& v : t.data())
-        v = float(opt_.units.temperatureOffset + opt_.units.temperatureScale * double(v));
+      for (float& v : t.data()) v = float(opt_.units.temperatureOffset + opt_.units.temperatureScale * double(v));
       out.scalars[channel::kTemperature] = std::move(t);
     }
     if (hasVelocity_) {
@@ -329,9 +310,8 @@ class ReleaseVolumeSequence final : public VolumeSource {
       }
       for (int c = 1; c < 3; ++c)
         if (gl[c].dims() != gl[0].dims() || gl[c].indexToWorld() != gl[0].indexToWorld())
-          throw InputError(
-              fmt::format("velocity component lattice differs from '{}'", files[0].string()),
-              {.file = files[c].string(), .frame = frame});
+          throw InputError(fmt::format("velocity component lattice differs from '{}'", files[0].string()),
+                           {.file = files[c].string(), .frame = frame});
       // Components in Blender axes: (vx, −vz, vy) of the GL components, scaled to world units/s.
       const double s = opt_.units.velocityScale;
       auto scaled = [&](DenseGrid g, double factor) {
@@ -351,18 +331,16 @@ class ReleaseVolumeSequence final : public VolumeSource {
     ctx.cancel.check();
     const int fileFrame = frame + opt_.fileFrameOffset;
     std::vector<GridInfo> out;
-    out.push_back(describeGrid("density", channel::kDensity,
-                               readVolume(expandPattern(opt_.densityPattern, fileFrame), frame)));
+    out.push_back(
+        describeGrid("density", channel::kDensity, readVolume(expandPattern(opt_.densityPattern, fileFrame), frame)));
     if (!opt_.temperaturePattern.empty())
-      out.push_back(
-          describeGrid("temperature", channel::kTemperature,
-                       readVolume(expandPattern(opt_.temperaturePattern, fileFrame), frame)));
+      out.push_back(describeGrid("temperature", channel::kTemperature,
+                                 readVolume(expandPattern(opt_.temperaturePattern, fileFrame), frame)));
     if (hasVelocity_) {
       static constexpr const char* kNames[3] = {"vx", "vy", "vz"};
       for (int c = 0; c < 3; ++c)
-        out.push_back(
-            describeGrid(kNames[c], channel::kVelocity,
-                         readVolume(expandPattern(opt_.velocityPattern[c], fileFrame), frame)));
+        out.push_back(describeGrid(kNames[c], channel::kVelocity,
+                                   readVolume(expandPattern(opt_.velocityPattern[c], fileFrame), frame)));
     }
     return out;
   }
@@ -381,12 +359,13 @@ class ReleaseVolumeSequence final : public VolumeSource {
 
 }  // namespace
 
-DenseGrid readReleaseVolume(const std::filesystem::path& file) { return readVolume(file, {}); }
+DenseGrid readReleaseVolume(const std::filesystem::path& file) {
+  return readVolume(file, {});
+}
 
 void writeReleaseVolume(const std::filesystem::path& file, const DenseGrid& grid) {
   const std::string name = file.string();
-  if (grid.empty())
-    throw InputError("cannot write an empty grid as an HDF5 volume", {.file = name});
+  if (grid.empty()) throw InputError("cannot write an empty grid as an HDF5 volume", {.file = name});
   // The layout stores an axis-aligned lattice with cubic cells in GL axes.
   const glm::dmat4 glFromIndex = glm::inverse(blenderFromGl()) * grid.indexToWorld();
   const double cell = glFromIndex[0][0];
@@ -401,8 +380,7 @@ void writeReleaseVolume(const std::filesystem::path& file, const DenseGrid& grid
         "grid is not an axis-aligned lattice with cubic cells in GL axes; the release's HDF5 "
         "volume layout cannot represent it",
         {.file = name});
-  const std::array<float, 3> bbMin = {float(glFromIndex[3][0]), float(glFromIndex[3][1]),
-                                      float(glFromIndex[3][2])};
+  const std::array<float, 3> bbMin = {float(glFromIndex[3][0]), float(glFromIndex[3][1]), float(glFromIndex[3][2])};
   const float cellSize = float(cell);
   const std::array<int, 3> res = {grid.dims().x, grid.dims().y, grid.dims().z};
 
@@ -410,16 +388,12 @@ void writeReleaseVolume(const std::filesystem::path& file, const DenseGrid& grid
     Hdf5Quiet quiet;
     Hid fileId(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose);
     if (!fileId.valid()) throw InputError("cannot create HDF5 file", {.file = name});
-    writeDataset(fileId.get(), "bb_min", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, bbMin.data(), {3}, false,
-                 name);
-    writeDataset(fileId.get(), "cell_size", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, &cellSize, {}, false,
-                 name);
-    writeDataset(fileId.get(), "resolution", H5T_STD_I32LE, H5T_NATIVE_INT, res.data(), {3}, false,
-                 name);
+    writeDataset(fileId.get(), "bb_min", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, bbMin.data(), {3}, false, name);
+    writeDataset(fileId.get(), "cell_size", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, &cellSize, {}, false, name);
+    writeDataset(fileId.get(), "resolution", H5T_STD_I32LE, H5T_NATIVE_INT, res.data(), {3}, false, name);
     writeDataset(fileId.get(), "data", H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, grid.data().data(),
                  {hsize_t(grid.data().size())}, true, name);
-    if (H5Fflush(fileId.get(), H5F_SCOPE_LOCAL) < 0)
-      throw InputError("cannot flush HDF5 file", {.file = name});
+    if (H5Fflush(fileId.get(), H5F_SCOPE_LOCAL) < 0) throw InputError("cannot flush HDF5 file", {.file = name});
   });
 }
 

@@ -23,8 +23,7 @@ Camera readReleaseCamera(const std::filesystem::path& file, int width, int heigh
 
 /// Reads one release light_NNN.json: positions (Blender axes) and power per light, combined with
 /// base colours (from scene_setting.xml, given by the caller) into point lights.
-std::vector<Light> readReleaseLights(const std::filesystem::path& file,
-                                     const std::vector<glm::dvec3>& baseColors);
+std::vector<Light> readReleaseLights(const std::filesystem::path& file, const std::vector<glm::dvec3>& baseColors);
 
 /// A 3-D HDF5 volume as the release writes it; throws InputError naming the file and dataset.
 DenseGrid readReleaseVolume(const std::filesystem::path& file);
@@ -32,9 +31,9 @@ DenseGrid readReleaseVolume(const std::filesystem::path& file);
 void writeReleaseVolume(const std::filesystem::path& file, const DenseGrid& grid);
 
 struct ReleaseVolumeOptions {
-  std::string densityPattern;        ///< e.g. ".../density_%03d.h5"
-  std::string temperaturePattern;    ///< optional
-  std::string velocityPattern[3];    ///< optional vx, vy, vz
+  std::string densityPattern;      ///< e.g. ".../density_%03d.h5"
+  std::string temperaturePattern;  ///< optional
+  std::string velocityPattern[3];  ///< optional vx, vy, vz
   int fileFrameOffset = 0;
   VolumeUnits units;
 };

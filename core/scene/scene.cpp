@@ -17,7 +17,9 @@ double phaseHG(double g, double cosTheta) {
 Scene openScene(const std::string& spec, const RunContext& ctx) {
   if (spec.rfind("builtin:", 0) == 0) return builtin::openBuiltinScene(spec, ctx);
   std::filesystem::path p(spec);
-  if (!std::filesystem::exists(p)) throw InputError("scene not found (expected builtin:NAME, a scene JSON file or a folder with scene.json)", {.file = spec});
+  if (!std::filesystem::exists(p))
+    throw InputError("scene not found (expected builtin:NAME, a scene JSON file or a folder with scene.json)",
+                     {.file = spec});
   if (std::filesystem::is_directory(p)) {
     if (std::filesystem::exists(p / "scene.json")) return readSceneFile(p / "scene.json");
     throw InputError("folder has no scene.json", {.file = spec});

@@ -9,7 +9,9 @@ namespace {
 
 using json::Json;
 
-Json vec(const glm::dvec3& v) { return Json::array({v.x, v.y, v.z}); }
+Json vec(const glm::dvec3& v) {
+  return Json::array({v.x, v.y, v.z});
+}
 
 Json rowMajor(const glm::dmat4& m) {
   Json rows = Json::array();

@@ -110,7 +110,8 @@ CameraTrack readCamera(const Reader& r, const std::filesystem::path& baseDir) {
     int last = r.at("last_frame").integer();
     std::vector<Camera> cams;
     for (int f = first; f <= last; ++f) {
-      Camera cam = readReleaseCamera(expandFramePattern(resolvePath(baseDir, release->string()), f), base.width, base.height);
+      Camera cam =
+          readReleaseCamera(expandFramePattern(resolvePath(baseDir, release->string()), f), base.width, base.height);
       cam.validate(fmt::format("{} (frame {})", release->path(), f));
       cams.push_back(cam);
     }
@@ -126,7 +127,8 @@ CameraTrack readCamera(const Reader& r, const std::filesystem::path& baseDir) {
       Camera cam = readKey((*frames)[i], &frame);
       if (i == 0) first = frame;
       if (frame != first + int(i))
-        (*frames)[i].at("frame").fail(fmt::format("expected frame {} (per-frame cameras must be consecutive)", first + int(i)));
+        (*frames)[i].at("frame").fail(
+            fmt::format("expected frame {} (per-frame cameras must be consecutive)", first + int(i)));
       cams.push_back(cam);
     }
     if (cams.empty()) frames->fail("camera 'frames' is empty");
@@ -284,8 +286,7 @@ Surface readSurface(const Reader& r, const std::filesystem::path& baseDir, int o
   if (obj)
     s.source = makeObjSurface(resolvePath(baseDir, obj->string()), transform, false, 0);
   else
-    s.source = makeObjSurface(resolvePath(baseDir, seq->string()), transform, true,
-                              r.integer("file_frame_offset", 0));
+    s.source = makeObjSurface(resolvePath(baseDir, seq->string()), transform, true, r.integer("file_frame_offset", 0));
   r.finish();
   return s;
 }
@@ -296,7 +297,8 @@ Scene sceneFromJson(const Json& doc, const std::string& file, const std::filesys
   Reader r(doc, file);
   int version = r.at("plume_scene").integer();
   if (version < 1 || version > kSceneFileVersion)
-    r.at("plume_scene").fail(fmt::format("unsupported scene-file version {} (this Plume reads 1–{})", version, kSceneFileVersion));
+    r.at("plume_scene")
+        .fail(fmt::format("unsupported scene-file version {} (this Plume reads 1–{})", version, kSceneFileVersion));
   Scene s;
   s.origin = file;
   s.name = r.string("name", std::filesystem::path(file).parent_path().filename().string());
@@ -348,8 +350,8 @@ Json convertBlenderDataExport(const Json& j, const std::filesystem::path& file) 
   Json out;
   out["plume_scene"] = kSceneFileVersion;
   out["name"] = r.string("scene", file.parent_path().filename().string());
-  out["frames"] = {{"start", r.at("frame_start").integer()}, {"end", r.at("frame_end").integer()},
-                   {"fps", r.at("fps").number()}};
+  out["frames"] = {
+      {"start", r.at("frame_start").integer()}, {"end", r.at("frame_end").integer()}, {"fps", r.at("fps").number()}};
 
   Reader domain = r.at("domain");
   glm::dvec3 voxel = domain.at("voxel_size").vec3();
@@ -362,17 +364,16 @@ Json convertBlenderDataExport(const Json& j, const std::filesystem::path& file) 
     files.replace(n, end - n, std::string(end - n, '#'));
   }
   double timeScale = domain.number("time_scale", 1.0);
-  Json volume = {{"type", "vdb"},
-                 {"files", files},
-                 {"world_from_file", {{"translate", {shift.x, shift.y, shift.z}}}},
-                 // Mantaflow velocity: cells per Mantaflow time unit; m/s = v · Δx · 2.5 · time_scale
-                 // (one frame is 2.5/fps time units; see ../shared/data/README.md).
-                 // Mantaflow heat is dimensionless (ambient 0): mapped to 300 K + 1000 K × heat.
-                 {"units",
-                  {{"velocity_scale", voxel.x * 2.5 * timeScale},
-                   {"temperature_scale", 1000.0},
-                   {"temperature_offset", 300.0}}},
-                 {"velocity_layout", "staggered"}};
+  Json volume = {
+      {"type", "vdb"},
+      {"files", files},
+      {"world_from_file", {{"translate", {shift.x, shift.y, shift.z}}}},
+      // Mantaflow velocity: cells per Mantaflow time unit; m/s = v · Δx · 2.5 · time_scale
+      // (one frame is 2.5/fps time units; see ../shared/data/README.md).
+      // Mantaflow heat is dimensionless (ambient 0): mapped to 300 K + 1000 K × heat.
+      {"units",
+       {{"velocity_scale", voxel.x * 2.5 * timeScale}, {"temperature_scale", 1000.0}, {"temperature_offset", 300.0}}},
+      {"velocity_layout", "staggered"}};
   out["volume"] = volume;
 
   Reader mat = r.at("volume_material");

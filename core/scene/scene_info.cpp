@@ -7,8 +7,12 @@ namespace {
 
 using json::Json;
 
-Json vec(const glm::dvec3& v) { return Json::array({v.x, v.y, v.z}); }
-Json ivec(const glm::ivec3& v) { return Json::array({v.x, v.y, v.z}); }
+Json vec(const glm::dvec3& v) {
+  return Json::array({v.x, v.y, v.z});
+}
+Json ivec(const glm::ivec3& v) {
+  return Json::array({v.x, v.y, v.z});
+}
 
 const char* fitName(SensorFit f) {
   switch (f) {
@@ -70,14 +74,16 @@ Json describeScene(const Scene& scene, const std::vector<int>& requested, const 
   Json j;
   j["scene"] = scene.name;
   j["origin"] = scene.origin;
-  j["frames"] = {{"start", scene.frameStart}, {"end", scene.frameEnd}, {"count", scene.frameCount()}, {"fps", scene.fps}};
+  j["frames"] = {
+      {"start", scene.frameStart}, {"end", scene.frameEnd}, {"count", scene.frameCount()}, {"fps", scene.fps}};
   j["medium"] = {{"present", scene.hasMedium()},
                  {"albedo", vec(scene.medium.albedo)},
                  {"phase", {{"g1", scene.medium.g1}, {"g2", scene.medium.g2}, {"blend", scene.medium.gBlend}}},
                  {"extinction_scale", scene.extinctionScale},
-                 {"emission", {{"model", emissionName(scene.medium.emission)},
-                               {"channel", scene.medium.emissionChannel},
-                               {"scale", scene.medium.emissionScale}}}};
+                 {"emission",
+                  {{"model", emissionName(scene.medium.emission)},
+                   {"channel", scene.medium.emissionChannel},
+                   {"scale", scene.medium.emissionScale}}}};
   if (scene.volume) {
     Json vol = {{"source", scene.volume->describe()}, {"channels", scene.volume->channels()}};
     Json perFrame = Json::array();
@@ -108,8 +114,11 @@ Json describeScene(const Scene& scene, const std::vector<int>& requested, const 
   Json lights = Json::array();
   for (const LightTrack& t : scene.lights) {
     Light l = t.at(frames.front());
-    Json lj = {{"name", l.name}, {"type", lightTypeName(l.type)}, {"color", vec(l.color)},
-               {"intensity", l.intensity}, {"animated", t.animated()}};
+    Json lj = {{"name", l.name},
+               {"type", lightTypeName(l.type)},
+               {"color", vec(l.color)},
+               {"intensity", l.intensity},
+               {"animated", t.animated()}};
     if (l.type == LightType::Point) lj["position"] = vec(l.position), lj["inverse_square"] = l.inverseSquare;
     if (l.type == LightType::Directional) lj["direction"] = vec(l.direction);
     lights.push_back(lj);
@@ -135,10 +144,12 @@ Json describeScene(const Scene& scene, const std::vector<int>& requested, const 
 
 std::string formatSceneDescription(const Json& j) {
   std::ostringstream o;
-  auto v3 = [](const Json& a) { return fmt::format("({:.4g}, {:.4g}, {:.4g})", a[0].get<double>(), a[1].get<double>(), a[2].get<double>()); };
+  auto v3 = [](const Json& a) {
+    return fmt::format("({:.4g}, {:.4g}, {:.4g})", a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
+  };
   o << fmt::format("scene      {}  ({})\n", j["scene"].get<std::string>(), j["origin"].get<std::string>());
-  o << fmt::format("frames     {}–{}  ({} frames at {} fps)\n", j["frames"]["start"].get<int>(), j["frames"]["end"].get<int>(),
-                   j["frames"]["count"].get<int>(), j["frames"]["fps"].get<double>());
+  o << fmt::format("frames     {}–{}  ({} frames at {} fps)\n", j["frames"]["start"].get<int>(),
+                   j["frames"]["end"].get<int>(), j["frames"]["count"].get<int>(), j["frames"]["fps"].get<double>());
   if (!j["volume"].is_null()) {
     const Json& m = j["medium"];
     o << fmt::format("medium     albedo {}  g {}  extinction scale {}  emission {}\n", v3(m["albedo"]),
@@ -153,9 +164,10 @@ std::string formatSceneDescription(const Json& j) {
         std::string box = g["bbox_world"].is_null()
                               ? "(empty)"
                               : fmt::format("{}–{}", v3(g["bbox_world"]["min"]), v3(g["bbox_world"]["max"]));
-        o << fmt::format("    {:<14} {:<10} {:<6} {:<10} {:>9}  {:<44} {:>12.6g} {:>12.6g}\n", g["name"].get<std::string>(),
-                         g["channel"].get<std::string>(), g["type"].get<std::string>(), g["class"].get<std::string>(),
-                         g["active_voxels"].get<std::int64_t>(), box, g["min"].get<double>(), g["max"].get<double>());
+        o << fmt::format("    {:<14} {:<10} {:<6} {:<10} {:>9}  {:<44} {:>12.6g} {:>12.6g}\n",
+                         g["name"].get<std::string>(), g["channel"].get<std::string>(), g["type"].get<std::string>(),
+                         g["class"].get<std::string>(), g["active_voxels"].get<std::int64_t>(), box,
+                         g["min"].get<double>(), g["max"].get<double>());
         if (g["non_finite"].get<std::int64_t>() > 0)
           o << fmt::format("      {} non-finite voxels\n", g["non_finite"].get<std::int64_t>());
       }
@@ -165,16 +177,20 @@ std::string formatSceneDescription(const Json& j) {
   }
   for (const Json& c : j["cameras"]["frames"])
     o << fmt::format("camera     frame {}: position {} forward {} fov {:.4g}° ({}) {}×{}{}\n", c["frame"].get<int>(),
-                     v3(c["position"]), v3(c["forward"]), c["fov_deg"].get<double>(), c["sensor_fit"].get<std::string>(),
-                     c["width"].get<int>(), c["height"].get<int>(), j["cameras"]["animated"].get<bool>() ? " (animated)" : "");
+                     v3(c["position"]), v3(c["forward"]), c["fov_deg"].get<double>(),
+                     c["sensor_fit"].get<std::string>(), c["width"].get<int>(), c["height"].get<int>(),
+                     j["cameras"]["animated"].get<bool>() ? " (animated)" : "");
   for (const Json& l : j["lights"]) {
-    std::string where = l.contains("position") ? " at " + v3(l["position"]) : l.contains("direction") ? " along " + v3(l["direction"]) : "";
-    o << fmt::format("light      {} ({}){} colour {} × {}{}\n", l["name"].get<std::string>(), l["type"].get<std::string>(),
-                     where, v3(l["color"]), l["intensity"].get<double>(), l["animated"].get<bool>() ? " (animated)" : "");
+    std::string where = l.contains("position")    ? " at " + v3(l["position"])
+                        : l.contains("direction") ? " along " + v3(l["direction"])
+                                                  : "";
+    o << fmt::format("light      {} ({}){} colour {} × {}{}\n", l["name"].get<std::string>(),
+                     l["type"].get<std::string>(), where, v3(l["color"]), l["intensity"].get<double>(),
+                     l["animated"].get<bool>() ? " (animated)" : "");
   }
   for (const Json& s : j["surfaces"])
-    o << fmt::format("surface    {} (id {}): {}, {} triangles{}\n", s["name"].get<std::string>(), s["object_id"].get<int>(),
-                     s["source"].get<std::string>(), s["triangles"].get<std::size_t>(),
+    o << fmt::format("surface    {} (id {}): {}, {} triangles{}\n", s["name"].get<std::string>(),
+                     s["object_id"].get<int>(), s["source"].get<std::string>(), s["triangles"].get<std::size_t>(),
                      s["animated"].get<bool>() ? " (animated)" : "");
   return o.str();
 }

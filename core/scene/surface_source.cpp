@@ -16,9 +16,7 @@ class ObjSurface final : public SurfaceSource {
   ObjSurface(std::string path, const glm::dmat4& transform, bool sequence, int offset)
       : path_(std::move(path)), transform_(transform), sequence_(sequence), offset_(offset) {}
 
-  std::string describe() const override {
-    return fmt::format("{} {}", sequence_ ? "OBJ sequence" : "OBJ", path_);
-  }
+  std::string describe() const override { return fmt::format("{} {}", sequence_ ? "OBJ sequence" : "OBJ", path_); }
   bool animated() const override { return sequence_; }
 
   TriangleMesh mesh(int frame) const override {
@@ -68,8 +66,8 @@ class ProceduralSurface final : public SurfaceSource {
 
 }  // namespace
 
-std::shared_ptr<const SurfaceSource> makeObjSurface(const std::string& path, const glm::dmat4& transform,
-                                                    bool sequence, int fileFrameOffset) {
+std::shared_ptr<const SurfaceSource> makeObjSurface(const std::string& path, const glm::dmat4& transform, bool sequence,
+                                                    int fileFrameOffset) {
   return std::make_shared<ObjSurface>(path, transform, sequence, fileFrameOffset);
 }
 

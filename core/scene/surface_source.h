@@ -12,8 +12,8 @@ namespace plume::scene {
 
 /// An OBJ surface. `sequence`: `path` is a frame pattern (`mesh_####.obj`), file number =
 /// frame + fileFrameOffset. Meshes are read on demand and cached per frame (static: once).
-std::shared_ptr<const SurfaceSource> makeObjSurface(const std::string& path, const glm::dmat4& transform,
-                                                    bool sequence, int fileFrameOffset);
+std::shared_ptr<const SurfaceSource> makeObjSurface(const std::string& path, const glm::dmat4& transform, bool sequence,
+                                                    int fileFrameOffset);
 
 /// A surface computed by a function of the frame (builtin scenes).
 std::shared_ptr<const SurfaceSource> makeProceduralSurface(std::string description,

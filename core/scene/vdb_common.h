@@ -7,8 +7,8 @@
 /// two agree element for element: G[a][b] = M(a, b).
 #include <mutex>
 
-#include <glm/glm.hpp>
 #include <openvdb/openvdb.h>
+#include <glm/glm.hpp>
 
 namespace plume::scene::vdb_detail {
 

@@ -18,8 +18,8 @@ namespace {
 
 openvdb::math::Transform::Ptr makeTransform(const VdbRawGrid& g, const std::filesystem::path& path) {
   if (g.frustum) {
-    const openvdb::BBoxd box(openvdb::Vec3d(0.0), openvdb::Vec3d(std::max(g.dims.x, 1), std::max(g.dims.y, 1),
-                                                                 std::max(g.dims.z, 1)));
+    const openvdb::BBoxd box(openvdb::Vec3d(0.0),
+                             openvdb::Vec3d(std::max(g.dims.x, 1), std::max(g.dims.y, 1), std::max(g.dims.z, 1)));
     return openvdb::math::Transform::createFrustumTransform(box, 0.5, 2.0, 1.0);
   }
   try {
@@ -31,8 +31,7 @@ openvdb::math::Transform::Ptr makeTransform(const VdbRawGrid& g, const std::file
 }
 
 template <typename GridT, typename MakeValue>
-typename GridT::Ptr buildGrid(const VdbRawGrid& g, typename GridT::ValueType background,
-                              MakeValue&& makeValue) {
+typename GridT::Ptr buildGrid(const VdbRawGrid& g, typename GridT::ValueType background, MakeValue&& makeValue) {
   auto grid = GridT::create(background);
   auto acc = grid->getAccessor();
   std::size_t n = 0;
@@ -91,8 +90,7 @@ class CompressionProbe : public openvdb::io::Archive {
 
 }  // namespace
 
-void writeVdbRaw(const std::filesystem::path& path, const std::vector<VdbRawGrid>& grids,
-                 VdbCompression compression) {
+void writeVdbRaw(const std::filesystem::path& path, const std::vector<VdbRawGrid>& grids, VdbCompression compression) {
   vdb_detail::ensureOpenVdbInitialized();
   openvdb::GridPtrVec out;
   for (const VdbRawGrid& g : grids) {

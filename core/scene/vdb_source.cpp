@@ -21,9 +21,9 @@
 #include <regex>
 #include <set>
 
-#include <glm/gtc/matrix_transform.hpp>
 #include <openvdb/io/File.h>
 #include <openvdb/tree/LeafManager.h>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "scene/vdb_common.h"
 #include "scene/vdb_raw_io.h"
@@ -75,8 +75,7 @@ std::vector<FrameField> findFrameFields(const std::string& s) {
         ++j;
       }
       int width = 0;
-      while (j < s.size() && std::isdigit(static_cast<unsigned char>(s[j])))
-        width = width * 10 + (s[j++] - '0');
+      while (j < s.size() && std::isdigit(static_cast<unsigned char>(s[j]))) width = width * 10 + (s[j++] - '0');
       if (j < s.size() && s[j] == 'd') {
         out.push_back({i, j + 1 - i, width, zero});
         i = j + 1;
@@ -134,8 +133,12 @@ std::string typeName(const openvdb::GridBase& g) {
   if (g.isType<openvdb::Vec3DGrid>()) return "vec3d";
   return g.valueType();
 }
-bool isScalarType(const std::string& t) { return t == "float" || t == "double"; }
-bool isVectorType(const std::string& t) { return t == "vec3" || t == "vec3d"; }
+bool isScalarType(const std::string& t) {
+  return t == "float" || t == "double";
+}
+bool isVectorType(const std::string& t) {
+  return t == "vec3" || t == "vec3d";
+}
 
 /// Where one canonical channel comes from.
 struct ChannelSource {
@@ -161,8 +164,7 @@ bool isVectorChannel(const std::string& channel) {
 }
 
 /// Adds the channels a grid provides under `channel` (colour vec3 → three components).
-void addChannel(std::map<std::string, ChannelSource>& out, const std::string& channel,
-                const std::string& grid) {
+void addChannel(std::map<std::string, ChannelSource>& out, const std::string& channel, const std::string& grid) {
   if (channel == kColorVector) {
     const char* parts[3] = {channel::kColorR, channel::kColorG, channel::kColorB};
     for (int c = 0; c < 3; ++c)
@@ -175,9 +177,8 @@ void addChannel(std::map<std::string, ChannelSource>& out, const std::string& ch
 /// Resolves canonical channels → grids: explicit mapping first, then aliases (grids named
 /// exactly like a channel before other aliases), then the channel filter. With `strict`,
 /// missing explicitly mapped or requested grids and type mismatches throw InputError.
-std::map<std::string, ChannelSource> resolveChannels(const std::vector<FileGrid>& grids,
-                                                     const VdbSequenceOptions& opt, const ErrorContext& where,
-                                                     bool strict) {
+std::map<std::string, ChannelSource> resolveChannels(const std::vector<FileGrid>& grids, const VdbSequenceOptions& opt,
+                                                     const ErrorContext& where, bool strict) {
   std::map<std::string, ChannelSource> out;
   std::set<std::string> used;
   for (const auto& [channel, gridName] : opt.gridMapping) {
@@ -185,8 +186,8 @@ std::map<std::string, ChannelSource> resolveChannels(const std::vector<FileGrid>
       if (!strict) continue;
       ErrorContext ctx = where;
       ctx.grid = gridName;
-      throw InputError(fmt::format("grid '{}' mapped to channel '{}' is not in the file; grids present: {}",
-                                   gridName, channel, listGrids(grids)),
+      throw InputError(fmt::format("grid '{}' mapped to channel '{}' is not in the file; grids present: {}", gridName,
+                                   channel, listGrids(grids)),
                        ctx);
     }
     addChannel(out, channel, gridName);
@@ -218,8 +219,7 @@ std::map<std::string, ChannelSource> resolveChannels(const std::vector<FileGrid>
                                      "grids present: {}",
                                      c, listGrids(grids)),
                          where);
-    for (auto it = out.begin(); it != out.end();)
-      it = wanted.count(it->first) ? std::next(it) : out.erase(it);
+    for (auto it = out.begin(); it != out.end();) it = wanted.count(it->first) ? std::next(it) : out.erase(it);
   }
   for (auto it = out.begin(); it != out.end();) {
     const FileGrid& g = *findGrid(grids, it->second.grid);
@@ -234,8 +234,8 @@ std::map<std::string, ChannelSource> resolveChannels(const std::vector<FileGrid>
     }
     ErrorContext ctx = where;
     ctx.grid = g.name;
-    throw InputError(fmt::format("grid '{}' has type {} but channel '{}' needs a {} grid", g.name, g.type,
-                                 it->first, it->second.vector ? "vec3" : "float"),
+    throw InputError(fmt::format("grid '{}' has type {} but channel '{}' needs a {} grid", g.name, g.type, it->first,
+                                 it->second.vector ? "vec3" : "float"),
                      ctx);
   }
   return out;
@@ -371,9 +371,8 @@ void handleNonFinite(DenseBlock& b, NonFinitePolicy policy, const glm::dmat4& vd
                           b.origin.y() + int((first / std::size_t(b.dims.x)) % std::size_t(b.dims.y)),
                           b.origin.z() + int(first / slice));
   const glm::dvec3 world(vdbIndexToWorld * glm::dvec4(at.x(), at.y(), at.z(), 1.0));
-  const std::string location =
-      fmt::format("first at voxel ({}, {}, {}), world position ({:.6g}, {:.6g}, {:.6g})", at.x(), at.y(),
-                  at.z(), world.x, world.y, world.z);
+  const std::string location = fmt::format("first at voxel ({}, {}, {}), world position ({:.6g}, {:.6g}, {:.6g})",
+                                           at.x(), at.y(), at.z(), world.x, world.y, world.z);
   if (policy == NonFinitePolicy::Error)
     throw InputError(fmt::format("{} non-finite value(s) (NaN/Inf); {}", total, location), where);
   for (int c = 0; c < b.components; ++c) {
@@ -394,11 +393,10 @@ void handleNonFinite(DenseBlock& b, NonFinitePolicy policy, const glm::dmat4& vd
       }
     }
   }
-  log::warn("{}",
-            formatWithContext(
-                fmt::format("{} non-finite value(s) replaced by {} ({})", total,
-                            policy == NonFinitePolicy::Zero ? "zero" : "the nearest finite bound", location),
-                where));
+  log::warn("{}", formatWithContext(
+                      fmt::format("{} non-finite value(s) replaced by {} ({})", total,
+                                  policy == NonFinitePolicy::Zero ? "zero" : "the nearest finite bound", location),
+                      where));
 }
 
 DenseGrid toDenseGrid(DenseBlock& b, int c, const glm::dmat4& indexToWorld) {
@@ -490,11 +488,9 @@ class VdbSequence final : public VolumeSource {
  public:
   explicit VdbSequence(VdbSequenceOptions options) : opt_(std::move(options)) {
     if (opt_.pattern.empty()) throw InputError("VDB sequence without a file pattern", {.key = "pattern"});
-    if (opt_.velocityLayout != "auto" && opt_.velocityLayout != "staggered" &&
-        opt_.velocityLayout != "centred")
-      throw InputError(
-          fmt::format("velocity layout '{}' is not one of auto, staggered, centred", opt_.velocityLayout),
-          {.file = opt_.pattern, .key = "velocityLayout"});
+    if (opt_.velocityLayout != "auto" && opt_.velocityLayout != "staggered" && opt_.velocityLayout != "centred")
+      throw InputError(fmt::format("velocity layout '{}' is not one of auto, staggered, centred", opt_.velocityLayout),
+                       {.file = opt_.pattern, .key = "velocityLayout"});
   }
 
   std::string describe() const override { return fmt::format("VDB sequence {}", opt_.pattern); }
@@ -520,8 +516,7 @@ class VdbSequence final : public VolumeSource {
   Opened open(const std::filesystem::path& path, std::optional<int> frame) const;
   openvdb::GridBase::Ptr readGrid(Opened& f, const std::string& name, const ErrorContext& where) const;
   glm::dmat4 linearTransform(const openvdb::GridBase& g, const ErrorContext& where) const;
-  void checkConsistent(const std::string& grid, int frame, const glm::dmat4& m,
-                       const ErrorContext& where) const;
+  void checkConsistent(const std::string& grid, int frame, const glm::dmat4& m, const ErrorContext& where) const;
 
   VdbSequenceOptions opt_;
   mutable std::mutex mutex_;
@@ -541,17 +536,15 @@ VdbSequence::Opened VdbSequence::open(const std::filesystem::path& path, std::op
   try {
     f.file->open(false);
     const std::uint32_t version = f.file->fileVersion();
-    if (version < openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION ||
-        version > openvdb::OPENVDB_FILE_VERSION)
-      throw InputError(fmt::format("corrupt or unsupported VDB header (file format version {}; this reader "
-                                   "handles {} to {})",
-                                   version, openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION,
-                                   openvdb::OPENVDB_FILE_VERSION),
-                       where);
+    if (version < openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION || version > openvdb::OPENVDB_FILE_VERSION)
+      throw InputError(
+          fmt::format("corrupt or unsupported VDB header (file format version {}; this reader "
+                      "handles {} to {})",
+                      version, openvdb::OPENVDB_FILE_VERSION_NODE_MASK_COMPRESSION, openvdb::OPENVDB_FILE_VERSION),
+          where);
     openvdb::GridPtrVecPtr meta = f.file->readAllGridMetadata();
     for (const auto& g : *meta)
-      f.grids.push_back(
-          {g->getName(), typeName(*g), openvdb::GridBase::gridClassToString(g->getGridClass())});
+      f.grids.push_back({g->getName(), typeName(*g), openvdb::GridBase::gridClassToString(g->getGridClass())});
   } catch (const InputError&) {
     throw;
   } catch (const openvdb::Exception& e) {
@@ -562,8 +555,7 @@ VdbSequence::Opened VdbSequence::open(const std::filesystem::path& path, std::op
   return f;
 }
 
-openvdb::GridBase::Ptr VdbSequence::readGrid(Opened& f, const std::string& name,
-                                             const ErrorContext& where) const {
+openvdb::GridBase::Ptr VdbSequence::readGrid(Opened& f, const std::string& name, const ErrorContext& where) const {
   try {
     return f.file->readGrid(name);
   } catch (const std::exception& e) {
@@ -575,8 +567,7 @@ glm::dmat4 VdbSequence::linearTransform(const openvdb::GridBase& g, const ErrorC
   const openvdb::math::Transform& t = g.constTransform();
   if (!t.isLinear())
     throw InputError(
-        fmt::format("grid has a non-linear transform ({}); only linear (affine) transforms are supported",
-                    t.mapType()),
+        fmt::format("grid has a non-linear transform ({}); only linear (affine) transforms are supported", t.mapType()),
         where);
   return vdb_detail::toGlm(t.baseMap()->getAffineMap()->getMat4());
 }
@@ -593,24 +584,21 @@ void VdbSequence::checkConsistent(const std::string& grid, int frame, const glm:
   const TransformRef& ref = it->second;
   if (ref.frame == frame) return;
   const glm::dvec3 size(glm::length(lin[0]), glm::length(lin[1]), glm::length(lin[2]));
-  const glm::dvec3 refSize(glm::length(ref.linear[0]), glm::length(ref.linear[1]),
-                           glm::length(ref.linear[2]));
+  const glm::dvec3 refSize(glm::length(ref.linear[0]), glm::length(ref.linear[1]), glm::length(ref.linear[2]));
   const double tol = 1e-6 * std::max({refSize.x, refSize.y, refSize.z});
   const glm::dvec3 diff = glm::abs(size - refSize);
   if (diff.x > tol || diff.y > tol || diff.z > tol)
-    throw InputError(
-        fmt::format("voxel size ({:.6g}, {:.6g}, {:.6g}) in frame {} differs from ({:.6g}, {:.6g}, "
-                    "{:.6g}) in frame {}, the first frame loaded; every frame needs the same lattice",
-                    size.x, size.y, size.z, frame, refSize.x, refSize.y, refSize.z, ref.frame),
-        where);
+    throw InputError(fmt::format("voxel size ({:.6g}, {:.6g}, {:.6g}) in frame {} differs from ({:.6g}, {:.6g}, "
+                                 "{:.6g}) in frame {}, the first frame loaded; every frame needs the same lattice",
+                                 size.x, size.y, size.z, frame, refSize.x, refSize.y, refSize.z, ref.frame),
+                     where);
   for (int a = 0; a < 3; ++a) {
     const double cosine = glm::dot(lin[a], ref.linear[a]) / (size[a] * refSize[a]);
     if (cosine < 1.0 - 1e-9)
-      throw InputError(
-          fmt::format("grid rotation in frame {} differs from frame {}, the first frame loaded "
-                      "(index axis {} turned by {:.4g} degrees)",
-                      frame, ref.frame, "xyz"[a], glm::degrees(std::acos(std::clamp(cosine, -1.0, 1.0)))),
-          where);
+      throw InputError(fmt::format("grid rotation in frame {} differs from frame {}, the first frame loaded "
+                                   "(index axis {} turned by {:.4g} degrees)",
+                                   frame, ref.frame, "xyz"[a], glm::degrees(std::acos(std::clamp(cosine, -1.0, 1.0)))),
+                       where);
   }
 }
 
@@ -647,8 +635,7 @@ VolumeFrame VdbSequence::load(int frame, const RunContext& ctx) const {
     for (const auto& use : uses) channelNames += (channelNames.empty() ? "" : ", ") + use.first;
     if (empty)
       log::warn("{}",
-                formatWithContext(fmt::format("grid has no active voxels; channel {} is empty", channelNames),
-                                  where));
+                formatWithContext(fmt::format("grid has no active voxels; channel {} is empty", channelNames), where));
 
     const openvdb::CoordBBox box = empty ? openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(-1)) : active;
     openvdb::CoordBBox readBox = box;
@@ -661,8 +648,7 @@ VolumeFrame VdbSequence::load(int frame, const RunContext& ctx) const {
 
     for (const auto& [channel, src] : uses) {
       if (channel == channel::kVelocity) {
-        const glm::ivec3 dims =
-            empty ? glm::ivec3(0) : glm::ivec3(box.dim().x(), box.dim().y(), box.dim().z());
+        const glm::ivec3 dims = empty ? glm::ivec3(0) : glm::ivec3(box.dim().x(), box.dim().y(), box.dim().z());
         const double scale = opt_.units.velocityScale;
         glm::dvec3 bg(block.background[0], block.background[1], block.background[2]);
         bg = scale * (worldLinear * bg);
@@ -760,8 +746,7 @@ std::vector<GridInfo> VdbSequence::inspect(int frame, const RunContext& ctx) con
     const openvdb::math::Transform& t = grid->constTransform();
     if (t.isLinear()) {
       const glm::dmat4 m = opt_.worldFromFile * vdb_detail::toGlm(t.baseMap()->getAffineMap()->getMat4());
-      info.voxelSize = {glm::length(glm::dvec3(m[0])), glm::length(glm::dvec3(m[1])),
-                        glm::length(glm::dvec3(m[2]))};
+      info.voxelSize = {glm::length(glm::dvec3(m[0])), glm::length(glm::dvec3(m[1])), glm::length(glm::dvec3(m[2]))};
     } else {
       const openvdb::Vec3d vs = t.voxelSize();
       info.voxelSize = {vs.x(), vs.y(), vs.z()};
@@ -820,8 +805,7 @@ std::vector<std::string> VdbSequence::channels() const {
     frame = int(*best) - opt_.fileFrameOffset;
   }
   Opened f = open(file, frame);
-  for (const auto& [channel, src] :
-       resolveChannels(f.grids, opt_, {.file = file.string(), .frame = frame}, true))
+  for (const auto& [channel, src] : resolveChannels(f.grids, opt_, {.file = file.string(), .frame = frame}, true))
     out.push_back(channel);
   return out;
 }
@@ -919,8 +903,7 @@ void writeVdbFrame(const std::filesystem::path& path, const VolumeFrame& frame, 
     r.half = half;
     grids.push_back(std::move(r));
   }
-  fs::writeAtomically(
-      path, [&](const std::filesystem::path& tmp) { writeVdbRaw(tmp, grids, VdbCompression::Blosc); });
+  fs::writeAtomically(path, [&](const std::filesystem::path& tmp) { writeVdbRaw(tmp, grids, VdbCompression::Blosc); });
 }
 
 }  // namespace plume::scene

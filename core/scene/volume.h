@@ -34,9 +34,9 @@ struct VolumeUnits {
 
 /// What to do with NaN/Inf voxels found in a file.
 enum class NonFinitePolicy {
-  Error,    ///< refuse the frame, naming count and first location (default)
-  Zero,     ///< replace by 0 and warn
-  Clamp,    ///< replace by the nearest finite bound of the grid and warn
+  Error,  ///< refuse the frame, naming count and first location (default)
+  Zero,   ///< replace by 0 and warn
+  Clamp,  ///< replace by the nearest finite bound of the grid and warn
 };
 
 /// One frame of volume data; scalars keyed by canonical channel name.
@@ -54,11 +54,11 @@ struct VolumeFrame {
 
 /// Description of one stored grid, for `plume-cli info`.
 struct GridInfo {
-  std::string name;        ///< name in the file
-  std::string channel;     ///< canonical channel it maps to ("" if unmapped)
-  std::string type;        ///< "float", "vec3", ...
-  std::string gridClass;   ///< "fog volume", "staggered", "level set", "unknown"
-  std::string storage;     ///< e.g. "half, blosc" (when known)
+  std::string name;                      ///< name in the file
+  std::string channel;                   ///< canonical channel it maps to ("" if unmapped)
+  std::string type;                      ///< "float", "vec3", ...
+  std::string gridClass;                 ///< "fog volume", "staggered", "level set", "unknown"
+  std::string storage;                   ///< e.g. "half, blosc" (when known)
   glm::ivec3 indexMin{0}, indexMax{-1};  ///< active voxel index bbox (inclusive)
   Box3 worldBounds;
   glm::dvec3 voxelSize{0.0};

@@ -64,18 +64,15 @@ std::string formatWithContext(const std::string& message, const ErrorContext& ct
 }  // namespace plume
 
 /// Invariant check that prints both operands: PLUME_CHECK_OP(a, <, b).
-#define PLUME_CHECK(cond)                                                                     \
-  do {                                                                                        \
-    if (!(cond))                                                                              \
-      throw ::plume::InternalError(fmt::format("check failed: {} ({}:{})", #cond, __FILE__, \
-                                               __LINE__));                                    \
+#define PLUME_CHECK(cond)                                                                                          \
+  do {                                                                                                             \
+    if (!(cond)) throw ::plume::InternalError(fmt::format("check failed: {} ({}:{})", #cond, __FILE__, __LINE__)); \
   } while (0)
-#define PLUME_CHECK_OP(a, op, b)                                                          \
-  do {                                                                                    \
-    const auto& plume_a_ = (a);                                                           \
-    const auto& plume_b_ = (b);                                                           \
-    if (!(plume_a_ op plume_b_))                                                          \
-      throw ::plume::InternalError(fmt::format("check failed: {} {} {} ({} vs {}) ({}:{})", \
-                                               #a, #op, #b, plume_a_, plume_b_, __FILE__,  \
-                                               __LINE__));                                \
+#define PLUME_CHECK_OP(a, op, b)                                                                                   \
+  do {                                                                                                             \
+    const auto& plume_a_ = (a);                                                                                    \
+    const auto& plume_b_ = (b);                                                                                    \
+    if (!(plume_a_ op plume_b_))                                                                                   \
+      throw ::plume::InternalError(fmt::format("check failed: {} {} {} ({} vs {}) ({}:{})", #a, #op, #b, plume_a_, \
+                                               plume_b_, __FILE__, __LINE__));                                     \
   } while (0)

@@ -30,8 +30,7 @@ void writeAtomically(const std::filesystem::path& target,
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   std::filesystem::path tmp =
-      dir / fmt::format(".{}.tmp{}-{}{}", target.stem().string(), ::getpid(), counter++,
-                        target.extension().string());
+      dir / fmt::format(".{}.tmp{}-{}{}", target.stem().string(), ::getpid(), counter++, target.extension().string());
   try {
     write(tmp);
     fsyncPath(tmp);

@@ -39,8 +39,8 @@ void writeImage(const std::filesystem::path& path, const Image& image, bool enco
     std::string ext = path.extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
     const bool isFloatFormat = ext == ".exr" || ext == ".hdr";
-    OIIO::TypeDesc type = isFloatFormat ? (fullFloat ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF)
-                                        : OIIO::TypeDesc::UINT8;
+    OIIO::TypeDesc type =
+        isFloatFormat ? (fullFloat ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::HALF) : OIIO::TypeDesc::UINT8;
     OIIO::ImageSpec spec(image.width, image.height, image.channels, type);
     if (image.channelNames.size() == std::size_t(image.channels))
       spec.channelnames.assign(image.channelNames.begin(), image.channelNames.end());
@@ -55,8 +55,7 @@ void writeImage(const std::filesystem::path& path, const Image& image, bool enco
         data[i] = (encodeSrgb && !isAlpha) ? linearToSrgb(v) : std::clamp(v, 0.0f, 1.0f);
       }
     }
-    if (!out->open(tmp.string(), spec) ||
-        !out->write_image(OIIO::TypeDesc::FLOAT, data.data()) || !out->close())
+    if (!out->open(tmp.string(), spec) || !out->write_image(OIIO::TypeDesc::FLOAT, data.data()) || !out->close())
       throw InputError(fmt::format("cannot write image: {}", out->geterror()), {.file = path.string()});
   });
 }

@@ -28,8 +28,7 @@ Image readImage(const std::filesystem::path& path);
 
 /// Writes by extension (.png: 8-bit, .exr: half unless `fullFloat`, .tif...), atomically.
 /// For 8-bit formats values are clamped to [0,1] and, when `encodeSrgb`, sRGB-encoded first.
-void writeImage(const std::filesystem::path& path, const Image& image, bool encodeSrgb = false,
-                bool fullFloat = false);
+void writeImage(const std::filesystem::path& path, const Image& image, bool encodeSrgb = false, bool fullFloat = false);
 
 /// sRGB transfer functions.
 float linearToSrgb(float v);

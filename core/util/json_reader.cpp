@@ -146,7 +146,9 @@ glm::dvec3 Reader::vec3(const std::string& key, const glm::dvec3& fallback) cons
   return r ? r->vec3() : fallback;
 }
 
-void Reader::ignore(const std::string& key) const { read_->insert(key); }
+void Reader::ignore(const std::string& key) const {
+  read_->insert(key);
+}
 
 void Reader::finish() const {
   if (!value_->is_object()) return;

@@ -18,8 +18,7 @@ tbb::task_arena& taskArena(int threads);
 /// Calls body(i) for i in [begin, end) on ctx.threads workers (0 = all). Polls cancellation
 /// once per chunk of `grain` items; throws Cancelled after the loop if it was cancelled.
 template <typename Body>
-void parallelFor(const RunContext& ctx, std::int64_t begin, std::int64_t end, Body&& body,
-                 std::int64_t grain = 1) {
+void parallelFor(const RunContext& ctx, std::int64_t begin, std::int64_t end, Body&& body, std::int64_t grain = 1) {
   if (end <= begin) return;
   auto run = [&] {
     tbb::parallel_for(tbb::blocked_range<std::int64_t>(begin, end, grain),

@@ -28,10 +28,10 @@ class CancelToken {
 using ProgressFn = std::function<void(double fraction, std::string_view stage)>;
 
 struct RunContext {
-  int threads = 0;          ///< worker threads; 0 = all hardware threads
-  std::uint64_t seed = 0;   ///< root seed; per-item randomness is hash(seed, frame, id)
-  ProgressFn progress;      ///< optional; may be called from worker threads
-  CancelToken cancel;       ///< polled between work items
+  int threads = 0;         ///< worker threads; 0 = all hardware threads
+  std::uint64_t seed = 0;  ///< root seed; per-item randomness is hash(seed, frame, id)
+  ProgressFn progress;     ///< optional; may be called from worker threads
+  CancelToken cancel;      ///< polled between work items
 
   void report(double fraction, std::string_view stage) const {
     if (progress) progress(fraction, stage);

@@ -94,7 +94,8 @@ namespace {
 std::string vdbScene(const std::string& policy) {
   std::string nonFinite = policy.empty() ? "" : ", \"non_finite\": \"" + policy + "\"";
   return R"({"plume_scene": 1, "frames": {"start": 1, "end": 1},
-    "volume": {"type": "vdb", "files": "v_####.vdb")" + nonFinite + R"(},
+    "volume": {"type": "vdb", "files": "v_####.vdb")" +
+         nonFinite + R"(},
     "camera": {"position": [0, -4, 0], "look_at": [0, 0, 0], "fov_deg": 30}})";
 }
 
@@ -151,8 +152,9 @@ TEST_CASE("unknown keys, wrong types and degenerate cameras exit 3 naming the ke
 
 TEST_CASE("features writes finite channels, previews and lists what a scene yields") {
   TempDir dir;
-  auto r = runCli("features 'builtin:sphere?res=16&frames=2' --frames 1:2 --quality draft --width 32 --preview --json -q --out '" +
-                  dir.path().string() + "'");
+  auto r = runCli(
+      "features 'builtin:sphere?res=16&frames=2' --frames 1:2 --quality draft --width 32 --preview --json -q --out '" +
+      dir.path().string() + "'");
   REQUIRE(r.exitCode == 0);
   Json j = Json::parse(r.out);
   CHECK(j["all_finite"] == true);
@@ -166,7 +168,8 @@ TEST_CASE("features writes finite channels, previews and lists what a scene yiel
   Json list = Json::parse(r.out);
   int yielded = 0;
   for (const auto& c : list["channels"])
-    if (c["channel"] == "temperature" || c["channel"] == "apparent_relative_velocity_u") yielded += c["yielded"].get<bool>();
+    if (c["channel"] == "temperature" || c["channel"] == "apparent_relative_velocity_u")
+      yielded += c["yielded"].get<bool>();
   CHECK(yielded == 2);
   CHECK(runCli("features 'builtin:sphere?res=16' --quality ultra -q").exitCode == 2);
 }

@@ -21,7 +21,9 @@ using gpu::Framebuffer;
 using gpu::ShaderProgram;
 using gpu::TextureFormat;
 
-int byteAt(const Image& image, int x, int y, int c) { return int(std::lround(image.at(x, y, c) * 255.0f)); }
+int byteAt(const Image& image, int x, int y, int c) {
+  return int(std::lround(image.at(x, y, c) * 255.0f));
+}
 
 /// Checks that pixel (x, y) holds `rgba` exactly (as 8-bit values).
 void checkPixel(const Image& image, int x, int y, std::array<int, 4> rgba) {
@@ -140,8 +142,7 @@ TEST_SUITE("gl") {
 
     const Image image = fb.read();
     for (int y = 0; y < 3; ++y)
-      for (int x = 0; x < 5; ++x)
-        checkPixel(image, x, y, {40 * x, 100 * y, 17 * (x + 5 * y), 255});
+      for (int x = 0; x < 5; ++x) checkPixel(image, x, y, {40 * x, 100 * y, 17 * (x + 5 * y), 255});
     gpu::checkGlError("reading back");
   }
 
@@ -180,7 +181,8 @@ TEST_SUITE("gl") {
     gpu::checkGlError("reading the default framebuffer");
     for (int y = 0; y < 16; ++y)
       for (int x = 0; x < 16; ++x)
-        checkPixel(image, x, y, x < 4 && y < 4 ? std::array<int, 4>{255, 0, 0, 255} : std::array<int, 4>{0, 255, 0, 255});
+        checkPixel(image, x, y,
+                   x < 4 && y < 4 ? std::array<int, 4>{255, 0, 0, 255} : std::array<int, 4>{0, 255, 0, 255});
   }
 
   TEST_CASE("GL handles are move-only owners; the moved-from handle is empty and nothing is deleted twice") {

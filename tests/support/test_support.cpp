@@ -15,8 +15,7 @@ namespace plume::test {
 
 TempDir::TempDir(const std::string& tag) {
   static std::atomic<int> counter{0};
-  path_ = std::filesystem::temp_directory_path() /
-          fmt::format("{}-{}-{}", tag, ::getpid(), counter++);
+  path_ = std::filesystem::temp_directory_path() / fmt::format("{}-{}-{}", tag, ::getpid(), counter++);
   std::filesystem::remove_all(path_);
   std::filesystem::create_directories(path_);
 }
@@ -45,8 +44,8 @@ static std::string slurp(const std::filesystem::path& p) {
 
 CliResult runCli(const std::string& args) {
   TempDir tmp("plume-cli-run");
-  std::string cmd = fmt::format("'{}' {} >'{}' 2>'{}'", PLUME_CLI_PATH, args,
-                                (tmp.path() / "out").string(), (tmp.path() / "err").string());
+  std::string cmd = fmt::format("'{}' {} >'{}' 2>'{}'", PLUME_CLI_PATH, args, (tmp.path() / "out").string(),
+                                (tmp.path() / "err").string());
   int status = std::system(cmd.c_str());
   CliResult r;
   r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;

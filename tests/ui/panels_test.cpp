@@ -243,7 +243,8 @@ TEST_SUITE("ui") {
     CHECK(lo.x == doctest::Approx(80.0 - halfWidthPx));
     CHECK(hi.x == doctest::Approx(80.0 + halfWidthPx));
     CHECK(lo.y + hi.y == doctest::Approx(120.0));
-    CHECK(hi.x - lo.x == doctest::Approx((hi.y - lo.y) * camera.tanHalfExtent().y / camera.tanHalfExtent().x * 160.0 / 120.0));
+    CHECK(hi.x - lo.x ==
+          doctest::Approx((hi.y - lo.y) * camera.tanHalfExtent().y / camera.tanHalfExtent().x * 160.0 / 120.0));
     scene::Box3 straddling;
     straddling.extend({-1, -1, 4});
     straddling.extend({1, 1, 7});  // the camera at z = 5 sits inside

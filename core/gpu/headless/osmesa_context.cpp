@@ -22,11 +22,19 @@ void* osmesaProcAddress(const char* name) {
 class OsMesaContext final : public Context {
  public:
   OsMesaContext() : surface_(std::size_t(kSurfaceSize) * kSurfaceSize * 4) {
-    const std::array<int, 13> attribs = {
-        OSMESA_FORMAT,       OSMESA_RGBA,        OSMESA_DEPTH_BITS,           24,
-        OSMESA_STENCIL_BITS, 8,                  OSMESA_PROFILE,              OSMESA_CORE_PROFILE,
-        OSMESA_CONTEXT_MAJOR_VERSION, 4,         OSMESA_CONTEXT_MINOR_VERSION, 5,
-        0};
+    const std::array<int, 13> attribs = {OSMESA_FORMAT,
+                                         OSMESA_RGBA,
+                                         OSMESA_DEPTH_BITS,
+                                         24,
+                                         OSMESA_STENCIL_BITS,
+                                         8,
+                                         OSMESA_PROFILE,
+                                         OSMESA_CORE_PROFILE,
+                                         OSMESA_CONTEXT_MAJOR_VERSION,
+                                         4,
+                                         OSMESA_CONTEXT_MINOR_VERSION,
+                                         5,
+                                         0};
     context_ = OSMesaCreateContextAttribs(attribs.data(), nullptr);
     if (!context_)
       throw GpuUnavailable(

@@ -48,8 +48,7 @@ class Options {
     std::string t = text(key);
     double v = 0.0;
     auto [ptr, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
-    if (ec != std::errc() || ptr != t.data() + t.size())
-      fail(fmt::format("option '{}': '{}' is not a number", key, t));
+    if (ec != std::errc() || ptr != t.data() + t.size()) fail(fmt::format("option '{}': '{}' is not a number", key, t));
     if (!(v >= lo && v <= hi)) fail(fmt::format("option '{}': {} is outside [{}, {}]", key, t, lo, hi));
     return v;
   }
@@ -141,8 +140,8 @@ SmokeOptions solverOptions(const Options& o) {
   s.resolution = o.integer("res", 8, 256);
   s.frames = o.integer("frames", 1, 2000);
   s.fps = o.number("fps", 1.0, 1000.0);
-  s.advection = o.choice("advection", {"semi-lagrangian", "maccormack"}) == 0 ? Advection::SemiLagrangian
-                                                                            : Advection::MacCormack;
+  s.advection =
+      o.choice("advection", {"semi-lagrangian", "maccormack"}) == 0 ? Advection::SemiLagrangian : Advection::MacCormack;
   s.pressure = o.choice("pressure", {"pcg", "multigrid"}) == 0 ? PressureSolver::Pcg : PressureSolver::Multigrid;
   s.vorticity = o.number("vorticity", 0.0, 10.0);
   s.substeps = o.integer("substeps", 1, 16);
@@ -198,7 +197,8 @@ Scene hybrid(const Options& o, const RunContext& ctx) {
   ball.color = {0.75, 0.35, 0.2};
   ball.objectId = 1;
   TriangleMesh mesh = makeUvSphere(obstacle.center, obstacle.radius, 24, 48);
-  ball.source = makeProceduralSurface("UV sphere (the solver's obstacle)", [mesh](int) { return mesh; }, false);
+  ball.source = makeProceduralSurface(
+      "UV sphere (the solver's obstacle)", [mesh](int) { return mesh; }, false);
   s.surfaces.push_back(ball);
   s.lights.push_back(LightTrack(directional("key", {0.55, 0.62, -0.56}, {1.2, 1.0, 0.8}, 1.0)));
   s.lights.push_back(LightTrack(directional("fill", {-0.8, 0.3, -0.1}, {0.3, 0.4, 0.9}, 0.5)));
@@ -310,7 +310,8 @@ Scene surfaces(const Options& o) {
   box.color = {0.35, 0.5, 0.75};
   box.objectId = 2;
   TriangleMesh boxMesh = makeBox({0.3, -0.3, 0.6}, {0.9, 0.3, 1.2});
-  box.source = makeProceduralSurface("static box", [boxMesh](int) { return boxMesh; }, false);
+  box.source = makeProceduralSurface(
+      "static box", [boxMesh](int) { return boxMesh; }, false);
   s.surfaces = {blob, box};
   s.lights.push_back(LightTrack(directional("key", {0.5, 0.7, -0.5}, {1.0, 0.95, 0.9}, 1.0)));
   s.lights.push_back(LightTrack(ambient({0.08, 0.08, 0.1})));
@@ -326,7 +327,8 @@ const std::vector<BuiltinInfo>& builtinScenes() {
        kSolverOptions},
       {"fire", "the solver with fuel, flame and temperature in Kelvin (blackbody emission)",
        with(kSolverOptions, {{"emission_scale", "1", "multiplier of the blackbody emission"}})},
-      {"sphere", "static analytic ball; density schedule for exemplar-selection tests",
+      {"sphere",
+       "static analytic ball; density schedule for exemplar-selection tests",
        {{"res", "64", "cells along each axis (8–512)"},
         {"radius", "0.6", "ball radius in world units (domain is 2 wide)"},
         {"extinction_scale", "10", "extinction per unit density per world unit"},
@@ -336,7 +338,8 @@ const std::vector<BuiltinInfo>& builtinScenes() {
         {"width", "512", "image width"},
         {"height", "512", "image height"}}},
       {"hybrid", "smoke flowing around a solid ball that is also a surface mesh", kSolverOptions},
-      {"surface", "surfaces only (a deforming blob and a static box), no medium",
+      {"surface",
+       "surfaces only (a deforming blob and a static box), no medium",
        {{"frames", "48", "number of frames"}, {"width", "512", "image width"}, {"height", "512", "image height"}}},
   };
   return kScenes;

@@ -36,8 +36,12 @@ constexpr std::uint64_t kSolverVersion = 3;
 
 std::atomic<std::int64_t> gSimulations{0};
 
-const char* advectionName(Advection a) { return a == Advection::MacCormack ? "maccormack" : "semi-lagrangian"; }
-const char* pressureName(PressureSolver p) { return p == PressureSolver::Pcg ? "pcg" : "multigrid"; }
+const char* advectionName(Advection a) {
+  return a == Advection::MacCormack ? "maccormack" : "semi-lagrangian";
+}
+const char* pressureName(PressureSolver p) {
+  return p == PressureSolver::Pcg ? "pcg" : "multigrid";
+}
 
 /// Holds an exclusive flock() on a file for its lifetime.
 class FileLock {
@@ -93,7 +97,8 @@ class SmokeSource final : public VolumeSource {
     if (auto cached = tryRead(path)) return std::move(*cached);
     std::error_code ec;
     std::filesystem::create_directories(dir_, ec);
-    if (ec) throw InputError(fmt::format("cannot create the smoke cache folder: {}", ec.message()), {.file = dir_.string()});
+    if (ec)
+      throw InputError(fmt::format("cannot create the smoke cache folder: {}", ec.message()), {.file = dir_.string()});
     {
       FileLock lock(dir_ / "lock");
       if (auto cached = tryRead(path)) return std::move(*cached);
@@ -168,7 +173,9 @@ std::uint64_t smokeCacheKey(const SmokeOptions& options) {
   return hashValues({kSolverVersion, hashBytes(text.data(), text.size())});
 }
 
-std::int64_t smokeSimulationCount() { return gSimulations.load(); }
+std::int64_t smokeSimulationCount() {
+  return gSimulations.load();
+}
 
 namespace {
 

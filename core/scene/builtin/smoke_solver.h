@@ -36,15 +36,15 @@ struct SphereObstacle {
 };
 
 struct SmokeOptions {
-  int resolution = 64;        ///< cells along each axis of the cubic domain
-  int frames = 120;           ///< frames simulated (frame 1 … frames)
+  int resolution = 64;  ///< cells along each axis of the cubic domain
+  int frames = 120;     ///< frames simulated (frame 1 … frames)
   double fps = 24.0;
-  bool fire = false;          ///< fuel + flame + temperature in Kelvin
+  bool fire = false;  ///< fuel + flame + temperature in Kelvin
   Advection advection = Advection::MacCormack;
   PressureSolver pressure = PressureSolver::Pcg;
-  double vorticity = 0.3;     ///< vorticity confinement strength ε (dimensionless)
-  double buoyancy = 1.0;      ///< buoyancy per unit temperature rise
-  int substeps = 2;           ///< solver steps per frame
+  double vorticity = 0.3;  ///< vorticity confinement strength ε (dimensionless)
+  double buoyancy = 1.0;   ///< buoyancy per unit temperature rise
+  int substeps = 2;        ///< solver steps per frame
   std::optional<SphereObstacle> obstacle;
   /// World placement: domain = [-1,1]×[-1,1]×[0,2] (Blender axes, z up), scaled by domainSize/2.
   double domainSize = 2.0;

@@ -61,8 +61,8 @@ void putGrid(Writer& w, const DenseGrid& g) {
 }  // namespace
 
 void writeFrameFile(const std::filesystem::path& path, const VolumeFrame& frame) {
-  const DenseGrid* first = frame.scalars.empty() ? (frame.velocity ? &frame.velocity->x : nullptr)
-                                                 : &frame.scalars.begin()->second;
+  const DenseGrid* first =
+      frame.scalars.empty() ? (frame.velocity ? &frame.velocity->x : nullptr) : &frame.scalars.begin()->second;
   if (!first) throw InternalError("smoke cache: frame without grids");
   const glm::ivec3 dims = first->dims();
   Writer w;

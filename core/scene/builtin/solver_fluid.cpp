@@ -19,8 +19,8 @@ constexpr std::uint64_t kPerturbationSeed = 0x504C554D45534D4Bull;
 constexpr double kSourceHeight = 0.12;
 constexpr double kSourceRadius = 0.085;
 constexpr double kInflow = 0.6;
-constexpr double kSideKick = 0.25;       ///< horizontal perturbation velocity / inflow speed
-constexpr double kHeatNoise = 0.35;      ///< relative perturbation of the injected heat
+constexpr double kSideKick = 0.25;   ///< horizontal perturbation velocity / inflow speed
+constexpr double kHeatNoise = 0.35;  ///< relative perturbation of the injected heat
 // Buoyancy: acceleration = s · buoyancy · (kHeatLift · θ − kDensityWeight · density) (world/s²).
 constexpr double kHeatLift = 1.6;
 constexpr double kDensityWeight = 0.2;
@@ -35,11 +35,13 @@ constexpr double kHeatRelease = 2.0;
 constexpr double kSmokeYield = 0.7;
 constexpr double kFlameDecay = 0.06;
 
-inline double smooth01(double t) { return t * t * (3.0 - 2.0 * t); }
+inline double smooth01(double t) {
+  return t * t * (3.0 - 2.0 * t);
+}
 
 double latticeValue(std::uint64_t channel, std::int64_t x, std::int64_t y, std::int64_t z, std::int64_t t) {
-  const std::uint64_t h = hashValues({kPerturbationSeed, channel, std::uint64_t(x), std::uint64_t(y),
-                                      std::uint64_t(z), std::uint64_t(t)});
+  const std::uint64_t h =
+      hashValues({kPerturbationSeed, channel, std::uint64_t(x), std::uint64_t(y), std::uint64_t(z), std::uint64_t(t)});
   return double(h >> 11) * (2.0 / 9007199254740992.0) - 1.0;
 }
 
@@ -76,8 +78,7 @@ double valueNoise(std::uint64_t channel, const glm::dvec3& p, double t) {
   const std::size_t sx = 1, sy = std::size_t(f.n.x), sz = std::size_t(f.n.x) * f.n.y;
   const std::size_t c = f.index(i, j, k);
   const double v000 = f.v[c], v100 = f.v[c + sx], v010 = f.v[c + sy], v110 = f.v[c + sx + sy];
-  const double v001 = f.v[c + sz], v101 = f.v[c + sx + sz], v011 = f.v[c + sy + sz],
-               v111 = f.v[c + sx + sy + sz];
+  const double v001 = f.v[c + sz], v101 = f.v[c + sx + sz], v011 = f.v[c + sy + sz], v111 = f.v[c + sx + sy + sz];
   if (lo) {
     *lo = std::min({v000, v100, v010, v110, v001, v101, v011, v111});
     *hi = std::max({v000, v100, v010, v110, v001, v101, v011, v111});
@@ -154,8 +155,8 @@ glm::dvec3 sampleVelocity(const SmokeState& s, const glm::dvec3& p) {
           sampleArray(s.w, p + glm::dvec3(0.0, 0.0, 0.5))};
 }
 
-Traces traceField(const RunContext& ctx, const SmokeState& s, glm::ivec3 n, const glm::dvec3& offset,
-                  double dt, Advection scheme) {
+Traces traceField(const RunContext& ctx, const SmokeState& s, glm::ivec3 n, const glm::dvec3& offset, double dt,
+                  Advection scheme) {
   Traces t;
   t.n = n;
   t.offset = offset;
@@ -196,8 +197,8 @@ void advectTraced(const RunContext& ctx, const Traces& t, const Field3& src, Fie
   });
 }
 
-void advectField(const RunContext& ctx, const SmokeState& s, const Field3& src, Field3& dst,
-                 const glm::dvec3& offset, double dt, Advection scheme) {
+void advectField(const RunContext& ctx, const SmokeState& s, const Field3& src, Field3& dst, const glm::dvec3& offset,
+                 double dt, Advection scheme) {
   advectTraced(ctx, traceField(ctx, s, src.n, offset, dt, scheme), src, dst, scheme);
 }
 
@@ -239,8 +240,8 @@ void SmokeSimulator::injectSource(const RunContext& ctx) {
   const glm::dvec3 centre = s.toIndex(glm::dvec3(0.0, 0.0, kSourceHeight * edge));
   const double radius = kSourceRadius * edge / s.dx;  // cells
   const double amp = o.perturbation;
-  const double noiseScale = 1.5 / radius;              // noise lattice ≈ ⅔ source radius
-  const double t = s.time * 4.0;                       // noise changes over ~¼ s
+  const double noiseScale = 1.5 / radius;  // noise lattice ≈ ⅔ source radius
+  const double t = s.time * 4.0;           // noise changes over ~¼ s
   const double inflow = kInflow * edge / 2.0;
   auto profile = [&](const glm::dvec3& p) {
     const double r = glm::length(p - centre) / radius;
@@ -422,12 +423,11 @@ ProjectionStats SmokeSimulator::project(const RunContext& ctx) {
     // The first solve starts from the previous step's pressure; corrections start from 0.
     Field3& x = attempt == 0 ? s.phi : delta;
     if (attempt > 0) delta.fill(0.0);
-    const PoissonResult r =
-        s.options.pressure == PressureSolver::Pcg
-            ? poisson_.solvePcg(ctx, b, x, settings,
-                                s.options.pcgMultigridPreconditioner ? Preconditioner::Multigrid
-                                                                     : Preconditioner::Jacobi)
-            : poisson_.solveMultigrid(ctx, b, x, settings);
+    const PoissonResult r = s.options.pressure == PressureSolver::Pcg
+                                ? poisson_.solvePcg(ctx, b, x, settings,
+                                                    s.options.pcgMultigridPreconditioner ? Preconditioner::Multigrid
+                                                                                         : Preconditioner::Jacobi)
+                                : poisson_.solveMultigrid(ctx, b, x, settings);
     stats.iterations += r.iterations;
     stats.converged = r.converged;
     if (attempt > 0) {

@@ -36,15 +36,15 @@ inline double kelvinFromHeat(double heat, bool fire) {
 /// Everything the solver evolves.
 struct SmokeState {
   SmokeOptions options;
-  int n = 0;               ///< cells per axis
-  double dx = 0.0;         ///< cell edge, world units
-  glm::dvec3 lo{0.0};      ///< world position of the domain's lower corner
-  Field3 u, v, w;          ///< MAC face velocities, (n+1)×n×n, n×(n+1)×n, n×n×(n+1)
+  int n = 0;                          ///< cells per axis
+  double dx = 0.0;                    ///< cell edge, world units
+  glm::dvec3 lo{0.0};                 ///< world position of the domain's lower corner
+  Field3 u, v, w;                     ///< MAC face velocities, (n+1)×n×n, n×(n+1)×n, n×n×(n+1)
   Field3 density, heat, fuel, flame;  ///< cell-centred, n³
-  Field3 phi;              ///< last pressure (Δt·p/(ρΔx)), the next solve's initial guess
-  std::vector<std::uint8_t> solid;  ///< n³, 1 = obstacle cell
-  std::int64_t step = 0;   ///< steps taken
-  double time = 0.0;       ///< seconds simulated
+  Field3 phi;                         ///< last pressure (Δt·p/(ρΔx)), the next solve's initial guess
+  std::vector<std::uint8_t> solid;    ///< n³, 1 = obstacle cell
+  std::int64_t step = 0;              ///< steps taken
+  double time = 0.0;                  ///< seconds simulated
 
   bool isSolid(int i, int j, int k) const { return solid[density.index(i, j, k)] != 0; }
   /// Cell-index position (cell centre (i,j,k) at (i,j,k)) of a world point.
@@ -68,8 +68,8 @@ glm::dvec3 sampleVelocity(const SmokeState& s, const glm::dvec3& p);
 
 /// Advects one field whose element a sits at cell-index position a − offset (offset = (½,0,0)
 /// for u faces, 0 for cell centres) through the state's face velocities over dt seconds.
-void advectField(const RunContext& ctx, const SmokeState& s, const Field3& src, Field3& dst,
-                 const glm::dvec3& offset, double dt, Advection scheme);
+void advectField(const RunContext& ctx, const SmokeState& s, const Field3& src, Field3& dst, const glm::dvec3& offset,
+                 double dt, Advection scheme);
 
 /// Back-traced positions (array coordinates of the departure points) of every element of an
 /// array, for advecting several fields located at the same points with one trace.
@@ -81,8 +81,8 @@ struct Traces {
 };
 
 /// Traces of an array of dims n whose elements sit at cell-index positions a − offset.
-Traces traceField(const RunContext& ctx, const SmokeState& s, glm::ivec3 n, const glm::dvec3& offset,
-                  double dt, Advection scheme);
+Traces traceField(const RunContext& ctx, const SmokeState& s, glm::ivec3 n, const glm::dvec3& offset, double dt,
+                  Advection scheme);
 
 /// advectField with precomputed traces (same dims and offset as src).
 void advectTraced(const RunContext& ctx, const Traces& traces, const Field3& src, Field3& dst, Advection scheme);

@@ -25,8 +25,7 @@ struct Field3 {
   std::vector<double> v;
 
   Field3() = default;
-  explicit Field3(glm::ivec3 dims, double value = 0.0)
-      : n(dims), v(std::size_t(dims.x) * dims.y * dims.z, value) {}
+  explicit Field3(glm::ivec3 dims, double value = 0.0) : n(dims), v(std::size_t(dims.x) * dims.y * dims.z, value) {}
 
   std::int64_t size() const { return std::int64_t(v.size()); }
   std::size_t index(int i, int j, int k) const { return (std::size_t(k) * n.y + j) * n.x + i; }

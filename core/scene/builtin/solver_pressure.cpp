@@ -115,8 +115,8 @@ void PoissonSystem::apply(const RunContext& ctx, const Field3& x, Field3& y) con
   applyLevel(ctx, 0, x.v, y.v);
 }
 
-void PoissonSystem::smooth(const RunContext& ctx, int level, std::vector<double>& x,
-                           const std::vector<double>& b, int color) const {
+void PoissonSystem::smooth(const RunContext& ctx, int level, std::vector<double>& x, const std::vector<double>& b,
+                           int color) const {
   const PoissonLevel& L = levels_[std::size_t(level)];
   forSlices(ctx, L.n.z, std::int64_t(L.n.x) * L.n.y, [&](std::int64_t k) {
     for (int j = 0; j < L.n.y; ++j) {
@@ -129,8 +129,8 @@ void PoissonSystem::smooth(const RunContext& ctx, int level, std::vector<double>
   });
 }
 
-void PoissonSystem::vcycle(const RunContext& ctx, int level, std::vector<double>& x,
-                           const std::vector<double>& b, Scratch& s, const PoissonSettings& set) const {
+void PoissonSystem::vcycle(const RunContext& ctx, int level, std::vector<double>& x, const std::vector<double>& b,
+                           Scratch& s, const PoissonSettings& set) const {
   const std::size_t l = std::size_t(level);
   if (l + 1 == levels_.size()) {
     for (int it = 0; it < set.coarsestSweeps; ++it) {
@@ -217,8 +217,8 @@ PoissonResult PoissonSystem::solveMultigrid(const RunContext& ctx, const Field3&
   return result;
 }
 
-PoissonResult PoissonSystem::solvePcg(const RunContext& ctx, const Field3& b, Field3& x,
-                                      const PoissonSettings& set, Preconditioner pre) const {
+PoissonResult PoissonSystem::solvePcg(const RunContext& ctx, const Field3& b, Field3& x, const PoissonSettings& set,
+                                      Preconditioner pre) const {
   const PoissonLevel& L = levels_.front();
   const std::int64_t count = L.size();
   Scratch s;

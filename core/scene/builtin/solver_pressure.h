@@ -38,9 +38,9 @@ enum class Preconditioner { Jacobi, Multigrid };
 struct PoissonSettings {
   double tolerance = 0.0;  ///< stop when max |b − Aφ| ≤ tolerance (same units as b)
   int maxIterations = 400;
-  int preSmooth = 2;       ///< red-black sweeps before coarsening
-  int postSmooth = 2;      ///< red-black sweeps after prolongation
-  int coarsestSweeps = 30; ///< red-black sweeps on the coarsest level (each direction)
+  int preSmooth = 2;        ///< red-black sweeps before coarsening
+  int postSmooth = 2;       ///< red-black sweeps after prolongation
+  int coarsestSweeps = 30;  ///< red-black sweeps on the coarsest level (each direction)
 };
 
 /// Result of one pressure solve.
@@ -65,19 +65,16 @@ class PoissonSystem {
   PoissonResult solvePcg(const RunContext& ctx, const Field3& b, Field3& x, const PoissonSettings& s,
                          Preconditioner preconditioner = Preconditioner::Multigrid) const;
   /// Solves with multigrid V-cycles from the initial guess in `x`.
-  PoissonResult solveMultigrid(const RunContext& ctx, const Field3& b, Field3& x,
-                               const PoissonSettings& s) const;
+  PoissonResult solveMultigrid(const RunContext& ctx, const Field3& b, Field3& x, const PoissonSettings& s) const;
 
  private:
   struct Scratch;
-  void applyLevel(const RunContext& ctx, int level, const std::vector<double>& x,
-                  std::vector<double>& y) const;
-  void residualLevel(const RunContext& ctx, int level, const std::vector<double>& x,
-                     const std::vector<double>& b, std::vector<double>& r) const;
-  void smooth(const RunContext& ctx, int level, std::vector<double>& x, const std::vector<double>& b,
-              int color) const;
-  void vcycle(const RunContext& ctx, int level, std::vector<double>& x, const std::vector<double>& b,
-              Scratch& scratch, const PoissonSettings& s) const;
+  void applyLevel(const RunContext& ctx, int level, const std::vector<double>& x, std::vector<double>& y) const;
+  void residualLevel(const RunContext& ctx, int level, const std::vector<double>& x, const std::vector<double>& b,
+                     std::vector<double>& r) const;
+  void smooth(const RunContext& ctx, int level, std::vector<double>& x, const std::vector<double>& b, int color) const;
+  void vcycle(const RunContext& ctx, int level, std::vector<double>& x, const std::vector<double>& b, Scratch& scratch,
+              const PoissonSettings& s) const;
   double residualMax(const RunContext& ctx, const Field3& b, const Field3& x, Field3& r) const;
 
   std::vector<PoissonLevel> levels_;

@@ -40,8 +40,8 @@ inline scene::DenseGrid makeGrid(glm::ivec3 dims, double h, glm::dvec3 origin, f
 }
 
 /// A scene around one volume frame with a camera looking from `eye` at `target`.
-inline scene::Scene makeVolumeScene(scene::VolumeFrame frame, glm::dvec3 eye, glm::dvec3 target, int width,
-                                    int height, double fovDeg = 30.0) {
+inline scene::Scene makeVolumeScene(scene::VolumeFrame frame, glm::dvec3 eye, glm::dvec3 target, int width, int height,
+                                    double fovDeg = 30.0) {
   scene::Scene s;
   s.name = "test";
   s.volume = std::make_shared<FixedVolumeSource>(std::move(frame));

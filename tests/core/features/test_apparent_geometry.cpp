@@ -69,10 +69,9 @@ struct LimitErrors {
 LimitErrors sphereLimitErrors(int res, double extinction, int width) {
   RunContext ctx = testContext();
   const double R = 0.6;
-  scene::Scene s = scene::openScene(
-      "builtin:sphere?res=" + std::to_string(res) + "&radius=0.6&profile=smooth&extinction_scale=" +
-          std::to_string(extinction),
-      ctx);
+  scene::Scene s = scene::openScene("builtin:sphere?res=" + std::to_string(res) +
+                                        "&radius=0.6&profile=smooth&extinction_scale=" + std::to_string(extinction),
+                                    ctx);
   s.lights.clear();  // the geometry does not depend on the lights
   FeatureSettings set = features::presetSettings("draft");
   set.width = width;
@@ -192,7 +191,8 @@ TEST_CASE("features: a translating medium has the analytic screen velocity") {
       relU.push_back(std::abs(f.at("apparent_relative_velocity_u", x, y) / u - 1.0));
       absV.push_back(std::abs(f.at("apparent_relative_velocity_v", x, y)) / u);
       CHECK(f.at("apparent_relative_velocity_norm", x, y) ==
-            doctest::Approx(std::hypot(f.at("apparent_relative_velocity_u", x, y), f.at("apparent_relative_velocity_v", x, y))));
+            doctest::Approx(
+                std::hypot(f.at("apparent_relative_velocity_u", x, y), f.at("apparent_relative_velocity_v", x, y))));
     }
   REQUIRE(relU.size() > 200);
   std::printf("translating medium: mean |u/u_true - 1| = %.4f, mean |v|/u_true = %.4f over %zu px\n", mean(relU),
@@ -284,9 +284,9 @@ TEST_CASE("features: geometric and motion channels are finite at extreme extinct
   set.width = 16;
   features::FrameFeatures f = computeFrameFeatures(s, vacuum, 1, set, testContext());
   REQUIRE(f.has("apparent_relative_velocity_u"));
-  for (const char* name : {"apparent_normal_x", "apparent_normal_y", "apparent_normal_z", "gaussian_curvature",
-                           "mean_curvature", "apparent_relative_velocity_u", "apparent_relative_velocity_v",
-                           "apparent_relative_velocity_norm"}) {
+  for (const char* name :
+       {"apparent_normal_x", "apparent_normal_y", "apparent_normal_z", "gaussian_curvature", "mean_curvature",
+        "apparent_relative_velocity_u", "apparent_relative_velocity_v", "apparent_relative_velocity_norm"}) {
     std::size_t wrong = 0;
     for (float v : f.channel(name)) wrong += v == 0.0f ? 0 : 1;
     INFO("channel " << name);

@@ -28,7 +28,9 @@ struct Comparison {
   double cyclesSeconds = 0.0;
 };
 
-double luminance(double r, double g, double b) { return 0.2126 * r + 0.7152 * g + 0.0722 * b; }
+double luminance(double r, double g, double b) {
+  return 0.2126 * r + 0.7152 * g + 0.0722 * b;
+}
 
 Comparison compareWithCycles(const std::filesystem::path& dir, const std::string& name, int frame) {
   RunContext ctx;
@@ -83,9 +85,10 @@ Comparison compareWithCycles(const std::filesystem::path& dir, const std::string
   const json::Json raw = json::parseFile(dir / "scene.json");
   json::Reader doc(raw, (dir / "scene.json").string());
   c.cyclesSeconds = doc.at("render").at("seconds_per_frame").at(std::to_string(frame)).number();
-  std::printf("cycles comparison %s frame %d: relative RMSE %.4f over %zu pixels; Plume %.3f s (2 threads), "
-              "Cycles %.2f s\n",
-              name.c_str(), frame, c.rmse, used, c.seconds, c.cyclesSeconds);
+  std::printf(
+      "cycles comparison %s frame %d: relative RMSE %.4f over %zu pixels; Plume %.3f s (2 threads), "
+      "Cycles %.2f s\n",
+      name.c_str(), frame, c.rmse, used, c.seconds, c.cyclesSeconds);
   return c;
 }
 

@@ -63,8 +63,8 @@ TEST_CASE("features: constant slab transmittance is exp(-sigma L)") {
   scene::VolumeFrame f;
   f.scalars[scene::channel::kDensity] = test::makeGrid({6, 6, 10}, h, {0.0, 0.0, 0.0}, 1.0f);
   const glm::dvec3 column(2 * h, 2 * h, 0.0);  // the node column i = j = 2
-  scene::Scene s = test::makeVolumeScene(std::move(f), column + glm::dvec3(0, 0, -3.0), column + glm::dvec3(0, 0, 0.5),
-                                         9, 9, 5.0);
+  scene::Scene s =
+      test::makeVolumeScene(std::move(f), column + glm::dvec3(0, 0, -3.0), column + glm::dvec3(0, 0, 0.5), 9, 9, 5.0);
   s.extinctionScale = 0.7;
   FeatureSettings set;
   set.width = 9;

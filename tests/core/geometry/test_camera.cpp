@@ -32,8 +32,7 @@ void checkVec(const glm::dvec3& a, const glm::dvec3& b, double eps) {
 }
 
 Camera tiltedCamera(int width, int height, SensorFit fit, glm::dvec2 shift) {
-  Camera cam =
-      Camera::lookAt({3.0, -4.0, 2.0}, {0.2, 0.1, 1.0}, {0.0, 0.0, 1.0}, 35.0, width, height);
+  Camera cam = Camera::lookAt({3.0, -4.0, 2.0}, {0.2, 0.1, 1.0}, {0.0, 0.0, 1.0}, 35.0, width, height);
   cam.fit = fit;
   cam.fovDeg = 42.0;
   cam.shift = shift;
@@ -81,10 +80,8 @@ TEST_CASE("camera worldToCamera inverts cameraToWorld") {
   const glm::dmat4 w2c = cam.worldToCamera();
   const glm::dmat4 identity = w2c * cam.cameraToWorld;
   for (int c = 0; c < 4; ++c)
-    for (int r = 0; r < 4; ++r)
-      CHECK(identity[c][r] == doctest::Approx(c == r ? 1.0 : 0.0).scale(1.0));
-  checkVec(glm::dvec3(w2c * glm::dvec4(cam.position() + 2.0 * cam.forward(), 1.0)),
-           {0.0, 0.0, -2.0}, 1e-12);
+    for (int r = 0; r < 4; ++r) CHECK(identity[c][r] == doctest::Approx(c == r ? 1.0 : 0.0).scale(1.0));
+  checkVec(glm::dvec3(w2c * glm::dvec4(cam.position() + 2.0 * cam.forward(), 1.0)), {0.0, 0.0, -2.0}, 1e-12);
 }
 
 TEST_CASE("camera pixel convention: (0,0) is the top-left corner, +y down") {
@@ -135,24 +132,21 @@ TEST_CASE("camera lens shift moves the image centre by the fit dimension as Blen
 
 TEST_CASE("degenerate cameras are refused") {
   const glm::dvec3 pos(0, -5, 0), target(0, 0, 0);
-  CHECK_THROWS_WITH_AS(Camera::lookAt(pos, target, {0, 0, 0}, 40, 64, 64),
-                       doctest::Contains("up vector is zero"), InputError);
-  CHECK_THROWS_WITH_AS(Camera::lookAt(pos, target, {0, 2, 0}, 40, 64, 64),
-                       doctest::Contains("parallel"), InputError);
+  CHECK_THROWS_WITH_AS(Camera::lookAt(pos, target, {0, 0, 0}, 40, 64, 64), doctest::Contains("up vector is zero"),
+                       InputError);
+  CHECK_THROWS_WITH_AS(Camera::lookAt(pos, target, {0, 2, 0}, 40, 64, 64), doctest::Contains("parallel"), InputError);
   CHECK_THROWS_AS(Camera::lookAt(pos, pos, {0, 0, 1}, 40, 64, 64), InputError);
   for (double fov : {0.0, -10.0, 180.0, 200.0, std::nan("")})
-    CHECK_THROWS_WITH_AS(Camera::lookAt(pos, target, {0, 0, 1}, fov, 64, 64),
-                         doctest::Contains("field of view"), InputError);
-  CHECK_THROWS_WITH_AS(Camera::lookAt(pos, target, {0, 0, 1}, 40, 0, 64),
-                       doctest::Contains("image size"), InputError);
+    CHECK_THROWS_WITH_AS(Camera::lookAt(pos, target, {0, 0, 1}, fov, 64, 64), doctest::Contains("field of view"),
+                         InputError);
+  CHECK_THROWS_WITH_AS(Camera::lookAt(pos, target, {0, 0, 1}, 40, 0, 64), doctest::Contains("image size"), InputError);
   CHECK_THROWS_AS(Camera::lookAt(pos, target, {0, 0, 1}, 40, 64, -1), InputError);
 
   Camera cam = Camera::lookAt(pos, target, {0, 0, 1}, 40, 64, 64);
   CHECK_NOTHROW(cam.validate("/camera"));
   Camera zeroAxis = cam;
   zeroAxis.cameraToWorld[1] = glm::dvec4(0.0);
-  CHECK_THROWS_WITH_AS(zeroAxis.validate("/cameras/0"), doctest::Contains("/cameras/0"),
-                       InputError);
+  CHECK_THROWS_WITH_AS(zeroAxis.validate("/cameras/0"), doctest::Contains("/cameras/0"), InputError);
   Camera mirrored = cam;
   mirrored.cameraToWorld[0] = -mirrored.cameraToWorld[0];
   CHECK_THROWS_AS(mirrored.validate(), InputError);
@@ -241,8 +235,7 @@ TEST_CASE("offset_plume camera: rays from matrix_world match the exported forwar
   checkVec(cam.position(), frame12->at("position").vec3(), 1e-6);
   checkVec(cam.up(), glm::normalize(frame12->at("up").vec3()), 1e-6);
   // Vertical FOV: the top and bottom edge rays span vfov_deg.
-  CHECK(angleDeg(cam.ray(128.0, 0.0).dir, cam.ray(128.0, 256.0).dir) ==
-        doctest::Approx(cam.fovDeg).epsilon(1e-9));
+  CHECK(angleDeg(cam.ray(128.0, 0.0).dir, cam.ray(128.0, 256.0).dir) == doctest::Approx(cam.fovDeg).epsilon(1e-9));
   // The orbit's look-at point projects near the image centre.
   const auto p = cam.project(camInfo.at("look_at").vec3());
   REQUIRE(p);

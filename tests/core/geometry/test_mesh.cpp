@@ -19,8 +19,7 @@ using plume::test::writeFile;
 namespace {
 
 /// Reference closest hit by testing every triangle (same Möller–Trumbore arithmetic as the BVH).
-std::optional<RayHit> bruteForce(const TriangleMesh& mesh, const Ray& ray, double tMin,
-                                 double tMax) {
+std::optional<RayHit> bruteForce(const TriangleMesh& mesh, const Ray& ray, double tMin, double tMax) {
   std::optional<RayHit> best;
   for (std::uint32_t i = 0; i < mesh.triangles.size(); ++i) {
     const auto tri = mesh.triangles[i];
@@ -38,8 +37,7 @@ std::optional<RayHit> bruteForce(const TriangleMesh& mesh, const Ray& ray, doubl
     const double v = glm::dot(ray.dir, q) * inv;
     if (v < 0.0 || u + v > 1.0) continue;
     const double t = glm::dot(e2, q) * inv;
-    if (t > tMin && t < (best ? best->t : tMax))
-      best = RayHit{.t = t, .triangle = i, .barycentric = {u, v}};
+    if (t > tMin && t < (best ? best->t : tMax)) best = RayHit{.t = t, .triangle = i, .barycentric = {u, v}};
   }
   return best;
 }
@@ -52,9 +50,8 @@ TriangleMesh sphereMesh(const glm::dvec3& c, double r, int rings, int segments) 
     const double theta = std::numbers::pi * i / rings;
     for (int j = 0; j < segments; ++j) {
       const double phi = 2.0 * std::numbers::pi * j / segments;
-      mesh.positions.push_back(c + r * glm::dvec3(std::sin(theta) * std::cos(phi),
-                                                  std::sin(theta) * std::sin(phi),
-                                                  std::cos(theta)));
+      mesh.positions.push_back(
+          c + r * glm::dvec3(std::sin(theta) * std::cos(phi), std::sin(theta) * std::sin(phi), std::cos(theta)));
     }
   }
   mesh.positions.push_back(c - glm::dvec3(0, 0, r));
@@ -124,31 +121,24 @@ TEST_CASE("OBJ: errors name the file and the line") {
   writeFile(tmp / "bad_index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 7\n");
   CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "bad_index.obj"),
                        doctest::Contains("line 5: face refers to vertex 7"), InputError);
-  CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "bad_index.obj"),
-                       doctest::Contains("bad_index.obj"), InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "bad_index.obj"), doctest::Contains("bad_index.obj"), InputError);
   writeFile(tmp / "neg.obj", "v 0 0 0\nv 1 0 0\nf -1 -2 -3\n");
-  CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "neg.obj"), doctest::Contains("line 3"),
-                       InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "neg.obj"), doctest::Contains("line 3"), InputError);
   writeFile(tmp / "zero.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n");
-  CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "zero.obj"), doctest::Contains("line 4"),
-                       InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "zero.obj"), doctest::Contains("line 4"), InputError);
   writeFile(tmp / "num.obj", "v 0 0 0\nv 1 x 0\n");
   CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "num.obj"),
                        doctest::Contains("line 2: malformed vertex coordinate 'x'"), InputError);
   writeFile(tmp / "short.obj", "v 0 0\n");
-  CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "short.obj"), doctest::Contains("line 1"),
-                       InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "short.obj"), doctest::Contains("line 1"), InputError);
   writeFile(tmp / "face.obj", "v 0 0 0\nv 1 0 0\nf 1 2\n");
-  CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "face.obj"),
-                       doctest::Contains("at least 3 vertices"), InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "face.obj"), doctest::Contains("at least 3 vertices"), InputError);
   writeFile(tmp / "garbage.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nxyzzy 1 2\n");
   CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "garbage.obj"),
                        doctest::Contains("line 5: unknown OBJ record 'xyzzy'"), InputError);
   writeFile(tmp / "empty.obj", "# nothing\nv 0 0 0\n");
-  CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "empty.obj"), doctest::Contains("no faces"),
-                       InputError);
-  CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "missing.obj"), doctest::Contains("missing.obj"),
-                       InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "empty.obj"), doctest::Contains("no faces"), InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "missing.obj"), doctest::Contains("missing.obj"), InputError);
 }
 
 TEST_CASE("OBJ: save and load round trip") {
@@ -158,10 +148,8 @@ TEST_CASE("OBJ: save and load round trip") {
   const TriangleMesh back = plume::scene::loadObj(tmp / "out" / "s.obj");
   REQUIRE(back.positions.size() == mesh.positions.size());
   REQUIRE(back.triangles.size() == mesh.triangles.size());
-  for (std::size_t i = 0; i < mesh.positions.size(); ++i)
-    CHECK(back.positions[i] == mesh.positions[i]);
-  for (std::size_t i = 0; i < mesh.triangles.size(); ++i)
-    CHECK(back.triangles[i] == mesh.triangles[i]);
+  for (std::size_t i = 0; i < mesh.positions.size(); ++i) CHECK(back.positions[i] == mesh.positions[i]);
+  for (std::size_t i = 0; i < mesh.triangles.size(); ++i) CHECK(back.triangles[i] == mesh.triangles[i]);
 }
 
 TEST_CASE("mesh transform and face normals") {
@@ -185,8 +173,7 @@ TEST_CASE("BVH closest hits match brute force on a random triangle soup") {
   for (int i = 0; i < 1500; ++i) {
     const glm::dvec3 c(uni(rng), uni(rng), uni(rng));
     const double size = 0.02 + 0.1 * (uni(rng) + 1.0);
-    for (int k = 0; k < 3; ++k)
-      mesh.positions.push_back(c + size * glm::dvec3(uni(rng), uni(rng), uni(rng)));
+    for (int k = 0; k < 3; ++k) mesh.positions.push_back(c + size * glm::dvec3(uni(rng), uni(rng), uni(rng)));
     mesh.triangles.push_back({3 * i, 3 * i + 1, 3 * i + 2});
   }
   const Bvh bvh(mesh);
@@ -222,8 +209,7 @@ TEST_CASE("BVH against a sphere mesh: distances, normals, any-hit ranges") {
   const TriangleMesh mesh = sphereMesh(c, radius, rings, segments);
   const Bvh bvh(mesh);
   // Chordal error of the tessellation bounds how far inside the true sphere a facet lies.
-  const double sag =
-      radius * (1.0 - std::cos(std::numbers::pi / rings) * std::cos(std::numbers::pi / segments));
+  const double sag = radius * (1.0 - std::cos(std::numbers::pi / rings) * std::cos(std::numbers::pi / segments));
   std::mt19937_64 rng(7);
   for (int i = 0; i < 200; ++i) {
     const glm::dvec3 d = randomUnit(rng);

@@ -82,12 +82,12 @@ void checkScene(const std::string& name, int frame) {
   const double opticalDepthPerVoxel = 0.01;
   PixelBox projected =
       projectedExtent(*density, cam, opticalDepthPerVoxel / (s.extinctionScale * density->voxelSize().x));
-  INFO(name << " frame " << frame << ": rendered x " << rendered.x0 << "–" << rendered.x1 << " y " << rendered.y0
-            << "–" << rendered.y1 << ", projected x " << projected.x0 << "–" << projected.x1 << " y " << projected.y0
-            << "–" << projected.y1);
+  INFO(name << " frame " << frame << ": rendered x " << rendered.x0 << "–" << rendered.x1 << " y " << rendered.y0 << "–"
+            << rendered.y1 << ", projected x " << projected.x0 << "–" << projected.x1 << " y " << projected.y0 << "–"
+            << projected.y1);
   std::cerr << name << " frame " << frame << ": rendered [" << rendered.x0 << ", " << rendered.x1 << "] × ["
-            << rendered.y0 << ", " << rendered.y1 << "], projected [" << projected.x0 << ", " << projected.x1
-            << "] × [" << projected.y0 << ", " << projected.y1 << "]\n";
+            << rendered.y0 << ", " << rendered.y1 << "], projected [" << projected.x0 << ", " << projected.x1 << "] × ["
+            << projected.y0 << ", " << projected.y1 << "]\n";
   CHECK(std::abs(projected.x0 - rendered.x0) <= 3.0);
   CHECK(std::abs(projected.x1 - rendered.x1) <= 3.0);
   CHECK(std::abs(projected.y0 - rendered.y0) <= 3.0);

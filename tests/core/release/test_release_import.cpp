@@ -37,7 +37,9 @@ void checkVec(const glm::dvec3& a, const glm::dvec3& b, double eps) {
   CHECK(a.z == doctest::Approx(b.z).epsilon(eps));
 }
 
-glm::dvec3 glFromBlender(const glm::dvec3& b) { return {b.x, b.z, -b.y}; }
+glm::dvec3 glFromBlender(const glm::dvec3& b) {
+  return {b.x, b.z, -b.y};
+}
 
 Json rowMajor(const glm::dmat4& m) {
   Json rows = Json::array();
@@ -50,8 +52,7 @@ Json rowMajor(const glm::dmat4& m) {
 Json releaseCamera(const glm::dvec3& location, const glm::dvec3& view, double filmX, double filmY) {
   const double focal = 130.0;
   const double angleX = 2.0 * std::atan(filmX / (2.0 * focal));
-  const double angleY =
-      2.0 * std::atan(24.0 / (2.0 * focal));  // the release's inconsistent angle_y
+  const double angleY = 2.0 * std::atan(24.0 / (2.0 * focal));  // the release's inconsistent angle_y
   // Camera frame in GL axes: z = −direction, y = orthonormalised (0,1,0), x = y × z.
   const glm::dvec3 z = -glm::normalize(glFromBlender(view));
   const glm::dvec3 y = glm::normalize(glm::dvec3(0, 1, 0) - z.y * z);
@@ -62,10 +63,8 @@ Json releaseCamera(const glm::dvec3& location, const glm::dvec3& view, double fi
   world[2] = glm::dvec4(z, 0);
   world[3] = glm::dvec4(glFromBlender(location), 1);
   const double f = 1.0 / std::tan(angleX / 2.0), aspect = filmX / filmY, n = 0.001, fa = 100.0;
-  Json proj = {{f, 0, 0, 0},
-               {0, f * aspect, 0, 0},
-               {0, 0, -(fa + n) / (fa - n), -2 * fa * n / (fa - n)},
-               {0, 0, -1, 0}};
+  Json proj = {
+      {f, 0, 0, 0}, {0, f * aspect, 0, 0}, {0, 0, -(fa + n) / (fa - n), -2 * fa * n / (fa - n)}, {0, 0, -1, 0}};
   return {{"camera",
            {{"location", {location.x, location.y, location.z}},
             {"view_vector", {view.x, view.y, view.z}},
@@ -97,8 +96,8 @@ void writeHdf5(const std::filesystem::path& file, const std::map<std::string, Da
       H5Pset_chunk(props, 1, &n);
       H5Pset_deflate(props, 6);
     }
-    hid_t d = H5Dcreate2(f, name.c_str(), ds.integer ? H5T_STD_I32LE : H5T_IEEE_F32LE, space,
-                         H5P_DEFAULT, props, H5P_DEFAULT);
+    hid_t d = H5Dcreate2(f, name.c_str(), ds.integer ? H5T_STD_I32LE : H5T_IEEE_F32LE, space, H5P_DEFAULT, props,
+                         H5P_DEFAULT);
     REQUIRE(d >= 0);
     if (ds.integer) {
       std::vector<int> v(ds.values.begin(), ds.values.end());
@@ -115,7 +114,9 @@ void writeHdf5(const std::filesystem::path& file, const std::map<std::string, Da
 }
 
 /// Value stored at GL cell (i, j, k) in the hand-written volumes.
-double cellValue(int i, int j, int k) { return 100.0 * i + 10.0 * j + k + 0.5; }
+double cellValue(int i, int j, int k) {
+  return 100.0 * i + 10.0 * j + k + 0.5;
+}
 
 std::map<std::string, Dataset> volumeDatasets(int nx, int ny, int nz, glm::dvec3 bbMin, double cell,
                                               double scale = 1.0) {
@@ -142,8 +143,7 @@ TEST_CASE("release camera json becomes a Blender-axes Plume camera") {
   TempDir tmp;
   const glm::dvec3 location(-47.5, -30.4, 13.5);
   const glm::dvec3 view = glm::normalize(glm::dvec3(0.876, 0.470, -0.105));
-  plume::test::writeFile(tmp / "camera_001.json",
-                         releaseCamera(location, view, 36.0, 36.0).dump(1));
+  plume::test::writeFile(tmp / "camera_001.json", releaseCamera(location, view, 36.0, 36.0).dump(1));
   const Camera cam = plume::scene::readReleaseCamera(tmp / "camera_001.json", 512, 512);
   checkVec(cam.position(), location, 1e-12);
   checkVec(cam.forward(), view, 1e-12);
@@ -163,8 +163,7 @@ TEST_CASE("release camera json becomes a Blender-axes Plume camera") {
   const Json file = releaseCamera(location, view, 36.0, 36.0);
   for (int r = 0; r < 4; ++r)
     for (int c = 0; c < 4; ++c)
-      CHECK(worldGl[c][r] ==
-            doctest::Approx(file["camera"]["world"][r][c].get<double>()).epsilon(1e-12));
+      CHECK(worldGl[c][r] == doctest::Approx(file["camera"]["world"][r][c].get<double>()).epsilon(1e-12));
 }
 
 TEST_CASE("release camera: a tall film uses angle_y, the other half-extent from the aspect") {
@@ -187,26 +186,24 @@ TEST_CASE("release camera: missing keys, unknown keys and degenerate views are r
   plume::test::writeFile(path, j.dump());
   CHECK_THROWS_WITH_AS(plume::scene::readReleaseCamera(path, 64, 64),
                        doctest::Contains("missing required key 'location'"), InputError);
-  CHECK_THROWS_WITH_AS(plume::scene::readReleaseCamera(path, 64, 64),
-                       doctest::Contains("camera_003.json"), InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::readReleaseCamera(path, 64, 64), doctest::Contains("camera_003.json"), InputError);
 
   j = releaseCamera({0, -10, 1}, {0, 1, 0}, 36.0, 36.0);
   j["camera"]["lens_typo"] = 1;
   plume::test::writeFile(path, j.dump());
-  CHECK_THROWS_WITH_AS(plume::scene::readReleaseCamera(path, 64, 64),
-                       doctest::Contains("/camera/lens_typo"), InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::readReleaseCamera(path, 64, 64), doctest::Contains("/camera/lens_typo"),
+                       InputError);
 
   j = releaseCamera({0, -10, 1}, {0, 1, 0}, 36.0, 36.0);
   j["camera"]["angle_x"] = 0.0;
   plume::test::writeFile(path, j.dump());
-  CHECK_THROWS_WITH_AS(plume::scene::readReleaseCamera(path, 64, 64),
-                       doctest::Contains("/camera/angle_x"), InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::readReleaseCamera(path, 64, 64), doctest::Contains("/camera/angle_x"), InputError);
 
   j = releaseCamera({0, -10, 1}, {0, 1, 0}, 36.0, 36.0);
   j["camera"]["view_vector"] = {0.0, 0.0, 0.0};
   plume::test::writeFile(path, j.dump());
-  CHECK_THROWS_WITH_AS(plume::scene::readReleaseCamera(path, 64, 64),
-                       doctest::Contains("/camera/view_vector"), InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::readReleaseCamera(path, 64, 64), doctest::Contains("/camera/view_vector"),
+                       InputError);
 
   // Straight down: the roll comes from the `world` matrix.
   j = releaseCamera({0, 0, 10}, {0, 0, -1}, 36.0, 36.0);
@@ -222,11 +219,10 @@ TEST_CASE("release camera: missing keys, unknown keys and degenerate views are r
   checkVec(down.up(), {0, 1, 0}, 1e-12);
   j["camera"].erase("world");
   plume::test::writeFile(path, j.dump());
-  CHECK_THROWS_WITH_AS(plume::scene::readReleaseCamera(path, 64, 64), doctest::Contains("parallel"),
-                       InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::readReleaseCamera(path, 64, 64), doctest::Contains("parallel"), InputError);
 
-  CHECK_THROWS_WITH_AS(plume::scene::readReleaseCamera(tmp / "nope.json", 64, 64),
-                       doctest::Contains("nope.json"), InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::readReleaseCamera(tmp / "nope.json", 64, 64), doctest::Contains("nope.json"),
+                       InputError);
 }
 
 TEST_CASE("release lights: positions and powers with base colours by list position") {
@@ -241,11 +237,10 @@ TEST_CASE("release lights: positions and powers with base colours by list positi
   CHECK(lights[0].intensity == doctest::Approx(1.9));
   CHECK(lights[1].color == glm::dvec3(0.2, 0.3, 0.4));
   checkVec(lights[1].radiance(), glm::dvec3(0.2, 0.3, 0.4) * 1.58, 1e-12);
-  CHECK_THROWS_WITH_AS(plume::scene::readReleaseLights(path, {{1, 1, 1}}),
-                       doctest::Contains("2 lights"), InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::readReleaseLights(path, {{1, 1, 1}}), doctest::Contains("2 lights"), InputError);
   plume::test::writeFile(path, R"({"lights": [{"location": [1, 2, 3]}]})");
-  CHECK_THROWS_WITH_AS(plume::scene::readReleaseLights(path, {}),
-                       doctest::Contains("missing required key 'power'"), InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::readReleaseLights(path, {}), doctest::Contains("missing required key 'power'"),
+                       InputError);
 }
 
 TEST_CASE("release HDF5 volume: Fortran order and GL → Blender axes") {
@@ -272,8 +267,7 @@ TEST_CASE("release HDF5 volume: Fortran order and GL → Blender axes") {
   REQUIRE(back.dims() == grid.dims());
   CHECK(back.data() == grid.data());
   for (int c = 0; c < 4; ++c)
-    for (int r = 0; r < 4; ++r)
-      CHECK(back.indexToWorld()[c][r] == doctest::Approx(grid.indexToWorld()[c][r]));
+    for (int r = 0; r < 4; ++r) CHECK(back.indexToWorld()[c][r] == doctest::Approx(grid.indexToWorld()[c][r]));
 
   // A grid that is not axis-aligned in GL axes cannot be written in this layout.
   DenseGrid rotated = grid;
@@ -292,8 +286,8 @@ TEST_CASE("release HDF5 volume: missing, mis-sized and corrupt data name file an
   writeHdf5(tmp / "no_bbmin.h5", missing);
   CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "no_bbmin.h5"),
                        doctest::Contains("dataset 'bb_min' is missing"), InputError);
-  CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "no_bbmin.h5"),
-                       doctest::Contains("no_bbmin.h5"), InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "no_bbmin.h5"), doctest::Contains("no_bbmin.h5"),
+                       InputError);
 
   auto noData = sets;
   noData.erase("data");
@@ -310,43 +304,38 @@ TEST_CASE("release HDF5 volume: missing, mis-sized and corrupt data name file an
   auto badRes = sets;
   badRes["resolution"].values = {2, 3};
   writeHdf5(tmp / "res.h5", badRes);
-  CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "res.h5"),
-                       doctest::Contains("dataset 'resolution'"), InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "res.h5"), doctest::Contains("dataset 'resolution'"),
+                       InputError);
 
   auto nan = sets;
   nan["data"].values[7] = std::nan("");
   writeHdf5(tmp / "nan.h5", nan);
-  CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "nan.h5"),
-                       doctest::Contains("NaN/Inf"), InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "nan.h5"), doctest::Contains("NaN/Inf"), InputError);
 
   auto scalarCell = sets;
   scalarCell["cell_size"] = {{0.25}, false, true};
   writeHdf5(tmp / "scalar_cell.h5", scalarCell);
-  CHECK(plume::scene::readReleaseVolume(tmp / "scalar_cell.h5").voxelSize().x ==
-        doctest::Approx(0.25));
+  CHECK(plume::scene::readReleaseVolume(tmp / "scalar_cell.h5").voxelSize().x == doctest::Approx(0.25));
 
   plume::test::writeFile(tmp / "garbage.h5", "this is not an HDF5 file\n");
-  CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "garbage.h5"),
-                       doctest::Contains("garbage.h5"), InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "garbage.h5"), doctest::Contains("garbage.h5"),
+                       InputError);
   // A truncated real file: the header survives, the data does not.
   writeHdf5(tmp / "full.h5", volumeDatasets(16, 16, 16, {0, 0, 0}, 1.0));
   const auto size = std::filesystem::file_size(tmp / "full.h5");
   std::filesystem::copy_file(tmp / "full.h5", tmp / "cut.h5");
   std::filesystem::resize_file(tmp / "cut.h5", size / 2);
-  CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "cut.h5"), doctest::Contains("cut.h5"),
+  CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "cut.h5"), doctest::Contains("cut.h5"), InputError);
+  CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "absent.h5"), doctest::Contains("does not exist"),
                        InputError);
-  CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "absent.h5"),
-                       doctest::Contains("does not exist"), InputError);
 }
 
 TEST_CASE("release volume sequence: density, temperature units and velocity axes") {
   TempDir tmp;
   const int nx = 2, ny = 3, nz = 2;
   for (int frame : {4, 5}) {
-    writeHdf5(tmp / fmt::format("density_{:03d}.h5", frame),
-              volumeDatasets(nx, ny, nz, {0, 0, 0}, 0.1, frame));
-    writeHdf5(tmp / fmt::format("temp_{:03d}.h5", frame),
-              volumeDatasets(nx, ny, nz, {0, 0, 0}, 0.1));
+    writeHdf5(tmp / fmt::format("density_{:03d}.h5", frame), volumeDatasets(nx, ny, nz, {0, 0, 0}, 0.1, frame));
+    writeHdf5(tmp / fmt::format("temp_{:03d}.h5", frame), volumeDatasets(nx, ny, nz, {0, 0, 0}, 0.1));
     const char* names[3] = {"vx", "vy", "vz"};
     for (int c = 0; c < 3; ++c) {
       auto sets = volumeDatasets(nx, ny, nz, {0, 0, 0}, 0.1);

@@ -47,7 +47,8 @@ TEST_CASE("the surface builtin has two meshes and no medium; the blob deforms") 
   TriangleMesh a = s.surfaces[0].source->mesh(1), b = s.surfaces[0].source->mesh(10);
   REQUIRE(a.positions.size() == b.positions.size());  // constant topology
   double moved = 0.0;
-  for (std::size_t i = 0; i < a.positions.size(); ++i) moved = std::max(moved, glm::length(a.positions[i] - b.positions[i]));
+  for (std::size_t i = 0; i < a.positions.size(); ++i)
+    moved = std::max(moved, glm::length(a.positions[i] - b.positions[i]));
   CHECK(moved > 0.01);
   // Outward winding: every face normal points away from the box centre.
   TriangleMesh box = s.surfaces[1].source->mesh(1);

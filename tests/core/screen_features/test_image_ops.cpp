@@ -67,7 +67,8 @@ TEST_CASE("squared distance transform matches brute force and reports the neares
       double best = 1e30;
       for (int j = 0; j < H; ++j)
         for (int i = 0; i < W; ++i)
-          if (cost[std::size_t(j) * W + i] == 0.0f) best = std::min(best, double((x - i) * (x - i) + (y - j) * (y - j)));
+          if (cost[std::size_t(j) * W + i] == 0.0f)
+            best = std::min(best, double((x - i) * (x - i) + (y - j) * (y - j)));
       const std::size_t p = std::size_t(y) * W + x;
       CHECK(d[p] == doctest::Approx(best));
       REQUIRE(nearest[p] >= 0);

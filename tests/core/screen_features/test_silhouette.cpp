@@ -60,7 +60,8 @@ TEST_CASE("threshold distribution: CDF, quantile and quadrature") {
   SilhouetteSettings s;
   CHECK(thresholdCdf(s, 0.0) == 0.0);
   CHECK(thresholdCdf(s, 1.0) == 1.0);
-  for (double t : {0.01, 0.3, 0.5, 0.9, 0.999}) CHECK(thresholdCdf(s, thresholdQuantile(s, t)) == doctest::Approx(t).epsilon(1e-12));
+  for (double t : {0.01, 0.3, 0.5, 0.9, 0.999})
+    CHECK(thresholdCdf(s, thresholdQuantile(s, t)) == doctest::Approx(t).epsilon(1e-12));
   // Median of N(0.9, 0.2²) truncated to [0, 1] lies below 0.9.
   CHECK(thresholdQuantile(s, 0.5) < 0.9);
   std::vector<double> x, w;

@@ -26,11 +26,23 @@ Channels syntheticFrame(int n, std::uint32_t seed) {
     seed = seed * 1664525u + 1013904223u;
     return double(seed >> 8) / double(1u << 24);
   };
-  const char* names[] = {"intensity_l", "intensity_astar", "intensity_bstar", "intensity_l_gradient",
-                         "gaussian_curvature", "mean_curvature", "apparent_normal_x", "apparent_normal_y",
-                         "apparent_normal_z", "apparent_relative_velocity_u", "apparent_relative_velocity_v",
-                         "apparent_relative_velocity_norm", "transmittance", "mean_free_path",
-                         "silhouette_distance", "temperature", "mask"};
+  const char* names[] = {"intensity_l",
+                         "intensity_astar",
+                         "intensity_bstar",
+                         "intensity_l_gradient",
+                         "gaussian_curvature",
+                         "mean_curvature",
+                         "apparent_normal_x",
+                         "apparent_normal_y",
+                         "apparent_normal_z",
+                         "apparent_relative_velocity_u",
+                         "apparent_relative_velocity_v",
+                         "apparent_relative_velocity_norm",
+                         "transmittance",
+                         "mean_free_path",
+                         "silhouette_distance",
+                         "temperature",
+                         "mask"};
   for (const char* name : names) c[name].resize(std::size_t(n));
   for (int i = 0; i < n; ++i) {
     const std::size_t p = std::size_t(i);
@@ -140,10 +152,10 @@ TEST_CASE("strict JSON: unknown and missing keys are errors") {
 
 TEST_CASE("constant and empty frames stay finite") {
   Channels c;
-  for (const char* name : {"intensity_l", "intensity_astar", "intensity_bstar", "intensity_l_gradient",
-                           "gaussian_curvature", "mean_curvature", "apparent_relative_velocity_u",
-                           "apparent_relative_velocity_v", "apparent_relative_velocity_norm", "mean_free_path",
-                           "silhouette_distance", "temperature"})
+  for (const char* name :
+       {"intensity_l", "intensity_astar", "intensity_bstar", "intensity_l_gradient", "gaussian_curvature",
+        "mean_curvature", "apparent_relative_velocity_u", "apparent_relative_velocity_v",
+        "apparent_relative_velocity_norm", "mean_free_path", "silhouette_distance", "temperature"})
     c[name].assign(64, 0.0f);
   c["transmittance"].assign(64, 1.0f);  // vacuum: the mask is empty
   StandardizationAccumulator acc;

@@ -59,8 +59,10 @@ class ScopedCache {
  public:
   ScopedCache() : dir_("plume-solver-cache") { ::setenv("PLUME_CACHE_DIR", dir_.path().c_str(), 1); }
   ~ScopedCache() {
-    if (previous_.empty()) ::unsetenv("PLUME_CACHE_DIR");
-    else ::setenv("PLUME_CACHE_DIR", previous_.c_str(), 1);
+    if (previous_.empty())
+      ::unsetenv("PLUME_CACHE_DIR");
+    else
+      ::setenv("PLUME_CACHE_DIR", previous_.c_str(), 1);
   }
   const std::filesystem::path& path() const { return dir_.path(); }
 
@@ -209,9 +211,9 @@ TEST_CASE("smoke flows around a solid sphere") {
         if (s.isSolid(i, j, k)) {
           ++solidCells;
           insideDensity = std::max(insideDensity, std::abs(s.density.at(i, j, k)));
-          faceFlow = std::max({faceFlow, std::abs(s.u.at(i, j, k)), std::abs(s.u.at(i + 1, j, k)),
-                               std::abs(s.v.at(i, j, k)), std::abs(s.v.at(i, j + 1, k)),
-                               std::abs(s.w.at(i, j, k)), std::abs(s.w.at(i, j, k + 1))});
+          faceFlow =
+              std::max({faceFlow, std::abs(s.u.at(i, j, k)), std::abs(s.u.at(i + 1, j, k)), std::abs(s.v.at(i, j, k)),
+                        std::abs(s.v.at(i, j + 1, k)), std::abs(s.w.at(i, j, k)), std::abs(s.w.at(i, j, k + 1))});
         } else {
           const double r = glm::length(s.toWorld(glm::dvec3(i, j, k)) - o.obstacle->center);
           if (r < o.obstacle->radius + 2.0 * s.dx) nearDensity = std::max(nearDensity, s.density.at(i, j, k));
@@ -326,8 +328,7 @@ TEST_CASE("a corrupt cache file is re-simulated; bad options are input errors") 
   SmokeOptions o = smallOptions(12, 2);
   RunContext ctx;
   const VolumeFrame good = makeSmokeSource(o, ctx)->load(1, ctx);
-  const std::filesystem::path file =
-      cache.path() / "sim" / fmt::format("{:016x}", smokeCacheKey(o)) / "frame_0001.bin";
+  const std::filesystem::path file = cache.path() / "sim" / fmt::format("{:016x}", smokeCacheKey(o)) / "frame_0001.bin";
   REQUIRE(std::filesystem::exists(file));
   std::filesystem::resize_file(file, std::filesystem::file_size(file) / 2);
   CHECK_THROWS_AS(readFrameFile(file), InputError);
@@ -367,8 +368,10 @@ TEST_CASE("concurrent loads of one cache entry simulate once and agree") {
   for (const auto& e : std::filesystem::recursive_directory_iterator(cache.path())) {
     if (!e.is_regular_file()) continue;
     const std::string name = e.path().filename().string();
-    if (e.path().extension() == ".bin") ++binFiles;
-    else if (name != "lock" && name != "options.txt") ++otherFiles;
+    if (e.path().extension() == ".bin")
+      ++binFiles;
+    else if (name != "lock" && name != "options.txt")
+      ++otherFiles;
   }
   CHECK(binFiles == 3);
   CHECK(otherFiles == 0);  // no temporaries left behind

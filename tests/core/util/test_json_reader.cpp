@@ -27,8 +27,7 @@ TEST_CASE("json reader type errors name the key and the found type") {
   Reader r(j, "s.json");
   CHECK_THROWS_WITH_AS(r.at("fps").number(), doctest::Contains("/fps"), plume::InputError);
   CHECK_THROWS_WITH_AS(r.at("pos").vec3(), doctest::Contains("3 numbers"), plume::InputError);
-  CHECK_THROWS_WITH_AS(r.at("missing"), doctest::Contains("missing required key 'missing'"),
-                       plume::InputError);
+  CHECK_THROWS_WITH_AS(r.at("missing"), doctest::Contains("missing required key 'missing'"), plume::InputError);
 }
 
 TEST_CASE("row-major matrices become glm column-major") {

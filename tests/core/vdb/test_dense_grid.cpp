@@ -21,9 +21,15 @@ DenseGrid makeField(glm::ivec3 dims, double (*f)(double, double, double), float 
   return g;
 }
 
-double linearField(double x, double y, double z) { return 0.5 + 0.25 * x - 0.125 * y + 0.375 * z; }
-double squareField(double x, double, double) { return x * x; }
-double mixedField(double x, double y, double z) { return x * y + 0.5 * z * z; }
+double linearField(double x, double y, double z) {
+  return 0.5 + 0.25 * x - 0.125 * y + 0.375 * z;
+}
+double squareField(double x, double, double) {
+  return x * x;
+}
+double mixedField(double x, double y, double z) {
+  return x * y + 0.5 * z * z;
+}
 
 }  // namespace
 
@@ -46,8 +52,8 @@ TEST_CASE("dense grid: trilinear reproduces a linear field exactly") {
 
 TEST_CASE("dense grid: cubic B-spline reproduces linear fields (value and gradient)") {
   DenseGrid g = makeField({8, 8, 8}, linearField);
-  for (glm::dvec3 p : {glm::dvec3(3.0), glm::dvec3(2.3, 4.7, 3.1), glm::dvec3(1.5, 5.25, 4.75),
-                       glm::dvec3(4.999, 1.001, 2.5)}) {
+  for (glm::dvec3 p :
+       {glm::dvec3(3.0), glm::dvec3(2.3, 4.7, 3.1), glm::dvec3(1.5, 5.25, 4.75), glm::dvec3(4.999, 1.001, 2.5)}) {
     float v = 0.0f;
     glm::dvec3 grad;
     glm::dmat3 hess;

@@ -33,7 +33,9 @@ std::string inputErrorOf(Fn&& fn) {
   return {};
 }
 
-bool has(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+bool has(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
 
 VdbRawGrid unitDensity(const std::string& name = "density",
                        const glm::dmat4& m = glm::scale(glm::dmat4(1.0), glm::dvec3(0.1))) {
@@ -83,9 +85,8 @@ TEST_CASE("vdb error: voxel size or rotation changing between frames names both 
   writeVdbRaw(dir / "s_0003.vdb",
               {unitDensity("density", glm::rotate(glm::dmat4(1.0), glm::radians(10.0), glm::dvec3(0, 1, 0)) *
                                           glm::scale(glm::dmat4(1.0), glm::dvec3(0.1)))});
-  writeVdbRaw(dir / "s_0004.vdb",
-              {unitDensity("density", glm::translate(glm::dmat4(1.0), glm::dvec3(3.0, 0.0, 0.0)) *
-                                          glm::scale(glm::dmat4(1.0), glm::dvec3(0.1)))});
+  writeVdbRaw(dir / "s_0004.vdb", {unitDensity("density", glm::translate(glm::dmat4(1.0), glm::dvec3(3.0, 0.0, 0.0)) *
+                                                              glm::scale(glm::dmat4(1.0), glm::dvec3(0.1)))});
   auto src = source((dir.path() / "s_####.vdb").string());
   src->load(1, {});
   const std::string size = inputErrorOf([&] { src->load(2, {}); });
@@ -156,8 +157,7 @@ TEST_CASE("vdb error: vec3 grid where a float channel is expected, and the rever
 
 TEST_CASE("vdb error: nonexistent file and not-a-VDB file name the file") {
   TempDir dir("plume-vdb-err");
-  const std::string missing =
-      inputErrorOf([&] { source((dir.path() / "nope_####.vdb").string())->load(3, {}); });
+  const std::string missing = inputErrorOf([&] { source((dir.path() / "nope_####.vdb").string())->load(3, {}); });
   CHECK(has(missing, "nope_0003.vdb"));
   CHECK(has(missing, "does not exist"));
   CHECK(has(missing, "frame 3"));
@@ -168,8 +168,7 @@ TEST_CASE("vdb error: nonexistent file and not-a-VDB file name the file") {
   CHECK(has(inputErrorOf([&] { source((dir / "text.vdb").string())->inspect(0, {}); }), "not a VDB file"));
   test::writeFile(dir / "trunc.vdb", std::string("\x20\x42\x44\x56\x00\x00\x00\x00", 8));
   CHECK(has(inputErrorOf([&] { source((dir / "trunc.vdb").string())->load(0, {}); }), "trunc.vdb"));
-  CHECK(has(inputErrorOf([&] { source((dir.path() / "none_####.vdb").string())->channels(); }),
-            "no file matches"));
+  CHECK(has(inputErrorOf([&] { source((dir.path() / "none_####.vdb").string())->channels(); }), "no file matches"));
 }
 
 TEST_CASE("vdb error: non-linear (frustum) transforms are refused with a clear message") {

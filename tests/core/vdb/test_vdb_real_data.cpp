@@ -23,8 +23,8 @@ namespace {
 constexpr const char* kPython = "/usr/bin/python3";
 
 bool pythonHasOpenVdb() {
-  const std::string cmd = fmt::format(
-      "{0} -c 'import openvdb' >/dev/null 2>&1 || {0} -c 'import pyopenvdb' >/dev/null 2>&1", kPython);
+  const std::string cmd =
+      fmt::format("{0} -c 'import openvdb' >/dev/null 2>&1 || {0} -c 'import pyopenvdb' >/dev/null 2>&1", kPython);
   return std::system(cmd.c_str()) == 0;
 }
 
@@ -35,8 +35,7 @@ bool ciRequiresEverything() {
 
 /// Runs scripts/vdb_minmax.py on a file; returns its JSON (or throws on failure).
 nlohmann::json pythonMinMax(const std::filesystem::path& file) {
-  const std::string cmd =
-      fmt::format("{} '{}/scripts/vdb_minmax.py' '{}'", kPython, PLUME_SOURCE_DIR, file.string());
+  const std::string cmd = fmt::format("{} '{}/scripts/vdb_minmax.py' '{}'", kPython, PLUME_SOURCE_DIR, file.string());
   FILE* pipe = ::popen(cmd.c_str(), "r");
   REQUIRE(pipe != nullptr);
   std::string out;
@@ -54,8 +53,7 @@ bool closeRel(double a, double b, double rel = 1e-6) {
 /// Compares inspect() of frame 12 with python's per-grid ranges; returns a summary line per grid.
 /// `fogStorage` is expected for fog volumes, `otherStorage` for other classes (OpenVDB leaves
 /// ZIP off fog volumes, so a ZIP cache reads "active-mask" there).
-std::string compareScene(const std::string& scene, const std::string& fogStorage,
-                         const std::string& otherStorage) {
+std::string compareScene(const std::string& scene, const std::string& fogStorage, const std::string& otherStorage) {
   auto dir = test::sharedScene(scene);
   if (!dir) return {};
   const auto file = *dir / "vdb" / fmt::format("{}_{:04d}.vdb", scene, 12);
@@ -76,9 +74,8 @@ std::string compareScene(const std::string& scene, const std::string& fogStorage
       CHECK(p["type"] == "float");
       CHECK(closeRel(g.min, p["min"].get<double>()));
       CHECK(closeRel(g.max, p["max"].get<double>()));
-      summary += fmt::format("  {} {}: [{:.9g}, {:.9g}] ours [{:.9g}, {:.9g}], {} active, {}\n", scene,
-                             g.name, p["min"].get<double>(), p["max"].get<double>(), g.min, g.max,
-                             g.activeVoxels, g.storage);
+      summary += fmt::format("  {} {}: [{:.9g}, {:.9g}] ours [{:.9g}, {:.9g}], {} active, {}\n", scene, g.name,
+                             p["min"].get<double>(), p["max"].get<double>(), g.min, g.max, g.activeVoxels, g.storage);
     } else {
       REQUIRE(g.type == "vec3");
       CHECK(p["type"] == "vec3s");
@@ -96,10 +93,9 @@ std::string compareScene(const std::string& scene, const std::string& fogStorage
       summary += fmt::format(
           "  {} {} ({}): evalMinMax ({:.6g}, {:.6g}, {:.6g})..({:.6g}, {:.6g}, {:.6g}); components "
           "({:.6g}, {:.6g}, {:.6g})..({:.6g}, {:.6g}, {:.6g}); |v| [{:.6g}, {:.6g}]; {} active, {}\n",
-          scene, g.name, g.gridClass, p["min"][0].get<double>(), p["min"][1].get<double>(),
-          p["min"][2].get<double>(), p["max"][0].get<double>(), p["max"][1].get<double>(),
-          p["max"][2].get<double>(), g.minVec.x, g.minVec.y, g.minVec.z, g.maxVec.x, g.maxVec.y, g.maxVec.z,
-          g.min, g.max, g.activeVoxels, g.storage);
+          scene, g.name, g.gridClass, p["min"][0].get<double>(), p["min"][1].get<double>(), p["min"][2].get<double>(),
+          p["max"][0].get<double>(), p["max"][1].get<double>(), p["max"][2].get<double>(), g.minVec.x, g.minVec.y,
+          g.minVec.z, g.maxVec.x, g.maxVec.y, g.maxVec.z, g.min, g.max, g.activeVoxels, g.storage);
     }
   }
   return summary;
@@ -112,8 +108,7 @@ bool skipUnlessReady() {
   }
   if (!pythonHasOpenVdb()) {
     if (ciRequiresEverything()) {
-      FAIL_CHECK(
-          "CI=true but /usr/bin/python3 cannot import openvdb/pyopenvdb (apt-get install python3-openvdb)");
+      FAIL_CHECK("CI=true but /usr/bin/python3 cannot import openvdb/pyopenvdb (apt-get install python3-openvdb)");
     } else {
       MESSAGE("SKIP: /usr/bin/python3 cannot import openvdb or pyopenvdb (python3-openvdb); test skipped");
     }
@@ -174,7 +169,7 @@ TEST_CASE("vdb real data: frame 12 loads with cell-centred velocity and the doma
         CHECK(fr.velocity->x.range().nonFinite == 0);
       }
     }
-    CHECK(src->channels() == std::vector<std::string>{"color_b", "color_g", "color_r", "density", "flame",
-                                                      "temperature", "velocity"});
+    CHECK(src->channels() ==
+          std::vector<std::string>{"color_b", "color_g", "color_r", "density", "flame", "temperature", "velocity"});
   }
 }

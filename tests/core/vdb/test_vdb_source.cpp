@@ -33,7 +33,9 @@ std::shared_ptr<const VolumeSource> single(const std::filesystem::path& file, Vd
   return makeVdbSequence(std::move(o));
 }
 
-glm::dvec3 apply(const glm::dmat4& m, const glm::dvec3& p) { return glm::dvec3(m * glm::dvec4(p, 1.0)); }
+glm::dvec3 apply(const glm::dmat4& m, const glm::dvec3& p) {
+  return glm::dvec3(m * glm::dvec4(p, 1.0));
+}
 
 }  // namespace
 
@@ -49,14 +51,11 @@ TEST_CASE("vdb: frame patterns expand # runs and printf fields") {
 }
 
 TEST_CASE("vdb: grid name aliases map to canonical channels") {
-  for (const char* n : {"density", "dens", "smoke", "Density"})
-    CHECK(canonicalChannelForGridName(n) == "density");
-  for (const char* n : {"temperature", "heat", "temp"})
-    CHECK(canonicalChannelForGridName(n) == "temperature");
+  for (const char* n : {"density", "dens", "smoke", "Density"}) CHECK(canonicalChannelForGridName(n) == "density");
+  for (const char* n : {"temperature", "heat", "temp"}) CHECK(canonicalChannelForGridName(n) == "temperature");
   for (const char* n : {"flame", "flames"}) CHECK(canonicalChannelForGridName(n) == "flame");
   CHECK(canonicalChannelForGridName("fuel") == "fuel");
-  for (const char* n : {"vel", "velocity", "v", "Velocity"})
-    CHECK(canonicalChannelForGridName(n) == "velocity");
+  for (const char* n : {"vel", "velocity", "v", "Velocity"}) CHECK(canonicalChannelForGridName(n) == "velocity");
   CHECK(canonicalChannelForGridName("color") == "color");
   CHECK(canonicalChannelForGridName("Cd") == "color");
   CHECK(canonicalChannelForGridName("color_r") == "color_r");
@@ -231,14 +230,12 @@ TEST_CASE("vdb: aliases, vec3 colour split and explicit mapping override") {
   TempDir dir("plume-vdb");
   const auto file = dir / "aliases.vdb";
   auto c = [](float k) { return [k](int x, int, int) { return k + float(x); }; };
-  writeVdbRaw(
-      file,
-      {scalarGrid("smoke", {0, 0, 0}, {2, 2, 2}, c(1.0f)),
-       scalarGrid("density", {0, 0, 0}, {2, 2, 2}, c(2.0f)),
-       scalarGrid("heat", {0, 0, 0}, {2, 2, 2}, c(3.0f)), scalarGrid("flames", {0, 0, 0}, {2, 2, 2}, c(4.0f)),
-       scalarGrid("shadow", {0, 0, 0}, {2, 2, 2}, c(5.0f)),
-       vectorGrid("Cd", {0, 0, 0}, {2, 2, 2}, [](int, int, int) { return glm::dvec3(0.1, 0.2, 0.3); }),
-       vectorGrid("vel", {0, 0, 0}, {2, 2, 2}, [](int, int, int) { return glm::dvec3(1, 2, 3); })});
+  writeVdbRaw(file,
+              {scalarGrid("smoke", {0, 0, 0}, {2, 2, 2}, c(1.0f)), scalarGrid("density", {0, 0, 0}, {2, 2, 2}, c(2.0f)),
+               scalarGrid("heat", {0, 0, 0}, {2, 2, 2}, c(3.0f)), scalarGrid("flames", {0, 0, 0}, {2, 2, 2}, c(4.0f)),
+               scalarGrid("shadow", {0, 0, 0}, {2, 2, 2}, c(5.0f)),
+               vectorGrid("Cd", {0, 0, 0}, {2, 2, 2}, [](int, int, int) { return glm::dvec3(0.1, 0.2, 0.3); }),
+               vectorGrid("vel", {0, 0, 0}, {2, 2, 2}, [](int, int, int) { return glm::dvec3(1, 2, 3); })});
   {
     VolumeFrame fr = single(file)->load(0, {});
     CHECK(fr.find("density")->at(0, 0, 0) == 2.0f);  // exact name wins over the "smoke" alias
@@ -250,8 +247,8 @@ TEST_CASE("vdb: aliases, vec3 colour split and explicit mapping override") {
     REQUIRE(fr.velocity);
     CHECK(fr.velocity->at(1, 1, 1) == glm::dvec3(1, 2, 3));  // class unknown: centred
     CHECK(fr.find("shadow") == nullptr);
-    CHECK(single(file)->channels() == std::vector<std::string>{"color_b", "color_g", "color_r", "density",
-                                                               "flame", "temperature", "velocity"});
+    CHECK(single(file)->channels() ==
+          std::vector<std::string>{"color_b", "color_g", "color_r", "density", "flame", "temperature", "velocity"});
   }
   {
     VdbSequenceOptions o;
@@ -276,11 +273,9 @@ TEST_CASE("vdb: aliases, vec3 colour split and explicit mapping override") {
 TEST_CASE("vdb: units map temperature to Kelvin and scale velocity, density untouched") {
   TempDir dir("plume-vdb");
   const auto file = dir / "units.vdb";
-  writeVdbRaw(
-      file,
-      {scalarGrid("temperature", {0, 0, 0}, {2, 1, 1}, [](int x, int, int) { return 0.5f * float(x); }),
-       scalarGrid("density", {0, 0, 0}, {2, 1, 1}, [](int, int, int) { return 0.75f; }),
-       vectorGrid("velocity", {0, 0, 0}, {2, 1, 1}, [](int, int, int) { return glm::dvec3(1, -2, 4); })});
+  writeVdbRaw(file, {scalarGrid("temperature", {0, 0, 0}, {2, 1, 1}, [](int x, int, int) { return 0.5f * float(x); }),
+                     scalarGrid("density", {0, 0, 0}, {2, 1, 1}, [](int, int, int) { return 0.75f; }),
+                     vectorGrid("velocity", {0, 0, 0}, {2, 1, 1}, [](int, int, int) { return glm::dvec3(1, -2, 4); })});
   VdbSequenceOptions o;
   o.units.temperatureScale = 1000.0;
   o.units.temperatureOffset = 300.0;
@@ -371,8 +366,7 @@ TEST_CASE("vdb: sequences read the file of each frame with the offset; concurren
   std::vector<float> got(4, -1.0f);
   std::vector<std::thread> threads;
   for (int f = 0; f < 4; ++f)
-    threads.emplace_back(
-        [&, f] { got[std::size_t(f)] = src->load(f, {.threads = 1}).find("density")->at(0, 0, 0); });
+    threads.emplace_back([&, f] { got[std::size_t(f)] = src->load(f, {.threads = 1}).find("density")->at(0, 0, 0); });
   for (auto& t : threads) t.join();
   CHECK(got == std::vector<float>{10.0f, 11.0f, 12.0f, 13.0f});
   o.pattern = (dir.path() / "seq_%04d.vdb").string();
@@ -381,8 +375,8 @@ TEST_CASE("vdb: sequences read the file of each frame with the offset; concurren
 
 TEST_CASE("vdb: writeVdbFrame round trip (cell-centred velocity, BLOSC, half)") {
   TempDir dir("plume-vdb");
-  const glm::dmat4 m = glm::translate(glm::dmat4(1.0), glm::dvec3(-1.0, 0.5, 2.0)) *
-                       glm::scale(glm::dmat4(1.0), glm::dvec3(0.25));
+  const glm::dmat4 m =
+      glm::translate(glm::dmat4(1.0), glm::dvec3(-1.0, 0.5, 2.0)) * glm::scale(glm::dmat4(1.0), glm::dvec3(0.25));
   VolumeFrame fr;
   fr.frame = 4;
   DenseGrid d({4, 3, 2}, m);
@@ -420,7 +414,6 @@ TEST_CASE("vdb: writeVdbFrame round trip (cell-centred velocity, BLOSC, half)") 
     CHECK(findInfo(infos, "density")->storage == (half ? "half, blosc" : "full, blosc"));
   }
   int leftovers = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir.path()))
-    leftovers += e.path().extension() != ".vdb";
+  for (const auto& e : std::filesystem::directory_iterator(dir.path())) leftovers += e.path().extension() != ".vdb";
   CHECK(leftovers == 0);
 }

@@ -16,8 +16,7 @@ namespace plume::test {
 /// Float grid over [origin, origin + dims) with value f(x, y, z) at VDB voxel (x, y, z).
 inline scene::VdbRawGrid scalarGrid(const std::string& name, glm::ivec3 origin, glm::ivec3 dims,
                                     const std::function<float(int, int, int)>& f,
-                                    const glm::dmat4& indexToWorld = glm::scale(glm::dmat4(1.0),
-                                                                                glm::dvec3(0.1))) {
+                                    const glm::dmat4& indexToWorld = glm::scale(glm::dmat4(1.0), glm::dvec3(0.1))) {
   scene::VdbRawGrid g;
   g.name = name;
   g.origin = origin;
@@ -33,8 +32,7 @@ inline scene::VdbRawGrid scalarGrid(const std::string& name, glm::ivec3 origin, 
 inline scene::VdbRawGrid vectorGrid(const std::string& name, glm::ivec3 origin, glm::ivec3 dims,
                                     const std::function<glm::dvec3(int, int, int)>& f,
                                     const std::string& gridClass = "unknown",
-                                    const glm::dmat4& indexToWorld = glm::scale(glm::dmat4(1.0),
-                                                                                glm::dvec3(0.1))) {
+                                    const glm::dmat4& indexToWorld = glm::scale(glm::dmat4(1.0), glm::dvec3(0.1))) {
   scene::VdbRawGrid g;
   g.name = name;
   g.components = 3;
