@@ -11,6 +11,7 @@
 
 #include <glm/gtc/constants.hpp>
 
+#include "feature_checks.h"
 #include "features/apparent_geometry.h"
 #include "features/frame_features.h"
 #include "features_test_scenes.h"
@@ -19,14 +20,9 @@
 using namespace plume;
 using plume::features::computeFrameFeatures;
 using plume::features::FeatureSettings;
+using plume::test::testContext;
 
 namespace {
-
-RunContext testContext() {
-  RunContext ctx;
-  ctx.threads = 2;
-  return ctx;
-}
 
 /// Front intersection of a ray with a sphere; false when it misses.
 bool hitSphere(const scene::Ray& ray, const glm::dvec3& c, double r, glm::dvec3* x) {
@@ -121,15 +117,6 @@ scene::VolumeFrame ballFrame(int res, const glm::dvec3* velocity) {
   }
   f.scalars[scene::channel::kDensity] = std::move(d);
   return f;
-}
-
-void requireFiniteChannels(const features::FrameFeatures& f) {
-  for (const auto& [name, values] : f.channels) {
-    std::size_t bad = 0;
-    for (float v : values) bad += std::isfinite(v) ? 0 : 1;
-    INFO("channel " << name);
-    CHECK(bad == 0);
-  }
 }
 
 }  // namespace
@@ -272,7 +259,7 @@ TEST_CASE("features: geometric and motion channels are finite at extreme extinct
       INFO("extinction " << scale << " normal filter " << normalFilter);
       REQUIRE(f.has("apparent_relative_velocity_norm"));
       REQUIRE(f.has("gaussian_curvature"));
-      requireFiniteChannels(f);
+      test::checkChannelsFinite(f);
     }
   }
   scene::VolumeFrame vacuum;
@@ -301,7 +288,7 @@ TEST_CASE("features: a surface's apparent normal faces the camera and its veloci
   set.width = 32;
   features::FrameFeatures f = computeFrameFeatures(s, 2, set, ctx);
   REQUIRE(f.has("apparent_relative_velocity_u"));
-  requireFiniteChannels(f);
+  test::checkChannelsFinite(f);
   const scene::Camera cam = features::featureCamera(s, 2, set);
   const features::ViewFrame view(cam);
   std::size_t hits = 0, facing = 0;

@@ -8,6 +8,7 @@
 
 #include <glm/gtc/constants.hpp>
 
+#include "feature_checks.h"
 #include "features/frame_features.h"
 #include "features/radiance.h"
 #include "features_test_scenes.h"
@@ -16,14 +17,9 @@
 using namespace plume;
 using plume::features::computeFrameFeatures;
 using plume::features::FeatureSettings;
+using plume::test::testContext;
 
 namespace {
-
-RunContext testContext() {
-  RunContext ctx;
-  ctx.threads = 2;
-  return ctx;
-}
 
 /// A ball of radius 0.6 in [-1,1]³ on a 24³ lattice, lit by a sun and an ambient light.
 scene::Scene ballScene(double extinction, const std::string& profile, int width) {
@@ -42,12 +38,7 @@ scene::Scene ballScene(double extinction, const std::string& profile, int width)
 }
 
 void requireFinite(const features::FrameFeatures& f) {
-  for (const auto& [name, values] : f.channels) {
-    std::size_t bad = 0;
-    for (float v : values) bad += std::isfinite(v) ? 0 : 1;
-    INFO("channel " << name);
-    CHECK(bad == 0);
-  }
+  test::checkChannelsFinite(f);
   for (float v : f.channel("mean_free_path")) {
     REQUIRE(v >= 0.0f);
     REQUIRE(v <= 2000.0f);
