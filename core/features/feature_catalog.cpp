@@ -19,13 +19,13 @@ std::vector<ChannelEntry> featureCatalog(const scene::Scene& scene) {
                                     : scene.hasSurfaces()                    ? "surfaces (δ limit at the first hit)"
                                                                              : "nothing to see";
   const bool temperature = scene.hasMedium() && has(scene::channel::kTemperature);
-  const bool volumeMotion = scene.hasMedium() && has(scene::channel::kVelocity);
+  const bool volumeMotion = scene.hasMedium() && (has(scene::channel::kVelocity) || scene.camera.animated());
   const bool surfaceMotion = scene.hasSurfaces() && (animatedSurface || scene.camera.animated());
   const bool motion = volumeMotion || surfaceMotion;
   const std::string motionReason =
-      volumeMotion    ? "the volume has a velocity grid"
+      volumeMotion    ? (has(scene::channel::kVelocity) ? "the volume has a velocity grid" : "the camera moves")
       : surfaceMotion ? (animatedSurface ? "a surface deforms or moves" : "the camera moves over surfaces")
-                      : "static: no velocity grid and no moving surface";
+                      : "static: no velocity grid, no camera motion, no moving surface";
 
   std::vector<ChannelEntry> out;
   auto add = [&](std::string name, std::string paper, std::string meaning, bool yielded, std::string reason) {

@@ -322,13 +322,16 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
   out.timings.geometry = secondsSince(t);
 
   // Apparent relative velocity only where something can move on screen: the frame has velocity
-  // (also when its medium is still vacuum, so a shot keeps one channel set), or surfaces are
-  // seen while they or the camera move.
+  // (also when its medium is still vacuum, so a shot keeps one channel set), the camera moves,
+  // or surfaces are seen while they move.
   t = Clock::now();
   bool animatedSurface = false;
   for (const scene::Surface& surf : scene.surfaces)
     animatedSurface = animatedSurface || (surf.source && surf.source->animated());
-  const bool volumeMotion = scene.hasMedium() && volume.velocity && !volume.velocity->empty();
+  // A medium moves on screen when it flows or when the camera moves (eq. 14 is relative to
+  // the camera): a still medium under an orbiting camera has a velocity field too.
+  const bool volumeMotion =
+      scene.hasMedium() && ((volume.velocity && !volume.velocity->empty()) || scene.camera.animated());
   const bool surfaceMotion = surfaces && (animatedSurface || scene.camera.animated());
   const bool motion = volumeMotion || surfaceMotion;
   int velocityAt = -1;

@@ -41,3 +41,24 @@ TEST_CASE("simulated smoke yields temperature and velocity; surfaces alone yield
   checkCatalogMatchesEngine("builtin:rising-smoke?res=16&frames=3", 2);
   checkCatalogMatchesEngine("builtin:surface?frames=3", 2);
 }
+
+TEST_CASE("a still medium under a moving camera has apparent velocity") {
+  scene::Scene s = scene::openScene("builtin:sphere?res=16&frames=3", {});
+  std::vector<scene::Camera> cams;
+  for (int f = 1; f <= 3; ++f)
+    cams.push_back(scene::Camera::lookAt({0.3 * f, -4.5, 1.0}, {0, 0, 1}, {0, 0, 1}, 30.0, 64, 64));
+  s.camera = scene::CameraTrack::perFrame(1, std::move(cams));
+  bool velocity = false;
+  for (const auto& c : features::featureCatalog(s))
+    if (c.name == "apparent_relative_velocity_u") velocity = c.yielded;
+  CHECK(velocity);
+  features::FeatureSettings settings = features::presetSettings("draft");
+  settings.width = 24;
+  features::FrameFeatures f = features::computeFrameFeatures(s, 2, settings, {});
+  REQUIRE(f.has("apparent_relative_velocity_u"));
+  // The camera moves +x, so the ball drifts left on screen: u < 0 where the ball is.
+  double sum = 0.0;
+  for (std::size_t i = 0; i < f.channel("mask").size(); ++i)
+    if (f.channel("mask")[i] > 0.5f) sum += f.channel("apparent_relative_velocity_u")[i];
+  CHECK(sum < 0.0);
+}
