@@ -102,23 +102,6 @@ std::vector<float> plumeField(int n) {
   return t;
 }
 
-struct Errors {
-  double relL2 = 0.0;
-  double maxPixels = 0.0;
-};
-
-Errors compare(const std::vector<float>& a, const std::vector<float>& ref, const std::vector<float>& t, int n) {
-  double num = 0.0, den = 0.0, mx = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (!(1.0 - t[i] > 0.01)) continue;
-    double d = double(a[i]) - double(ref[i]);
-    num += d * d;
-    den += double(ref[i]) * double(ref[i]);
-    mx = std::max(mx, std::abs(d) * n);
-  }
-  return {den > 0.0 ? std::sqrt(num / den) : 0.0, mx};
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -168,8 +151,8 @@ int main(int argc, char** argv) {
         start = std::chrono::steady_clock::now();
         std::vector<float> fast = features::silhouetteDistance(f.t, size, size, set, ctx);
         double s = seconds(start);
-        Errors e = compare(fast, ref, f.t, size);
-        Errors c = compare(fast, fine, f.t, size);
+        features::SilhouetteError e = features::silhouetteError(fast, ref, f.t, size);
+        features::SilhouetteError c = features::silhouetteError(fast, fine, f.t, size);
         std::printf("  %4d %10.1f %10.1f %12.4f %12.3f %12.5f %10.3f\n", k, 1e3 * s, refSeconds / s, e.relL2,
                     e.maxPixels, c.relL2, c.maxPixels);
         std::fflush(stdout);

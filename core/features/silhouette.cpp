@@ -272,4 +272,17 @@ std::vector<float> silhouetteDistanceReference(const std::vector<float>& transmi
   return out;
 }
 
+SilhouetteError silhouetteError(const std::vector<float>& field, const std::vector<float>& reference,
+                                const std::vector<float>& transmittance, double unitPixels) {
+  double num = 0.0, den = 0.0, mx = 0.0;
+  for (std::size_t i = 0; i < field.size(); ++i) {
+    if (!(1.0 - transmittance[i] > 0.01)) continue;
+    double d = double(field[i]) - double(reference[i]);
+    num += d * d;
+    den += double(reference[i]) * double(reference[i]);
+    mx = std::max(mx, std::abs(d) * unitPixels);
+  }
+  return {den > 0.0 ? std::sqrt(num / den) : 0.0, mx};
+}
+
 }  // namespace plume::features

@@ -92,6 +92,15 @@ std::vector<float> silhouetteDistanceInFrame(const std::vector<float>& context, 
                                              int frameWidth, int frameHeight, const SilhouetteSettings& settings,
                                              const RunContext& ctx);
 
+/// Error of a silhouette-distance field against a reference, over the pixels the medium covers
+/// (opacity 1 − T > 0.01): relative L2 and the largest difference in pixels (× unitPixels).
+struct SilhouetteError {
+  double relL2 = 0.0;
+  double maxPixels = 0.0;
+};
+SilhouetteError silhouetteError(const std::vector<float>& field, const std::vector<float>& reference,
+                                const std::vector<float>& transmittance, double unitPixels);
+
 /// Reference for eq. (17): `count` equal-probability thresholds, exact pixel-centre distance
 /// transforms, no sub-pixel location (see the header comment). Slow; tests and benchmarks only.
 std::vector<float> silhouetteDistanceReference(const std::vector<float>& transmittance, int width, int height,

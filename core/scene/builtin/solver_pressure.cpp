@@ -191,8 +191,7 @@ double PoissonSystem::residualMax(const RunContext& ctx, const Field3& b, const 
   return maxAbs(ctx, r);
 }
 
-PoissonResult PoissonSystem::solveMultigrid(const RunContext& ctx, const Field3& b, Field3& x,
-                                            const PoissonSettings& set) const {
+PoissonSystem::Scratch PoissonSystem::makeScratch() const {
   Scratch s;
   s.x.resize(levels_.size());
   s.b.resize(levels_.size());
@@ -205,6 +204,12 @@ PoissonResult PoissonSystem::solveMultigrid(const RunContext& ctx, const Field3&
       s.b[l].assign(n, 0.0);
     }
   }
+  return s;
+}
+
+PoissonResult PoissonSystem::solveMultigrid(const RunContext& ctx, const Field3& b, Field3& x,
+                                            const PoissonSettings& set) const {
+  Scratch s = makeScratch();
   Field3 r(b.n);
   PoissonResult result;
   result.residualMax = residualMax(ctx, b, x, r);
@@ -223,17 +228,7 @@ PoissonResult PoissonSystem::solvePcg(const RunContext& ctx, const Field3& b, Fi
   const std::int64_t count = L.size();
   Scratch s;
   if (pre == Preconditioner::Multigrid) {
-    s.x.resize(levels_.size());
-    s.b.resize(levels_.size());
-    s.r.resize(levels_.size());
-    for (std::size_t l = 0; l < levels_.size(); ++l) {
-      const std::size_t n = std::size_t(levels_[l].size());
-      s.r[l].assign(n, 0.0);
-      if (l > 0) {
-        s.x[l].assign(n, 0.0);
-        s.b[l].assign(n, 0.0);
-      }
-    }
+    s = makeScratch();
   }
   Field3 r(b.n), z(b.n), p(b.n), q(b.n);
   auto precondition = [&] {

@@ -69,6 +69,8 @@ class PoissonSystem {
 
  private:
   struct Scratch;
+  /// Per-level work vectors of the V-cycle (level 0 uses the caller's x and b).
+  Scratch makeScratch() const;
   void applyLevel(const RunContext& ctx, int level, const std::vector<double>& x, std::vector<double>& y) const;
   void residualLevel(const RunContext& ctx, int level, const std::vector<double>& x, const std::vector<double>& b,
                      std::vector<double>& r) const;

@@ -37,23 +37,6 @@ std::vector<float> softBlobs(int n) {
   return t;
 }
 
-struct Errors {
-  double relL2 = 0.0;
-  double maxPixels = 0.0;
-};
-
-Errors compare(const std::vector<float>& a, const std::vector<float>& ref, const std::vector<float>& t, int n) {
-  double num = 0.0, den = 0.0, mx = 0.0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (!(1.0 - t[i] > 0.01)) continue;
-    double d = double(a[i]) - double(ref[i]);
-    num += d * d;
-    den += double(ref[i]) * double(ref[i]);
-    mx = std::max(mx, std::abs(d) * n);
-  }
-  return {std::sqrt(num / den), mx};
-}
-
 }  // namespace
 
 TEST_CASE("threshold distribution: CDF, quantile and quadrature") {
@@ -133,14 +116,14 @@ TEST_CASE("fast method matches the reference on soft blobs and converges in K") 
   std::vector<float> fine = silhouetteDistance(t, n, n, s, ctx);
   s.thresholds = 16;
   std::vector<float> fast = silhouetteDistance(t, n, n, s, ctx);
-  Errors e = compare(fast, ref, t, n);
+  features::SilhouetteError e = features::silhouetteError(fast, ref, t, n);
   MESSAGE("K=16 vs reference: relL2 " << e.relL2 << ", max " << e.maxPixels << " px");
   CHECK(e.relL2 < 0.03);
   CHECK(e.maxPixels < 1.0);
   s.thresholds = 2;
-  const double coarse = compare(silhouetteDistance(t, n, n, s, ctx), fine, t, n).relL2;
+  const double coarse = features::silhouetteError(silhouetteDistance(t, n, n, s, ctx), fine, t, n).relL2;
   s.thresholds = 16;
-  const double medium = compare(fast, fine, t, n).relL2;
+  const double medium = features::silhouetteError(fast, fine, t, n).relL2;
   MESSAGE("self-convergence relL2: K=2 " << coarse << ", K=16 " << medium);
   CHECK(medium < 0.25 * coarse);
 }
