@@ -28,6 +28,7 @@ find_package(doctest QUIET)
 # OpenImageIO's CMake package is broken on Debian 12: use its pkg-config file.
 plume_require_pkg(OIIO OpenImageIO libopenimageio-dev)
 plume_require_pkg(OSMESA osmesa libosmesa6-dev)
+plume_require_pkg(FFTW3F fftw3f libfftw3-dev)
 if(PLUME_BUILD_APP)
   plume_require_pkg(GLFW glfw3 libglfw3-dev)
   plume_require_pkg(IMGUI imgui "libimgui-dev libstb-dev")

@@ -8,7 +8,7 @@ PACKAGES=(
   build-essential cmake ninja-build pkg-config git
   # core libraries
   libopenvdb-dev libtbb-dev libblosc-dev libimath-dev libopenexr-dev libboost-iostreams-dev
-  libopenimageio-dev libeigen3-dev libglm-dev nlohmann-json3-dev libfmt-dev libhdf5-dev
+  libopenimageio-dev libeigen3-dev libglm-dev nlohmann-json3-dev libfmt-dev libhdf5-dev libfftw3-dev
   libcli11-dev doctest-dev
   # GL: headless OSMesa for the CLI and tests, GLFW + ImGui for the app, glad to generate the loader
   libosmesa6-dev libglfw3-dev libimgui-dev libstb-dev python3 python3-glad

@@ -57,6 +57,25 @@ std::vector<ChannelEntry> featureCatalog(const scene::Scene& scene) {
   for (const char* c : {"u", "v", "norm"})
     add(std::string("apparent_relative_velocity_") + c, "§5.2.5 eq. 14", "screen velocity relative to the camera",
         motion, motionReason);
+  // The ten basis fields (§5.4, spec §6): each pair's normalised input (perp) and its −90°
+  // rotation (para), smoothed over a temporal window; stored as layers <basis>.x / <basis>.y.
+  struct Pair {
+    const char* name;
+    const char* input;
+    bool yielded;
+    std::string reason;
+  };
+  const Pair pairs[] = {{"intensity_gradient", "gradient of the tone-mapped lightness", content, contentReason},
+                        {"silhouette_guided", "gradient of the distance from silhouettes", content, contentReason},
+                        {"apparent_normal", "screen part (n_x, n_y) of the apparent normal", content, contentReason},
+                        {"apparent_relative_velocity", "apparent relative velocity (u, v)", motion, motionReason},
+                        {"mean_free_path_gradient", "gradient of the apparent mean free path", content, contentReason}};
+  for (const Pair& p : pairs) {
+    add(std::string(p.name) + "_perp", "§5.4 (basis)", std::string("unit ") + p.input + ", smoothed in space-time",
+        p.yielded, p.reason);
+    add(std::string(p.name) + "_para", "§5.4 (basis)", std::string("the perp basis rotated by −90° (") + p.input + ")",
+        p.yielded, p.reason);
+  }
   return out;
 }
 

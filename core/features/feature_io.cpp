@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "util/fs.h"
+#include "util/hash.h"
 #include "util/image.h"
 
 namespace plume::features {
@@ -151,6 +152,75 @@ Image previewIntensity(const FrameFeatures& f) {
   return img;
 }
 
+Image previewBasis(const FrameFeatures& f, const std::string& basis, int length) {
+  const std::vector<float>& vx = f.channel(basis + ".x");
+  const std::vector<float>& vy = f.channel(basis + ".y");
+  const int W = f.width, H = f.height;
+  const std::vector<float>* mask = f.has("mask") ? &f.channel("mask") : nullptr;
+  std::vector<float> noise(vx.size());
+  for (std::size_t i = 0; i < noise.size(); ++i) noise[i] = float(double(mix64(i + 0x9E37u) >> 11) * 0x1.0p-53);
+  // Bilinear sample of the field at (x, y) in pixel-centre coordinates, screen y down.
+  auto field = [&](double x, double y, double& dx, double& dy) {
+    x = std::clamp(x, 0.0, double(W - 1));
+    y = std::clamp(y, 0.0, double(H - 1));
+    const int x0 = std::min(int(x), W - 2 < 0 ? 0 : W - 2), y0 = std::min(int(y), H - 2 < 0 ? 0 : H - 2);
+    const int x1 = std::min(x0 + 1, W - 1), y1 = std::min(y0 + 1, H - 1);
+    const double fx = x - x0, fy = y - y0;
+    auto at = [&](const std::vector<float>& v, int i, int j) { return double(v[std::size_t(j) * W + i]); };
+    auto lerp = [&](const std::vector<float>& v) {
+      return (at(v, x0, y0) * (1 - fx) + at(v, x1, y0) * fx) * (1 - fy) +
+             (at(v, x0, y1) * (1 - fx) + at(v, x1, y1) * fx) * fy;
+    };
+    dx = lerp(vx);
+    dy = -lerp(vy);  // y up → rows down
+  };
+  Image img(W, H, 3);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      double sum = 0.0, count = 0.0;
+      for (int dir : {1, -1}) {
+        double px = x, py = y;
+        for (int s = 0; s < length; ++s) {
+          const int ix = int(std::lround(px)), iy = int(std::lround(py));
+          if (ix < 0 || iy < 0 || ix >= W || iy >= H) break;
+          if (s > 0 || dir == 1) {
+            sum += noise[std::size_t(iy) * W + ix];
+            count += 1.0;
+          }
+          double dx, dy;
+          field(px, py, dx, dy);
+          double mx, my;  // midpoint step (RK2)
+          field(px + 0.5 * dir * dx, py + 0.5 * dir * dy, mx, my);
+          const double n = std::hypot(mx, my);
+          if (!(n > 1e-6)) break;
+          px += dir * mx / n;
+          py += dir * my / n;
+        }
+      }
+      const std::size_t p = std::size_t(y) * W + x;
+      double v = count > 0 ? sum / count : 0.5;
+      v = std::clamp(0.5 + (v - 0.5) * 2.5, 0.0, 1.0);  // restore contrast lost by averaging
+      const double angle = std::atan2(double(vy[p]), double(vx[p]));
+      const double hue = (angle < 0 ? angle + 2.0 * M_PI : angle) / (2.0 * M_PI) * 6.0;
+      const double len = std::hypot(double(vx[p]), double(vy[p]));
+      glm::dvec3 rgb;
+      const double c = 0.55 * std::min(1.0, len), xh = c * (1.0 - std::abs(std::fmod(hue, 2.0) - 1.0));
+      switch (int(hue) % 6) {
+        case 0: rgb = {c, xh, 0}; break;
+        case 1: rgb = {xh, c, 0}; break;
+        case 2: rgb = {0, c, xh}; break;
+        case 3: rgb = {0, xh, c}; break;
+        case 4: rgb = {xh, 0, c}; break;
+        default: rgb = {c, 0, xh}; break;
+      }
+      const double inside = mask ? 0.4 + 0.6 * std::clamp(double((*mask)[p]), 0.0, 1.0) : 1.0;
+      for (int k = 0; k < 3; ++k)
+        img.pixels[p * 3 + std::size_t(k)] =
+            float(inside * ((1.0 - 0.55) * v + rgb[std::size_t(k)] * (0.35 + 0.65 * v)));
+    }
+  return img;
+}
+
 std::vector<std::filesystem::path> writeFeaturePreviews(const std::filesystem::path& dir, const FrameFeatures& f) {
   std::vector<std::filesystem::path> out;
   if (f.has("intensity_r") && f.has("intensity_g") && f.has("intensity_b")) {
@@ -158,6 +228,15 @@ std::vector<std::filesystem::path> writeFeaturePreviews(const std::filesystem::p
     writeImage(out.back(), previewIntensity(f));
   }
   for (const auto& [name, values] : f.channels) {
+    const std::size_t dot = name.find('.');
+    if (dot != std::string::npos) {
+      if (name.compare(dot, std::string::npos, ".x") != 0) continue;
+      const std::string basis = name.substr(0, dot);
+      if (!f.has(basis + ".y")) continue;
+      out.push_back(dir / fmt::format("preview_{}_{:04d}.png", basis, f.frame));
+      writeImage(out.back(), previewBasis(f, basis));
+      continue;
+    }
     out.push_back(dir / fmt::format("preview_{}_{:04d}.png", name, f.frame));
     writeImage(out.back(), previewChannel(f, name));
   }

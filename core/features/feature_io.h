@@ -36,7 +36,14 @@ Image previewChannel(const FrameFeatures& features, const std::string& channel);
 /// 99th percentile inside the mask, hue preserved.
 Image previewIntensity(const FrameFeatures& features);
 
-/// Writes preview_<channel>_NNNN.png for every channel and preview_intensity_NNNN.png.
+/// A line-integral-convolution view of the basis field `<basis>.x/.y` (x right, y up): per-pixel
+/// white noise averaged along the field's streamlines over ±`length` pixels, so the texture
+/// runs along the field; the hue shows the direction (0° = right, red; 90° = up, yellow-green;
+/// a colour wheel), outside the mask dimmed to 40 %.
+Image previewBasis(const FrameFeatures& features, const std::string& basis, int length = 12);
+
+/// Writes preview_<channel>_NNNN.png for every scalar channel, preview_intensity_NNNN.png and
+/// preview_<basis>_NNNN.png (LIC) for every basis field.
 /// Returns the written paths.
 std::vector<std::filesystem::path> writeFeaturePreviews(const std::filesystem::path& dir,
                                                         const FrameFeatures& features);

@@ -1,34 +1,90 @@
 #include "features/feature_run.h"
 
+#include <chrono>
 #include <cmath>
+#include <deque>
+#include <optional>
 #include <set>
 
 #include "features/feature_io.h"
-#include "features/frame_features.h"
+#include "features/settings_table.h"
+#include "features/spectral_smoother.h"
 #include "util/fs.h"
+#include "util/hash.h"
+#include "util/log.h"
 
 namespace plume::features {
+namespace {
 
-json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOptions& options, const RunContext& ctx) {
-  using json::Json;
-  for (int f : options.frames)
-    if (f < scene.frameStart || f > scene.frameEnd)
-      throw InputError(fmt::format("frame {} is outside the scene's range {}–{}", f, scene.frameStart, scene.frameEnd),
-                       {.file = scene.origin, .frame = f});
-  options.settings.validate();
-  Json frames = Json::array();
-  Json channels = Json::object();
-  std::int64_t nonFiniteTotal = 0;
-  double seconds = 0.0;
-  std::set<std::string> names;
-  for (std::size_t i = 0; i < options.frames.size(); ++i) {
-    const int frame = options.frames[i];
-    ctx.report(double(i) / double(options.frames.size()), "features");
-    FrameFeatures f = computeFrameFeatures(scene, frame, options.settings, ctx);
-    seconds += f.timings.total;
-    Json fj = {{"frame", frame}, {"seconds", f.timings.total}};
-    for (const auto& [name, values] : f.channels) {
-      names.insert(name);
+using json::Json;
+
+/// Bump when the engine's output changes for the same input and settings.
+constexpr int kFeatureEngineVersion = 2;
+
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+/// A key for the shot statistics: scene, frame range, settings and engine version (not the
+/// volume content, which is unknown before the frames are computed; the per-frame sidecars
+/// carry content hashes).
+std::string shotKey(const scene::Scene& scene, const FeatureRunOptions& o) {
+  const Json j = {{"scene", scene.origin},
+                  {"frames", {scene.frameStart, scene.frameEnd}},
+                  {"fps", scene.fps},
+                  {"settings", settingsJson(o.settings)},
+                  {"standardization", settingsToJson(o.standardization, standardizationSettingsFields())},
+                  {"smoothing", o.bases ? settingsToJson(o.smoothing, smoothingSettingsFields()) : Json()},
+                  {"stats_step", o.statsStep},
+                  {"engine", kFeatureEngineVersion}};
+  const std::string text = j.dump();
+  return fmt::format("{:016x}", hashBytes(text.data(), text.size()));
+}
+
+template <typename T>
+std::uint64_t hashVector(const std::vector<T>& v, std::uint64_t seed) {
+  return v.empty() ? seed : hashBytes(v.data(), v.size() * sizeof(T), seed);
+}
+
+/// Content hash of a frame's inputs: the prepared extinction, albedo, emission and temperature
+/// (the camera and lights enter through the scene key and settings).
+std::string frameInputHash(const FrameFeatures& f, const std::string& shot) {
+  std::uint64_t h = hashBytes(shot.data(), shot.size(), std::uint64_t(f.frame));
+  if (f.volume) {
+    h = hashVector(f.volume->sigma, h);
+    h = hashVector(f.volume->albedo, h);
+    h = hashVector(f.volume->emission, h);
+    h = hashVector(f.volume->temperature, h);
+    h = hashVector(f.volume->blackbodyTemperature, h);
+  }
+  return fmt::format("{:016x}", h);
+}
+
+/// Raw basis fields of a frame from its channels (null where a channel is absent).
+BasisFields rawBases(const FrameFeatures& f, const RunContext& ctx) {
+  auto get = [&](const char* name) { return f.has(name) ? &f.channel(name) : nullptr; };
+  BasisSources s;
+  s.width = f.width;
+  s.height = f.height;
+  s.lightness = get("intensity_l_tonemapped");
+  s.silhouetteDistance = get("silhouette_distance");
+  s.normalX = get("apparent_normal_x");
+  s.normalY = get("apparent_normal_y");
+  if (!s.normalX || !s.normalY) s.normalX = s.normalY = nullptr;
+  s.velocityU = get("apparent_relative_velocity_u");
+  s.velocityV = get("apparent_relative_velocity_v");
+  if (!s.velocityU || !s.velocityV) s.velocityU = s.velocityV = nullptr;
+  s.meanFreePath = get("mean_free_path");
+  return computeBasisFields(s, ctx);
+}
+
+/// Per-channel [min, max] and non-finite counts, merged over frames.
+struct RangeTable {
+  Json table = Json::object();
+  std::int64_t nonFinite = 0;
+
+  void add(const std::map<std::string, std::vector<float>>& channels) {
+    for (const auto& [name, values] : channels) {
       double lo = 1e300, hi = -1e300;
       std::int64_t bad = 0;
       for (float v : values) {
@@ -39,41 +95,265 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
         lo = std::min(lo, double(v));
         hi = std::max(hi, double(v));
       }
-      nonFiniteTotal += bad;
-      Json& c = channels[name];
-      if (c.is_null()) c = {{"min", lo}, {"max", hi}, {"non_finite", 0}};
-      c["min"] = std::min(c.value("min", lo), lo);
-      c["max"] = std::max(c.value("max", hi), hi);
-      c["non_finite"] = c.value("non_finite", std::int64_t(0)) + bad;
+      nonFinite += bad;
+      Json& c = table[name];
+      if (c.is_null()) c = {{"min", lo}, {"max", hi}, {"non_finite", std::int64_t(0)}};
+      c["min"] = std::min(c["min"].get<double>(), lo);
+      c["max"] = std::max(c["max"].get<double>(), hi);
+      c["non_finite"] = c["non_finite"].get<std::int64_t>() + bad;
     }
+  }
+};
+
+/// One computed frame, stripped of its volume once hashed.
+struct Computed {
+  FrameFeatures features;
+  std::string inputHash;
+  double seconds = 0.0;
+};
+
+}  // namespace
+
+json::Json settingsJson(const FeatureSettings& s) {
+  return settingsToJson(s, featureSettingsFields());
+}
+
+json::Json smoothingJson(const BasisSmoothingSettings& s) {
+  json::Json j = settingsToJson(s, smoothingSettingsFields());
+  j["window_radius"] = temporalWindowRadius(s);
+  j["frames_per_second"] = s.framesPerSecond;
+  j["frame_step"] = s.frameStep;
+  j["solver"] = "dct (exact, unit data weight)";
+  return j;
+}
+
+std::vector<std::string> basisNames(const FrameFeatures& f) {
+  std::vector<std::string> names;
+  for (const auto& [name, values] : f.channels)
+    if (name.size() > 2 && name.compare(name.size() - 2, 2, ".x") == 0)
+      names.push_back(name.substr(0, name.size() - 2));
+  return names;
+}
+
+StandardizationStats readShotStats(const std::filesystem::path& file, std::string* key) {
+  const Json j = json::parseFile(file);
+  try {
+    if (!j.is_object() || !j.contains("standardization"))
+      throw InputError("not a shot statistics file (no 'standardization')", {.file = file.string()});
+    if (key) *key = j.value("key", std::string());
+    return j.at("standardization").get<StandardizationStats>();
+  } catch (InputError& e) {
+    throw InputError(e.message(), {.file = file.string(), .key = e.context().key});
+  }
+}
+
+std::map<std::string, std::vector<float>> readStandardizedFrame(const std::filesystem::path& dir, int frame, int* width,
+                                                                int* height) {
+  Json meta;
+  FrameFeatures f = readFeatureFrame(dir, frame, &meta);
+  if (!meta.contains("standardization"))
+    throw InputError("feature frame has no standardisation statistics (written by an older Plume?)",
+                     {.file = featureMetadataPath(dir, frame).string(), .frame = frame, .key = "/standardization"});
+  StandardizationStats stats;
+  try {
+    stats = meta.at("standardization").get<StandardizationStats>();
+  } catch (InputError& e) {
+    throw InputError(e.message(),
+                     {.file = featureMetadataPath(dir, frame).string(), .frame = frame, .key = e.context().key});
+  }
+  std::map<std::string, std::vector<float>> out = standardizeChannels(f.channels, stats);
+  for (auto& [name, values] : f.channels)
+    if (name == "mask" || name.find('.') != std::string::npos) out[name] = std::move(values);
+  if (width) *width = f.width;
+  if (height) *height = f.height;
+  return out;
+}
+
+json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOptions& options, const RunContext& ctx) {
+  for (int f : options.frames)
+    if (f < scene.frameStart || f > scene.frameEnd)
+      throw InputError(fmt::format("frame {} is outside the scene's range {}–{}", f, scene.frameStart, scene.frameEnd),
+                       {.file = scene.origin, .frame = f});
+  options.settings.validate();
+  options.standardization.validate();
+  if (options.statsStep < 1)
+    throw InputError(fmt::format("stats step {} must be ≥ 1", options.statsStep), {.key = "stats_step"});
+  BasisSmoothingSettings smoothing = options.smoothing;
+  smoothing.framesPerSecond = scene.fps;
+  smoothing.frameStep = 1;
+  smoothing.validate();
+  const int w = options.bases ? temporalWindowRadius(smoothing) : 0;
+  const std::string key = shotKey(scene, options);
+  if (!options.outDir.empty()) std::filesystem::create_directories(options.outDir);
+
+  // Frames to output, the neighbours their smoothing windows need, the statistics sample.
+  const std::set<int> outputs(options.frames.begin(), options.frames.end());
+  std::set<int> needed;
+  for (int f : outputs)
+    for (int g = std::max(scene.frameStart, f - w); g <= std::min(scene.frameEnd, f + w); ++g) needed.insert(g);
+
+  // Shot statistics: given, reused from the folder, or computed from the sample.
+  std::optional<StandardizationStats> stats;
+  std::string statsSource;
+  std::vector<int> statsFrames;
+  if (!options.statsFile.empty()) {
+    std::string fileKey;
+    stats = readShotStats(options.statsFile, &fileKey);
+    if (fileKey != key)
+      log::warn("{}: statistics were computed for other scene settings (key {} ≠ {}); using them as given",
+                options.statsFile.string(), fileKey, key);
+    statsSource = options.statsFile.string();
+  } else if (!options.outDir.empty() && std::filesystem::exists(options.outDir / "shot_stats.json")) {
+    std::string fileKey;
+    StandardizationStats s = readShotStats(options.outDir / "shot_stats.json", &fileKey);
+    if (fileKey == key) {
+      stats = s;
+      statsSource = (options.outDir / "shot_stats.json").string();
+    }
+  }
+  if (!stats)
+    for (int f = scene.frameStart; f <= scene.frameEnd; f += options.statsStep) statsFrames.push_back(f);
+
+  std::set<int> all(needed);
+  all.insert(statsFrames.begin(), statsFrames.end());
+  const double totalWork = double(std::max<std::size_t>(1, all.size()));
+  std::size_t done = 0;
+  // The per-frame stages report to nobody; the run reports whole frames.
+  RunContext quiet = ctx;
+  quiet.progress = nullptr;
+  auto compute = [&](int frame) {
+    ctx.cancel.check();
+    ctx.report(double(done) / totalWork, "features");
+    Computed c;
+    c.features = computeFrameFeatures(scene, frame, options.settings, quiet);
+    c.seconds = c.features.timings.total;
+    c.inputHash = frameInputHash(c.features, key);
+    c.features.volume.reset();
+    c.features.nodes.reset();
+    ++done;
+    return c;
+  };
+
+  std::map<int, Computed> memo;  // statistics frames that are also needed later
+  if (!stats) {
+    StandardizationAccumulator acc(options.standardization);
+    for (int f : statsFrames) {
+      Computed c = compute(f);
+      acc.add(c.features.channels);
+      if (needed.count(f)) memo.emplace(f, std::move(c));
+    }
+    stats = acc.finish();
     if (!options.outDir.empty()) {
-      Json meta = {{"scene", scene.origin},
-                   {"preset", options.preset},
-                   {"settings",
-                    {{"width", options.settings.width},
-                     {"height", options.settings.height},
-                     {"step_voxels", options.settings.stepVoxels},
-                     {"supersamples", options.settings.supersamples},
-                     {"ambient_directions", options.settings.ambientDirections}}}};
-      writeFeatureFrame(options.outDir, f, meta);
-      fj["file"] = featureImagePath(options.outDir, frame).string();
+      const Json j = {{"key", key},
+                      {"scene", scene.origin},
+                      {"preset", options.preset},
+                      {"frames", statsFrames},
+                      {"settings", settingsJson(options.settings)},
+                      {"standardization", *stats}};
+      fs::writeTextAtomically(options.outDir / "shot_stats.json", j.dump(1));
+    }
+    statsSource = "computed";
+  }
+
+  std::optional<SpectralWindowSmoother> smoother;
+  std::map<int, BasisSpectra> spectra;
+  std::map<int, Computed> pending;
+  RangeTable raw, standardized;
+  Json frames = Json::array();
+  std::set<std::string> names, bases;
+  double seconds = 0.0, basisSeconds = 0.0;
+  std::vector<int> contextOnly;
+
+  auto finish = [&](int f) {
+    Computed c = std::move(pending.at(f));
+    pending.erase(f);
+    FrameFeatures& feat = c.features;
+    double smoothSeconds = 0.0;
+    if (options.bases && smoother) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const int first = std::max(scene.frameStart, f - w), last = std::min(scene.frameEnd, f + w);
+      std::vector<const BasisSpectra*> window;
+      for (int g = first; g <= last; ++g) window.push_back(&spectra.at(g));
+      const BasisFields smooth = smoothBasisSpectral(*smoother, window, std::size_t(f - first), ctx);
+      for (const auto& [name, field] : smooth.fields) {
+        feat.channels[name + ".x"] = field.x;
+        feat.channels[name + ".y"] = field.y;
+        bases.insert(name);
+      }
+      smoothSeconds = secondsSince(t0);
+    }
+    basisSeconds += smoothSeconds;
+    seconds += c.seconds + smoothSeconds;
+    raw.add(feat.channels);
+    standardized.add(standardizeChannels(feat.channels, *stats));
+    for (const auto& [name, values] : feat.channels) names.insert(name);
+    Json fj = {{"frame", f}, {"seconds", c.seconds + smoothSeconds}, {"input_hash", c.inputHash}};
+    if (!options.outDir.empty()) {
+      const Json meta = {{"scene", scene.origin},
+                         {"preset", options.preset},
+                         {"input_hash", c.inputHash},
+                         {"shot_key", key},
+                         {"settings", settingsJson(options.settings)},
+                         {"smoothing", options.bases ? smoothingJson(smoothing) : Json()},
+                         {"basis_smoothing_s", smoothSeconds},
+                         {"standardization", *stats}};
+      writeFeatureFrame(options.outDir, feat, meta);
+      fj["file"] = featureImagePath(options.outDir, f).string();
       if (options.previews) {
         Json previews = Json::array();
-        for (const auto& p : writeFeaturePreviews(options.outDir, f)) previews.push_back(p.string());
+        for (const auto& p : writeFeaturePreviews(options.outDir, feat)) previews.push_back(p.string());
         fj["previews"] = previews;
       }
     }
+    if (options.sink) options.sink(feat);
     frames.push_back(fj);
+  };
+
+  for (int g : needed) {
+    Computed c;
+    if (auto it = memo.find(g); it != memo.end()) {
+      c = std::move(it->second);
+      memo.erase(it);
+    } else {
+      c = compute(g);
+    }
+    if (options.bases) {
+      const auto t0 = std::chrono::steady_clock::now();
+      if (!smoother) smoother.emplace(c.features.width, c.features.height, smoothing);
+      spectra.emplace(g, basisSpectra(*smoother, rawBases(c.features, ctx), ctx));
+      const double s = secondsSince(t0);
+      basisSeconds += s;
+      c.seconds += s;
+    }
+    if (outputs.count(g))
+      pending.emplace(g, std::move(c));
+    else
+      contextOnly.push_back(g);
+    // Finish every output frame whose window is complete, in order.
+    while (!pending.empty() && std::min(scene.frameEnd, pending.begin()->first + w) <= g)
+      finish(pending.begin()->first);
+    // Spectra no output frame still needs.
+    const int keepFrom = pending.empty() ? g + 1 - w : pending.begin()->first - w;
+    while (!spectra.empty() && spectra.begin()->first < keepFrom) spectra.erase(spectra.begin());
   }
   ctx.report(1.0, "features");
+
+  const std::size_t n = frames.size();
   return {{"scene", scene.origin},
           {"preset", options.preset},
           {"frames", frames},
-          {"channels", channels},
+          {"channels", raw.table},
+          {"standardized_channels", standardized.table},
           {"channel_names", std::vector<std::string>(names.begin(), names.end())},
-          {"non_finite", nonFiniteTotal},
-          {"all_finite", nonFiniteTotal == 0},
-          {"seconds_per_frame", options.frames.empty() ? 0.0 : seconds / double(options.frames.size())},
+          {"bases", std::vector<std::string>(bases.begin(), bases.end())},
+          {"basis_window_radius", w},
+          {"context_frames", contextOnly},
+          {"stats", {{"source", statsSource}, {"frames", statsFrames}, {"key", key}}},
+          {"standardization", *stats},
+          {"non_finite", raw.nonFinite + standardized.nonFinite},
+          {"all_finite", raw.nonFinite + standardized.nonFinite == 0},
+          {"seconds_per_frame", n == 0 ? 0.0 : seconds / double(n)},
+          {"basis_seconds_per_frame", n == 0 ? 0.0 : basisSeconds / double(n)},
           {"out", options.outDir.string()}};
 }
 

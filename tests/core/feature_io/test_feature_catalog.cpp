@@ -4,6 +4,7 @@
 #include <set>
 
 #include "features/feature_catalog.h"
+#include "features/feature_run.h"
 #include "features/frame_features.h"
 #include "scene/scene.h"
 
@@ -14,11 +15,20 @@ namespace {
 void checkCatalogMatchesEngine(const std::string& spec, int frame) {
   INFO(spec);
   scene::Scene s = scene::openScene(spec, {});
-  features::FeatureSettings settings = features::presetSettings("draft");
-  settings.width = 24;
-  features::FrameFeatures f = features::computeFrameFeatures(s, frame, settings, {});
+  features::FeatureRunOptions o;
+  o.settings = features::presetSettings("draft");
+  o.settings.width = 24;
+  o.frames = {frame};
+  o.smoothing.windowRadius = 0;
+  o.statsStep = 1000;
   std::set<std::string> computed, listed;
-  for (const auto& [name, values] : f.channels) computed.insert(name);
+  o.sink = [&](const features::FrameFeatures& f) {
+    for (const auto& [name, values] : f.channels) {
+      const auto dot = name.find('.');
+      computed.insert(dot == std::string::npos ? name : name.substr(0, dot));
+    }
+  };
+  features::computeFeatureSequence(s, o, {});
   for (const auto& c : features::featureCatalog(s))
     if (c.yielded) listed.insert(c.name);
   CHECK(computed == listed);
