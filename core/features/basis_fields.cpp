@@ -281,9 +281,10 @@ VectorField smoothVectorWindow(const std::vector<const VectorField*>& window, st
   const std::size_t base = centre * plane;
   for (std::size_t i = 0; i < plane; ++i) {
     const double x = sx[base + i], y = sy[base + i];
-    const double n = std::hypot(x, y) + 1e-16;
-    out.x[i] = float(x / n);
-    out.y[i] = float(y / n);
+    const double n = std::hypot(x, y);
+    if (!(n >= kSmoothedZero)) continue;
+    out.x[i] = float(x / (n + 1e-16));
+    out.y[i] = float(y / (n + 1e-16));
   }
   return out;
 }

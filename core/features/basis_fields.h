@@ -21,7 +21,10 @@
 /// with D the forward differences between x-, y- and time-neighbours (Neumann: only existing
 /// pairs), Λ = diag(λ_s/Δx², λ_s/Δy², λ_t/Δt²), Δx = 1/W, Δy = 1/H, Δt = frameStep/fps, and W the
 /// data weight (1 everywhere, as in the released code, or a mask-derived weight). The result
-/// is normalised per pixel (eps 1e-16) and para is recomputed from it. The released code solves
+/// is normalised per pixel (eps 1e-16) and para is recomputed from it, except where its length
+/// is below kSmoothedZero: there (far from any data, where the exact solution has decayed below
+/// the solvers' precision) the basis is the zero vector instead of a unit vector pointing in
+/// the direction of round-off. The released code solves
 /// one system over the whole shot, so every frame depends on every other; Plume solves it over
 /// the window [f − w, f + w] (clipped to the shot) and keeps frame f, so a frame depends only on
 /// its neighbours. The influence of frame f + k on f decays at least as ρ^|k| with
@@ -37,6 +40,9 @@
 #include "util/run_context.h"
 
 namespace plume::features {
+
+/// Smoothed vectors shorter than this (the inputs are unit vectors) are set to zero.
+inline constexpr double kSmoothedZero = 1e-5;
 
 /// Names of the five pairs; the basis names are `<pair>_perp` and `<pair>_para`.
 inline constexpr std::string_view kBasisPairNames[5] = {"intensity_gradient", "silhouette_guided", "apparent_normal",

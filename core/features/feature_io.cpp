@@ -203,6 +203,7 @@ Image previewBasis(const FrameFeatures& f, const std::string& basis, int length)
       const double angle = std::atan2(double(vy[p]), double(vx[p]));
       const double hue = (angle < 0 ? angle + 2.0 * M_PI : angle) / (2.0 * M_PI) * 6.0;
       const double len = std::hypot(double(vx[p]), double(vy[p]));
+      if (len < 0.5) v = 0.3;  // no direction here: flat
       glm::dvec3 rgb;
       const double c = 0.55 * std::min(1.0, len), xh = c * (1.0 - std::abs(std::fmod(hue, 2.0) - 1.0));
       switch (int(hue) % 6) {

@@ -39,7 +39,7 @@ Image previewIntensity(const FrameFeatures& features);
 /// A line-integral-convolution view of the basis field `<basis>.x/.y` (x right, y up): per-pixel
 /// white noise averaged along the field's streamlines over ±`length` pixels, so the texture
 /// runs along the field; the hue shows the direction (0° = right, red; 90° = up, yellow-green;
-/// a colour wheel), outside the mask dimmed to 40 %.
+/// a colour wheel), outside the mask dimmed to 40 %, flat grey where the field is zero.
 Image previewBasis(const FrameFeatures& features, const std::string& basis, int length = 12);
 
 /// Writes preview_<channel>_NNNN.png for every scalar channel, preview_intensity_NNNN.png and

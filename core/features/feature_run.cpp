@@ -353,7 +353,8 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
           {"non_finite", raw.nonFinite + standardized.nonFinite},
           {"all_finite", raw.nonFinite + standardized.nonFinite == 0},
           {"seconds_per_frame", n == 0 ? 0.0 : seconds / double(n)},
-          {"basis_seconds_per_frame", n == 0 ? 0.0 : basisSeconds / double(n)},
+          {"computed_frames", done},
+          {"basis_seconds_per_computed_frame", done == 0 ? 0.0 : basisSeconds / double(done)},
           {"out", options.outDir.string()}};
 }
 

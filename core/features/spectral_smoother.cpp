@@ -174,9 +174,10 @@ BasisFields smoothBasisSpectral(const SpectralWindowSmoother& smoother, const st
     v.width = W;
     v.height = H;
     for (std::size_t p = 0; p < v.x.size(); ++p) {
-      const double len = std::hypot(double(v.x[p]), double(v.y[p])) + 1e-16;
-      v.x[p] = float(v.x[p] / len);
-      v.y[p] = float(v.y[p] / len);
+      const double len = std::hypot(double(v.x[p]), double(v.y[p]));
+      const double scale = len >= kSmoothedZero ? 1.0 / (len + 1e-16) : 0.0;
+      v.x[p] = float(v.x[p] * scale);
+      v.y[p] = float(v.y[p] * scale);
     }
     const std::string pair = names[i].substr(0, names[i].size() - 5);
     out.fields[pair + "_para"] = rotateClockwise(v);
