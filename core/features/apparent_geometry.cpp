@@ -91,7 +91,10 @@ class CurvatureIntegrand final : public LineIntegrand {
     t_->evalCubic(p + double(kSplinePad), nullptr, &gi, &hi);
     curvatures(toWorld_ * gi, toWorld_ * hi * glm::transpose(toWorld_), out);
   }
-  void surface(const SurfacePoint&, double* out) const override { out[0] = out[1] = 0.0; }
+  void surface(const SurfacePoint& hit, double* out) const override {
+    out[0] = hit.gaussianCurvature;
+    out[1] = hit.meanCurvature;
+  }
 
  private:
   std::shared_ptr<const scene::DenseGrid> t_;
@@ -117,7 +120,8 @@ class GeometryIntegrand final : public LineIntegrand {
     out[0] = n.x;
     out[1] = n.y;
     out[2] = n.z;
-    out[3] = out[4] = 0.0;
+    out[3] = hit.gaussianCurvature;
+    out[4] = hit.meanCurvature;
   }
 
  private:

@@ -39,6 +39,11 @@ struct SurfacePoint {
   glm::dvec3 normal{0.0};       ///< unit geometric normal facing the ray origin (world)
   glm::uvec3 vertices{0u};      ///< the hit triangle's vertex indices in the merged mesh
   glm::dvec2 barycentric{0.0};  ///< weights of vertices 1 and 2
+  /// Mesh curvature at the hit (scene::MeshCurvature interpolated barycentrically): Gaussian
+  /// (1/length²), and mean (1/length) signed for the viewer like the volume path: positive
+  /// where the surface is convex toward the ray origin (a sphere seen from outside: +1/R).
+  double gaussianCurvature = 0.0;
+  double meanCurvature = 0.0;
 };
 
 /// One quantity φ that 𝓘 integrates beside the march's built-in channels.
@@ -100,7 +105,8 @@ std::unique_ptr<LineIntegrand> makeNormalIntegrand(std::shared_ptr<const scene::
 /// κ_G = gᵀ adj(H) g / |g|⁴ and κ_m = −(gᵀHg − |g|² tr H) / (2|g|³), 0 where |g| ≤ kGradientGuard.
 /// Both are invariant to the scale of T̃ and give a dense sphere of radius R κ_m = 1/R and
 /// κ_G = 1/R² (positive: T grows outward toward the camera). 2 components (Gaussian, mean).
-/// Surfaces contribute 0: per-vertex curvature of meshes is not estimated.
+/// The surface term is the mesh estimate carried by SurfacePoint (same sign convention), so a
+/// dense ball and a sphere mesh of the same radius agree (§4.4).
 std::unique_ptr<LineIntegrand> makeCurvatureIntegrand(std::shared_ptr<const scene::DenseGrid> filtered,
                                                       const glm::dmat4& worldToIndex);
 

@@ -19,7 +19,7 @@ namespace {
 using json::Json;
 
 /// Bump when the engine's output changes for the same input and settings.
-constexpr int kFeatureEngineVersion = 2;
+constexpr int kFeatureEngineVersion = 3;
 
 double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

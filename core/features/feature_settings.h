@@ -54,6 +54,21 @@ struct FeatureSettings {
   /// Thresholds of the distance-from-silhouettes expectation (eq. 17): Gauss–Legendre nodes
   /// over the threshold distribution, 1..512 (default 32; bench_silhouette measures the error).
   int silhouetteThresholds = 32;
+  /// Size of the transmittance image the distance from silhouettes is computed on, as a
+  /// multiple of the frame's image-plane extent (tangent of the half field of view) in each
+  /// direction, [1, 4] (default 2: the released code's 2× context, spec §4.4/§5.9, so medium
+  /// just outside the frame is not taken for vacuum; 1 = off, outside the frame is vacuum). The
+  /// context keeps the frame's angular pixel density: a W × H frame gets a margin of
+  /// round((c − 1)·W/2) × round((c − 1)·H/2) pixels on each side, marched for transmittance
+  /// only, and the result is cropped to the frame.
+  double silhouetteContext = 2.0;
+  /// Pixel pitch of the context margin's transmittance march, in output pixels, 1..8 (default
+  /// 2): the margin is marched on a grid this much coarser (the frame's supersampling kept per
+  /// grid point) and interpolated bilinearly; the frame itself always uses its own
+  /// transmittance channel. On builtin:rising-smoke at 512² (frame 60, 20° camera so the frame
+  /// cuts the medium) pitch 2 is within 0.02 px of pitch 1 at a fifth of its margin march time
+  /// (0.12 s vs 0.58 s); pitch 4 within 0.06 px.
+  int silhouetteContextPitch = 2;
 
   /// Throws InputError naming the first member out of range.
   void validate() const;

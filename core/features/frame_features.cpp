@@ -58,10 +58,12 @@ double radicalInverse(int base, int i) {
   return r;
 }
 
-/// The surfaces of a frame merged into one mesh with a BVH.
+/// The surfaces of a frame merged into one mesh with a BVH and per-corner curvature (estimated
+/// on each surface's own mesh, so creases and welds never join two surfaces).
 struct SurfaceSet {
   scene::TriangleMesh mesh;
   scene::Bvh bvh;
+  scene::MeshCurvature curvature;
   std::vector<int> triangleSurface;  ///< merged triangle → index in scene.surfaces
   double scale = 1.0;                ///< size of the bounds, for ray offsets
 };
@@ -72,6 +74,7 @@ SurfaceSet buildSurfaces(const scene::Scene& scene, int frame) {
     const scene::Surface& surf = scene.surfaces[i];
     if (!surf.source) continue;
     scene::TriangleMesh m = surf.source->mesh(frame);
+    s.curvature.append(scene::estimateCurvature(m));
     auto base = std::uint32_t(s.mesh.positions.size());
     s.mesh.positions.insert(s.mesh.positions.end(), m.positions.begin(), m.positions.end());
     for (const glm::uvec3& t : m.triangles) {
@@ -197,6 +200,7 @@ std::vector<NodeSource> buildSources(const PreparedVolume& vol, const NodeFields
           in += inc.radiance * phase * std::exp(-double(nodes.lightDepth[l][n]));
         }
         if (!nodes.ambientVisibility.empty()) in += lights.ambient * double(nodes.ambientVisibility[n]);
+        if (!nodes.scatteredEmission.empty()) in += glm::dvec3(nodes.scatteredEmission[n]);
         src[n].radiance = glm::vec3(glm::dvec3(vol.albedoAt(n)) * in);
       },
       64);
@@ -286,7 +290,12 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
 
   t = Clock::now();
   std::vector<NodeSource> src;
-  if (!vol->empty()) src = buildSources(*vol, *nodes, scene, lights, camPos, ctx);
+  if (!vol->empty()) {
+    // Cycles blackbody mode: emission scattered once, as Cycles renders it (volume_fields.h).
+    nodes->scatteredEmission = scatteredEmission(*vol, nodes->active, scene.medium, camPos, settings.ambientDirections,
+                                                 settings.ambientStepVoxels, ctx);
+    src = buildSources(*vol, *nodes, scene, lights, camPos, ctx);
+  }
   out.timings.sources = secondsSince(t);
 
   t = Clock::now();
@@ -475,6 +484,12 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
       rs.temperature += T * settings.surfaceTemperature;
       if (lineComponents > 0) {
         SurfacePoint sp{x, hit->normal, surfaces->mesh.triangles[hit->triangle], hit->barycentric};
+        const glm::dvec2 k = surfaces->curvature.at(hit->triangle, hit->barycentric);
+        // The estimate's mean curvature is signed for the winding normal; seen from the back
+        // side the surface bends the other way.
+        const bool front = glm::dot(surfaces->mesh.faceNormal(hit->triangle), hit->normal) >= 0.0;
+        sp.gaussianCurvature = k.x;
+        sp.meanCurvature = front ? k.y : -k.y;
         LineValues phi{};
         line.surface(sp, phi.data());
         for (int c = 0; c < lineComponents; ++c) rs.line[std::size_t(c)] += T * phi[std::size_t(c)];
@@ -488,6 +503,45 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
       rs.temperature += T * settings.backgroundTemperature;
     }
     return rs;
+  };
+
+  // Transmittance only, for the silhouette context margin: the same σ pieces, refinement and
+  // termination as traceSample, so the margin continues the frame's transmittance channel.
+  auto traceTransmittance = [&](double px, double py) -> double {
+    const scene::Ray ray = cam.ray(px, py);
+    if (surfaces && surfaces->bvh.occluded(ray, 1e-9, 1e300)) return 0.0;  // a hit counts 0
+    if (vol->empty()) return 1.0;
+    const IndexRay r = vol->toIndex(ray.origin, ray.dir);
+    double ta, tb;
+    if (!vol->clip(r, 0.0, 1e300, &ta, &tb)) return 1.0;
+    const double dt = PreparedVolume::stepLength(r, step);
+    const double minLen = dt * 1e-12;
+    double tau = 0.0;
+    bool terminated = false;
+    auto piece = [&](auto&& self, double s0, double s1, double sig0, double sig1, int depth) -> bool {
+      const double len = s1 - s0;
+      const double mid = 0.5 * (s0 + s1);
+      const double sm = double(vol->sampleSigma(r.origin + mid * r.dir));
+      if (std::max({sig0, sm, sig1}) * len > kRefineOpticalDepth && depth < kMaxRefineDepth && len > minLen) {
+        if (!self(self, s0, mid, sig0, sm, depth + 1)) return false;
+        return self(self, mid, s1, sm, sig1, depth + 1);
+      }
+      tau += sm * len;
+      if (std::exp(-tau) < term) {
+        terminated = true;
+        return false;
+      }
+      return true;
+    };
+    double prevEnd = -1.0, prevSigma = 0.0;
+    marchSteps(*vol, vol->macroActive, r, ta, tb, dt, [&](double s0, double s1, const glm::dvec3&) {
+      const double sig0 = s0 == prevEnd ? prevSigma : double(vol->sampleSigma(r.origin + s0 * r.dir));
+      const double sig1 = double(vol->sampleSigma(r.origin + s1 * r.dir));
+      prevEnd = s1;
+      prevSigma = sig1;
+      return piece(piece, s0, s1, sig0, sig1, 0);
+    });
+    return terminated ? 0.0 : std::exp(-tau);
   };
 
   parallelFor(ctx, 0, H, [&](std::int64_t y) {
@@ -565,7 +619,63 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
   t = Clock::now();
   SilhouetteSettings silhouette;
   silhouette.thresholds = settings.silhouetteThresholds;
-  out.channels["silhouette_distance"] = silhouetteDistance(out.channel("transmittance"), W, H, silhouette, ctx);
+  const int marginX = int(std::lround(0.5 * (settings.silhouetteContext - 1.0) * W));
+  const int marginY = int(std::lround(0.5 * (settings.silhouetteContext - 1.0) * H));
+  if (marginX > 0 || marginY > 0) {
+    // Context image (spec §4.4): the frame's transmittance in the centre, the margin marched on
+    // a grid of `pitch` pixels (grid point (i, j) at context pixel (i·pitch, j·pitch)) and
+    // interpolated bilinearly.
+    const auto tc = Clock::now();
+    const int cw = W + 2 * marginX, ch = H + 2 * marginY;
+    const int pitch = settings.silhouetteContextPitch;
+    const int gw = (cw - 1) / pitch + 2, gh = (ch - 1) / pitch + 2;
+    auto inFrame = [&](int cx, int cy) {
+      return cx >= marginX && cx < marginX + W && cy >= marginY && cy < marginY + H;
+    };
+    std::vector<unsigned char> needed(std::size_t(gw) * gh, 0);
+    for (int cy = 0; cy < ch; ++cy)
+      for (int cx = 0; cx < cw; ++cx) {
+        if (inFrame(cx, cy)) continue;
+        const int gx = cx / pitch, gy = cy / pitch;
+        for (int j = 0; j < 2; ++j)
+          for (int i = 0; i < 2; ++i) needed[std::size_t(gy + j) * gw + gx + i] = 1;
+      }
+    std::vector<float> grid(needed.size(), 1.0f);
+    parallelFor(ctx, 0, gh, [&](std::int64_t gy) {
+      for (int gx = 0; gx < gw; ++gx) {
+        const std::size_t g = std::size_t(gy) * gw + gx;
+        if (!needed[g]) continue;
+        // Frame pixel coordinates of the grid point's pixel (outside [0, W) × [0, H) mostly).
+        const double px = double(gx * pitch - marginX), py = double(gy * pitch - marginY);
+        double sum = 0.0;
+        for (int k = 0; k < spp; ++k)
+          sum += traceTransmittance(px + offsets[std::size_t(k)].x, py + offsets[std::size_t(k)].y);
+        grid[g] = float(sum / spp);
+      }
+    });
+    const std::vector<float>& frameT = out.channel("transmittance");
+    std::vector<float> context(std::size_t(cw) * ch);
+    for (int cy = 0; cy < ch; ++cy)
+      for (int cx = 0; cx < cw; ++cx) {
+        float v;
+        if (inFrame(cx, cy)) {
+          v = frameT[std::size_t(cy - marginY) * W + (cx - marginX)];
+        } else {
+          const int gx = cx / pitch, gy = cy / pitch;
+          const float fx = float(cx - gx * pitch) / float(pitch), fy = float(cy - gy * pitch) / float(pitch);
+          const std::size_t g = std::size_t(gy) * gw + gx;
+          const float a = grid[g], b = grid[g + 1], c = grid[g + std::size_t(gw)], d = grid[g + std::size_t(gw) + 1];
+          // Equal corners stay exact (a vacuum margin is exactly 1, see silhouetteDistanceInFrame).
+          v = a == b && a == c && a == d ? a
+                                         : (1.0f - fy) * ((1.0f - fx) * a + fx * b) + fy * ((1.0f - fx) * c + fx * d);
+        }
+        context[std::size_t(cy) * cw + cx] = v;
+      }
+    out.timings.contextMarch = secondsSince(tc);
+    out.channels["silhouette_distance"] = silhouetteDistanceInFrame(context, cw, ch, W, H, silhouette, ctx);
+  } else {
+    out.channels["silhouette_distance"] = silhouetteDistance(out.channel("transmittance"), W, H, silhouette, ctx);
+  }
   out.channels["intensity_l_gradient"] = vectorNorm(bsplineGradient(out.channel("intensity_l_tonemapped"), W, H, ctx));
   out.timings.screen = secondsSince(t);
   out.volume = vol;

@@ -31,7 +31,12 @@
 ///   mask             1 where 1 − transmittance > maskThreshold or a surface is hit, else 0
 ///   silhouette_distance  eq. (17): expected signed distance to the transmittance level sets
 ///                    over thresholds η ~ N(0.9, 0.2²) on [0,1], fraction of the image width,
-///                    positive inside (outside the frame counts as vacuum)
+///                    positive inside. Computed on a context image silhouetteContext × the
+///                    frame's image-plane extent (default 2, the released code's 2× field of
+///                    view) at the frame's pixel density and cropped, so medium just outside
+///                    the frame is seen; the margin is transmittance only, marched at
+///                    silhouetteContextPitch pixels and interpolated. Beyond the context (or
+///                    everywhere outside the frame with silhouetteContext = 1) is vacuum.
 ///   intensity_l_gradient  |∇| of the tone-mapped lightness (cubic B-spline, per pixel)
 ///   object_id        objectId of the surface hit by the pixel's first ray when the
 ///                    transmittance to it exceeds 0.5; 0 otherwise (medium or nothing)
@@ -44,7 +49,12 @@
 ///   gaussian_curvature, mean_curvature  𝓘[κ_G], 𝓘[κ_m] (eq. 11, spec §5.3) from Goldman's
 ///                    formulae on ψ = −T̃, T̃ = T prefiltered with curvatureFilterVoxels; world
 ///                    units (1/length², 1/length); a dense sphere of radius R gives 1/R², 1/R.
-///                    Surfaces contribute 0 (mesh curvature is not estimated).
+///                    The surface term is the mesh's discrete curvature (Meyer et al. 2003,
+///                    scene::MeshCurvature: cotangent Laplace–Beltrami and angle deficit over
+///                    the mixed Voronoi area, per triangle corner, barycentric at the hit), the
+///                    mean signed like the volume's: convex toward the camera is positive, so
+///                    a sphere mesh of radius R gives 1/R² and 1/R; flat faces give 0 up to
+///                    their creases (a box's edges are not smeared onto its faces).
 ///   apparent_relative_velocity_u/v/norm  𝓘[v̂] (eq. 14, spec §5.6) in fit-axis image
 ///                    dimensions per second, u right, v up, camera motion included (the last
 ///                    frame of a shot differences frames n−1 → n); surfaces move with their
@@ -67,17 +77,18 @@ namespace plume::features {
 
 /// Wall seconds per stage of computeFrameFeatures.
 struct StageTimings {
-  double load = 0.0;         ///< volume frame load (source I/O or simulation cache)
-  double prepare = 0.0;      ///< σ, albedo, emission, macro grid
-  double cameraDepth = 0.0;  ///< camera optical depth at nodes
-  double shadows = 0.0;      ///< light optical depths at active nodes
-  double ambient = 0.0;      ///< ambient visibility at active nodes
-  double sources = 0.0;      ///< node radiance and products for the march
-  double surfaces = 0.0;     ///< mesh loading and BVH build
-  double geometry = 0.0;     ///< T and prefiltered T̃ spline fields (normals, curvatures)
-  double velocity = 0.0;     ///< node screen velocities and surface motion (eq. 14)
-  double march = 0.0;        ///< pixel rays (𝓘) and per-pixel channels
-  double screen = 0.0;       ///< distance from silhouettes and intensity gradient (image space)
+  double load = 0.0;          ///< volume frame load (source I/O or simulation cache)
+  double prepare = 0.0;       ///< σ, albedo, emission, macro grid
+  double cameraDepth = 0.0;   ///< camera optical depth at nodes
+  double shadows = 0.0;       ///< light optical depths at active nodes
+  double ambient = 0.0;       ///< ambient visibility at active nodes
+  double sources = 0.0;       ///< node radiance and products for the march
+  double surfaces = 0.0;      ///< mesh loading, BVH build and mesh curvature
+  double geometry = 0.0;      ///< T and prefiltered T̃ spline fields (normals, curvatures)
+  double velocity = 0.0;      ///< node screen velocities and surface motion (eq. 14)
+  double march = 0.0;         ///< pixel rays (𝓘) and per-pixel channels
+  double screen = 0.0;        ///< distance from silhouettes and intensity gradient (image space)
+  double contextMarch = 0.0;  ///< silhouette context margin's transmittance march (part of screen)
   double total = 0.0;
 };
 

@@ -25,6 +25,8 @@ const std::vector<SettingsField<FeatureSettings>>& featureSettingsFields() {
       {"curvature_filter_voxels", &S::curvatureFilterVoxels},
       {"normal_filter_voxels", &S::normalFilterVoxels},
       {"silhouette_thresholds", &S::silhouetteThresholds},
+      {"silhouette_context", &S::silhouetteContext},
+      {"silhouette_context_pitch", &S::silhouetteContextPitch},
   };
   return fields;
 }

@@ -50,9 +50,16 @@ double minimumOf(const std::vector<float>& t) {
   return m;
 }
 
-/// Sub-pixel signed distance on the padded image, written to the unpadded output.
-void levelDistance(const std::vector<float>& padded, int width, int height, double eta, const RunContext& ctx,
-                   std::vector<float>& out) {
+/// The part of the unpadded image whose distances are wanted: columns [x0, x0 + w), rows
+/// [y0, y0 + h).
+struct Window {
+  int x0 = 0, y0 = 0, w = 0, h = 0;
+};
+
+/// Sub-pixel signed distance on the padded image, written for the window of the unpadded image
+/// (out is window.w × window.h).
+void levelDistance(const std::vector<float>& padded, int width, int height, const Window& window, double eta,
+                   const RunContext& ctx, std::vector<float>& out) {
   const int pw = width + 2, ph = height + 2;
   const std::size_t n = padded.size();
   auto inside = [&](std::size_t i) { return double(padded[i]) <= eta; };
@@ -64,7 +71,7 @@ void levelDistance(const std::vector<float>& padded, int width, int height, doub
     anyIn = anyIn || side[i];
     anyOut = anyOut || !side[i];
   }
-  out.assign(std::size_t(width) * height, 0.0f);
+  out.assign(std::size_t(window.w) * window.h, 0.0f);
   if (!anyIn || !anyOut) return;
   parallelFor(
       ctx, 0, ph,
@@ -99,10 +106,10 @@ void levelDistance(const std::vector<float>& padded, int width, int height, doub
       },
       16);
   parallelFor(
-      ctx, 0, height,
+      ctx, 0, window.h,
       [&](std::int64_t yi) {
-        const int uy = int(yi) + 1;
-        for (int ux = 1; ux <= width; ++ux) {
+        const int uy = window.y0 + int(yi) + 1;
+        for (int ux = window.x0 + 1; ux <= window.x0 + window.w; ++ux) {
           const std::size_t ui = std::size_t(uy) * pw + ux;
           // Candidate boundary pixels: the nearest one of u and of its 4-neighbours (so that ties
           // across a medial axis see both sides); each is searched with the edges of its 3×3
@@ -130,7 +137,7 @@ void levelDistance(const std::vector<float>& padded, int width, int height, doub
           }
           if (best == std::numeric_limits<double>::max()) continue;
           const double d = std::sqrt(best);
-          out[std::size_t(uy - 1) * width + (ux - 1)] = float(side[ui] ? d : -d);
+          out[std::size_t(uy - 1 - window.y0) * window.w + (ux - 1 - window.x0)] = float(side[ui] ? d : -d);
         }
       },
       8);
@@ -200,25 +207,19 @@ ThresholdQuadrature thresholdQuadrature(const SilhouetteSettings& s, double minT
   return q;
 }
 
-std::vector<float> signedDistanceToLevel(const std::vector<float>& transmittance, int width, int height, double eta,
-                                         const RunContext& ctx) {
-  checkImage(transmittance, width, height);
-  std::vector<float> out;
-  levelDistance(padWithVacuum(transmittance, width, height), width, height, eta, ctx, out);
-  return out;
-}
+namespace {
 
-std::vector<float> silhouetteDistance(const std::vector<float>& transmittance, int width, int height,
-                                      const SilhouetteSettings& settings, const RunContext& ctx, double unitPixels) {
-  checkImage(transmittance, width, height);
-  settings.validate();
-  const double unit = unitPixels > 0.0 ? unitPixels : double(width);
+/// Eq. (17) by the fast method over the window of the image (vacuum outside the image).
+std::vector<float> windowedSilhouette(const std::vector<float>& transmittance, int width, int height,
+                                      const Window& window, const SilhouetteSettings& settings, const RunContext& ctx,
+                                      double unit) {
   const std::vector<float> padded = padWithVacuum(transmittance, width, height);
+  // Thresholds below the smallest T of the whole image (not only of the window) are empty.
   const ThresholdQuadrature q = thresholdQuadrature(settings, minimumOf(transmittance));
-  std::vector<double> sum(transmittance.size(), 0.0);
+  std::vector<double> sum(std::size_t(window.w) * window.h, 0.0);
   std::vector<float> level;
   for (std::size_t k = 0; k < q.eta.size(); ++k) {
-    levelDistance(padded, width, height, q.eta[k], ctx, level);
+    levelDistance(padded, width, height, window, q.eta[k], ctx, level);
     for (std::size_t i = 0; i < sum.size(); ++i) sum[i] += q.weight[k] * level[i];
     ctx.report(double(k + 1) / double(q.eta.size()), "silhouette distance");
   }
@@ -227,14 +228,49 @@ std::vector<float> silhouetteDistance(const std::vector<float>& transmittance, i
   return out;
 }
 
+}  // namespace
+
+std::vector<float> signedDistanceToLevel(const std::vector<float>& transmittance, int width, int height, double eta,
+                                         const RunContext& ctx) {
+  checkImage(transmittance, width, height);
+  std::vector<float> out;
+  levelDistance(padWithVacuum(transmittance, width, height), width, height, Window{0, 0, width, height}, eta, ctx, out);
+  return out;
+}
+
+std::vector<float> silhouetteDistance(const std::vector<float>& transmittance, int width, int height,
+                                      const SilhouetteSettings& settings, const RunContext& ctx, double unitPixels) {
+  checkImage(transmittance, width, height);
+  settings.validate();
+  const double unit = unitPixels > 0.0 ? unitPixels : double(width);
+  return windowedSilhouette(transmittance, width, height, Window{0, 0, width, height}, settings, ctx, unit);
+}
+
 std::vector<float> silhouetteDistanceInFrame(const std::vector<float>& context, int contextWidth, int contextHeight,
                                              int frameWidth, int frameHeight, const SilhouetteSettings& settings,
                                              const RunContext& ctx) {
+  checkImage(context, contextWidth, contextHeight);
+  settings.validate();
   if (frameWidth < 1 || frameHeight < 1 || frameWidth > contextWidth || frameHeight > contextHeight)
     throw InputError(fmt::format("silhouette: a {}×{} frame does not fit the {}×{} context image", frameWidth,
                                  frameHeight, contextWidth, contextHeight));
-  std::vector<float> full = silhouetteDistance(context, contextWidth, contextHeight, settings, ctx, double(frameWidth));
-  return cropCentre(full, contextWidth, contextHeight, frameWidth, frameHeight);
+  const Window frame{(contextWidth - frameWidth) / 2, (contextHeight - frameHeight) / 2, frameWidth, frameHeight};
+  // A margin that is vacuum everywhere (T = 1 exactly, the common case of a medium inside the
+  // frame) is what the frame's own vacuum padding assumes: the same level sets and crossings.
+  bool vacuumMargin = true;
+  for (int y = 0; y < contextHeight && vacuumMargin; ++y)
+    for (int x = 0; x < contextWidth; ++x) {
+      const bool inFrame = x >= frame.x0 && x < frame.x0 + frame.w && y >= frame.y0 && y < frame.y0 + frame.h;
+      const float v = context[std::size_t(y) * contextWidth + x];
+      if (!inFrame && std::isfinite(v) && v < 1.0f) {
+        vacuumMargin = false;
+        break;
+      }
+    }
+  if (vacuumMargin)
+    return silhouetteDistance(cropCentre(context, contextWidth, contextHeight, frameWidth, frameHeight), frameWidth,
+                              frameHeight, settings, ctx);
+  return windowedSilhouette(context, contextWidth, contextHeight, frame, settings, ctx, double(frameWidth));
 }
 
 std::vector<float> silhouetteDistanceReference(const std::vector<float>& transmittance, int width, int height,

@@ -13,7 +13,8 @@
 /// medium touching the border has a silhouette along the border. To let the medium outside the
 /// frame count (spec §4.4), render a larger "context" transmittance image with the frame's
 /// angular pixel density (e.g. 2× the field of view and 2× the pixels) and call
-/// silhouetteDistanceInFrame, which crops the frame's central window.
+/// silhouetteDistanceInFrame, which evaluates the frame's central window only (the frame
+/// engine does this by default, FeatureSettings::silhouetteContext).
 ///
 /// Units: distances are fractions of the output frame's width (the released code divides by
 /// the 2× context width, i.e. half of this; standardisation divides by the shot's maximum, so
@@ -86,8 +87,11 @@ std::vector<float> silhouetteDistance(const std::vector<float>& transmittance, i
                                       double unitPixels = 0.0);
 
 /// Eq. (17) on a context transmittance image of contextWidth × contextHeight pixels whose
-/// central frameWidth × frameHeight window is the output frame (same pixel density), cropped to
-/// that window, in fractions of the frame width. Throws InputError when the frame does not fit.
+/// central frameWidth × frameHeight window (offset ⌊(context − frame)/2⌋) is the output frame
+/// (same pixel density), for that window only, in fractions of the frame width. The distance
+/// transforms span the context; the sub-pixel search and the sums only the window. A margin
+/// that is exactly vacuum (every value 1) gives the frame-only result, computed as such.
+/// Throws InputError when the frame does not fit or the image size is wrong.
 std::vector<float> silhouetteDistanceInFrame(const std::vector<float>& context, int contextWidth, int contextHeight,
                                              int frameWidth, int frameHeight, const SilhouetteSettings& settings,
                                              const RunContext& ctx);

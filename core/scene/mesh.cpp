@@ -5,6 +5,7 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <string>
 #include <string_view>
 
@@ -160,6 +161,254 @@ void saveObj(const std::filesystem::path& path, const TriangleMesh& mesh) {
   for (const auto& p : mesh.positions) out += fmt::format("v {} {} {}\n", p.x, p.y, p.z);
   for (const auto& t : mesh.triangles) out += fmt::format("f {} {} {}\n", t.x + 1, t.y + 1, t.z + 1);
   fs::writeTextAtomically(path, out);
+}
+
+// ------------------------------------------------------------------------------------------------
+// Curvature (Meyer et al. 2003)
+
+namespace {
+
+/// Union–find over triangle corners (path halving).
+struct CornerSets {
+  std::vector<std::uint32_t> parent;
+  explicit CornerSets(std::size_t n) : parent(n) {
+    for (std::size_t i = 0; i < n; ++i) parent[i] = std::uint32_t(i);
+  }
+  std::uint32_t find(std::uint32_t a) {
+    while (parent[a] != a) a = parent[a] = parent[parent[a]];
+    return a;
+  }
+  void unite(std::uint32_t a, std::uint32_t b) {
+    a = find(a);
+    b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  }
+};
+
+/// Welded vertex of each vertex: the smallest index at the same position.
+std::vector<std::uint32_t> weldIdentical(const std::vector<glm::dvec3>& positions) {
+  std::vector<std::uint32_t> order(positions.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = std::uint32_t(i);
+  auto less = [&](std::uint32_t a, std::uint32_t b) {
+    const glm::dvec3 &p = positions[a], &q = positions[b];
+    if (p.x != q.x) return p.x < q.x;
+    if (p.y != q.y) return p.y < q.y;
+    if (p.z != q.z) return p.z < q.z;
+    return a < b;
+  };
+  std::sort(order.begin(), order.end(), less);
+  std::vector<std::uint32_t> rep(positions.size());
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const bool same = k > 0 && positions[order[k]] == positions[order[k - 1]];
+    rep[order[k]] = same ? rep[order[k - 1]] : order[k];
+  }
+  return rep;
+}
+
+}  // namespace
+
+glm::dvec2 MeshCurvature::at(std::uint32_t tri, const glm::dvec2& b) const {
+  const std::size_t c = 3 * std::size_t(tri);
+  if (c + 2 >= mean.size()) return glm::dvec2(0.0);
+  const double w0 = 1.0 - b.x - b.y;
+  return {w0 * gaussian[c] + b.x * gaussian[c + 1] + b.y * gaussian[c + 2],
+          w0 * mean[c] + b.x * mean[c + 1] + b.y * mean[c + 2]};
+}
+
+void MeshCurvature::append(const MeshCurvature& o) {
+  mean.insert(mean.end(), o.mean.begin(), o.mean.end());
+  gaussian.insert(gaussian.end(), o.gaussian.begin(), o.gaussian.end());
+  vertexMean.insert(vertexMean.end(), o.vertexMean.begin(), o.vertexMean.end());
+  vertexGaussian.insert(vertexGaussian.end(), o.vertexGaussian.begin(), o.vertexGaussian.end());
+  vertexInterior.insert(vertexInterior.end(), o.vertexInterior.begin(), o.vertexInterior.end());
+}
+
+MeshCurvature estimateCurvature(const TriangleMesh& mesh, double creaseAngleDeg) {
+  if (!(creaseAngleDeg >= 0.0 && creaseAngleDeg <= 180.0))
+    throw InputError(fmt::format("curvature crease angle {}° is outside [0, 180]", creaseAngleDeg));
+  const std::size_t nv = mesh.positions.size(), nt = mesh.triangles.size();
+  MeshCurvature out;
+  out.mean.assign(3 * nt, 0.0f);
+  out.gaussian.assign(3 * nt, 0.0f);
+  out.vertexMean.assign(nv, 0.0f);
+  out.vertexGaussian.assign(nv, 0.0f);
+  out.vertexInterior.assign(nv, 0);
+  if (nt == 0) return out;
+
+  const std::vector<std::uint32_t> rep = weldIdentical(mesh.positions);
+  std::vector<glm::uvec3> tris(nt);
+  std::vector<glm::dvec3> faceCross(nt);  // |cross| = 2 × area, along the winding normal
+  std::vector<std::uint8_t> valid(nt, 0);
+  for (std::size_t t = 0; t < nt; ++t) {
+    const glm::uvec3 o = mesh.triangles[t];
+    if (o.x >= nv || o.y >= nv || o.z >= nv)
+      throw InputError(fmt::format("triangle {} refers to a vertex beyond the mesh's {} vertices", t, nv));
+    const glm::uvec3 w(rep[o.x], rep[o.y], rep[o.z]);
+    tris[t] = w;
+    faceCross[t] = glm::cross(mesh.positions[w.y] - mesh.positions[w.x], mesh.positions[w.z] - mesh.positions[w.x]);
+    const double len = glm::length(faceCross[t]);
+    valid[t] = w.x != w.y && w.y != w.z && w.x != w.z && len > 0.0 && std::isfinite(len) ? 1 : 0;
+  }
+
+  // Edges as (key, corner of the edge's first vertex in winding order).
+  struct EdgeUse {
+    std::uint64_t key;
+    std::uint32_t tri;
+    std::uint8_t from;  ///< corner index (0..2) of the edge's start in the triangle's winding
+    bool forward;       ///< the winding runs from the smaller to the larger vertex index
+  };
+  std::vector<EdgeUse> edges;
+  edges.reserve(3 * nt);
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (!valid[t]) continue;
+    for (std::uint8_t c = 0; c < 3; ++c) {
+      const std::uint32_t a = tris[t][c], b = tris[t][(c + 1) % 3];
+      const std::uint64_t key = (std::uint64_t(std::min(a, b)) << 32) | std::max(a, b);
+      edges.push_back({key, std::uint32_t(t), c, a < b});
+    }
+  }
+  std::sort(edges.begin(), edges.end(),
+            [](const EdgeUse& x, const EdgeUse& y) { return x.key != y.key ? x.key < y.key : x.tri < y.tri; });
+
+  const double cosCrease = std::cos(creaseAngleDeg * std::numbers::pi / 180.0);
+  CornerSets sets(3 * nt);
+  std::vector<std::uint8_t> cut(nv, 0);  // vertex touches a boundary, crease or non-manifold edge
+  for (std::size_t i = 0; i < edges.size();) {
+    std::size_t j = i;
+    while (j < edges.size() && edges[j].key == edges[i].key) ++j;
+    const auto a = std::uint32_t(edges[i].key >> 32), b = std::uint32_t(edges[i].key & 0xffffffffu);
+    bool smooth = false;
+    if (j - i == 2 && edges[i].forward != edges[i + 1].forward) {
+      const glm::dvec3 n1 = glm::normalize(faceCross[edges[i].tri]);
+      const glm::dvec3 n2 = glm::normalize(faceCross[edges[i + 1].tri]);
+      smooth = glm::dot(n1, n2) >= cosCrease;
+    }
+    if (smooth) {
+      // Join the corners at a and at b of the two triangles.
+      for (std::uint32_t v : {a, b}) {
+        std::uint32_t corners[2];
+        for (int k = 0; k < 2; ++k) {
+          const EdgeUse& e = edges[i + std::size_t(k)];
+          const glm::uvec3 w = tris[e.tri];
+          const std::uint8_t c = w[e.from] == v ? e.from : std::uint8_t((e.from + 1) % 3);
+          corners[k] = 3 * e.tri + c;
+        }
+        sets.unite(corners[0], corners[1]);
+      }
+    } else {
+      cut[a] = cut[b] = 1;
+    }
+    i = j;
+  }
+
+  // Interior vertices: no cut edge and one corner group.
+  std::vector<std::int64_t> group(nv, -1);
+  std::vector<std::uint8_t> interior(nv, 1);
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (!valid[t]) continue;
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t v = tris[t][c];
+      const std::uint32_t root = sets.find(std::uint32_t(3 * t + std::size_t(c)));
+      if (group[v] < 0)
+        group[v] = root;
+      else if (group[v] != std::int64_t(root))
+        interior[v] = 0;
+    }
+  }
+  for (std::size_t v = 0; v < nv; ++v)
+    if (cut[v] || group[v] < 0) interior[v] = 0;
+
+  // Meyer's operators accumulated per triangle.
+  std::vector<double> area(nv, 0.0), angleSum(nv, 0.0);
+  std::vector<glm::dvec3> laplace(nv, glm::dvec3(0.0)), normal(nv, glm::dvec3(0.0));
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (!valid[t]) continue;
+    const glm::uvec3 w = tris[t];
+    const glm::dvec3 x[3] = {mesh.positions[w.x], mesh.positions[w.y], mesh.positions[w.z]};
+    const double doubleArea = glm::length(faceCross[t]);
+    double cot[3], angle[3];
+    for (int c = 0; c < 3; ++c) {
+      const glm::dvec3 u = x[(c + 1) % 3] - x[c], v = x[(c + 2) % 3] - x[c];
+      const double d = glm::dot(u, v);
+      cot[c] = d / doubleArea;  // cos / sin with |u × v| = 2 × area
+      angle[c] = std::atan2(doubleArea, d);
+    }
+    const double right = 0.5 * std::numbers::pi;
+    const bool obtuse = angle[0] > right || angle[1] > right || angle[2] > right;
+    for (int c = 0; c < 3; ++c) {
+      const int j = (c + 1) % 3, k = (c + 2) % 3;
+      const std::uint32_t v = w[c];
+      const glm::dvec3 eij = x[c] - x[j], eik = x[c] - x[k];
+      // Edge ij is opposite corner k, edge ik opposite corner j.
+      laplace[v] += cot[k] * eij + cot[j] * eik;
+      angleSum[v] += angle[c];
+      normal[v] += faceCross[t];
+      if (!obtuse)
+        area[v] += 0.125 * (glm::dot(eij, eij) * cot[k] + glm::dot(eik, eik) * cot[j]);
+      else
+        area[v] += angle[c] > right ? 0.25 * doubleArea : 0.125 * doubleArea;
+    }
+  }
+  const double twoPi = 2.0 * std::numbers::pi;
+  for (std::size_t v = 0; v < nv; ++v) {
+    if (!interior[v] || !(area[v] > 0.0) || !(glm::length(normal[v]) > 0.0)) {
+      interior[v] = 0;
+      continue;
+    }
+    const glm::dvec3 k = laplace[v] / (2.0 * area[v]);
+    const double h = 0.5 * glm::dot(k, glm::normalize(normal[v]));
+    const double g = (twoPi - angleSum[v]) / area[v];
+    if (!std::isfinite(h) || !std::isfinite(g)) {
+      interior[v] = 0;
+      continue;
+    }
+    out.vertexMean[v] = float(h);
+    out.vertexGaussian[v] = float(g);
+    out.vertexInterior[v] = 1;
+  }
+
+  // Corner groups that are not a whole interior fan: mean of the interior vertices of their
+  // triangles (each counted once per triangle corner it appears in).
+  std::vector<double> groupMean(3 * nt, 0.0), groupGauss(3 * nt, 0.0), groupCount(3 * nt, 0.0);
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (!valid[t]) continue;
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t v = tris[t][c];
+      if (out.vertexInterior[v]) continue;
+      const std::uint32_t root = sets.find(std::uint32_t(3 * t + std::size_t(c)));
+      for (int o = 1; o < 3; ++o) {
+        const std::uint32_t u = tris[t][(c + o) % 3];
+        if (!out.vertexInterior[u]) continue;
+        groupMean[root] += out.vertexMean[u];
+        groupGauss[root] += out.vertexGaussian[u];
+        groupCount[root] += 1.0;
+      }
+    }
+  }
+  for (std::size_t t = 0; t < nt; ++t) {
+    if (!valid[t]) continue;
+    for (int c = 0; c < 3; ++c) {
+      const std::uint32_t v = tris[t][c];
+      const std::size_t corner = 3 * t + std::size_t(c);
+      if (out.vertexInterior[v]) {
+        out.mean[corner] = out.vertexMean[v];
+        out.gaussian[corner] = out.vertexGaussian[v];
+        continue;
+      }
+      const std::uint32_t root = sets.find(std::uint32_t(corner));
+      if (groupCount[root] > 0.0) {
+        out.mean[corner] = float(groupMean[root] / groupCount[root]);
+        out.gaussian[corner] = float(groupGauss[root] / groupCount[root]);
+      }
+    }
+  }
+  // Duplicates of a welded vertex report its values.
+  for (std::size_t v = 0; v < nv; ++v) {
+    out.vertexMean[v] = out.vertexMean[rep[v]];
+    out.vertexGaussian[v] = out.vertexGaussian[rep[v]];
+    out.vertexInterior[v] = out.vertexInterior[rep[v]];
+  }
+  return out;
 }
 
 // ------------------------------------------------------------------------------------------------

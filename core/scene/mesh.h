@@ -1,5 +1,7 @@
 #pragma once
-/// Triangle meshes (OBJ input: triangles, quads and polygons) and a BVH for ray queries.
+/// Triangle meshes (OBJ input: triangles, quads and polygons), a BVH for ray queries, and
+/// discrete curvature estimates (Meyer et al. 2003) for the surface term of the curvature
+/// features (paper §5.2.2, eq. 11).
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -31,6 +33,46 @@ struct TriangleMesh {
 TriangleMesh loadObj(const std::filesystem::path& path);
 /// Writes positions and triangles as OBJ (atomically).
 void saveObj(const std::filesystem::path& path, const TriangleMesh& mesh);
+
+/// Discrete mean and Gaussian curvature of a triangle mesh (Meyer, Desbrun, Schröder, Barr 2003,
+/// "Discrete differential-geometry operators for triangulated 2-manifolds"), per triangle corner
+/// so that creases stay sharp, interpolated barycentrically at ray hits.
+///
+/// At a smooth interior vertex i with mixed Voronoi area A_i (Voronoi area of non-obtuse
+/// triangles, area/2 or area/4 of obtuse ones):
+///   mean curvature normal K_i = (1 / 2A_i) Σ_j (cot α_ij + cot β_ij)(x_i − x_j) = 2 H_i n_i,
+///   H_i = ½ K_i · n_i, n_i the area-weighted normal of the winding (right-hand rule);
+///   Gaussian curvature K_G,i = (2π − Σ_t θ_t) / A_i (angle deficit).
+/// Units: 1/length and 1/length². H is positive where the surface is convex on the side its
+/// winding normal points to (a UV sphere with outward winding: +1/R; K_G = +1/R² either way).
+///
+/// Topology: vertices at identical positions are welded first (OBJ exports split at seams).
+/// Edges shared by exactly two consistently wound triangles whose normals differ by at most
+/// `creaseAngleDeg` are smooth; all others (open boundaries, creases, non-manifold or flipped
+/// edges) cut the vertex's triangle fan into separate corner groups. A vertex is interior when
+/// its fan is one group with no cut edge; it gets the operators above. Every other corner
+/// group (the two faces at a box edge, the rim of an open mesh) takes the mean of the interior
+/// vertices of its own triangles, or 0 when there is none: a box's faces are flat (0, 0) up to
+/// their edges, and curvature concentrated on creases (a δ on the edge) is not smeared across
+/// the adjacent faces. Degenerate (zero-area) triangles are ignored and get 0.
+struct MeshCurvature {
+  std::vector<float> mean;                   ///< per corner 3t + c, signed w.r.t. the winding normal, 1/length
+  std::vector<float> gaussian;               ///< per corner 3t + c, 1/length²
+  std::vector<float> vertexMean;             ///< per vertex (interior vertices; others 0)
+  std::vector<float> vertexGaussian;         ///< per vertex (interior vertices; others 0)
+  std::vector<std::uint8_t> vertexInterior;  ///< 1 where the vertex is smooth and interior
+
+  bool empty() const { return mean.empty(); }
+  /// (Gaussian, mean) on triangle `tri` at barycentric (u, v) of vertices 1 and 2, the mean
+  /// curvature w.r.t. the winding normal.
+  glm::dvec2 at(std::uint32_t tri, const glm::dvec2& barycentric) const;
+  /// Appends another mesh's corners (triangles appended after these, as when meshes are merged).
+  void append(const MeshCurvature& other);
+};
+
+/// Estimates the per-corner curvature of `mesh` (see MeshCurvature). creaseAngleDeg in [0, 180]
+/// (default 60: a UV sphere with ≥ 8 segments has no crease, a box's edges are creases).
+MeshCurvature estimateCurvature(const TriangleMesh& mesh, double creaseAngleDeg = 60.0);
 
 struct RayHit {
   double t = 0.0;  ///< distance along the ray

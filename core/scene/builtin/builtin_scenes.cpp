@@ -247,6 +247,17 @@ class BallSource final : public VolumeSource {
   int frames_;
 };
 
+/// builtin:sphere's camera and lights (and builtin:surface?shape=sphere's, for the δ-limit check).
+Camera sphereCamera(const Options& o) {
+  return Camera::lookAt({0, -4.5, 1}, {0, 0, 1}, {0, 0, 1}, 30.0, o.integer("width", 16, 8192),
+                        o.integer("height", 16, 8192));
+}
+
+void addSphereLights(Scene& s) {
+  s.lights.push_back(LightTrack(directional("key", {0.5, 0.7, -0.5}, {1.0, 0.95, 0.9}, 1.0)));
+  s.lights.push_back(LightTrack(ambient({0.08, 0.08, 0.1})));
+}
+
 Scene sphere(const Options& o) {
   Scene s;
   s.name = "sphere";
@@ -266,10 +277,8 @@ Scene sphere(const Options& o) {
   s.extinctionScale = o.number("extinction_scale", 0.0, 1e12);
   s.volume = std::make_shared<BallSource>(makeBallDensity(res, center, radius, profile, domain), schedule, 1, frames);
   s.medium.albedo = glm::dvec3(0.9);
-  s.camera = CameraTrack(Camera::lookAt({0, -4.5, 1}, center, {0, 0, 1}, 30.0, o.integer("width", 16, 8192),
-                                        o.integer("height", 16, 8192)));
-  s.lights.push_back(LightTrack(directional("key", {0.5, 0.7, -0.5}, {1.0, 0.95, 0.9}, 1.0)));
-  s.lights.push_back(LightTrack(ambient({0.08, 0.08, 0.1})));
+  s.camera = CameraTrack(sphereCamera(o));
+  addSphereLights(s);
   return s;
 }
 
@@ -280,6 +289,24 @@ Scene surfaces(const Options& o) {
   s.frameStart = 1;
   s.frameEnd = frames;
   s.fps = 24.0;
+  const double sphereRadius = o.number("radius", 0.05, 0.95);
+  const int rings = o.integer("rings", 4, 1024);
+  if (o.choice("shape", {"blob-box", "sphere"}) == 1) {
+    // The surface counterpart of builtin:sphere: same ball centre, camera and lights, the
+    // medium's albedo as colour (paper §4.4: the dense medium converges to this surface).
+    s.camera = CameraTrack(sphereCamera(o));
+    Surface ball;
+    ball.name = "ball";
+    ball.color = glm::dvec3(0.9);
+    ball.objectId = 1;
+    TriangleMesh mesh = makeUvSphere({0, 0, 1}, sphereRadius, rings, 2 * rings);
+    ball.source = makeProceduralSurface(
+        "UV sphere (builtin:sphere's ball)", [mesh](int) { return mesh; }, false);
+    s.surfaces = {ball};
+    addSphereLights(s);
+    s.background = glm::dvec3(0.0);
+    return s;
+  }
   s.camera = CameraTrack(Camera::lookAt({0, -4.5, 1.3}, {0, 0, 1}, {0, 0, 1}, 32.0, o.integer("width", 16, 8192),
                                         o.integer("height", 16, 8192)));
   // A blob that breathes and wobbles (vertex order constant over frames), and a static box.
@@ -340,7 +367,14 @@ const std::vector<BuiltinInfo>& builtinScenes() {
       {"hybrid", "smoke flowing around a solid ball that is also a surface mesh", kSolverOptions},
       {"surface",
        "surfaces only (a deforming blob and a static box), no medium",
-       {{"frames", "48", "number of frames"}, {"width", "512", "image width"}, {"height", "512", "image height"}}},
+       {{"frames", "48", "number of frames"},
+        {"width", "512", "image width"},
+        {"height", "512", "image height"},
+        {"shape", "blob-box",
+         "blob-box (deforming blob and box) | sphere (builtin:sphere's ball as a mesh, same camera "
+         "and lights)"},
+        {"radius", "0.6", "shape=sphere: ball radius in world units (0.05–0.95)"},
+        {"rings", "64", "shape=sphere: latitude bands of the UV sphere (4–1024; twice as many segments)"}}},
   };
   return kScenes;
 }

@@ -4,7 +4,8 @@
 ///   fire          the same solver with fuel, flame and temperature in Kelvin (blackbody emission)
 ///   sphere        a static analytic ball with an extinction scale and an optional density schedule
 ///   hybrid        smoke flowing around a solid sphere that is also a surface mesh
-///   surface       surfaces only: a deforming blob and a static box, no medium
+///   surface       surfaces only: a deforming blob and a static box, no medium; shape=sphere gives
+///                 builtin:sphere's ball as a UV-sphere mesh with its camera and lights
 #include <map>
 #include <string>
 #include <vector>

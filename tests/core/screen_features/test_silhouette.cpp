@@ -150,6 +150,47 @@ TEST_CASE("the context image lets the medium outside the frame count") {
   CHECK_THROWS_AS(silhouetteDistanceInFrame(ctxT, cw, cw, 80, 10, s, ctx), InputError);
 }
 
+TEST_CASE("the context's frame window equals the full context field cropped; a vacuum margin is the frame alone") {
+  RunContext ctx;
+  const int cw = 96, ch = 80, fw = 48, fh = 40;
+  const std::vector<float> blobs = softBlobs(cw);  // soft medium crossing the frame's edges
+  std::vector<float> ctxT(std::size_t(cw) * ch);
+  for (int y = 0; y < ch; ++y)
+    for (int x = 0; x < cw; ++x) ctxT[std::size_t(y) * cw + x] = blobs[std::size_t(y + 8) * cw + x];
+  SilhouetteSettings s;
+  s.thresholds = 8;
+  const std::vector<float> window = silhouetteDistanceInFrame(ctxT, cw, ch, fw, fh, s, ctx);
+  const std::vector<float> full = silhouetteDistance(ctxT, cw, ch, s, ctx, double(fw));
+  const int ox = (cw - fw) / 2, oy = (ch - fh) / 2;
+  REQUIRE(window.size() == std::size_t(fw) * fh);
+  std::size_t mismatches = 0;
+  for (int y = 0; y < fh; ++y)
+    for (int x = 0; x < fw; ++x)
+      mismatches += window[std::size_t(y) * fw + x] == full[std::size_t(y + oy) * cw + x + ox] ? 0 : 1;
+  CHECK(mismatches == 0);
+  // Vacuum margin (T = 1 exactly): the frame's own vacuum padding gives the same field.
+  std::vector<float> frame(std::size_t(fw) * fh), vacuum(std::size_t(cw) * ch, 1.0f);
+  for (int y = 0; y < fh; ++y)
+    for (int x = 0; x < fw; ++x) {
+      const float v = 0.5f + 0.5f * float(std::hypot(x - 20.0, y - 18.0) / 30.0);  // reaches the frame edge
+      frame[std::size_t(y) * fw + x] = std::min(v, 1.0f);
+      vacuum[std::size_t(y + oy) * cw + x + ox] = frame[std::size_t(y) * fw + x];
+    }
+  const std::vector<float> alone = silhouetteDistance(frame, fw, fh, s, ctx);
+  const std::vector<float> viaContext = silhouetteDistanceInFrame(vacuum, cw, ch, fw, fh, s, ctx);
+  // The windowed context path (no short cut) agrees too, with a margin just below 1.
+  std::vector<float> nearlyVacuum = vacuum;
+  nearlyVacuum[0] = 0.9999f;
+  const std::vector<float> windowed = silhouetteDistanceInFrame(nearlyVacuum, cw, ch, fw, fh, s, ctx);
+  double worst = 0.0, worstWindowed = 0.0;
+  for (std::size_t i = 0; i < alone.size(); ++i) {
+    worst = std::max(worst, double(std::abs(alone[i] - viaContext[i])));
+    worstWindowed = std::max(worstWindowed, double(std::abs(alone[i] - windowed[i])) * fw);
+  }
+  CHECK(worst == 0.0);
+  CHECK(worstWindowed < 1e-3);  // pixels
+}
+
 TEST_CASE("vacuum, constant and tiny images give finite fields") {
   RunContext ctx;
   SilhouetteSettings s;
