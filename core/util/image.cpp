@@ -20,7 +20,10 @@ float srgbToLinear(float v) {
 }
 
 Image readImage(const std::filesystem::path& path) {
-  auto in = OIIO::ImageInput::open(path.string());
+  // 8-bit formats keep straight (unassociated) alpha, as painted: no premultiplication.
+  OIIO::ImageSpec config;
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = OIIO::ImageInput::open(path.string(), &config);
   if (!in) throw InputError(fmt::format("cannot read image: {}", OIIO::geterror()), {.file = path.string()});
   const OIIO::ImageSpec& spec = in->spec();
   Image img(spec.width, spec.height, spec.nchannels);
@@ -46,6 +49,7 @@ void writeImage(const std::filesystem::path& path, const Image& image, bool enco
       spec.channelnames.assign(image.channelNames.begin(), image.channelNames.end());
     if (image.channels == 4 && image.channelNames.empty()) spec.alpha_channel = 3;
     if (ext == ".exr") spec.attribute("compression", "zip");
+    if (!isFloatFormat) spec.attribute("oiio:UnassociatedAlpha", 1);
     std::vector<float> data = image.pixels;
     if (!isFloatFormat) {
       for (std::size_t i = 0; i < data.size(); ++i) {

@@ -23,7 +23,8 @@ struct Image {
   bool empty() const { return pixels.empty(); }
 };
 
-/// Reads any format OpenImageIO knows. Throws InputError naming the file.
+/// Reads any format OpenImageIO knows. 8-bit formats' alpha stays straight (unassociated), as
+/// painted; write the same way. Throws InputError naming the file.
 Image readImage(const std::filesystem::path& path);
 
 /// Writes by extension (.png: 8-bit, .exr: half unless `fullFloat`, .tif...), atomically.

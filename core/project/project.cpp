@@ -1,0 +1,200 @@
+#include "project/project.h"
+
+#include <algorithm>
+#include <set>
+
+#include "util/error.h"
+#include "util/fs.h"
+#include "util/hash.h"
+#include "util/log.h"
+
+namespace plume::project {
+namespace {
+
+using json::Json;
+
+constexpr const char* kDataDir = "exemplars";
+
+std::string hex(std::uint64_t h) {
+  return fmt::format("{:016x}", h);
+}
+
+/// Content-addressed name of an image: hash of its size, channels and pixels.
+std::string imageName(const char* kind, int frame, const Image& img) {
+  std::uint64_t h = hashValues({std::uint64_t(img.width), std::uint64_t(img.height), std::uint64_t(img.channels)});
+  h = hashBytes(img.pixels.data(), img.pixels.size() * sizeof(float), h);
+  return fmt::format("{}/{}_{:04d}_{}.png", kDataDir, kind, frame, hex(h));
+}
+
+Image readLayer(const std::filesystem::path& dir, const json::Reader& r, const learn::ExemplarAnnotation& e,
+                const char* what) {
+  const std::filesystem::path file = dir / r.string();
+  if (!std::filesystem::exists(file)) r.fail(fmt::format("{} layer file '{}' does not exist", what, file.string()));
+  Image img = readImage(file);
+  if (img.width != e.width || img.height != e.height)
+    throw InputError(fmt::format("{} layer is {}×{} but exemplar {} is {}×{}", what, img.width, img.height, e.frame,
+                                 e.width, e.height),
+                     {.file = file.string(), .frame = e.frame});
+  return img;
+}
+
+}  // namespace
+
+learn::ExemplarAnnotation* Project::exemplar(int frame) {
+  for (auto& e : exemplars)
+    if (e.frame == frame) return &e;
+  return nullptr;
+}
+
+const learn::ExemplarAnnotation* Project::exemplar(int frame) const {
+  return const_cast<Project*>(this)->exemplar(frame);
+}
+
+std::filesystem::path manifestPath(const std::filesystem::path& dir) {
+  return dir / "project.json";
+}
+
+std::string strokesText(const std::vector<learn::StrokeAnnotation>& strokes) {
+  Json arr = Json::array();
+  for (const auto& s : strokes) {
+    Json pts = Json::array();
+    for (const glm::dvec2& p : s.points) pts.push_back({p.x, p.y});
+    arr.push_back({{"points", pts}, {"width", s.width}});
+  }
+  return Json({{"plume_strokes", 1}, {"strokes", arr}}).dump(1);
+}
+
+std::vector<learn::StrokeAnnotation> readStrokes(const std::filesystem::path& file) {
+  const Json doc = json::parseFile(file);
+  const json::Reader r(doc, file.string());
+  if (r.at("plume_strokes").integer() != 1) r.at("plume_strokes").fail("unsupported strokes version (1 expected)");
+  const json::Reader arr = r.at("strokes");
+  std::vector<learn::StrokeAnnotation> out;
+  for (std::size_t i = 0; i < arr.size(); ++i) {
+    const json::Reader s = arr[i];
+    learn::StrokeAnnotation a;
+    const json::Reader pts = s.at("points");
+    for (std::size_t k = 0; k < pts.size(); ++k) a.points.push_back(pts[k].vec2());
+    a.width = s.at("width").number();
+    if (!(a.width > 0.0)) s.at("width").fail("width must be > 0");
+    s.finish();
+    out.push_back(std::move(a));
+  }
+  r.finish();
+  return out;
+}
+
+Project loadProject(const std::filesystem::path& dir) {
+  const std::filesystem::path manifest = manifestPath(dir);
+  if (!std::filesystem::exists(manifest))
+    throw InputError("not a Plume project (no project.json)", {.file = manifest.string()});
+  const Json doc = json::parseFile(manifest);
+  const json::Reader r(doc, manifest.string());
+  const int version = r.at("plume_project").integer();
+  if (version != kProjectVersion)
+    r.at("plume_project")
+        .fail(fmt::format("project version {} is not supported (this Plume reads {})", version, kProjectVersion));
+  Project p;
+  p.scene = r.at("scene").string();
+  if (auto f = r.find("features")) {
+    p.featureQuality = f->string("quality", p.featureQuality);
+    if (auto set = f->find("set"))
+      for (const std::string& k : set->keys()) {
+        const json::Reader v = set->at(k);
+        p.featureSettings[k] = v.isString() ? v.string() : v.raw().dump();
+      }
+    f->finish();
+  }
+  if (auto ex = r.find("exemplars"))
+    for (std::size_t i = 0; i < ex->size(); ++i) {
+      const json::Reader e = (*ex)[i];
+      learn::ExemplarAnnotation a;
+      a.frame = e.at("frame").integer();
+      const glm::dvec2 size = e.at("size").vec2();
+      a.width = int(size.x);
+      a.height = int(size.y);
+      if (a.width < 1 || a.height < 1) e.at("size").fail("exemplar size must be positive");
+      if (p.exemplar(a.frame)) e.at("frame").fail(fmt::format("frame {} is listed twice", a.frame));
+      if (auto s = e.find("strokes")) {
+        const std::filesystem::path file = dir / s->string();
+        if (!std::filesystem::exists(file)) s->fail(fmt::format("strokes file '{}' does not exist", file.string()));
+        a.strokes = readStrokes(file);
+      }
+      if (auto c = e.find("color")) a.color = readLayer(dir, *c, a, "colour");
+      if (auto g = e.find("regions")) a.regions = readLayer(dir, *g, a, "region");
+      if (auto m = e.find("mask")) a.mask = readLayer(dir, *m, a, "mask");
+      e.finish();
+      p.exemplars.push_back(std::move(a));
+    }
+  std::sort(p.exemplars.begin(), p.exemplars.end(), [](const auto& a, const auto& b) { return a.frame < b.frame; });
+  if (auto v = r.find("validation_frame")) p.validationFrame = v->integer();
+  if (auto s = r.find("selection")) p.selection = s->raw();
+  if (auto s = r.find("style")) p.style = s->raw();
+  r.finish();
+  return p;
+}
+
+void saveProject(const std::filesystem::path& dir, const Project& p,
+                 const std::function<void(std::string_view)>& faultPoint) {
+  std::filesystem::create_directories(dir / kDataDir);
+  std::set<std::string> referenced;
+  Json exemplars = Json::array();
+  std::vector<const learn::ExemplarAnnotation*> sorted;
+  for (const auto& e : p.exemplars) sorted.push_back(&e);
+  std::sort(sorted.begin(), sorted.end(), [](auto* a, auto* b) { return a->frame < b->frame; });
+  for (const learn::ExemplarAnnotation* e : sorted) {
+    if (e->width < 1 || e->height < 1)
+      throw InputError(fmt::format("exemplar {} has no size", e->frame), {.frame = e->frame});
+    Json j = {{"frame", e->frame}, {"size", {e->width, e->height}}};
+    // New data files first; an existing file of the same name has the same content.
+    const std::string text = strokesText(e->strokes);
+    const std::string strokes =
+        fmt::format("{}/strokes_{:04d}_{}.json", kDataDir, e->frame, hex(hashBytes(text.data(), text.size())));
+    if (!std::filesystem::exists(dir / strokes)) fs::writeTextAtomically(dir / strokes, text);
+    j["strokes"] = strokes;
+    referenced.insert(strokes);
+    auto layer = [&](const char* key, const char* kind, const Image& img) {
+      if (img.empty()) return;
+      if (img.width != e->width || img.height != e->height)
+        throw InputError(fmt::format("{} layer of exemplar {} is {}×{}, the exemplar {}×{}", kind, e->frame, img.width,
+                                     img.height, e->width, e->height),
+                         {.frame = e->frame});
+      const std::string name = imageName(kind, e->frame, img);
+      if (!std::filesystem::exists(dir / name)) writeImage(dir / name, img);
+      j[key] = name;
+      referenced.insert(name);
+    };
+    layer("color", "color", e->color);
+    layer("regions", "regions", e->regions);
+    layer("mask", "mask", e->mask);
+    exemplars.push_back(std::move(j));
+  }
+  Json features = {{"quality", p.featureQuality}, {"set", Json::object()}};
+  for (const auto& [k, v] : p.featureSettings) features["set"][k] = v;
+  Json manifest = {
+      {"plume_project", kProjectVersion}, {"scene", p.scene}, {"features", features}, {"exemplars", exemplars}};
+  if (p.validationFrame) manifest["validation_frame"] = *p.validationFrame;
+  if (!p.selection.is_null()) manifest["selection"] = p.selection;
+  if (!p.style.is_null()) manifest["style"] = p.style;
+  if (faultPoint) faultPoint("data-written");
+  // The commit point.
+  fs::writeTextAtomically(manifestPath(dir), manifest.dump(1));
+  if (faultPoint) faultPoint("manifest-written");
+  // Data files no manifest names any more.
+  for (const auto& entry : std::filesystem::directory_iterator(dir / kDataDir)) {
+    const std::string rel = std::string(kDataDir) + "/" + entry.path().filename().string();
+    if (entry.is_regular_file() && !referenced.count(rel)) {
+      std::error_code ec;
+      std::filesystem::remove(entry.path(), ec);
+      if (ec) log::warn("could not remove the unused project file {}: {}", entry.path().string(), ec.message());
+    }
+  }
+}
+
+std::string resolvedScene(const std::filesystem::path& dir, const Project& p) {
+  if (p.scene.rfind("builtin:", 0) == 0) return p.scene;
+  const std::filesystem::path path(p.scene);
+  return path.is_absolute() ? p.scene : (dir / path).lexically_normal().string();
+}
+
+}  // namespace plume::project

@@ -1,0 +1,66 @@
+#pragma once
+/// A Plume project: a folder with a manifest `project.json` (versioned schema: the scene, the
+/// feature settings, the exemplar frames with their annotations, the selection report and the
+/// style parameters) plus the annotation and image files it names (docs/formats.md).
+///
+/// Crash safety: every data file is named by a hash of its content
+/// (`exemplars/color_0114_3f9a….png`), so saving never overwrites a file the current manifest
+/// names. A save writes the new data files first, then atomically replaces the manifest (temp
+/// file, fsync, rename), and only then deletes the data files no manifest names any more. A
+/// crash at any point leaves the old or the new project complete, never a mix.
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "learn/annotation.h"
+#include "util/json_reader.h"
+
+namespace plume::project {
+
+inline constexpr int kProjectVersion = 1;
+
+struct Project {
+  /// The scene as given to `new`: `builtin:NAME?…`, or a path (stored relative to the project
+  /// folder when it is inside or beside it, so a project folder can be moved with its shot).
+  std::string scene;
+  std::string featureQuality = "standard";             ///< feature preset
+  std::map<std::string, std::string> featureSettings;  ///< `--set` overrides, key → text
+  std::vector<learn::ExemplarAnnotation> exemplars;    ///< by frame, ascending
+  std::optional<int> validationFrame;                  ///< from exemplar selection
+  json::Json selection;                                ///< last exemplar-selection report (null when none)
+  json::Json style;                                    ///< style parameters (null: defaults)
+
+  /// The exemplar of `frame`, or null.
+  learn::ExemplarAnnotation* exemplar(int frame);
+  const learn::ExemplarAnnotation* exemplar(int frame) const;
+};
+
+/// The manifest path of a project folder.
+std::filesystem::path manifestPath(const std::filesystem::path& dir);
+
+/// Reads a project folder. Throws InputError naming the manifest and key, or the data file,
+/// for an unknown version, a malformed manifest, a missing or unreadable file, or an image
+/// whose size differs from its exemplar's.
+Project loadProject(const std::filesystem::path& dir);
+
+/// Saves (creating the folder if needed) crash-safely as described above. `faultPoint`, when
+/// given, is called with "data-written" (before the manifest is replaced) and
+/// "manifest-written" (before unused files are deleted); tests throw from it to simulate a
+/// crash at those points.
+void saveProject(const std::filesystem::path& dir, const Project& project,
+                 const std::function<void(std::string_view)>& faultPoint = {});
+
+/// The scene spec of a project resolved for opening: builtin specs unchanged, relative paths
+/// taken from the project folder.
+std::string resolvedScene(const std::filesystem::path& dir, const Project& project);
+
+/// Reads and writes the Plume strokes file (`{"plume_strokes": 1, "strokes": [{"points":
+/// [[x, y], …], "width": w}]}`).
+std::vector<learn::StrokeAnnotation> readStrokes(const std::filesystem::path& file);
+std::string strokesText(const std::vector<learn::StrokeAnnotation>& strokes);
+
+}  // namespace plume::project
