@@ -27,6 +27,8 @@ void FeatureSettings::validate() const {
   requireRange(ambientStepVoxels, 0.0, 8.0, true, "ambient_step_voxels");
   requireRange(supersamples, 1, 256, false, "supersamples");
   requireRange(silhouetteThresholds, 1, 512, false, "silhouetteThresholds");
+  requireRange(silhouetteContext, 1.0, 4.0, false, "silhouette_context");
+  requireRange(silhouetteContextPitch, 1, 8, false, "silhouette_context_pitch");
   requireRange(ambientDirections, 1, 1024, false, "ambient_directions");
   requireRange(terminationTransmittance, 0.0, 0.1, false, "termination_transmittance");
   requireRange(maskThreshold, 0.0, 0.999999, false, "mask_threshold");
@@ -39,13 +41,20 @@ void FeatureSettings::validate() const {
 FeatureSettings presetSettings(std::string_view name) {
   FeatureSettings s;
   if (name == "draft") {
-    s.stepVoxels = 1.0;
-    s.nodeStepVoxels = 1.0;
+    // Tuned with bench_features on builtin:rising-smoke (frame 30, 512², 2 threads; see
+    // docs/benchmarks.md): the fastest values found whose intensity, transmittance, normal,
+    // temperature and velocity errors against `reference` stay below 1.3% (2% allowed) at 64³
+    // and 128³. Pixel step 1.5 or node step 3 exceed it; ray termination at T < 0.01 costs
+    // < 0.1% and saves march time in dense smoke; 8 silhouette thresholds halve the distance
+    // transforms at 0.6% silhouette error.
+    s.stepVoxels = 1.25;
+    s.nodeStepVoxels = 2.0;
     s.ambientStepVoxels = 2.0;
     s.supersamples = 1;
     s.ambientDirections = 8;
+    s.terminationTransmittance = 0.01;
     s.curvatureFilterVoxels = 3.2;
-    s.silhouetteThresholds = 16;
+    s.silhouetteThresholds = 8;
   } else if (name == "standard") {
     s.stepVoxels = 0.5;
     s.nodeStepVoxels = 0.5;

@@ -24,15 +24,35 @@ double planckRadiance(double lambdaMetres, double kelvin);
 inline constexpr double kPlanckLambda[3] = {602e-9, 536e-9, 448e-9};
 
 /// Cycles' blackbody colour (Rec.709 linear, luminance ≈ 1) of a temperature in Kelvin: the
-/// rational/cubic fit of Cycles' `svm_math_blackbody_color_rec709` (Blender ≥ 3.2), constant
-/// below 800 K and above 12000 K. Negative components (gamut wider than Rec.709) are clamped
-/// to 0.
+/// rational/cubic fit of Cycles' `svm_math_blackbody_color_rec709` (Blender ≥ 3.2, tables in
+/// intern/cycles/kernel/tables.h), constant below 800 K and above 12000 K. Negative components
+/// (gamut wider than Rec.709) are clamped to 0, as Cycles' Blackbody node does.
 glm::dvec3 cyclesBlackbodyColor(double kelvin);
 
 /// Emission coefficient (radiance per unit length) of Cycles' Principled Volume blackbody
-/// term: σ_SB·10⁻⁶/π · mix(1, C⁴, intensity) · blackbody colour(C), with σ_SB = 5.670373e-8,
-/// and 0 when that weight is ≤ 1e-5 (Cycles' cut-off). Not scaled by density, as in Cycles.
-/// Temperatures are clamped to [0, 1e6] K.
+/// term (svm_node_principled_volume, intern/cycles/kernel/svm/closure.h):
+///   ε = blackbody_tint · σ_SB·10⁻⁶/π · mix(1, C⁴, intensity) · colour(C),  σ_SB = 5.670373e-8,
+/// and 0 when the weight σ_SB·10⁻⁶/π·mix(1, C⁴, intensity) is ≤ 1e-5 (CLOSURE_WEIGHT_CUTOFF).
+/// Not scaled by density (only by the object's volume density, 1 for a fluid domain mesh).
+/// Temperatures are clamped to [0, 1e6] K. There is no tint (Blender's default, white, in every
+/// scene Plume imports).
+///
+/// The Cycles-compatible mode (Medium::Emission::CyclesBlackbody; Blender data imports) uses it
+/// with Blender's semantics end to end:
+///   - C = material Temperature (K) × the `temperature` attribute, which Blender derives from
+///     Mantaflow's flame grid (rna_FluidModifier_temperature_grid_get): flame > 0.01 ?
+///     flame_ignition + flame·(flame_max_temp − flame_ignition) : 0. Plume stores that product
+///     per node (PreparedVolume::blackbodyTemperature; offset, scale and threshold from the
+///     scene) and, as Cycles, interpolates C trilinearly and evaluates ε at the sample point.
+///   - The emission is absorbed by the full extinction σ_t = density × Density (Cycles'
+///     (color + absorption)·density, = σ_t for a black absorption colour) and integrated as
+///     ε·(1 − e^{−σΔ})/σ per step (Cycles' volume_emission_integrate).
+///   - The emission scattered once by the medium is added (features::scatteredEmission in
+///     volume_fields.h): Cycles includes it even with volume bounces 0.
+///   - Difference: Cycles' Principled Volume does not clamp negative fit components (blue below
+///     ≈1900 K is slightly negative); Plume clamps, so intensity stays ≥ 0 (on small_fire the
+///     relative RMSE against Cycles changes by < 1e-4).
+/// tests/core/features/test_cycles_comparison.cpp measures the mode against Cycles renders.
 glm::dvec3 cyclesBlackbodyEmission(double kelvin, double intensity);
 
 /// CIE L*a*b* (D65 white) of a linear Rec.709 RGB radiance, treated as linear (the released

@@ -324,4 +324,65 @@ std::vector<float> ambientVisibility(const PreparedVolume& vol, const std::vecto
   return vis;
 }
 
+std::vector<glm::vec3> scatteredEmission(const PreparedVolume& vol, const std::vector<std::uint32_t>& active,
+                                         const scene::Medium& medium, const glm::dvec3& cameraPos, int directions,
+                                         double stepVoxels, const RunContext& ctx) {
+  std::vector<glm::vec3> out;
+  if (vol.blackbodyTemperature.empty()) return out;
+  out.assign(std::size_t(vol.nodeCount()), glm::vec3(0.0f));
+  const glm::ivec3 dims = vol.dims;
+  // Index box of the samples that can read a non-zero temperature: one voxel around the
+  // emitting nodes (trilinear support).
+  glm::dvec3 lo(1e300), hi(-1e300);
+  for (int k = 0; k < dims.z; ++k)
+    for (int j = 0; j < dims.y; ++j)
+      for (int i = 0; i < dims.x; ++i)
+        if (vol.blackbodyTemperature[vol.index(i, j, k)] > 0.0f) {
+          lo = glm::min(lo, glm::dvec3(i, j, k) - 1.0);
+          hi = glm::max(hi, glm::dvec3(i, j, k) + 1.0);
+        }
+  if (lo.x > hi.x) return out;
+  const glm::dmat3 lin(vol.worldToIndex);
+  const std::vector<glm::dvec3> world = fibonacciDirections(directions);
+  const double weight = 4.0 * glm::pi<double>() / double(world.size());
+  parallelFor(
+      ctx, 0, std::int64_t(active.size()),
+      [&](std::int64_t a) {
+        std::uint32_t n = active[std::size_t(a)];
+        glm::dvec3 node(int(n % std::uint32_t(dims.x)), int((n / std::uint32_t(dims.x)) % std::uint32_t(dims.y)),
+                        int(n / (std::uint32_t(dims.x) * std::uint32_t(dims.y))));
+        glm::dvec3 toEye = cameraPos - glm::dvec3(vol.indexToWorld * glm::dvec4(node, 1.0));
+        double len = glm::length(toEye);
+        toEye = len > 0.0 ? toEye / len : glm::dvec3(0.0, 0.0, 1.0);
+        glm::dvec3 sum(0.0);
+        for (const glm::dvec3& w : world) {
+          IndexRay r{node, lin * w};
+          double t0, t1;
+          if (!clipIndexBox(r, lo, hi, 0.0, 1e300, &t0, &t1)) continue;
+          // Transmittance counts from the node itself, so the march starts at 0.
+          const double dt = PreparedVolume::stepLength(r, stepVoxels);
+          double tau = 0.0;
+          glm::dvec3 gathered(0.0);
+          marchSteps(vol, vol.macroActive, r, 0.0, t1, dt, [&](double s0, double s1, const glm::dvec3& p) {
+            double sigma = 0.0, kelvin = 0.0;
+            forTrilinear(dims, p, [&](std::size_t m, float wt) {
+              sigma += wt * vol.sigma[m];
+              kelvin += wt * vol.blackbodyTemperature[m];
+            });
+            const double step = s1 - s0;
+            if (kelvin > 0.0) {
+              const double perSigma = sigma > 0.0 ? -std::expm1(-sigma * step) / sigma : step;
+              gathered += std::exp(-tau) * perSigma * cyclesBlackbodyEmission(kelvin, vol.blackbodyIntensity);
+            }
+            tau += sigma * step;
+            return tau < kOpticalDepthCap;
+          });
+          sum += weight * phaseTwoLobe(medium, glm::dot(-w, toEye)) * gathered;
+        }
+        out[n] = glm::vec3(sum);
+      },
+      16);
+  return out;
+}
+
 }  // namespace plume::features

@@ -95,6 +95,9 @@ struct NodeFields {
   std::vector<std::vector<float>> lightDepth;  ///< per non-ambient light: τ(node → light)
   std::vector<float> ambientVisibility;        ///< mean exp(−τ) over the ambient directions (active nodes)
   std::vector<std::uint32_t> active;           ///< node indices within one voxel of σ > 0
+  /// Cycles blackbody mode: the medium's own emission scattered once toward the camera, per
+  /// active node, before the albedo (see scatteredEmission); empty otherwise.
+  std::vector<glm::vec3> scatteredEmission;
 };
 
 /// Indices of the nodes with σ > 0 somewhere in their 3×3×3 neighbourhood, ascending.
@@ -111,6 +114,25 @@ std::vector<float> lightOpticalDepth(const PreparedVolume& vol, const std::vecto
 /// active node (visibility of a uniform world light).
 std::vector<float> ambientVisibility(const PreparedVolume& vol, const std::vector<std::uint32_t>& active,
                                      int directions, double stepVoxels, const RunContext& ctx);
+/// Cycles blackbody mode: in-scattered radiance of the medium's own emission at each active node,
+///   S(x) = ∫_{S²} ρ(−ω·e) L(x, ω) dω,  L(x, ω) = ∫_0^∞ T(x, x + sω) ε(x + sω) ds,
+/// with e the unit direction from x to the camera, ρ the medium's phase function and ε the
+/// blackbody emission coefficient evaluated from the interpolated temperature (as the pixel
+/// march does). Quadrature: `directions` Fibonacci directions of weight 4π/directions, marched
+/// with steps of `stepVoxels` (piecewise-constant σ and ε per step) and clipped to the box of
+/// the emitting nodes. The caller multiplies by the albedo. Zero at inactive nodes and
+/// everywhere when the volume has no blackbody temperature.
+///
+/// Why: Cycles renders with volume bounces 0 still include this term. When the bounce limit
+/// sets a path's continuation probability to 0 inside a volume, integrator_intersect_terminate
+/// (intern/cycles/kernel/integrator/intersect_closest.h) marks it
+/// PATH_RAY_TERMINATE_IN_NEXT_VOLUME instead of ending it ("TODO: only do this for emissive
+/// volumes"), so the path scattered once by the medium still gathers emission along its next
+/// volume segment. The sun and world are not gathered there (the path then ends as missed).
+std::vector<glm::vec3> scatteredEmission(const PreparedVolume& vol, const std::vector<std::uint32_t>& active,
+                                         const scene::Medium& medium, const glm::dvec3& cameraPos, int directions,
+                                         double stepVoxels, const RunContext& ctx);
+
 /// `n` well-spread unit directions (Fibonacci sphere), the same for every call.
 std::vector<glm::dvec3> fibonacciDirections(int n);
 

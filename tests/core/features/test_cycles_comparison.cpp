@@ -9,11 +9,15 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
 #include "features/frame_features.h"
+#include "features/radiance.h"
+#include "features/volume_fields.h"
 #include "support/test_support.h"
 #include "util/image.h"
 #include "util/json_reader.h"
@@ -94,15 +98,17 @@ Comparison compareWithCycles(const std::filesystem::path& dir, const std::string
 
 }  // namespace
 
-// Bounds met today (relative RMSE, standard preset): offset_plume 0.027 / 0.032 (frames 12 /
-// 24); small_fire 0.239 / 0.221, where Plume's blackbody emission is about 20% below Cycles'
-// (sun- and sky-lit smoke agree as in offset_plume). The target is 0.10.
+// Bounds: relative RMSE met today (standard preset, 2 threads) plus margin. offset_plume 0.025 /
+// 0.029 (frames 12 / 24); small_fire 0.015 / 0.016 with the Cycles-compatible blackbody mode,
+// which includes the emission scattered once by the smoke (volume_fields.h scatteredEmission;
+// without it 0.24 / 0.22, Plume's flame at 0.73× Cycles'). The residual is Cycles' 128-sample
+// noise and the scattering error seen on offset_plume.
 TEST_CASE("features: intensity matches Cycles on the shared Mantaflow scenes") {
   struct Case {
     std::string name;
     double bound;
   };
-  for (const Case& sc : {Case{"offset_plume", 0.05}, Case{"small_fire", 0.26}}) {
+  for (const Case& sc : {Case{"offset_plume", 0.04}, Case{"small_fire", 0.03}}) {
     auto dir = test::sharedScene(sc.name);
     if (!dir) return;
     for (int frame : {12, 24}) {
@@ -111,4 +117,72 @@ TEST_CASE("features: intensity matches Cycles on the shared Mantaflow scenes") {
       CHECK(c.rmse < sc.bound);
     }
   }
+}
+
+// Truth of the scattered-emission term: at the centre of a uniform emitting ball of radius R
+// with uniform extinction σ, L(ω) = ε(1 − e^{−σR})/σ in every direction, so S = ε(1 − e^{−σR})/σ
+// for any normalised phase function (isotropic and forward-scattering alike).
+TEST_CASE("features: scattered emission of a uniform ball (Cycles blackbody mode)") {
+  const int n = 33;
+  const double h = 1.0 / 16.0, radius = 12.0 * h, sigma = 2.0;
+  const glm::dvec3 origin(-16.0 * h);
+  scene::DenseGrid density(glm::ivec3(n), glm::dmat4(1.0), 0.0f);
+  glm::dmat4 m(1.0);
+  m[0][0] = m[1][1] = m[2][2] = h;
+  m[3] = glm::dvec4(origin, 1.0);
+  density.setIndexToWorld(m);
+  scene::DenseGrid flame = density;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        glm::dvec3 x = origin + h * glm::dvec3(i, j, k);
+        bool inside = glm::length(x) <= radius;
+        density.at(i, j, k) = inside ? 1.0f : 0.0f;
+        flame.at(i, j, k) = inside ? 1.0f : 0.0f;
+      }
+  scene::VolumeFrame vf;
+  vf.frame = 1;
+  vf.scalars["density"] = density;
+  vf.scalars["flame"] = flame;
+  scene::Scene s;
+  s.extinctionScale = sigma;
+  s.medium.emission = scene::Medium::Emission::CyclesBlackbody;
+  s.medium.emissionChannel = "flame";
+  s.medium.blackbodyOffset = 1500.0;
+  s.medium.blackbodyScale = 1500.0;
+  s.medium.emissionThreshold = 0.01;
+  features::FeatureSettings set = features::presetSettings("standard");
+  // prepareVolume reads the medium only when the scene has a volume source; any will do.
+  struct Source : scene::VolumeSource {
+    std::string describe() const override { return "ball"; }
+    scene::VolumeFrame load(int, const RunContext&) const override { return {}; }
+    std::vector<scene::GridInfo> inspect(int, const RunContext&) const override { return {}; }
+    std::vector<std::string> channels() const override { return {}; }
+  };
+  s.volume = std::make_shared<Source>();
+  features::PreparedVolume vol = features::prepareVolume(s, vf, set);
+  REQUIRE(!vol.blackbodyTemperature.empty());
+  const std::vector<std::uint32_t> active = features::activeNodes(vol);
+  const std::size_t centre = vol.index(16, 16, 16);
+  const glm::dvec3 eps = features::cyclesBlackbodyEmission(3000.0, 1.0);
+  RunContext ctx;
+  ctx.threads = 2;
+  // The voxelised edge (trilinear σ and temperature fall to 0 within a voxel) puts the effective
+  // radius between R − h and R.
+  const double lo = eps.r * -std::expm1(-sigma * (radius - h)) / sigma;
+  const double hi = eps.r * -std::expm1(-sigma * radius) / sigma;
+  for (double g : {0.0, 0.5}) {
+    s.medium.g1 = g;
+    std::vector<glm::vec3> sc =
+        features::scatteredEmission(vol, active, s.medium, glm::dvec3(0.0, -5.0, 0.0), 64, 0.25, ctx);
+    INFO("g " << g << " S " << sc[centre].r << " expected in [" << lo << ", " << hi << "]");
+    CHECK(sc[centre].r >= 0.97 * lo);
+    CHECK(sc[centre].r <= 1.03 * hi);
+    // Colour: the 3000 K colour, shifted slightly red by the cooler interpolated edge.
+    CHECK(sc[centre].g / sc[centre].r == doctest::Approx(eps.g / eps.r).epsilon(0.01));
+  }
+  // Outside Cycles' mode there is nothing to scatter.
+  s.medium.emission = scene::Medium::Emission::None;
+  features::PreparedVolume plain = features::prepareVolume(s, vf, set);
+  CHECK(features::scatteredEmission(plain, active, s.medium, glm::dvec3(0.0, -5.0, 0.0), 16, 1.0, ctx).empty());
 }
