@@ -423,14 +423,25 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
           const double mid = 0.5 * (s0 + s1);
           const glm::dvec3 p = r.origin + mid * r.dir;
           NodeSource v;
+          float wsum = 0.0f;
           forTrilinear(dims, p, [&](std::size_t n, float w) {
             const NodeSource& ns = src[n];
+            wsum += w;
             v.sigma += w * ns.sigma;
             v.radiance += w * ns.radiance;
             v.emission += w * ns.emission;
             v.blackbody += w * ns.blackbody;
             v.temperature += w * ns.temperature;
           });
+          // Within half a voxel of the lattice border some corners lie outside: σ and emission
+          // (per length) fade to 0 there, but the per-σ quantities — scattered radiance and
+          // temperature — are averages over the corners that exist (edge extension), or a 300 K
+          // border would read as colder. (The Cycles-mode blackbody temperature keeps Cycles'
+          // fade to 0.)
+          if (wsum > 0.0f && wsum < 0.9999f) {
+            v.radiance /= wsum;
+            v.temperature /= wsum;
+          }
           const double s = v.sigma;
           if (std::max({sig0, s, sig1}) * len > kRefineOpticalDepth && depth < kMaxRefineDepth && len > minLen) {
             if (!self(self, s0, mid, sig0, s, depth + 1)) return false;

@@ -208,3 +208,29 @@ TEST_CASE("features: presets and settings validation") {
   bad.stepVoxels = 0.0;
   CHECK_THROWS_AS(bad.validate(), InputError);
 }
+
+TEST_CASE("features: apparent temperature of a medium filling its lattice stays within its range") {
+  // A uniform 500 K medium filling the whole lattice, seen at an angle through its border
+  // faces, against a 300 K background: every pixel's apparent temperature is a convex mix.
+  scene::VolumeFrame f;
+  f.frame = 1;
+  f.scalars[scene::channel::kDensity] = test::makeGrid({12, 12, 12}, 1.0 / 12.0, {-0.5, -0.5, -0.5}, 1.0f);
+  f.scalars[scene::channel::kTemperature] = test::makeGrid({12, 12, 12}, 1.0 / 12.0, {-0.5, -0.5, -0.5}, 500.0f);
+  scene::Scene s = test::makeVolumeScene(std::move(f), {2.2, -2.6, 1.7}, {0, 0, 0}, 48, 48);
+  s.extinctionScale = 3.0;
+  s.lights.push_back(scene::LightTrack(test::directionalLight({0.3, 0.4, -1.0}, {1, 1, 1}, 2.0)));
+  FeatureSettings set = features::presetSettings("draft");
+  set.width = 48;
+  const scene::VolumeFrame frame = s.volume->load(1, testContext());
+  features::FrameFeatures out = computeFrameFeatures(s, frame, 1, set, testContext());
+  requireFinite(out);
+  float lo = 1e30f, hi = -1e30f;
+  for (float t : out.channel("temperature")) {
+    lo = std::min(lo, t);
+    hi = std::max(hi, t);
+  }
+  INFO("apparent temperature range " << lo << " … " << hi);
+  CHECK(lo >= 300.0f - 1e-3f);
+  CHECK(hi <= 500.0f + 1e-3f);
+  CHECK(hi > 400.0f);  // the medium is seen
+}
