@@ -211,8 +211,13 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
       statsSource = (options.outDir / "shot_stats.json").string();
     }
   }
-  if (!stats)
-    for (int f = scene.frameStart; f <= scene.frameEnd; f += options.statsStep) statsFrames.push_back(f);
+  if (!stats) {
+    // Frames first + k − 1, first + 2k − 1, … (the exemplar-selection candidates, paper §6); a
+    // shot shorter than k uses its last frame.
+    for (int f = scene.frameStart + options.statsStep - 1; f <= scene.frameEnd; f += options.statsStep)
+      statsFrames.push_back(f);
+    if (statsFrames.empty()) statsFrames.push_back(scene.frameEnd);
+  }
 
   std::set<int> all(needed);
   all.insert(statsFrames.begin(), statsFrames.end());

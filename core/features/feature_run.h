@@ -7,8 +7,9 @@
 /// Independence of the frame subset (issue 3): a frame's output depends only on its own
 /// features, on the raw bases of its temporal neighbours f − w … f + w at the shot's native frame
 /// rate (w from BasisSmoothingSettings, 11 at 24 fps with the RisingSmoke λ_t), and on the shot
-/// statistics, which are pooled over a fixed sample of the shot — every `statsStep`-th frame from
-/// the first — whatever frames are requested. So `--frames 1:120:30`, a farm slice and a full
+/// statistics, which are pooled over a fixed sample of the shot — frames first + k − 1,
+/// first + 2k − 1, … for k = `statsStep` (6, 12, …, 120 for a 120-frame shot: the exemplar
+/// candidates of paper §6) — whatever frames are requested. So `--frames 1:120:30`, a farm slice and a full
 /// run give identical values for the frames they share. Neighbours are computed but not written
 /// (contiguous ranges share them; an isolated frame costs up to 2w + 1 frames). The statistics
 /// are stored in `shot_stats.json` of the folder (and in every frame's sidecar) and reused by a
@@ -42,8 +43,8 @@ struct FeatureRunOptions {
   /// Smoothing of the bases; framesPerSecond and frameStep are taken from the scene (native rate).
   BasisSmoothingSettings smoothing;
   StandardizationSettings standardization;
-  /// Statistics sample: every statsStep-th frame of the scene from its first, ≥ 1 (default 6,
-  /// the candidate spacing of exemplar selection, paper §6).
+  /// Statistics sample: every statsStep-th frame, first + k − 1, first + 2k − 1, …, ≥ 1 (default
+  /// 6, the candidates of exemplar selection, paper §6).
   int statsStep = 6;
   /// Shot statistics to use instead of computing them (a shot_stats.json); empty: compute or
   /// reuse the folder's.

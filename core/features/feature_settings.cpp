@@ -41,13 +41,14 @@ void FeatureSettings::validate() const {
 FeatureSettings presetSettings(std::string_view name) {
   FeatureSettings s;
   if (name == "draft") {
-    // Tuned with bench_features on builtin:rising-smoke (frame 30, 512², 2 threads; see
-    // docs/benchmarks.md): the fastest values found whose intensity, transmittance, normal,
-    // temperature and velocity errors against `reference` stay below 1.3% (2% allowed) at 64³
-    // and 128³. Pixel step 1.5 or node step 3 exceed it; ray termination at T < 0.01 costs
-    // < 0.1% and saves march time in dense smoke; 8 silhouette thresholds halve the distance
-    // transforms at 0.6% silhouette error.
-    s.stepVoxels = 1.25;
+    // Tuned with bench_features (docs/benchmarks.md, features section): on
+    // builtin:rising-smoke (frame 30, 512², 2 threads) the fastest values found whose intensity,
+    // transmittance, normal, temperature and velocity errors against `reference` stay near 1%
+    // (2% allowed) at 64³ and 128³. Node step 2 (was 1) and 8 silhouette thresholds (was 16)
+    // are the gains; ray termination at T < 0.01 changes no error by more than 1e-4; pixel step
+    // 1.25 is 10% faster but raises small_fire's intensity error from 3.2% to 4.3%, node step 3
+    // gives 1° normals and 3% curvature errors.
+    s.stepVoxels = 1.0;
     s.nodeStepVoxels = 2.0;
     s.ambientStepVoxels = 2.0;
     s.supersamples = 1;

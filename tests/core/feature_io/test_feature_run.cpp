@@ -59,8 +59,8 @@ TEST_CASE("a frame's features and bases do not depend on the frames requested wi
   CHECK(sa["bases"].size() == 10);
   CHECK(sa["basis_window_radius"] == 2);
   CHECK(sa["context_frames"] == json::Json({5, 6, 8, 9}));
-  // Statistics come from the fixed sample 1, 5, 9, 13 in both runs.
-  CHECK(sa["stats"]["frames"] == json::Json({1, 5, 9, 13}));
+  // Statistics come from the fixed sample 4, 8, 12 in both runs.
+  CHECK(sa["stats"]["frames"] == json::Json({4, 8, 12}));
   CHECK(sa["standardization"] == sr["standardization"]);
 
   const FrameFeatures fa = readFeatureFrame(alone.path(), 7);
