@@ -5,6 +5,8 @@
 #include <iostream>
 #include <mutex>
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
 
 #include "features/feature_catalog.h"
@@ -13,6 +15,7 @@
 #include "learn/criterion_plot.h"
 #include "learn/exemplar_selection.h"
 #include "learn/selection_features.h"
+#include "project/new_project.h"
 #include "project/pipeline.h"
 #include "scene/builtin/builtin_scenes.h"
 #include "scene/scene.h"
@@ -35,34 +38,47 @@ struct Globals {
   bool quiet = false;
 };
 
-/// Progress on stderr: one line per stage, updated in place, with an ETA.
+/// Progress on stderr: one line per stage with an ETA, updated in place at most 5 times a
+/// second on a terminal; elsewhere (logs, CI) only each stage's completion line.
 class ProgressPrinter {
  public:
-  explicit ProgressPrinter(bool enabled) : enabled_(enabled) {}
+  explicit ProgressPrinter(bool enabled) : enabled_(enabled), tty_(isatty(fileno(stderr)) != 0) {}
   void operator()(double fraction, std::string_view stage) {
     if (!enabled_) return;
     std::lock_guard lock(mutex_);
     auto now = std::chrono::steady_clock::now();
     if (stage != stage_) {
-      if (!stage_.empty()) std::fprintf(stderr, "\n");
+      if (!stage_.empty() && tty_) std::fprintf(stderr, "\n");
       stage_ = std::string(stage);
       start_ = now;
+      last_ = now - std::chrono::seconds(1);
+      done_ = false;
     }
+    const bool finished = fraction >= 1.0;
+    if (done_ || (!finished && (!tty_ || now - last_ < std::chrono::milliseconds(200)))) return;
+    last_ = now;
     double elapsed = std::chrono::duration<double>(now - start_).count();
     double eta = fraction > 0.01 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-    std::fprintf(stderr, "\r%-20s %5.1f%%  %6.1fs elapsed  ETA %6.1fs", stage_.c_str(), 100.0 * fraction, elapsed, eta);
-    if (fraction >= 1.0) std::fprintf(stderr, "  done");
+    if (finished) {
+      done_ = true;
+      std::fprintf(stderr, "%s%-24s done in %.1fs%s", tty_ ? "\r" : "", stage_.c_str(), elapsed, tty_ ? "" : "\n");
+    } else {
+      std::fprintf(stderr, "\r%-24s %5.1f%%  %6.1fs elapsed  ETA %6.1fs", stage_.c_str(), 100.0 * fraction, elapsed,
+                   eta);
+    }
     std::fflush(stderr);
   }
   ~ProgressPrinter() {
-    if (enabled_ && !stage_.empty()) std::fprintf(stderr, "\n");
+    if (enabled_ && tty_ && !stage_.empty()) std::fprintf(stderr, "\n");
   }
 
  private:
   bool enabled_;
+  bool tty_;
+  bool done_ = false;
   std::mutex mutex_;
   std::string stage_;
-  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point start_, last_;
 };
 
 plume::RunContext makeContext(const Globals& g, ProgressPrinter& progress) {
@@ -255,6 +271,27 @@ int cmdSelect(const Globals& g, const std::string& spec, const plume::learn::Sel
   return 0;
 }
 
+int cmdNew(const Globals& g, const std::string& spec, const std::string& dir,
+           const plume::project::NewProjectOptions& options) {
+  ProgressPrinter progress(!g.quiet);
+  plume::RunContext ctx = makeContext(g, progress);
+  const plume::project::NewProjectResult r = plume::project::createProject(spec, dir, options, ctx);
+  Json summary = {{"project", dir}, {"scene", r.project.scene}, {"exemplars", Json::array()}};
+  std::string text = fmt::format("new project {} for {}\n", dir, spec);
+  for (const auto& e : r.project.exemplars) {
+    summary["exemplars"].push_back({{"frame", e.frame}, {"width", e.width}, {"height", e.height}});
+    text += fmt::format("  exemplar frame {} ({}×{}), to paint\n", e.frame, e.width, e.height);
+  }
+  if (r.project.validationFrame) {
+    summary["validation_frame"] = *r.project.validationFrame;
+    text += fmt::format("  validation frame {}\n", *r.project.validationFrame);
+  }
+  if (r.selection) summary["selection"] = *r.selection;
+  if (!options.select) text += "  no exemplar selection (--no-select): add exemplar frames in the app\n";
+  emit(g, summary, text);
+  return 0;
+}
+
 int cmdBuiltins(const Globals& g) {
   Json list = Json::array();
   std::string text;
@@ -348,7 +385,19 @@ int main(int argc, char** argv) {
   sel->add_flag("--all-pixels", allPixels, "use background pixels too (released code), not only the mask");
   sel->add_flag("--allow-repeats", selection.allowRepeats, "a chosen frame may be chosen again (released code)");
 
-  for (CLI::App* sub : {info, exp, imp, run, feat, builtins, sel}) {
+  plume::project::NewProjectOptions newOptions;
+  bool noSelect = false;
+  std::string projectDir;
+  auto* np = app.add_subcommand("new", "create a project folder: exemplar frames chosen automatically, ready to paint");
+  np->add_option("SCENE", scene)->required();
+  np->add_option("PROJECT", projectDir, "project folder to create (must not hold a project)")->required();
+  np->add_option("--quality", newOptions.featureQuality, "feature preset: draft | standard | reference")
+      ->check(CLI::IsMember({"draft", "standard", "reference"}));
+  np->add_option("--width", newOptions.width, "exemplar width in pixels (default 512)");
+  np->add_option("--max-exemplars", newOptions.selection.maxExemplars, "most exemplars (default 4)");
+  np->add_flag("--no-select", noSelect, "do not select exemplar frames");
+
+  for (CLI::App* sub : {info, exp, imp, run, feat, builtins, sel, np}) {
     sub->add_option("--threads", g.threads, "worker threads (0 = all)")->check(CLI::NonNegativeNumber);
     sub->add_option("--seed", g.seed, "random seed");
     sub->add_flag("--json", g.json, "print one JSON summary on stdout");
@@ -370,6 +419,10 @@ int main(int argc, char** argv) {
     if (*run) return cmdRun(g, scene, out, frames);
     if (*feat) return cmdFeatures(g, scene, frames, *feat->get_option("--out") ? out : std::string(), fc);
     if (*builtins) return cmdBuiltins(g);
+    if (*np) {
+      newOptions.select = !noSelect;
+      return cmdNew(g, scene, projectDir, newOptions);
+    }
     if (*sel) {
       selection.maskedPixelsOnly = !allPixels;
       return cmdSelect(g, scene, selection, plot);

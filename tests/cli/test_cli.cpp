@@ -173,3 +173,18 @@ TEST_CASE("features writes finite channels, previews and lists what a scene yiel
   CHECK(yielded == 2);
   CHECK(runCli("features 'builtin:sphere?res=16' --quality ultra -q").exitCode == 2);
 }
+
+TEST_CASE("new creates a project with automatically chosen exemplar frames and never overwrites one") {
+  TempDir dir;
+  const std::string project = (dir.path() / "shot").string();
+  auto r = runCli("new 'builtin:sphere?res=16&frames=12&schedule=1,4' '" + project +
+                  "' --width 32 --quality draft --json -q");
+  REQUIRE(r.exitCode == 0);
+  Json j = Json::parse(r.out);
+  REQUIRE(j["exemplars"].size() >= 1);
+  CHECK(j["exemplars"][0]["width"] == 32);
+  CHECK(std::filesystem::exists(dir / "shot" / "project.json"));
+  auto again = runCli("new 'builtin:sphere?res=16&frames=12' '" + project + "' -q");
+  CHECK(again.exitCode == 3);
+  CHECK(again.err.find("project.json") != std::string::npos);
+}
