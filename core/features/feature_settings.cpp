@@ -36,6 +36,7 @@ void FeatureSettings::validate() const {
   requireRange(surfaceTemperature, 0.0, 1e6, false, "surface_temperature");
   requireRange(curvatureFilterVoxels, 0.0, 32.0, false, "curvature_filter_voxels");
   requireRange(normalFilterVoxels, 0.0, 32.0, false, "normal_filter_voxels");
+  requireRange(renderScale, 0.125, 1.0, false, "render_scale");
 }
 
 FeatureSettings presetSettings(std::string_view name) {

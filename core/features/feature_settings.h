@@ -70,6 +70,12 @@ struct FeatureSettings {
   /// (0.12 s vs 0.58 s); pitch 4 within 0.06 px.
   int silhouetteContextPitch = 2;
 
+  /// Pixel rays and the screen stages run at this fraction of the output size, [0.125, 1]
+  /// (default 1); the channels are then resized bilinearly to the output size (the mask is
+  /// re-thresholded at ½, object ids taken from the nearest pixel, per-pixel gradients rescaled).
+  /// The cheapest way to trade accuracy for speed on small media; the benchmark measures it.
+  double renderScale = 1.0;
+
   /// Throws InputError naming the first member out of range.
   void validate() const;
 };

@@ -252,6 +252,38 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, int frame, const F
 FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::VolumeFrame& volume, int frame,
                                    const FeatureSettings& settings, const RunContext& ctx) {
   settings.validate();
+  if (settings.renderScale < 1.0) {
+    // Compute at the reduced size, then resize every channel to the output size.
+    const scene::Camera full = featureCamera(scene, frame, settings);
+    FeatureSettings low = settings;
+    low.renderScale = 1.0;
+    low.width = std::max(8, int(std::lround(full.width * settings.renderScale)));
+    low.height = std::max(8, int(std::lround(full.height * settings.renderScale)));
+    FrameFeatures f = computeFrameFeatures(scene, volume, frame, low, ctx);
+    const auto t0 = Clock::now();
+    const int lw = f.width, lh = f.height, W = full.width, H = full.height;
+    for (auto& [name, values] : f.channels) {
+      if (name == "object_id") {
+        std::vector<float> nearest(std::size_t(W) * H);
+        for (int y = 0; y < H; ++y)
+          for (int x = 0; x < W; ++x)
+            nearest[std::size_t(y) * W + x] =
+                values[std::size_t(std::min(lh - 1, y * lh / H)) * lw + std::size_t(std::min(lw - 1, x * lw / W))];
+        values = std::move(nearest);
+        continue;
+      }
+      values = resizeBilinear(values, lw, lh, W, H);
+      if (name == "mask")
+        for (float& v : values) v = v >= 0.5f ? 1.0f : 0.0f;
+      if (name == "intensity_l_gradient")  // per pixel of the output
+        for (float& v : values) v *= float(double(lw) / W);
+    }
+    f.width = W;
+    f.height = H;
+    f.timings.screen += secondsSince(t0);
+    f.timings.total += secondsSince(t0);
+    return f;
+  }
   const auto start = Clock::now();
   FrameFeatures out;
   out.frame = frame;

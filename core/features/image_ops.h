@@ -39,6 +39,11 @@ struct VectorField {
 /// images exact everywhere, border included. An axis of length 1 has zero derivative.
 VectorField bsplineGradient(const std::vector<float>& image, int width, int height, const RunContext& ctx);
 
+/// Bilinear resize of one channel with OpenCV INTER_LINEAR semantics: destination pixel d reads
+/// the source at (d + ½)·src/dst − ½, clamped to the image (row-major, any sizes ≥ 1).
+std::vector<float> resizeBilinear(const std::vector<float>& src, int srcWidth, int srcHeight, int dstWidth,
+                                  int dstHeight);
+
 /// |v| per pixel.
 std::vector<float> vectorNorm(const VectorField& v);
 

@@ -27,6 +27,7 @@ const std::vector<SettingsField<FeatureSettings>>& featureSettingsFields() {
       {"silhouette_thresholds", &S::silhouetteThresholds},
       {"silhouette_context", &S::silhouetteContext},
       {"silhouette_context_pitch", &S::silhouetteContextPitch},
+      {"render_scale", &S::renderScale},
   };
   return fields;
 }

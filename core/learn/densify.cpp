@@ -8,6 +8,7 @@
 #include <Eigen/Dense>
 #include <glm/glm.hpp>
 
+#include "features/image_ops.h"
 #include "util/error.h"
 #include "util/hash.h"
 #include "util/parallel.h"
@@ -126,28 +127,7 @@ bool resampleStroke(const StrokeAnnotation& stroke, StrokeSamples& out, std::str
 }
 
 std::vector<float> resizeLinear(const std::vector<float>& src, int sw, int sh, int dw, int dh) {
-  std::vector<float> out(std::size_t(dw) * dh);
-  auto axis = [](int d, int s, int n, int& i0, int& i1, double& f) {
-    double x = (d + 0.5) * double(s) / double(n) - 0.5;
-    x = std::clamp(x, 0.0, double(s - 1));
-    i0 = int(x);
-    i1 = std::min(i0 + 1, s - 1);
-    f = x - i0;
-  };
-  for (int y = 0; y < dh; ++y) {
-    int y0, y1;
-    double fy;
-    axis(y, sh, dh, y0, y1, fy);
-    for (int x = 0; x < dw; ++x) {
-      int x0, x1;
-      double fx;
-      axis(x, sw, dw, x0, x1, fx);
-      auto v = [&](int i, int j) { return double(src[std::size_t(j) * sw + i]); };
-      out[std::size_t(y) * dw + x] =
-          float((v(x0, y0) * (1 - fx) + v(x1, y0) * fx) * (1 - fy) + (v(x0, y1) * (1 - fx) + v(x1, y1) * fx) * fy);
-    }
-  }
-  return out;
+  return features::resizeBilinear(src, sw, sh, dw, dh);
 }
 
 DenseAnnotation densifyAnnotations(const std::vector<StrokeAnnotation>& strokes, int W, int H,

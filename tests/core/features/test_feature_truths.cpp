@@ -234,3 +234,31 @@ TEST_CASE("features: apparent temperature of a medium filling its lattice stays 
   CHECK(hi <= 500.0f + 1e-3f);
   CHECK(hi > 400.0f);  // the medium is seen
 }
+
+TEST_CASE("features: a reduced render scale gives full-size channels close to the full render") {
+  const scene::Scene s = ballScene(5.0, "smooth", 96);
+  FeatureSettings full = features::presetSettings("draft");
+  full.width = 96;
+  FeatureSettings half = full;
+  half.renderScale = 0.5;
+  const features::FrameFeatures a = computeFrameFeatures(s, 1, full, testContext());
+  const features::FrameFeatures b = computeFrameFeatures(s, 1, half, testContext());
+  requireFinite(b);
+  REQUIRE(b.width == 96);
+  REQUIRE(b.height == 96);
+  REQUIRE(b.channels.size() == a.channels.size());
+  for (float m : b.channel("mask")) REQUIRE((m == 0.0f || m == 1.0f));
+  for (const char* name : {"intensity_r", "transmittance", "apparent_normal_x", "intensity_l_gradient"}) {
+    const auto& x = a.channel(name);
+    const auto& y = b.channel(name);
+    double num = 0.0, den = 0.0;
+    for (std::size_t i = 0; i < x.size(); ++i)
+      if (a.channel("mask")[i] > 0.5f) {
+        num += (double(x[i]) - y[i]) * (double(x[i]) - y[i]);
+        den += double(x[i]) * x[i];
+      }
+    const double rel = std::sqrt(num / std::max(den, 1e-30));
+    INFO(std::string(name) << ": relative L2 of the half-scale render " << rel);
+    CHECK(rel < (std::string(name) == "intensity_l_gradient" ? 0.25 : 0.05));
+  }
+}
