@@ -215,6 +215,7 @@ std::vector<float> gaussianFilter(const std::vector<float>& field, const glm::iv
     sum += w[std::size_t(d + radius)];
   }
   for (double& x : w) x /= sum;
+  std::vector<float> wf(w.begin(), w.end());
   std::vector<float> b(a.size());
   const std::size_t stride[3] = {1, std::size_t(dims.x), std::size_t(dims.x) * std::size_t(dims.y)};
   for (int axis = 0; axis < 3; ++axis) {
@@ -224,13 +225,19 @@ std::vector<float> gaussianFilter(const std::vector<float>& field, const glm::iv
     parallelFor(
         ctx, 0, lines,
         [&](std::int64_t line) {
+          // The line, reflected at both ends, in a contiguous buffer: a branch-free,
+          // vectorisable convolution (float sums of ≤ 2·4σ + 1 terms).
+          thread_local std::vector<float> padded;
+          padded.resize(std::size_t(len + 2 * radius));
           const int iu = int(line % dims[u]), iv = int(line / dims[u]);
           const std::size_t base = std::size_t(iu) * stride[u] + std::size_t(iv) * stride[v];
+          for (int i = -radius; i < len + radius; ++i)
+            padded[std::size_t(i + radius)] = a[base + std::size_t(reflectIndex(i, len)) * stride[axis]];
           for (int i = 0; i < len; ++i) {
-            double s = 0.0;
-            for (int d = -radius; d <= radius; ++d)
-              s += w[std::size_t(d + radius)] * a[base + std::size_t(reflectIndex(i + d, len)) * stride[axis]];
-            b[base + std::size_t(i) * stride[axis]] = float(s);
+            const float* p = padded.data() + i;
+            float s = 0.0f;
+            for (int d = 0; d <= 2 * radius; ++d) s += wf[std::size_t(d)] * p[d];
+            b[base + std::size_t(i) * stride[axis]] = s;
           }
         },
         64);

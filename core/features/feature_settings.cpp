@@ -37,6 +37,7 @@ void FeatureSettings::validate() const {
   requireRange(curvatureFilterVoxels, 0.0, 32.0, false, "curvature_filter_voxels");
   requireRange(normalFilterVoxels, 0.0, 32.0, false, "normal_filter_voxels");
   requireRange(renderScale, 0.125, 1.0, false, "render_scale");
+  requireRange(cameraRaysPerVoxel, 0.0, 8.0, false, "camera_rays_per_voxel");
 }
 
 FeatureSettings presetSettings(std::string_view name) {
@@ -73,6 +74,7 @@ FeatureSettings presetSettings(std::string_view name) {
     s.terminationTransmittance = 1e-6;
     s.curvatureFilterVoxels = 3.2;
     s.silhouetteThresholds = 128;
+    s.cameraRaysPerVoxel = 0.0;  // exact per-node marches
   } else {
     throw InputError(fmt::format("unknown feature quality '{}' (draft, standard, reference)", name),
                      {.key = "/features/quality"});

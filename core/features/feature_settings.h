@@ -70,6 +70,9 @@ struct FeatureSettings {
   /// (0.12 s vs 0.58 s); pitch 4 within 0.06 px.
   int silhouetteContextPitch = 2;
 
+  /// Camera optical depth at the nodes from a perspective grid of this many rays per voxel,
+  /// [0, 8] (default 2); 0 = one exact march per node (features/volume_fields.h).
+  double cameraRaysPerVoxel = 2.0;
   /// Pixel rays and the screen stages run at this fraction of the output size, [0.125, 1]
   /// (default 1); the channels are then resized bilinearly to the output size (the mask is
   /// re-thresholded at ½, object ids taken from the nearest pixel, per-pixel gradients rescaled).

@@ -301,7 +301,7 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
   if (!vol->empty()) {
     ctx.report(0.0, "camera optical depth");
     t = Clock::now();
-    nodes->cameraDepth = cameraOpticalDepth(*vol, camPos, settings.nodeStepVoxels, ctx);
+    nodes->cameraDepth = cameraOpticalDepth(*vol, camPos, settings.nodeStepVoxels, ctx, settings.cameraRaysPerVoxel);
     out.timings.cameraDepth = secondsSince(t);
     nodes->active = activeNodes(*vol);
 

@@ -28,6 +28,7 @@ const std::vector<SettingsField<FeatureSettings>>& featureSettingsFields() {
       {"silhouette_context", &S::silhouetteContext},
       {"silhouette_context_pitch", &S::silhouetteContextPitch},
       {"render_scale", &S::renderScale},
+      {"camera_rays_per_voxel", &S::cameraRaysPerVoxel},
   };
   return fields;
 }

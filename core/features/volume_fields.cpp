@@ -1,5 +1,7 @@
 #include "features/volume_fields.h"
 
+#include <atomic>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -10,6 +12,7 @@
 #include "features/march.h"
 #include "features/radiance.h"
 #include "util/error.h"
+#include "util/log.h"
 #include "util/parallel.h"
 
 namespace plume::features {
@@ -243,10 +246,124 @@ std::vector<glm::dvec3> fibonacciDirections(int n) {
   return dirs;
 }
 
+namespace {
+
+/// Camera optical depth at the nodes from a perspective grid of rays (see cameraOpticalDepth).
+/// Returns false (and leaves tau alone) when the volume is not entirely in front of the camera
+/// within ±75° of the central direction, where the plane parametrisation degenerates.
+/// Nodes whose four rays' transmittances differ by more than this are marched exactly.
+constexpr double kRefineTransmittance = 0.02;
+
+bool frustumOpticalDepth(const PreparedVolume& vol, const glm::dvec3& cameraPos, double stepVoxels, double raysPerVoxel,
+                         std::vector<float>& tau, const RunContext& ctx) {
+  std::atomic<std::int64_t> refined{0};
+  const glm::dvec3 camIndex = glm::dvec3(vol.worldToIndex * glm::dvec4(cameraPos, 1.0));
+  // Central direction and frame, in world space.
+  const glm::dvec3 centre = vol.nodeWorld(vol.dims.x / 2, vol.dims.y / 2, vol.dims.z / 2);
+  const glm::dvec3 w = glm::normalize(centre - cameraPos);
+  const glm::dvec3 helper = std::abs(w.z) < 0.9 ? glm::dvec3(0, 0, 1) : glm::dvec3(1, 0, 0);
+  const glm::dvec3 a = glm::normalize(glm::cross(helper, w)), b = glm::cross(w, a);
+  double smin = 1e300, smax = -1e300, tmin = 1e300, tmax = -1e300, nearest = 1e300;
+  const double maxTan = std::tan(glm::radians(75.0));
+  for (int c = 0; c < 8; ++c) {
+    const glm::dvec3 corner((c & 1) ? vol.dims.x : -1.0, (c & 2) ? vol.dims.y : -1.0, (c & 4) ? vol.dims.z : -1.0);
+    const glm::dvec3 q = glm::dvec3(vol.indexToWorld * glm::dvec4(corner, 1.0)) - cameraPos;
+    const double qw = glm::dot(q, w);
+    if (!(qw > 0.0)) return false;
+    const double s = glm::dot(q, a) / qw, t = glm::dot(q, b) / qw;
+    if (std::abs(s) > maxTan || std::abs(t) > maxTan) return false;
+    smin = std::min(smin, s);
+    smax = std::max(smax, s);
+    tmin = std::min(tmin, t);
+    tmax = std::max(tmax, t);
+    nearest = std::min(nearest, glm::length(q));
+  }
+  // Ray pitch: raysPerVoxel rays per voxel at the distance of the volume's nearest corner, so
+  // every node has rays at least that dense around it.
+  const double voxel = glm::length(glm::dvec3(vol.indexToWorld * glm::dvec4(1, 0, 0, 0)));
+  const double pitch = voxel / (raysPerVoxel * std::max(nearest, voxel));
+  const int ns = int(std::ceil((smax - smin) / pitch)) + 2, nt = int(std::ceil((tmax - tmin) / pitch)) + 2;
+  if (double(ns) * nt > 64.0 * 1024 * 1024) return false;
+  // March every ray once, recording (distance, τ) at step ends (and at the start of each run
+  // of steps after a skipped empty region), so τ along the ray is piecewise linear and exact at
+  // the recorded points.
+  std::vector<std::vector<float>> rays(std::size_t(ns) * nt);
+  parallelFor(ctx, 0, std::int64_t(nt), [&](std::int64_t j) {
+    for (int i = 0; i < ns; ++i) {
+      const double s = smin + (i - 0.5) * pitch, t = tmin + (double(j) - 0.5) * pitch;
+      const glm::dvec3 dirWorld = glm::normalize(a * s + b * t + w);
+      const glm::dvec3 dirIndex = glm::dvec3(vol.worldToIndex * glm::dvec4(dirWorld, 0.0));
+      IndexRay r{camIndex, dirIndex};
+      double t0, t1;
+      if (!vol.clip(r, 0.0, 1e300, &t0, &t1)) continue;
+      std::vector<float>& out = rays[std::size_t(j) * ns + i];
+      double tauSum = 0.0, last = -1.0;
+      marchSteps(vol, vol.macroSigma, r, t0, t1, PreparedVolume::stepLength(r, stepVoxels),
+                 [&](double s0, double s1, const glm::dvec3& p) {
+                   if (s0 != last) {
+                     out.push_back(float(s0));
+                     out.push_back(float(tauSum));
+                   }
+                   tauSum += double(vol.sampleSigma(p)) * (s1 - s0);
+                   out.push_back(float(s1));
+                   out.push_back(float(tauSum));
+                   last = s1;
+                   return true;
+                 });
+    }
+  });
+  auto along = [&](int i, int j, double dist) -> double {
+    const std::vector<float>& v = rays[std::size_t(j) * ns + i];
+    const std::size_t n = v.size() / 2;
+    if (n == 0 || dist <= v[0]) return 0.0;
+    if (dist >= v[2 * (n - 1)]) return v[2 * (n - 1) + 1];
+    std::size_t lo = 0, hi = n - 1;  // v[2lo] ≤ dist < v[2hi]
+    while (hi - lo > 1) {
+      const std::size_t mid = (lo + hi) / 2;
+      (v[2 * mid] <= dist ? lo : hi) = mid;
+    }
+    const double d0 = v[2 * lo], d1 = v[2 * hi];
+    const double f = d1 > d0 ? (dist - d0) / (d1 - d0) : 0.0;
+    return v[2 * lo + 1] + f * (v[2 * hi + 1] - v[2 * lo + 1]);
+  };
+  parallelFor(ctx, 0, std::int64_t(vol.dims.z) * vol.dims.y, [&](std::int64_t row) {
+    const int k = int(row / vol.dims.y), j = int(row % vol.dims.y);
+    for (int i = 0; i < vol.dims.x; ++i) {
+      const glm::dvec3 q = vol.nodeWorld(i, j, k) - cameraPos;
+      const double qw = glm::dot(q, w);
+      const double fs = (glm::dot(q, a) / qw - smin) / pitch + 0.5, ft = (glm::dot(q, b) / qw - tmin) / pitch + 0.5;
+      const int i0 = std::clamp(int(std::floor(fs)), 0, ns - 2), j0 = std::clamp(int(std::floor(ft)), 0, nt - 2);
+      const double u = std::clamp(fs - i0, 0.0, 1.0), v = std::clamp(ft - j0, 0.0, 1.0);
+      const double dist = glm::length(q);
+      const double t00 = along(i0, j0, dist), t10 = along(i0 + 1, j0, dist);
+      const double t01 = along(i0, j0 + 1, dist), t11 = along(i0 + 1, j0 + 1, dist);
+      const double lo = std::min({t00, t10, t01, t11}), hi = std::max({t00, t10, t01, t11});
+      double value = (1 - v) * ((1 - u) * t00 + u * t10) + v * ((1 - u) * t01 + u * t11);
+      // Where the surrounding rays see visibly different transmittance (silhouettes of the
+      // medium, its support's edges) the blend is not trusted: march this node exactly.
+      if (std::exp(-lo) - std::exp(-hi) > kRefineTransmittance) {
+        IndexRay r{camIndex, (glm::dvec3(i, j, k) - camIndex) / dist};
+        double t0, t1;
+        value = vol.clip(r, 0.0, dist, &t0, &t1)
+                    ? vol.opticalDepth(r, t0, t1, PreparedVolume::stepLength(r, stepVoxels))
+                    : 0.0;
+        refined.fetch_add(1, std::memory_order_relaxed);
+      }
+      tau[vol.index(i, j, k)] = float(value);
+    }
+  });
+  log::debug("camera optical depth: {}×{} rays, {} of {} nodes marched exactly", ns, nt, refined.load(),
+             vol.nodeCount());
+  return true;
+}
+
+}  // namespace
+
 std::vector<float> cameraOpticalDepth(const PreparedVolume& vol, const glm::dvec3& cameraPos, double stepVoxels,
-                                      const RunContext& ctx) {
+                                      const RunContext& ctx, double raysPerVoxel) {
   std::vector<float> tau(std::size_t(vol.nodeCount()), 0.0f);
   if (vol.maxSigma <= 0.0) return tau;
+  if (raysPerVoxel > 0.0 && frustumOpticalDepth(vol, cameraPos, stepVoxels, raysPerVoxel, tau, ctx)) return tau;
   const glm::dvec3 camIndex = glm::dvec3(vol.worldToIndex * glm::dvec4(cameraPos, 1.0));
   parallelFor(ctx, 0, std::int64_t(vol.dims.z) * vol.dims.y, [&](std::int64_t row) {
     int k = int(row / vol.dims.y), j = int(row % vol.dims.y);

@@ -103,9 +103,16 @@ struct NodeFields {
 /// Indices of the nodes with σ > 0 somewhere in their 3×3×3 neighbourhood, ascending.
 std::vector<std::uint32_t> activeNodes(const PreparedVolume& vol);
 
-/// Camera optical depth τ(c, x_n) at every node, by marching from the camera position.
+/// Camera optical depth τ(c, x_n) at every node. raysPerVoxel ≤ 0: one march from the camera
+/// position to each node (exact up to the midpoint rule). raysPerVoxel > 0: a perspective grid
+/// of rays from the camera over the volume's screen footprint, raysPerVoxel rays per voxel at
+/// the nearest corner's distance (every node has rays at least that dense around it), each
+/// marched once recording τ along its length; a node takes the bilinear blend of its four
+/// surrounding rays at its distance. Cost: rays × depth instead of nodes × depth (≈10× less at
+/// 128³); bench_features measures the error. Falls back to the exact marches when the volume is
+/// not entirely in front of the camera within ±75° of its centre direction.
 std::vector<float> cameraOpticalDepth(const PreparedVolume& vol, const glm::dvec3& cameraPos, double stepVoxels,
-                                      const RunContext& ctx);
+                                      const RunContext& ctx, double raysPerVoxel = 0.0);
 /// Optical depth from each active node toward a light: to the position of a point light, to
 /// the support's exit along −direction for a directional light.
 std::vector<float> lightOpticalDepth(const PreparedVolume& vol, const std::vector<std::uint32_t>& active,
@@ -128,7 +135,10 @@ std::vector<float> ambientVisibility(const PreparedVolume& vol, const std::vecto
 /// (intern/cycles/kernel/integrator/intersect_closest.h) marks it
 /// PATH_RAY_TERMINATE_IN_NEXT_VOLUME instead of ending it ("TODO: only do this for emissive
 /// volumes"), so the path scattered once by the medium still gathers emission along its next
-/// volume segment. The sun and world are not gathered there (the path then ends as missed).
+/// volume segment: volume_integrate (intern/cycles/kernel/integrator/shade_volume.h) integrates
+/// emission and absorption there, then returns VOLUME_PATH_MISSED before any direct light, so
+/// the sun and world are not gathered a second time. On small_fire this term closes the gap to
+/// Cycles with nothing fitted (the flame was 0.73× Cycles' without it; test_cycles_comparison).
 std::vector<glm::vec3> scatteredEmission(const PreparedVolume& vol, const std::vector<std::uint32_t>& active,
                                          const scene::Medium& medium, const glm::dvec3& cameraPos, int directions,
                                          double stepVoxels, const RunContext& ctx);

@@ -1,8 +1,11 @@
 /// The intensity feature against Cycles: the shared Mantaflow scenes' renders (volume bounces
-/// 0: single scattering of the sun and the shadowed uniform world, plus blackbody emission in
-/// small_fire) at the camera's 256×256. Plume's intensity plus background × transmittance is
+/// 0: single scattering of the sun and the shadowed uniform world, plus in small_fire blackbody
+/// emission and that emission scattered once, which Cycles keeps at volume bounces 0) at the
+/// camera's 256×256. Plume's intensity plus background × transmittance is
 /// compared with the linear EXR by relative RMSE over the pixels where either image exceeds 1%
-/// of its maximum. Skipped with a message when ../shared is absent.
+/// of its maximum, and Plume's time is printed beside Cycles' render time from scene.json. Skipped
+/// with a message when ../shared is absent. A truth test of the scattered-emission term on a
+/// synthetic ball always runs.
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -90,16 +93,16 @@ Comparison compareWithCycles(const std::filesystem::path& dir, const std::string
   json::Reader doc(raw, (dir / "scene.json").string());
   c.cyclesSeconds = doc.at("render").at("seconds_per_frame").at(std::to_string(frame)).number();
   std::printf(
-      "cycles comparison %s frame %d: relative RMSE %.4f over %zu pixels; Plume %.3f s (2 threads), "
-      "Cycles %.2f s\n",
-      name.c_str(), frame, c.rmse, used, c.seconds, c.cyclesSeconds);
+      "cycles comparison %s frame %d: relative RMSE %.4f over %zu pixels; Plume %.3f s (standard, 2 threads), "
+      "Cycles %.2f s (128 samples, scene.json): %.1fx\n",
+      name.c_str(), frame, c.rmse, used, c.seconds, c.cyclesSeconds, c.cyclesSeconds / c.seconds);
   return c;
 }
 
 }  // namespace
 
-// Bounds: relative RMSE met today (standard preset, 2 threads) plus margin. offset_plume 0.025 /
-// 0.029 (frames 12 / 24); small_fire 0.015 / 0.016 with the Cycles-compatible blackbody mode,
+// Bounds: relative RMSE met today (standard preset, 2 threads) plus margin. offset_plume 0.018 /
+// 0.025 (frames 12 / 24); small_fire 0.014 / 0.015 with the Cycles-compatible blackbody mode,
 // which includes the emission scattered once by the smoke (volume_fields.h scatteredEmission;
 // without it 0.24 / 0.22, Plume's flame at 0.73× Cycles'). The residual is Cycles' 128-sample
 // noise and the scattering error seen on offset_plume.

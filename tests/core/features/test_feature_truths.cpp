@@ -60,7 +60,19 @@ TEST_CASE("features: constant slab transmittance is exp(-sigma L)") {
   FeatureSettings set;
   set.width = 9;
   set.supersamples = 1;
+  set.cameraRaysPerVoxel = 0.0;  // exact per-node marches
   features::FrameFeatures out = computeFrameFeatures(s, 1, set, testContext());
+  // The perspective ray grid (the presets' default) agrees in transmittance to the refinement
+  // threshold (0.02) even on this worst case, a uniform medium with hard support edges.
+  FeatureSettings grid = set;
+  grid.cameraRaysPerVoxel = 2.0;
+  const features::FrameFeatures approx = computeFrameFeatures(s, 1, grid, testContext());
+  double worst = 0.0;
+  for (std::size_t n = 0; n < out.nodes->cameraDepth.size(); ++n)
+    worst = std::max(worst, std::abs(std::exp(-double(out.nodes->cameraDepth[n])) -
+                                     std::exp(-double(approx.nodes->cameraDepth[n]))));
+  INFO("ray grid vs exact camera transmittance at the nodes, max |ΔT| = " << worst);
+  CHECK(worst < 0.02);
   CHECK(out.width == 9);
   CHECK(out.height == 9);
   CHECK(out.at("transmittance", 4, 4) == doctest::Approx(std::exp(-0.7)).epsilon(1e-5));
