@@ -253,7 +253,7 @@ int cmdSelect(const Globals& g, const std::string& spec, const plume::learn::Sel
   if (!plot.empty()) summary["plot"] = plot;
   auto list = [](const std::vector<int>& v) {
     std::string s;
-    for (int f : v) s += (s.empty() ? "" : ", ") + std::to_string(f);
+    for (int f : v) s += fmt::format("{}{}", s.empty() ? "" : ", ", f);
     return s;
   };
   std::string text = fmt::format("exemplar frames of {}: {}\n", spec, list(r.exemplars));
@@ -262,7 +262,7 @@ int cmdSelect(const Globals& g, const std::string& spec, const plume::learn::Sel
                       r.candidates.size(), settings.frameStep, r.dims, r.samples, settings.lambdaDivisor, r.lambda);
   for (std::size_t i = 0; i < r.steps.size(); ++i)
     text += fmt::format("  step {}: frame {:>5}  E = {:.6g}{}\n", i + 1, r.steps[i].frame, r.steps[i].criterion,
-                        r.steps[i].accepted ? "" : "  (rejected: " + r.stopReason + ")");
+                        r.steps[i].accepted ? std::string() : fmt::format("  (rejected: {})", r.stopReason));
   for (const std::string& s : r.skipped) text += fmt::format("  skipped {}\n", s);
   text += fmt::format("  features {:.1f} s, GMM fits {:.1f} s, densities {:.1f} s, search {:.2f} s\n", featureSeconds,
                       r.fitSeconds, r.densitySeconds, r.searchSeconds);

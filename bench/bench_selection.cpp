@@ -1,8 +1,10 @@
 /// Benchmark of automatic exemplar-frame selection (paper §6, core/learn/exemplar_selection.h).
 ///
 /// A 120-frame shot with every 6th frame a candidate (20 frames) at 128 × 128: the features are
-/// computed first (timed separately, not part of the selection time), then the selection runs
-/// with the default EM settings (tolerance 1e-3, at most 100 iterations) and with a tight EM
+/// computed first (timed separately, not part of the selection time), once keeping the pixels in
+/// the feature mask (the default) and once keeping every pixel (the released code, 327,680
+/// samples), then each selection runs with the default EM settings (tolerance 1e-3, at most
+/// 100 iterations), a mid EM (1e-4, at most 300) and a tight EM
 /// (tolerance 1e-6, at most 1000 iterations). The table gives the time of each phase (GMM fits,
 /// ln q_f over Φ_all, greedy search), the EM iterations, the chosen frames, and whether the
 /// default run selects the same frames as the tight one. Target: ≤ 10 s on 2 cores.
@@ -42,7 +44,7 @@ double gaussian(Rng& rng) {
 SelectionData syntheticData() {
   SelectionData data;
   const int d = 15, n = 16384;
-  for (int j = 0; j < d; ++j) data.features.push_back("f" + std::to_string(j));
+  for (int j = 0; j < d; ++j) data.features.push_back(fmt::format("f{}", j));
   for (int i = 0; i < 20; ++i) {
     SelectionFrame f;
     f.frame = 6 * (i + 1);
@@ -63,7 +65,7 @@ SelectionData syntheticData() {
 
 std::string framesText(const std::vector<int>& frames) {
   std::string s;
-  for (int f : frames) s += (s.empty() ? "" : ",") + std::to_string(f);
+  for (int f : frames) s += fmt::format("{}{}", s.empty() ? "" : ",", f);
   return s.empty() ? "-" : s;
 }
 
@@ -75,10 +77,14 @@ int main(int argc, char** argv) {
   int threads = 2, resolution = 128;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--scene" && i + 1 < argc) spec = argv[++i];
-    else if (a == "--synthetic") synthetic = true;
-    else if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
-    else if (a == "--resolution" && i + 1 < argc) resolution = std::atoi(argv[++i]);
+    if (a == "--scene" && i + 1 < argc)
+      spec = argv[++i];
+    else if (a == "--synthetic")
+      synthetic = true;
+    else if (a == "--threads" && i + 1 < argc)
+      threads = std::atoi(argv[++i]);
+    else if (a == "--resolution" && i + 1 < argc)
+      resolution = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr, "usage: bench_selection [--scene SPEC] [--synthetic] [--threads N] [--resolution N]\n");
       return 2;
@@ -89,64 +95,89 @@ int main(int argc, char** argv) {
     ctx.threads = threads;
     SelectionSettings base;
     base.resolution = resolution;
-    SelectionData data;
-    double featureSeconds = 0.0;
-    auto t0 = std::chrono::steady_clock::now();
+    // Two sample sets: the feature mask (Plume's default) and every pixel (the released code).
+    struct Dataset {
+      std::string name;
+      SelectionData data;
+      double featureSeconds = 0.0;
+    };
+    std::vector<Dataset> sets;
     if (synthetic) {
-      data = syntheticData();
-      spec = "synthetic";
+      auto t0 = std::chrono::steady_clock::now();
+      sets.push_back({"synthetic", syntheticData(), 0.0});
+      sets.back().featureSeconds = seconds(t0);
     } else {
       scene::Scene scene = scene::openScene(spec, ctx);
-      data = computeSelectionData(scene, base, ctx);
+      for (bool masked : {true, false}) {
+        SelectionSettings s = base;
+        s.maskedPixelsOnly = masked;
+        auto t0 = std::chrono::steady_clock::now();
+        SelectionData data = computeSelectionData(scene, s, ctx);
+        sets.push_back({masked ? "mask pixels" : "all pixels", std::move(data), seconds(t0)});
+      }
     }
-    featureSeconds = seconds(t0);
-    std::int64_t n = 0;
-    for (const auto& f : data.frames) n += f.samples.rows();
-    std::printf("exemplar selection: %s, %zu candidate frames, %d features, %lld samples (|Φ_all|), %d threads\n",
-                spec.c_str(), data.frames.size(), int(data.features.size()), (long long)n, threads);
-    std::printf("feature computation (not part of the selection time): %.2f s\n\n", featureSeconds);
+    std::printf("exemplar selection: %s at %d px, %d threads\n", spec.c_str(), resolution, threads);
+    for (const Dataset& set : sets) {
+      std::int64_t n = 0;
+      for (const auto& f : set.data.frames) n += f.samples.rows();
+      std::printf(
+          "  %-12s %zu candidate frames, %d features, %lld samples (|Φ_all|); features %.2f s (not timed "
+          "below)\n",
+          set.name.c_str(), set.data.frames.size(), int(set.data.features.size()), (long long)n, set.featureSeconds);
+    }
+    std::printf("\n");
 
-    struct Row {
-      const char* name;
-      SelectionSettings settings;
-      SelectionResult result;
-      double total = 0.0;
-    };
-    std::vector<Row> rows;
-    rows.push_back({"default EM (tol 1e-3, ≤100 it)", base, {}, 0.0});
+    SelectionSettings mid = base;
+    mid.emTolerance = 1e-4;
+    mid.emMaxIterations = 300;
     SelectionSettings tight = base;
     tight.emTolerance = 1e-6;
     tight.emMaxIterations = 1000;
-    rows.push_back({"tight EM (tol 1e-6, ≤1000 it)", tight, {}, 0.0});
-    for (Row& r : rows) {
-      auto t = std::chrono::steady_clock::now();
-      r.result = selectExemplars(data, r.settings, ctx);
-      r.total = seconds(t);
-    }
-    std::printf("| run | fit s | density s | search s | total s | EM it mean / max | converged | exemplars | "
-                "validation | E per step |\n|---|---|---|---|---|---|---|---|---|---|\n");
-    for (const Row& r : rows) {
-      double itSum = 0.0;
-      int itMax = 0, conv = 0;
-      for (const auto& f : r.result.fits) {
-        itSum += f.iterations;
-        itMax = std::max(itMax, f.iterations);
-        conv += f.converged;
+    std::printf(
+        "| samples | EM | fit s | density s | search s | selection s | EM it mean / max | converged | "
+        "exemplars | validation | E per step (runner-up: frame, E gap) "
+        "|\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+    std::vector<std::string> verdicts;
+    for (const Dataset& set : sets) {
+      SelectionResult results[3];
+      double totals[3];
+      const SelectionSettings* settings[3] = {&base, &mid, &tight};
+      const char* names[3] = {"default (tol 1e-3, ≤100 it)", "mid (tol 1e-4, ≤300 it)", "tight (tol 1e-6, ≤1000 it)"};
+      for (int r = 0; r < 3; ++r) {
+        auto t = std::chrono::steady_clock::now();
+        results[r] = selectExemplars(set.data, *settings[r], ctx);
+        totals[r] = seconds(t);
+        const SelectionResult& res = results[r];
+        double itSum = 0.0;
+        int itMax = 0, conv = 0;
+        for (const auto& f : res.fits) {
+          itSum += f.iterations;
+          itMax = std::max(itMax, f.iterations);
+          conv += f.converged;
+        }
+        std::string es;
+        for (const auto& st : res.steps) {
+          es += fmt::format("{}{:.6g}", es.empty() ? "" : "; ", st.criterion);
+          if (st.runnerUp)
+            es += fmt::format(" (runner-up {} +{:.3g})", *st.runnerUp, st.runnerUpCriterion - st.criterion);
+        }
+        std::printf("| %s | %s | %.2f | %.2f | %.3f | %.2f | %.1f / %d | %d/%zu | %s | %s | %s |\n", set.name.c_str(),
+                    names[r], res.fitSeconds, res.densitySeconds, res.searchSeconds, totals[r],
+                    itSum / double(std::max<std::size_t>(1, res.fits.size())), itMax, conv, res.fits.size(),
+                    framesText(res.exemplars).c_str(),
+                    res.validationFrame ? std::to_string(*res.validationFrame).c_str() : "-", es.c_str());
+        std::fflush(stdout);
       }
-      std::string es;
-      for (const auto& s : r.result.steps) es += (es.empty() ? "" : " ") + fmt::format("{:.6g}", s.criterion);
-      std::printf("| %s | %.2f | %.2f | %.3f | %.2f | %.1f / %d | %d/%zu | %s | %s | %s |\n", r.name,
-                  r.result.fitSeconds, r.result.densitySeconds, r.result.searchSeconds, r.total,
-                  itSum / std::max<std::size_t>(1, r.result.fits.size()), itMax, conv, r.result.fits.size(),
-                  framesText(r.result.exemplars).c_str(),
-                  r.result.validationFrame ? std::to_string(*r.result.validationFrame).c_str() : "-", es.c_str());
+      verdicts.push_back(fmt::format(
+          "{}: selection {:.2f} s with the default EM (target ≤ 10 s: {}); same exemplars as tight EM: {} (mid EM: "
+          "{}); same validation frame: {}",
+          set.name, totals[0], totals[0] <= 10.0 ? "met" : "NOT met",
+          results[0].exemplars == results[2].exemplars ? "yes" : "NO",
+          results[1].exemplars == results[2].exemplars ? "yes" : "no",
+          results[0].validationFrame == results[2].validationFrame ? "yes" : "no"));
     }
-    bool same = rows[0].result.exemplars == rows[1].result.exemplars;
-    bool sameValidation = rows[0].result.validationFrame == rows[1].result.validationFrame;
-    std::printf("\nselection time (default EM): %.2f s (target ≤ 10 s on 2 cores: %s)\n", rows[0].total,
-                rows[0].total <= 10.0 ? "met" : "NOT met");
-    std::printf("same exemplars as the tight-EM run: %s; same validation frame: %s\n", same ? "yes" : "NO",
-                sameValidation ? "yes" : "no");
+    std::printf("\n");
+    for (const std::string& v : verdicts) std::printf("%s\n", v.c_str());
     return 0;
   } catch (const Error& e) {
     std::fprintf(stderr, "bench_selection: %s\n", e.what());

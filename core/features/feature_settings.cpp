@@ -58,6 +58,9 @@ FeatureSettings presetSettings(std::string_view name) {
     s.terminationTransmittance = 0.01;
     s.curvatureFilterVoxels = 3.2;
     s.silhouetteThresholds = 8;
+    // Pixels and screen stages at half the output size: 1.1 % intensity error at 64³ and 1.9 %
+    // at 128³ against reference (bench_features), a third of the CPU time of full size at 64³.
+    s.renderScale = 0.5;
   } else if (name == "standard") {
     s.stepVoxels = 0.5;
     s.nodeStepVoxels = 0.5;

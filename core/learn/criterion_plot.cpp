@@ -99,7 +99,9 @@ class Canvas {
   Image img_;
 };
 
-std::string formatValue(double v) { return v == 0.0 ? std::string("0") : fmt::format("{:.4g}", v); }
+std::string formatValue(double v) {
+  return v == 0.0 ? std::string("0") : fmt::format("{:.4g}", v);
+}
 
 }  // namespace
 

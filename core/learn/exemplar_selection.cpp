@@ -27,9 +27,13 @@ double secondsSince(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
-double lambdaMax(int components, int dims) { return 0.5 * (components - 1) * dims * (dims + 3.0); }
+double lambdaMax(int components, int dims) {
+  return 0.5 * (components - 1) * dims * (dims + 3.0);
+}
 
-double paramsPerFrame(int components, int dims) { return components * (1.0 + dims + dims * (dims + 1) / 2.0); }
+double paramsPerFrame(int components, int dims) {
+  return components * (1.0 + dims + dims * (dims + 1) / 2.0);
+}
 
 [[noreturn]] void badSetting(const char* member, const std::string& why) {
   throw InputError(fmt::format("SelectionSettings.{} {}", member, why), {.key = member});
@@ -111,34 +115,52 @@ void from_json(const nlohmann::json& j, SelectionSettings& s) {
     try {
       member = j.at(key).get<std::decay_t<decltype(member)>>();
     } catch (const nlohmann::json::exception& e) {
-      throw InputError(fmt::format("selection settings: bad value for '{}' ({})", key, e.what()), {.key = "/" + key});
+      throw InputError(fmt::format("selection settings: bad value for '{}' ({})", key, e.what()),
+                       {.key = fmt::format("/{}", key)});
     }
   };
   for (const auto& [key, value] : j.items()) {
-    if (key == "features") get(key, s.features);
-    else if (key == "resolution") get(key, s.resolution);
-    else if (key == "featureQuality") get(key, s.featureQuality);
-    else if (key == "frameStep") get(key, s.frameStep);
-    else if (key == "maskedPixelsOnly") get(key, s.maskedPixelsOnly);
-    else if (key == "components") get(key, s.components);
-    else if (key == "lambdaDivisor") get(key, s.lambdaDivisor);
-    else if (key == "maxExemplars") get(key, s.maxExemplars);
-    else if (key == "densityFloor") get(key, s.densityFloor);
-    else if (key == "allowRepeats") get(key, s.allowRepeats);
-    else if (key == "emMaxIterations") get(key, s.emMaxIterations);
-    else if (key == "emTolerance") get(key, s.emTolerance);
-    else if (key == "emRegularization") get(key, s.emRegularization);
-    else throw InputError(fmt::format("selection settings: unknown key '{}'", key), {.key = "/" + key});
+    if (key == "features")
+      get(key, s.features);
+    else if (key == "resolution")
+      get(key, s.resolution);
+    else if (key == "featureQuality")
+      get(key, s.featureQuality);
+    else if (key == "frameStep")
+      get(key, s.frameStep);
+    else if (key == "maskedPixelsOnly")
+      get(key, s.maskedPixelsOnly);
+    else if (key == "components")
+      get(key, s.components);
+    else if (key == "lambdaDivisor")
+      get(key, s.lambdaDivisor);
+    else if (key == "maxExemplars")
+      get(key, s.maxExemplars);
+    else if (key == "densityFloor")
+      get(key, s.densityFloor);
+    else if (key == "allowRepeats")
+      get(key, s.allowRepeats);
+    else if (key == "emMaxIterations")
+      get(key, s.emMaxIterations);
+    else if (key == "emTolerance")
+      get(key, s.emTolerance);
+    else if (key == "emRegularization")
+      get(key, s.emRegularization);
+    else
+      throw InputError(fmt::format("selection settings: unknown key '{}'", key), {.key = fmt::format("/{}", key)});
   }
 }
 
 void to_json(nlohmann::json& j, const SelectionResult& r) {
   nlohmann::json steps = nlohmann::json::array();
   for (const SelectionStep& s : r.steps)
-    steps.push_back({{"set_size", int(&s - r.steps.data()) + 1},
-                     {"frame", s.frame},
-                     {"criterion", s.criterion},
-                     {"accepted", s.accepted}});
+    steps.push_back(
+        {{"set_size", int(&s - r.steps.data()) + 1},
+         {"frame", s.frame},
+         {"criterion", s.criterion},
+         {"accepted", s.accepted},
+         {"runner_up", s.runnerUp ? nlohmann::json{{"frame", *s.runnerUp}, {"criterion", s.runnerUpCriterion}}
+                                  : nlohmann::json(nullptr)}});
   nlohmann::json fits = nlohmann::json::array();
   for (const FrameFitInfo& f : r.fits)
     fits.push_back({{"frame", f.frame},
@@ -193,9 +215,9 @@ SelectionResult selectExemplars(const SelectionData& data, const SelectionSettin
   std::vector<std::int64_t> offsets;
   for (const SelectionFrame& f : data.frames) {
     if (f.samples.rows() > 0 && f.samples.cols() != d)
-      throw InputError(fmt::format("exemplar selection: frame {} has {} features, expected {}", f.frame,
-                                   f.samples.cols(), d),
-                       {.frame = f.frame});
+      throw InputError(
+          fmt::format("exemplar selection: frame {} has {} features, expected {}", f.frame, f.samples.cols(), d),
+          {.frame = f.frame});
     for (Eigen::Index i = 0; i < f.samples.rows(); ++i)
       for (int j = 0; j < d; ++j)
         if (!std::isfinite(f.samples(i, j)))
@@ -310,25 +332,37 @@ SelectionResult selectExemplars(const SelectionData& data, const SelectionSettin
     for (int c = 0; c < C; ++c) {
       if (used[std::size_t(c)] && !settings.allowRepeats) continue;
       if (std::isnan(score[std::size_t(c)]))
-        throw InternalError(fmt::format("exemplar selection: criterion of frame {} is NaN", result.candidates[std::size_t(c)]));
+        throw InternalError(
+            fmt::format("exemplar selection: criterion of frame {} is NaN", result.candidates[std::size_t(c)]));
       if (best < 0 || score[std::size_t(c)] < score[std::size_t(best)]) best = c;
     }
     if (best < 0) break;
+    int second = -1;
+    for (int c = 0; c < C; ++c) {
+      if (c == best || (used[std::size_t(c)] && !settings.allowRepeats)) continue;
+      if (second < 0 || score[std::size_t(c)] < score[std::size_t(second)]) second = c;
+    }
     const int frame = result.candidates[std::size_t(best)];
     const double e = score[std::size_t(best)];
+    SelectionStep rec{.frame = frame, .criterion = e};
+    if (second >= 0) {
+      rec.runnerUp = result.candidates[std::size_t(second)];
+      rec.runnerUpCriterion = score[std::size_t(second)];
+    }
     if (e > previous) {
-      result.steps.push_back({.frame = frame, .criterion = e, .accepted = false});
+      result.steps.push_back(rec);
       result.validationFrame = frame;
       result.stopReason = "criterion increased";
       break;
     }
     if (step == maxSteps) {
-      result.steps.push_back({.frame = frame, .criterion = e, .accepted = false});
+      result.steps.push_back(rec);
       result.validationFrame = frame;
       result.stopReason = "maximum reached";
       break;
     }
-    result.steps.push_back({.frame = frame, .criterion = e, .accepted = true});
+    rec.accepted = true;
+    result.steps.push_back(rec);
     result.exemplars.push_back(frame);
     used[std::size_t(best)] = 1;
     previous = e;

@@ -101,9 +101,11 @@ struct SelectionData {
 
 /// One greedy step.
 struct SelectionStep {
-  int frame = 0;             ///< best candidate of the step
-  double criterion = 0.0;    ///< E after adding it
-  bool accepted = false;     ///< true: it became an exemplar; false: the rejected (validation) step
+  int frame = 0;                   ///< best candidate of the step
+  double criterion = 0.0;          ///< E after adding it
+  bool accepted = false;           ///< true: it became an exemplar; false: the rejected (validation) step
+  std::optional<int> runnerUp;     ///< second-best candidate of the step (how decisive it was)
+  double runnerUpCriterion = 0.0;  ///< E with the runner-up instead
 };
 
 /// Diagnostics of a frame's GMM fit.
@@ -124,11 +126,11 @@ struct SelectionResult {
   std::vector<std::string> skipped;    ///< frames that were not candidates, and why
   std::vector<std::string> notes;      ///< from SelectionData::notes
   std::vector<std::string> features;
-  int dims = 0;                 ///< d
-  int components = 0;           ///< K
-  std::int64_t samples = 0;     ///< n = |Φ_all|
-  double lambdaMax = 0.0;       ///< λ_M
-  double lambda = 0.0;          ///< λ
+  int dims = 0;              ///< d
+  int components = 0;        ///< K
+  std::int64_t samples = 0;  ///< n = |Φ_all|
+  double lambdaMax = 0.0;    ///< λ_M
+  double lambda = 0.0;       ///< λ
   std::vector<FrameFitInfo> fits;
   double fitSeconds = 0.0;      ///< GMM fits
   double densitySeconds = 0.0;  ///< ln q_f over Φ_all

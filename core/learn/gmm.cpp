@@ -150,8 +150,7 @@ struct FloatModel {
 
 /// ln p(x_i) of one block into lse (B values, padded ones arbitrary) and, when resp is set, the
 /// responsibilities (K × B, padded ones 0). Returns Σ ln p over the valid samples.
-double eBlock(const GaussianMixture& m, const FloatModel& f, const float* xb, int valid, double* lse,
-              float* resp) {
+double eBlock(const GaussianMixture& m, const FloatModel& f, const float* xb, int valid, double* lse, float* resp) {
   const int K = f.k, d = f.d;
   // Terms more than this below the largest add less than e^−50 relative to the sum: skipped
   // (which also avoids libm's slow underflow path).
@@ -196,7 +195,9 @@ double eBlock(const GaussianMixture& m, const FloatModel& f, const float* xb, in
 }
 
 /// Per-block statistics of all components: K × (1 + d + d²) floats (n, s1, s2).
-std::size_t statsSize(int K, int d) { return std::size_t(K) * (1 + d + std::size_t(d) * d); }
+std::size_t statsSize(int K, int d) {
+  return std::size_t(K) * (1 + d + std::size_t(d) * d);
+}
 
 void accumulateStats(const float* xb, int K, int d, const std::vector<float>& centres, const float* resp,
                      std::vector<double>& out) {
@@ -413,8 +414,7 @@ double GaussianMixture::updateDerived(double regularization) {
     int retries = 0;
     while (llt.info() != Eigen::Success || llt.matrixL().toDenseMatrix().diagonal().minCoeff() <= 0.0) {
       if (++retries > 10)
-        throw InputError(fmt::format("GMM component {} covariance is not positive definite", k),
-                         {.key = "covariance"});
+        throw InputError(fmt::format("GMM component {} covariance is not positive definite", k), {.key = "covariance"});
       extra *= 10.0;
       cov.diagonal().array() += extra;
       added = std::max(added, extra);

@@ -26,7 +26,6 @@ std::vector<int> candidateFrames(int first, int last, int step);
 /// Computes the selection input for a scene. Throws InputError for bad settings, a requested
 /// feature present in some frames only, or a non-finite feature value (naming the frame and the
 /// feature); Cancelled when ctx is cancelled. Progress stage: "selection features".
-SelectionData computeSelectionData(const scene::Scene& scene, const SelectionSettings& settings,
-                                   const RunContext& ctx);
+SelectionData computeSelectionData(const scene::Scene& scene, const SelectionSettings& settings, const RunContext& ctx);
 
 }  // namespace plume::learn

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include <fmt/format.h>
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 
@@ -54,7 +55,7 @@ inline learn::SampleMatrix sampleMixture(const std::vector<TrueComponent>& comps
 inline learn::SelectionData regimeSequence(int regimes, int framesPerRegime, int samplesPerFrame, int d, double drift,
                                            std::uint64_t seed = 7) {
   learn::SelectionData data;
-  for (int j = 0; j < d; ++j) data.features.push_back("f" + std::to_string(j));
+  for (int j = 0; j < d; ++j) data.features.push_back(fmt::format("f{}", j));
   int frame = 1;
   for (int r = 0; r < regimes; ++r) {
     for (int t = 0; t < framesPerRegime; ++t, ++frame) {
@@ -69,7 +70,8 @@ inline learn::SelectionData regimeSequence(int regimes, int framesPerRegime, int
       cov1(0, 1) = cov1(1, 0) = 0.4;
       learn::SelectionFrame f;
       f.frame = frame;
-      f.samples = sampleMixture({{0.6, c0, cov0}, {0.4, c1, cov1}}, samplesPerFrame, hashValues({seed, std::uint64_t(frame)}));
+      f.samples =
+          sampleMixture({{0.6, c0, cov0}, {0.4, c1, cov1}}, samplesPerFrame, hashValues({seed, std::uint64_t(frame)}));
       data.frames.push_back(std::move(f));
     }
   }
@@ -77,6 +79,8 @@ inline learn::SelectionData regimeSequence(int regimes, int framesPerRegime, int
 }
 
 /// Regime (0-based) of a frame of regimeSequence.
-inline int regimeOf(int frame, int framesPerRegime) { return (frame - 1) / framesPerRegime; }
+inline int regimeOf(int frame, int framesPerRegime) {
+  return (frame - 1) / framesPerRegime;
+}
 
 }  // namespace plume::test

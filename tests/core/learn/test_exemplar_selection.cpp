@@ -58,6 +58,11 @@ TEST_CASE("three regimes: exactly one frame from each, in a stable order") {
   for (std::size_t i = 1; i + 1 < r.steps.size(); ++i) CHECK(r.steps[i].criterion < r.steps[i - 1].criterion);
   CHECK(r.steps.back().criterion > r.steps[2].criterion);
   checkFinite(r);
+  for (const SelectionStep& step : r.steps) {
+    REQUIRE(step.runnerUp.has_value());
+    CHECK(*step.runnerUp != step.frame);
+    CHECK(step.runnerUpCriterion >= step.criterion);
+  }
   CHECK(r.dims == kDims);
   CHECK(r.lambdaMax == doctest::Approx(0.5 * 14 * 4 * 7));
   CHECK(r.lambda == doctest::Approx(r.lambdaMax / 35.0));
@@ -166,7 +171,7 @@ TEST_CASE("degenerate input: constant features") {
 
 TEST_CASE("degenerate input: empty and nearly empty frames are skipped, not candidates") {
   SelectionData data = regimeSequence(2, 3, 400, 3, 0.0);
-  data.frames[1].samples.resize(0, 3);    // frame 2 fully masked out
+  data.frames[1].samples.resize(0, 3);              // frame 2 fully masked out
   data.frames[4].samples.conservativeResize(7, 3);  // frame 5: fewer valid pixels than components
   SelectionResult r = selectExemplars(data, SelectionSettings{}, threads(0));
   CHECK(r.skipped.size() == 2);
@@ -270,7 +275,7 @@ TEST_CASE("criterion plot: size, ink and a PNG") {
       if (img.at(x, y, 0) > 0.7f && img.at(x, y, 1) < 0.3f) ++red;
       if (img.at(x, y, 0) < 0.2f && img.at(x, y, 1) < 0.2f && img.at(x, y, 2) < 0.2f) ++dark;
     }
-  CHECK(red > 20);   // the rejected step
+  CHECK(red > 20);    // the rejected step
   CHECK(dark > 500);  // axes and labels
   CHECK(plotCriterion(SelectionResult{}, 200, 150).width == 200);
   CHECK_THROWS_AS(plotCriterion(r, 10, 10), InputError);

@@ -124,7 +124,8 @@ TEST_CASE("GMM fit is identical for 1 and 2 threads and for repeated runs; the s
   CHECK(a.model.means == b.model.means);
   CHECK(a.model.weights == b.model.weights);
   CHECK(b.model.means == c.model.means);
-  for (int k = 0; k < s.components; ++k) CHECK(a.model.covariances[std::size_t(k)] == b.model.covariances[std::size_t(k)]);
+  for (int k = 0; k < s.components; ++k)
+    CHECK(a.model.covariances[std::size_t(k)] == b.model.covariances[std::size_t(k)]);
   RunContext other = threads(2);
   other.seed = 99;
   GmmFit d = fitGmm(x, s, other, 4);
