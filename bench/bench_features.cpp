@@ -4,8 +4,9 @@
 /// Per job it prints three tables:
 ///   stages  wall seconds per stage (StageTimings) plus the raw basis fields (computeBasisFields
 ///           on the frame's channels, timed here); cpu_s is the process CPU time of the frame
-///           (all threads; robust when other jobs share the cores); `smooth_s` is the space-time
-///           basis smoothing, which this bench does not time (n/a: its API is being rewritten);
+///           (all threads; robust when other jobs share the cores); `smooth_s` is a run's
+///           per-frame cost of the space-time basis smoothing (the frame's cosine transforms and
+///           one exact solve over a ±11-frame window, features/spectral_smoother.h);
 ///   errors  relative L2 ‖a − ref‖/‖ref‖ inside the reference mask per channel (vectors — the
 ///           apparent normal (x, y, z) and the apparent velocity (u, v) — as one field), the mean
 ///           angle between apparent normals (degrees) and the median relative error of the
@@ -36,6 +37,7 @@
 #include "features/basis_fields.h"
 #include "features/frame_features.h"
 #include "features/settings_table.h"
+#include "features/spectral_smoother.h"
 #include "scene/scene.h"
 #include "util/error.h"
 
@@ -112,7 +114,7 @@ double medianRelative(const features::FrameFeatures& a, const features::FrameFea
 }
 
 /// Raw basis fields of a frame (the sources feature_run.cpp uses); returns wall seconds.
-double timeBasisFields(const features::FrameFeatures& f, const RunContext& ctx) {
+double timeBasisFields(const features::FrameFeatures& f, const RunContext& ctx, double* smoothSeconds = nullptr) {
   auto get = [&](const char* name) { return f.has(name) ? &f.channel(name) : nullptr; };
   features::BasisSources s;
   s.width = f.width;
@@ -130,6 +132,22 @@ double timeBasisFields(const features::FrameFeatures& f, const RunContext& ctx) 
   features::BasisFields b = features::computeBasisFields(s, ctx);
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (b.fields.empty()) std::fprintf(stderr, "warning: no basis fields computed\n");
+  if (smoothSeconds) {
+    // A run's per-frame smoothing cost: this frame's forward transforms plus one centre solve
+    // over a full ±w window (the frame's spectra stand in for its neighbours'; the weight table,
+    // computed once per run, is warmed first).
+    features::BasisSmoothingSettings settings;
+    const int w = features::temporalWindowRadius(settings);
+    features::SpectralWindowSmoother smoother(f.width, f.height, settings);
+    const features::BasisSpectra warm = features::basisSpectra(smoother, b, ctx);
+    std::vector<const features::BasisSpectra*> window(std::size_t(2 * w + 1), &warm);
+    features::smoothBasisSpectral(smoother, window, std::size_t(w), ctx);
+    auto t0 = std::chrono::steady_clock::now();
+    const features::BasisSpectra spectra = features::basisSpectra(smoother, b, ctx);
+    std::fill(window.begin(), window.end(), &spectra);
+    features::smoothBasisSpectral(smoother, window, std::size_t(w), ctx);
+    *smoothSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
   return seconds;
 }
 
@@ -169,7 +187,8 @@ struct PresetResult {
   std::string preset;
   features::StageTimings t;
   double bases = 0.0;
-  double cpu = 0.0;  ///< CPU seconds of the frame (engine + bases), all threads
+  double smooth = 0.0;  ///< per-frame basis smoothing in a run (not in frame_s or cpu_s)
+  double cpu = 0.0;     ///< CPU seconds of the frame (engine + bases), all threads
   std::map<std::string, double> errors;
   double normalDeg = NAN, meanCurvMedian = NAN, gaussCurvMedian = NAN;
   double frameSeconds() const { return t.total + bases; }
@@ -292,9 +311,12 @@ int main(int argc, char** argv) {
           f = features::computeFrameFeatures(scene, vf, job.frame, s, ctx);
           double b = timeBasisFields(f, ctx);
           const double cpu = cpuSeconds() - cpu0;
+          double smooth = 0.0;
+          if (preset != "reference") timeBasisFields(f, ctx, &smooth);
           if (k == 0 || f.timings.total + b < r.frameSeconds()) {
             r.t = f.timings;
             r.bases = b;
+            r.smooth = smooth;
             r.cpu = cpu;
           }
         }
@@ -323,7 +345,7 @@ int main(int argc, char** argv) {
         const auto& t = r.t;
         printRow({r.preset, num(r.frameSeconds()), num(r.cpu), num(t.total), num(t.prepare), num(t.cameraDepth),
                   num(t.shadows), num(t.ambient), num(t.sources), num(t.geometry), num(t.velocity), num(t.march),
-                  num(t.screen), num(r.bases), "n/a"},
+                  num(t.screen), num(r.bases), num(r.smooth)},
                  markdown);
       }
       if (!reference) continue;
