@@ -4,6 +4,7 @@
 #include <string>
 #include <vector>
 
+#include "features/feature_settings.h"
 #include "scene/scene.h"
 
 namespace plume::test {
@@ -30,6 +31,14 @@ class FixedVolumeSource : public scene::VolumeSource {
 };
 
 /// Grid of `dims` cells of edge `h` whose node (0,0,0) sits at `origin`.
+/// The cheap settings the truth tests run on: the draft preset's steps at full render scale, so
+/// every pixel is marched (the truths are per pixel).
+inline features::FeatureSettings truthSettings() {
+  features::FeatureSettings s = features::presetSettings("draft");
+  s.renderScale = 1.0;
+  return s;
+}
+
 inline scene::DenseGrid makeGrid(glm::ivec3 dims, double h, glm::dvec3 origin, float value) {
   glm::dmat4 m(1.0);
   m[0][0] = m[1][1] = m[2][2] = h;

@@ -69,7 +69,7 @@ LimitErrors sphereLimitErrors(int res, double extinction, int width) {
                                         "&radius=0.6&profile=smooth&extinction_scale=" + std::to_string(extinction),
                                     ctx);
   s.lights.clear();  // the geometry does not depend on the lights
-  FeatureSettings set = features::presetSettings("draft");
+  FeatureSettings set = test::truthSettings();
   set.width = width;
   features::FrameFeatures f = computeFrameFeatures(s, 1, set, ctx);
   CHECK_FALSE(f.has("apparent_relative_velocity_u"));
@@ -160,7 +160,7 @@ TEST_CASE("features: a translating medium has the analytic screen velocity") {
   scene::Scene s = test::makeVolumeScene(frame, {0, -4, 0}, {0, 0, 0}, 48, 48);
   s.extinctionScale = 1e4;
   s.frameEnd = 10;
-  FeatureSettings set = features::presetSettings("draft");
+  FeatureSettings set = test::truthSettings();
   set.width = 48;
   features::FrameFeatures f = computeFrameFeatures(s, frame, 1, set, testContext());
   REQUIRE(f.has("apparent_relative_velocity_u"));
@@ -208,7 +208,7 @@ TEST_CASE("features: an orbiting camera gives the camera-induced apparent veloci
     keys.push_back({k, scene::Camera::lookAt(eye, centre, {0, 0, 1}, 30.0, 48, 48)});
   }
   s.camera = scene::CameraTrack::keyframed(keys);
-  FeatureSettings set = features::presetSettings("draft");
+  FeatureSettings set = test::truthSettings();
   set.width = 48;
   for (int fr : {1, 3}) {
     features::FrameFeatures f = computeFrameFeatures(s, frame, fr, set, testContext());
@@ -250,7 +250,7 @@ TEST_CASE("features: geometric and motion channels are finite at extreme extinct
     scene::Scene s = test::makeVolumeScene(frame, {0.3, -4, 0.5}, {0, 0, 0}, 24, 24);
     s.extinctionScale = scale;
     s.frameEnd = 4;
-    FeatureSettings set = features::presetSettings("draft");
+    FeatureSettings set = test::truthSettings();
     set.width = 24;
     // Normals from the shared T̃ (default) and from the released code's unfiltered T.
     for (double normalFilter : {set.curvatureFilterVoxels, 0.0}) {
@@ -267,7 +267,7 @@ TEST_CASE("features: geometric and motion channels are finite at extreme extinct
   scene::DenseGrid vg = test::makeGrid({8, 8, 8}, 0.25, {-1.0, -1.0, -1.0}, 0.5f);
   vacuum.velocity = scene::VectorGrid{vg, vg, vg};
   scene::Scene s = test::makeVolumeScene(vacuum, {0, -5, 0.2}, {0, 0, 0}, 16, 16);
-  FeatureSettings set = features::presetSettings("draft");
+  FeatureSettings set = test::truthSettings();
   set.width = 16;
   features::FrameFeatures f = computeFrameFeatures(s, vacuum, 1, set, testContext());
   REQUIRE(f.has("apparent_relative_velocity_u"));
@@ -284,7 +284,7 @@ TEST_CASE("features: geometric and motion channels are finite at extreme extinct
 TEST_CASE("features: a surface's apparent normal faces the camera and its velocity follows the mesh") {
   RunContext ctx = testContext();
   scene::Scene s = scene::openScene("builtin:surface?frames=4&width=32&height=32", ctx);
-  FeatureSettings set = features::presetSettings("draft");
+  FeatureSettings set = test::truthSettings();
   set.width = 32;
   features::FrameFeatures f = computeFrameFeatures(s, 2, set, ctx);
   REQUIRE(f.has("apparent_relative_velocity_u"));

@@ -91,7 +91,7 @@ TEST_CASE("features: vacuum is exact (transmittance 1, every other channel 0)") 
   scene::Scene s = test::makeVolumeScene(std::move(f), {0, -5, 0.2}, {0, 0, 0}, 16, 16);
   s.lights.push_back(scene::LightTrack(test::directionalLight({0, 1, -1}, {1, 1, 1}, 2.0)));
   s.lights.push_back(scene::LightTrack(test::ambientLight({0.1, 0.1, 0.1})));
-  FeatureSettings set = features::presetSettings("draft");
+  FeatureSettings set = test::truthSettings();
   set.width = 16;
   features::FrameFeatures out = computeFrameFeatures(s, 1, set, testContext());
   CHECK_FALSE(out.has("temperature"));
@@ -117,7 +117,7 @@ TEST_CASE("features: extreme extinction and temperature give finite channels") {
       s.medium.emissionChannel = scene::channel::kTemperature;
       s.medium.blackbodyScale = 1.0;
       s.medium.emissionScale = 1.0;
-      FeatureSettings set = features::presetSettings("draft");
+      FeatureSettings set = test::truthSettings();
       set.width = 24;
       features::FrameFeatures out = computeFrameFeatures(s, f, 1, set, testContext());
       INFO("extinction scale " << scale << " model " << int(model));
@@ -150,7 +150,7 @@ TEST_CASE("features: the two-lobe Henyey-Greenstein phase integrates to 1") {
 }
 
 TEST_CASE("features: thin-medium intensity scales linearly with extinction") {
-  FeatureSettings set = features::presetSettings("draft");
+  FeatureSettings set = test::truthSettings();
   set.width = 32;
   features::FrameFeatures a = computeFrameFeatures(ballScene(1e-4, "smooth", 32), 1, set, testContext());
   features::FrameFeatures b = computeFrameFeatures(ballScene(2e-4, "smooth", 32), 1, set, testContext());
@@ -231,7 +231,7 @@ TEST_CASE("features: apparent temperature of a medium filling its lattice stays 
   scene::Scene s = test::makeVolumeScene(std::move(f), {2.2, -2.6, 1.7}, {0, 0, 0}, 48, 48);
   s.extinctionScale = 3.0;
   s.lights.push_back(scene::LightTrack(test::directionalLight({0.3, 0.4, -1.0}, {1, 1, 1}, 2.0)));
-  FeatureSettings set = features::presetSettings("draft");
+  FeatureSettings set = test::truthSettings();
   set.width = 48;
   const scene::VolumeFrame frame = s.volume->load(1, testContext());
   features::FrameFeatures out = computeFrameFeatures(s, frame, 1, set, testContext());

@@ -69,7 +69,7 @@ TEST_CASE("features: the silhouette context sees the medium beyond the frame edg
   // ball lies inside it), cropped to the centre and converted to fractions of the frame width.
   const double wideFov =
       2.0 * std::atan(2.0 * std::tan(0.5 * fov * std::numbers::pi / 180.0)) * 180.0 / std::numbers::pi;
-  FeatureSettings wideSet = features::presetSettings("draft");
+  FeatureSettings wideSet = test::truthSettings();
   wideSet.width = 2 * width;
   wideSet.silhouetteContext = 1.0;
   const features::FrameFeatures wide = computeFrameFeatures(ballScene(2 * width, wideFov), 1, wideSet, ctx);
@@ -89,7 +89,7 @@ TEST_CASE("features: the silhouette context sees the medium beyond the frame edg
 
   const scene::Scene frame = ballScene(width, fov);
   auto run = [&](double context, int pitch) {
-    FeatureSettings set = features::presetSettings("draft");
+    FeatureSettings set = test::truthSettings();
     set.width = width;
     set.silhouetteContext = context;
     set.silhouetteContextPitch = pitch;

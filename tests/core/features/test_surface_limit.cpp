@@ -14,6 +14,7 @@
 #include <glm/gtc/constants.hpp>
 
 #include "feature_checks.h"
+#include "features_test_scenes.h"
 #include "features/frame_features.h"
 #include "scene/scene.h"
 
@@ -86,7 +87,7 @@ TEST_CASE("features: a dense ball and its sphere mesh agree inside the silhouett
   const scene::Camera cv = volume.camera.at(1), cs = surface.camera.at(1);
   CHECK(cv.cameraToWorld == cs.cameraToWorld);
   CHECK(cv.fovDeg == cs.fovDeg);
-  FeatureSettings set = features::presetSettings("draft");
+  FeatureSettings set = test::truthSettings();
   set.width = width;
   const features::FrameFeatures fv = computeFrameFeatures(volume, 1, set, ctx);
   const features::FrameFeatures fs = computeFrameFeatures(surface, 1, set, ctx);
@@ -161,7 +162,7 @@ TEST_CASE("features: the intensity gap between a dense ball and its sphere mesh 
   // Together: volume / surface intensity median 0.22 under builtin:sphere's key + ambient.
   RunContext ctx = testContext();
   const int width = 96;
-  FeatureSettings set = features::presetSettings("draft");
+  FeatureSettings set = test::truthSettings();
   set.width = width;
   const double albedo = 0.9, keyG = 0.95, ambientG = 0.08;
   const glm::dvec3 toLight = -glm::normalize(glm::dvec3(0.5, 0.7, -0.5));
@@ -222,7 +223,7 @@ TEST_CASE("features: the intensity gap between a dense ball and its sphere mesh 
 TEST_CASE("features: surface curvature is the mesh's: the box's faces are flat, the blob is convex") {
   RunContext ctx = testContext();
   scene::Scene s = scene::openScene("builtin:surface?frames=4&width=48&height=48", ctx);
-  FeatureSettings set = features::presetSettings("draft");
+  FeatureSettings set = test::truthSettings();
   set.width = 48;
   const features::FrameFeatures f = computeFrameFeatures(s, 2, set, ctx);
   test::checkChannelsFinite(f);
