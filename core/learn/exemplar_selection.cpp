@@ -7,6 +7,7 @@
 #include <limits>
 #include <set>
 
+#include "learn/training_data.h"
 #include "util/error.h"
 #include "util/parallel.h"
 
@@ -42,22 +43,7 @@ double paramsPerFrame(int components, int dims) {
 }  // namespace
 
 std::vector<std::string> defaultSelectionFeatures() {
-  return {"intensity_l",
-          "intensity_astar",
-          "intensity_bstar",
-          "intensity_l_gradient",
-          "gaussian_curvature",
-          "mean_curvature",
-          "apparent_normal_x",
-          "apparent_normal_y",
-          "apparent_normal_z",
-          "apparent_relative_velocity_u",
-          "apparent_relative_velocity_v",
-          "apparent_relative_velocity_norm",
-          "transmittance",
-          "mean_free_path",
-          "silhouette_distance",
-          "temperature"};
+  return canonicalFeatureOrder();
 }
 
 void SelectionSettings::validate() const {
