@@ -17,6 +17,8 @@
 #include "learn/selection_features.h"
 #include "project/new_project.h"
 #include "project/pipeline.h"
+#include "project/project.h"
+#include "project/train.h"
 #include "scene/builtin/builtin_scenes.h"
 #include "scene/scene.h"
 #include "scene/scene_export.h"
@@ -292,6 +294,66 @@ int cmdNew(const Globals& g, const std::string& spec, const std::string& dir,
   return 0;
 }
 
+int cmdTrain(const Globals& g, const std::string& dir) {
+  ProgressPrinter progress(!g.quiet);
+  plume::RunContext ctx = makeContext(g, progress);
+  const plume::project::TrainReport r = plume::project::trainProject(dir, {}, ctx);
+  Json summary = {{"project", dir},
+                  {"style", r.stylePath.string()},
+                  {"frames", r.style.learnFrames},
+                  {"features", r.style.features},
+                  {"warnings", r.warnings},
+                  {"seconds",
+                   {{"features", r.featureSeconds},
+                    {"sums", r.timings.sums},
+                    {"selection", r.timings.selection},
+                    {"fits", r.timings.fits},
+                    {"color", r.timings.color},
+                    {"training", r.timings.total}}}};
+  std::string text = fmt::format("trained {} on exemplar frame(s)", dir);
+  for (int f : r.style.learnFrames) text += fmt::format(" {}", f);
+  text += fmt::format(" → {}\n", r.stylePath.string());
+  const std::pair<const char*, const plume::learn::AttributeSelection*> attrs[] = {
+      {"color", &r.style.selection.color},
+      {"width", &r.style.selection.width},
+      {"length", &r.style.selection.length},
+      {"orientation", &r.style.selection.orientation}};
+  for (const auto& [name, a] : attrs) {
+    Json imp = Json::object();
+    for (const auto& i : a->importance) imp[i.name] = i.importance;
+    summary["attributes"][name] = {{"chosen", a->chosen},
+                                   {"held_out_error", a->error},
+                                   {"baseline_error", a->baselineError},
+                                   {"selected", a->selected},
+                                   {"note", a->note},
+                                   {"importance", imp}};
+    std::string chosen;
+    for (const auto& c : a->chosen) chosen += (chosen.empty() ? "" : ", ") + c;
+    text += fmt::format("  {:<12} held-out error {:.4g} (no feature: {:.4g})  features: {}\n", name, a->error,
+                        a->baselineError, chosen.empty() ? "(all)" : chosen);
+  }
+  for (const std::string& w : r.warnings) text += "  warning: " + w + "\n";
+  text += fmt::format("  features {:.1f} s, training {:.2f} s\n", r.featureSeconds, r.timings.total);
+  emit(g, summary, text);
+  return 0;
+}
+
+int cmdTransfer(const Globals& g, const std::string& dir, const std::string& frames, const std::string& out,
+                const std::string& style) {
+  ProgressPrinter progress(!g.quiet);
+  plume::RunContext ctx = makeContext(g, progress);
+  const plume::project::Project p = plume::project::loadProject(dir);
+  const plume::scene::Scene scene = plume::scene::openScene(plume::project::resolvedScene(dir, p), ctx);
+  const std::vector<int> list = frames.empty() ? plume::FrameRange{scene.frameStart, scene.frameEnd, 1}.frames()
+                                               : plume::parseFrameRange(frames).frames();
+  Json summary = plume::project::transferProject(dir, list, out, style, ctx);
+  std::string text = fmt::format("transferred {} to {} frame(s) in {}, {:.3f} s/frame, {}\n", dir, list.size(), out,
+                                 summary["transfer_seconds_per_frame"].get<double>(),
+                                 summary["all_finite"].get<bool>() ? "all finite" : "NON-FINITE VALUES");
+  emit(g, summary, text);
+  return summary["all_finite"].get<bool>() ? 0 : 4;
+}
+
 int cmdBuiltins(const Globals& g) {
   Json list = Json::array();
   std::string text;
@@ -397,7 +459,17 @@ int main(int argc, char** argv) {
   np->add_option("--max-exemplars", newOptions.selection.maxExemplars, "most exemplars (default 4)");
   np->add_flag("--no-select", noSelect, "do not select exemplar frames");
 
-  for (CLI::App* sub : {info, exp, imp, run, feat, builtins, sel, np}) {
+  auto* tr =
+      app.add_subcommand("train", "fit the style of a project's painted exemplars (paper §7) → PROJECT/style.json");
+  tr->add_option("PROJECT", projectDir)->required();
+  std::string styleFile;
+  auto* tf = app.add_subcommand("transfer", "apply a project's style to frames: colour, width, length, orientation");
+  tf->add_option("PROJECT", projectDir)->required();
+  tf->add_option("--frames", frames, "A:B[:S] (default: all)");
+  tf->add_option("--out", out, "folder for attributes_NNNN.exr and previews (default plume-out)");
+  tf->add_option("--style", styleFile, "a style file instead of PROJECT/style.json");
+
+  for (CLI::App* sub : {info, exp, imp, run, feat, builtins, sel, np, tr, tf}) {
     sub->add_option("--threads", g.threads, "worker threads (0 = all)")->check(CLI::NonNegativeNumber);
     sub->add_option("--seed", g.seed, "random seed");
     sub->add_flag("--json", g.json, "print one JSON summary on stdout");
@@ -419,6 +491,8 @@ int main(int argc, char** argv) {
     if (*run) return cmdRun(g, scene, out, frames);
     if (*feat) return cmdFeatures(g, scene, frames, *feat->get_option("--out") ? out : std::string(), fc);
     if (*builtins) return cmdBuiltins(g);
+    if (*tr) return cmdTrain(g, projectDir);
+    if (*tf) return cmdTransfer(g, projectDir, frames, out, styleFile);
     if (*np) {
       newOptions.select = !noSelect;
       return cmdNew(g, scene, projectDir, newOptions);

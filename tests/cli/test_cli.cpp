@@ -188,3 +188,15 @@ TEST_CASE("new creates a project with automatically chosen exemplar frames and n
   CHECK(again.exitCode == 3);
   CHECK(again.err.find("project.json") != std::string::npos);
 }
+
+TEST_CASE("train on an unpainted project and transfer without a style exit 3 saying what to do") {
+  TempDir dir;
+  const std::string project = (dir.path() / "shot").string();
+  REQUIRE(runCli("new 'builtin:sphere?res=16&frames=6' '" + project + "' --width 32 --quality draft -q").exitCode == 0);
+  auto t = runCli("train '" + project + "' -q");
+  CHECK(t.exitCode == 3);
+  CHECK(t.err.find("painted") != std::string::npos);
+  auto x = runCli("transfer '" + project + "' --frames 1 --out '" + (dir.path() / "a").string() + "' -q");
+  CHECK(x.exitCode == 3);
+  CHECK(x.err.find("plume-cli train") != std::string::npos);
+}

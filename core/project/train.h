@@ -1,0 +1,42 @@
+#pragma once
+/// Training a project's style from its painted exemplars and transferring it to frames (paper
+/// §7; `plume-cli train` and `plume-cli transfer`).
+///
+/// Features come from the project's feature folder `PROJECT/features` (computed on demand with
+/// the project's preset and overrides; the shot statistics are shared by every run into it, so
+/// exemplar and transfer frames are standardised alike). An exemplar's targets are its painted
+/// colour layer (RGBA; RGB gets alpha 1), its strokes densified at the exemplar size
+/// (learn/densify.h), its mask as the orientation alpha and its region layer as labels (each
+/// distinct colour one label, numbered in order of first appearance). The style is saved to
+/// `PROJECT/style.json`.
+#include <filesystem>
+#include <vector>
+
+#include "learn/style.h"
+#include "learn/transfer.h"
+#include "util/json_reader.h"
+#include "util/run_context.h"
+
+namespace plume::project {
+
+struct TrainReport {
+  learn::Style style;
+  learn::StyleTimings timings;
+  double featureSeconds = 0.0;
+  std::vector<std::string> warnings;  ///< densification warnings, per exemplar
+  std::filesystem::path stylePath;
+};
+
+/// Trains on every exemplar that has a colour layer and strokes. Throws InputError naming the
+/// project file or exemplar frame when none is usable, or an exemplar's layers do not match
+/// the feature size.
+TrainReport trainProject(const std::filesystem::path& dir, const learn::StyleSettings& settings, const RunContext& ctx);
+
+/// Transfers the project's style (or `style`, when given) to `frames`, writing per frame
+/// `attributes_NNNN.exr` (color.R/G/B/A sRGB-encoded as painted, width, length, orientation.x/.y,
+/// label) and previews (`attributes_color_NNNN.png`, `attributes_orientation_NNNN.png`) into
+/// `out`. Returns the summary (per-frame seconds, ranges, all finite).
+json::Json transferProject(const std::filesystem::path& dir, const std::vector<int>& frames,
+                           const std::filesystem::path& out, const std::filesystem::path& style, const RunContext& ctx);
+
+}  // namespace plume::project

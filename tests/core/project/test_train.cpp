@@ -1,0 +1,131 @@
+/// Training a project's style and transferring it (core/project/train.h): a project whose
+/// exemplar colour is a known function of the lightness and whose strokes run left to right
+/// trains, saves a style, and transfers finite attribute maps that reproduce the painting on the
+/// exemplar frame and keep the stroke direction; unpainted projects are clear input errors.
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "features/feature_run.h"
+#include "project/project.h"
+#include "project/train.h"
+#include "support/test_support.h"
+#include "util/error.h"
+#include "util/image.h"
+
+using namespace plume;
+using namespace plume::project;
+
+namespace {
+
+const char* kScene = "builtin:rising-smoke?res=16&frames=12&width=48&height=48";
+
+/// The project's features for `frames`, computed the way trainProject computes them.
+void computeFeatures(const std::filesystem::path& dir, const std::vector<int>& frames) {
+  features::FeatureRunOptions o;
+  o.preset = "draft";
+  o.settings = features::presetSettings("draft");
+  o.settings.width = 48;
+  o.frames = frames;
+  o.outDir = dir / "features";
+  features::computeFeatureSequence(scene::openScene(kScene, {}), o, {});
+}
+
+Project paintedProject(const std::filesystem::path& dir) {
+  Project p;
+  p.scene = kScene;
+  p.featureQuality = "draft";
+  p.featureSettings["width"] = "48";
+  computeFeatures(dir, {6});
+  int w = 0, h = 0;
+  const auto st = features::readStandardizedFrame(dir / "features", 6, &w, &h);
+  learn::ExemplarAnnotation e;
+  e.frame = 6;
+  e.width = w;
+  e.height = h;
+  e.color = Image(w, h, 4);
+  const auto& l = st.at("intensity_l");
+  for (std::size_t i = 0; i < l.size(); ++i) {
+    const float x = std::clamp(0.5f * (l[i] + 1.0f), 0.0f, 1.0f);
+    e.color.pixels[i * 4 + 0] = 0.2f + 0.6f * x;
+    e.color.pixels[i * 4 + 1] = 0.5f;
+    e.color.pixels[i * 4 + 2] = 0.8f - 0.6f * x;
+    e.color.pixels[i * 4 + 3] = 1.0f;
+  }
+  for (double y : {0.2, 0.4, 0.6, 0.8}) e.strokes.push_back({{{0.1, y}, {0.5, y + 0.02}, {0.9, y}}, 0.03});
+  p.exemplars.push_back(std::move(e));
+  return p;
+}
+
+/// Channel `name` of an image (EXR files list channels alphabetically).
+std::vector<float> channelOf(const Image& img, const std::string& name) {
+  int c = -1;
+  for (int k = 0; k < img.channels; ++k)
+    if (img.channelNames[std::size_t(k)] == name) c = k;
+  REQUIRE_MESSAGE(c >= 0, "no channel " << name);
+  std::vector<float> v(std::size_t(img.width) * img.height);
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = img.pixels[i * std::size_t(img.channels) + std::size_t(c)];
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("a painted project trains a style and transfers finite attributes that follow the painting") {
+  test::TempDir dir;
+  saveProject(dir.path(), paintedProject(dir.path()));
+  const TrainReport r = trainProject(dir.path(), {}, {});
+  CHECK(std::filesystem::exists(dir.path() / "style.json"));
+  CHECK(r.style.learnFrames == std::vector<int>{6});
+  CHECK_FALSE(r.style.features.empty());
+
+  test::TempDir out;
+  const json::Json s = transferProject(dir.path(), {6, 9}, out.path(), {}, {});
+  CHECK(s["all_finite"].get<bool>());
+  const Image a6 = readImage(out.path() / "attributes_0006.exr");
+  REQUIRE(a6.channels == 8);
+  // On the exemplar frame the colour reproduces the painting (nearest neighbours of itself).
+  const Project p = loadProject(dir.path());
+  const Image& painted = p.exemplars.front().color;
+  const char* names[3] = {"color.R", "color.G", "color.B"};
+  double err = 0.0;
+  for (int c = 0; c < 3; ++c) {
+    const std::vector<float> v = channelOf(a6, names[c]);
+    for (std::size_t i = 0; i < v.size(); ++i) err += std::abs(v[i] - painted.pixels[i * 4 + std::size_t(c)]);
+  }
+  err /= double(a6.width) * a6.height * 3;
+  INFO("mean |colour − painting| on the exemplar frame " << err);
+  CHECK(err < 0.02);
+  // Strokes ran left to right: inside the medium (where the model was trained) the transferred
+  // orientation points right on average.
+  const auto mask = features::readStandardizedFrame(dir.path() / "features", 6).at("mask");
+  const std::vector<float> ox = channelOf(a6, "orientation.x");
+  double sum = 0.0, count = 0.0;
+  for (std::size_t i = 0; i < ox.size(); ++i)
+    if (mask[i] > 0.5f) {
+      sum += ox[i];
+      count += 1.0;
+    }
+  REQUIRE(count > 20);
+  INFO("mean orientation x inside the mask " << sum / count);
+  CHECK(sum / count > 0.5);
+  CHECK(std::filesystem::exists(out.path() / "attributes_color_0009.png"));
+}
+
+TEST_CASE("training an unpainted project or transferring without a style are input errors") {
+  test::TempDir dir;
+  Project p;
+  p.scene = kScene;
+  learn::ExemplarAnnotation e;
+  e.frame = 6;
+  e.width = e.height = 48;
+  p.exemplars.push_back(e);
+  saveProject(dir.path(), p);
+  try {
+    trainProject(dir.path(), {}, {});
+    FAIL("an unpainted project trained");
+  } catch (const InputError& err) {
+    CHECK(std::string(err.what()).find("no painted colour layer") != std::string::npos);
+  }
+  test::TempDir out;
+  CHECK_THROWS_AS(transferProject(dir.path(), {6}, out.path(), {}, {}), InputError);
+}
