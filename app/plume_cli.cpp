@@ -354,6 +354,21 @@ int cmdTransfer(const Globals& g, const std::string& dir, const std::string& fra
   return summary["all_finite"].get<bool>() ? 0 : 4;
 }
 
+int cmdExemplarFromRender(const Globals& g, const std::string& dir, const plume::learn::RenderExemplarSettings& s) {
+  ProgressPrinter progress(!g.quiet);
+  plume::RunContext ctx = makeContext(g, progress);
+  const auto made = plume::project::exemplarsFromRender(dir, s, ctx);
+  Json summary = {{"project", dir}, {"exemplars", Json::array()}};
+  std::string text =
+      fmt::format("exemplars of {} made from their frames' features ({} along {})\n", dir, s.colorFeature, s.basis);
+  for (const auto& [frame, strokes] : made) {
+    summary["exemplars"].push_back({{"frame", frame}, {"strokes", strokes}});
+    text += fmt::format("  frame {}: colour layer, mask and {} strokes\n", frame, strokes);
+  }
+  emit(g, summary, text);
+  return 0;
+}
+
 int cmdBuiltins(const Globals& g) {
   Json list = Json::array();
   std::string text;
@@ -469,7 +484,18 @@ int main(int argc, char** argv) {
   tf->add_option("--out", out, "folder for attributes_NNNN.exr and previews (default plume-out)");
   tf->add_option("--style", styleFile, "a style file instead of PROJECT/style.json");
 
-  for (CLI::App* sub : {info, exp, imp, run, feat, builtins, sel, np, tr, tf}) {
+  plume::learn::RenderExemplarSettings fromRender;
+  auto* efr = app.add_subcommand(
+      "exemplar-from-render", "make a project's exemplars from their frames' own features (palette + basis strokes)");
+  efr->add_option("PROJECT", projectDir)->required();
+  efr->add_option("--color-feature", fromRender.colorFeature, "standardised feature through the palette");
+  efr->add_option("--basis", fromRender.basis, "basis field the strokes follow (default silhouette_guided_para)");
+  efr->add_option("--spacing", fromRender.spacing, "anchor spacing, fraction of the longer side (default 0.05)");
+  efr->add_option("--length", fromRender.length, "stroke length, fraction of the longer side (default 0.08)");
+  efr->add_option("--width", fromRender.width, "base stroke width, fraction of the longer side (default 0.02)");
+  efr->add_option("--stroke-seed", fromRender.seed, "anchor jitter seed");
+
+  for (CLI::App* sub : {info, exp, imp, run, feat, builtins, sel, np, tr, tf, efr}) {
     sub->add_option("--threads", g.threads, "worker threads (0 = all)")->check(CLI::NonNegativeNumber);
     sub->add_option("--seed", g.seed, "random seed");
     sub->add_flag("--json", g.json, "print one JSON summary on stdout");
@@ -492,6 +518,7 @@ int main(int argc, char** argv) {
     if (*feat) return cmdFeatures(g, scene, frames, *feat->get_option("--out") ? out : std::string(), fc);
     if (*builtins) return cmdBuiltins(g);
     if (*tr) return cmdTrain(g, projectDir);
+    if (*efr) return cmdExemplarFromRender(g, projectDir, fromRender);
     if (*tf) return cmdTransfer(g, projectDir, frames, out, styleFile);
     if (*np) {
       newOptions.select = !noSelect;

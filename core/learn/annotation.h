@@ -33,6 +33,10 @@ struct ExemplarAnnotation {
   std::vector<StrokeAnnotation> strokes;
   Image regions;  ///< optional region-label layer: RGB(A), each distinct colour one label
   Image mask;     ///< optional single-channel mask in [0, 1] (1 = medium)
+  /// For exemplars made from a render (learn/exemplar_from_render.h): the input hash of the
+  /// feature frame they were made from, so training can warn when the scene has changed since.
+  /// Empty for painted exemplars.
+  std::string madeFrom;
 };
 
 /// Reads the released code's annotation_NNN.json: an array of {"x": [...], "y": [...],

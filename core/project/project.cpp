@@ -123,6 +123,7 @@ Project loadProject(const std::filesystem::path& dir) {
       if (auto c = e.find("color")) a.color = readLayer(dir, *c, a, "colour");
       if (auto g = e.find("regions")) a.regions = readLayer(dir, *g, a, "region");
       if (auto m = e.find("mask")) a.mask = readLayer(dir, *m, a, "mask");
+      if (auto m = e.find("made_from")) a.madeFrom = m->string();
       e.finish();
       p.exemplars.push_back(std::move(a));
     }
@@ -167,6 +168,7 @@ void saveProject(const std::filesystem::path& dir, const Project& p,
     layer("color", "color", e->color);
     layer("regions", "regions", e->regions);
     layer("mask", "mask", e->mask);
+    if (!e->madeFrom.empty()) j["made_from"] = e->madeFrom;
     exemplars.push_back(std::move(j));
   }
   Json features = {{"quality", p.featureQuality}, {"set", Json::object()}};

@@ -93,6 +93,15 @@ TrainReport trainProject(const std::filesystem::path& dir, const learn::StyleSet
     learn::TrainingFrame t;
     t.frame = e->frame;
     t.features = stackOf(dir, e->frame);
+    if (!e->madeFrom.empty()) {
+      Json meta;
+      features::readFeatureFrame(dir / "features", e->frame, &meta);
+      if (meta.value("input_hash", std::string()) != e->madeFrom)
+        r.warnings.push_back(fmt::format(
+            "frame {}: the exemplar was made from features {} but the scene now gives {} (solver or settings "
+            "changed?); remake it with `plume-cli exemplar-from-render`",
+            e->frame, e->madeFrom, meta.value("input_hash", std::string("?"))));
+    }
     const ErrorContext where{.file = manifestPath(dir).string(), .frame = e->frame};
     if (e->color.width != t.features.width || e->color.height != t.features.height)
       throw InputError(fmt::format("the painted layer is {}×{} but the features are {}×{} (the project's width "
@@ -128,6 +137,31 @@ TrainReport trainProject(const std::filesystem::path& dir, const learn::StyleSet
   r.stylePath = dir / "style.json";
   learn::saveStyle(r.style, r.stylePath);
   return r;
+}
+
+std::vector<std::pair<int, int>> exemplarsFromRender(const std::filesystem::path& dir,
+                                                     const learn::RenderExemplarSettings& settings,
+                                                     const RunContext& ctx) {
+  Project p = loadProject(dir);
+  if (p.exemplars.empty())
+    throw InputError("the project has no exemplar frames (make it with `plume-cli new`, which selects them)",
+                     {.file = manifestPath(dir).string()});
+  const scene::Scene scene = scene::openScene(resolvedScene(dir, p), ctx);
+  std::vector<int> frames;
+  for (const auto& e : p.exemplars) frames.push_back(e.frame);
+  ensureFeatures(dir, p, scene, frames, ctx);
+  std::vector<std::pair<int, int>> out;
+  for (auto& e : p.exemplars) {
+    int w = 0, h = 0;
+    const auto channels = features::readStandardizedFrame(dir / "features", e.frame, &w, &h);
+    Json meta;
+    features::readFeatureFrame(dir / "features", e.frame, &meta);
+    e = learn::exemplarFromRender(channels, w, h, e.frame, settings);
+    e.madeFrom = meta.value("input_hash", std::string());
+    out.push_back({e.frame, int(e.strokes.size())});
+  }
+  saveProject(dir, p);
+  return out;
 }
 
 Json transferProject(const std::filesystem::path& dir, const std::vector<int>& frames, const std::filesystem::path& out,

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "learn/exemplar_from_render.h"
 #include "learn/style.h"
 #include "learn/transfer.h"
 #include "util/json_reader.h"
@@ -31,6 +32,13 @@ struct TrainReport {
 /// project file or exemplar frame when none is usable, or an exemplar's layers do not match
 /// the feature size.
 TrainReport trainProject(const std::filesystem::path& dir, const learn::StyleSettings& settings, const RunContext& ctx);
+
+/// Replaces every exemplar of the project with one made from its frame's features
+/// (learn/exemplar_from_render.h), recording the feature frame's input hash in `made_from`, and
+/// saves the project. Returns the number of strokes per exemplar frame.
+std::vector<std::pair<int, int>> exemplarsFromRender(const std::filesystem::path& dir,
+                                                     const learn::RenderExemplarSettings& settings,
+                                                     const RunContext& ctx);
 
 /// Transfers the project's style (or `style`, when given) to `frames`, writing per frame
 /// `attributes_NNNN.exr` (color.R/G/B/A sRGB-encoded as painted, width, length, orientation.x/.y,
