@@ -330,7 +330,10 @@ int cmdTrain(const Globals& g, const std::string& dir) {
     std::string chosen;
     for (const auto& c : a->chosen) chosen += (chosen.empty() ? "" : ", ") + c;
     text += fmt::format("  {:<12} held-out error {:.4g} (no feature: {:.4g})  features: {}\n", name, a->error,
-                        a->baselineError, chosen.empty() ? "(all)" : chosen);
+                        a->baselineError,
+                        !a->selected     ? "all (" + (a->note.empty() ? std::string("selection off") : a->note) + ")"
+                        : chosen.empty() ? std::string("none (the constant model is best)")
+                                         : chosen);
   }
   for (const std::string& w : r.warnings) text += "  warning: " + w + "\n";
   text += fmt::format("  features {:.1f} s, training {:.2f} s\n", r.featureSeconds, r.timings.total);
