@@ -35,6 +35,7 @@
 #include <sys/resource.h>
 
 #include "features/basis_fields.h"
+#include "features/feature_run.h"
 #include "features/frame_features.h"
 #include "features/settings_table.h"
 #include "features/spectral_smoother.h"
@@ -115,19 +116,7 @@ double medianRelative(const features::FrameFeatures& a, const features::FrameFea
 
 /// Raw basis fields of a frame (the sources feature_run.cpp uses); returns wall seconds.
 double timeBasisFields(const features::FrameFeatures& f, const RunContext& ctx, double* smoothSeconds = nullptr) {
-  auto get = [&](const char* name) { return f.has(name) ? &f.channel(name) : nullptr; };
-  features::BasisSources s;
-  s.width = f.width;
-  s.height = f.height;
-  s.lightness = get("intensity_l_tonemapped");
-  s.silhouetteDistance = get("silhouette_distance");
-  s.normalX = get("apparent_normal_x");
-  s.normalY = get("apparent_normal_y");
-  if (!s.normalX || !s.normalY) s.normalX = s.normalY = nullptr;
-  s.velocityU = get("apparent_relative_velocity_u");
-  s.velocityV = get("apparent_relative_velocity_v");
-  if (!s.velocityU || !s.velocityV) s.velocityU = s.velocityV = nullptr;
-  s.meanFreePath = get("mean_free_path");
+  const features::BasisSources s = features::basisSources(f);
   auto start = std::chrono::steady_clock::now();
   features::BasisFields b = features::computeBasisFields(s, ctx);
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

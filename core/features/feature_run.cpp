@@ -60,24 +60,6 @@ std::string frameInputHash(const FrameFeatures& f, const std::string& shot) {
   return fmt::format("{:016x}", h);
 }
 
-/// Raw basis fields of a frame from its channels (null where a channel is absent).
-BasisFields rawBases(const FrameFeatures& f, const RunContext& ctx) {
-  auto get = [&](const char* name) { return f.has(name) ? &f.channel(name) : nullptr; };
-  BasisSources s;
-  s.width = f.width;
-  s.height = f.height;
-  s.lightness = get("intensity_l_tonemapped");
-  s.silhouetteDistance = get("silhouette_distance");
-  s.normalX = get("apparent_normal_x");
-  s.normalY = get("apparent_normal_y");
-  if (!s.normalX || !s.normalY) s.normalX = s.normalY = nullptr;
-  s.velocityU = get("apparent_relative_velocity_u");
-  s.velocityV = get("apparent_relative_velocity_v");
-  if (!s.velocityU || !s.velocityV) s.velocityU = s.velocityV = nullptr;
-  s.meanFreePath = get("mean_free_path");
-  return computeBasisFields(s, ctx);
-}
-
 /// Per-channel [min, max] and non-finite counts, merged over frames.
 struct RangeTable {
   Json table = Json::object();
@@ -125,6 +107,23 @@ json::Json smoothingJson(const BasisSmoothingSettings& s) {
   j["frame_step"] = s.frameStep;
   j["solver"] = "dct (exact, unit data weight)";
   return j;
+}
+
+BasisSources basisSources(const FrameFeatures& f) {
+  auto get = [&](const char* name) { return f.has(name) ? &f.channel(name) : nullptr; };
+  BasisSources s;
+  s.width = f.width;
+  s.height = f.height;
+  s.lightness = get("intensity_l_tonemapped");
+  s.silhouetteDistance = get("silhouette_distance");
+  s.normalX = get("apparent_normal_x");
+  s.normalY = get("apparent_normal_y");
+  if (!s.normalX || !s.normalY) s.normalX = s.normalY = nullptr;
+  s.velocityU = get("apparent_relative_velocity_u");
+  s.velocityV = get("apparent_relative_velocity_v");
+  if (!s.velocityU || !s.velocityV) s.velocityU = s.velocityV = nullptr;
+  s.meanFreePath = get("mean_free_path");
+  return s;
 }
 
 std::vector<std::string> basisNames(const FrameFeatures& f) {
@@ -325,7 +324,7 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
     if (options.bases) {
       const auto t0 = std::chrono::steady_clock::now();
       if (!smoother) smoother.emplace(c.features.width, c.features.height, smoothing);
-      spectra.emplace(g, basisSpectra(*smoother, rawBases(c.features, ctx), ctx));
+      spectra.emplace(g, basisSpectra(*smoother, computeBasisFields(basisSources(c.features), ctx), ctx));
       const double s = secondsSince(t0);
       basisSeconds += s;
       c.seconds += s;

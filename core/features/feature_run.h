@@ -59,6 +59,10 @@ struct FeatureRunOptions {
 /// outside the scene or an unreadable statistics file, Cancelled when cancelled.
 json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOptions& options, const RunContext& ctx);
 
+/// The inputs of the raw basis fields (basis_fields.h) from a frame's channels: pointers into
+/// `features` (null where a channel is absent; valid while it lives).
+BasisSources basisSources(const FrameFeatures& features);
+
 /// Names of the basis fields a frame holds (`<pair>_perp`, `<pair>_para`), from its channels.
 std::vector<std::string> basisNames(const FrameFeatures& features);
 
