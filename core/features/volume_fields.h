@@ -134,7 +134,7 @@ std::vector<float> ambientVisibility(const PreparedVolume& vol, const std::vecto
 /// sets a path's continuation probability to 0 inside a volume, integrator_intersect_terminate
 /// (intern/cycles/kernel/integrator/intersect_closest.h) marks it
 /// PATH_RAY_TERMINATE_IN_NEXT_VOLUME instead of ending it (its comment says to restrict this to emissive
-/// volumes"), so the path scattered once by the medium still gathers emission along its next
+/// volumes), so the path scattered once by the medium still gathers emission along its next
 /// volume segment: volume_integrate (intern/cycles/kernel/integrator/shade_volume.h) integrates
 /// emission and absorption there, then returns VOLUME_PATH_MISSED before any direct light, so
 /// the sun and world are not gathered a second time. On small_fire this term closes the gap to
