@@ -31,7 +31,7 @@ std::vector<int> mapNames(const std::vector<std::string>& names, const FeatureSt
 }  // namespace
 
 TransferredFields transferFrame(const Style& style, const FeatureStack& frame, const RunContext& ctx,
-                                const ErrorContext& ec) {
+                                const ErrorContext& ec, const Relocation* relocation) {
   const std::size_t n = std::size_t(frame.pixels());
   if (frame.width <= 0 || frame.height <= 0 || frame.values.size() != n * frame.dims() ||
       frame.bases.size() != n * frame.basisCount() * 2)
@@ -88,7 +88,12 @@ TransferredFields transferFrame(const Style& style, const FeatureStack& frame, c
         for (int x = 0; x < frame.width; ++x) {
           const std::size_t i = std::size_t(y) * frame.width + x;
           const float* v = frame.pixel(std::int64_t(i));
-          for (std::size_t c = 0; c < cc.size(); ++c) q[c] = v[cc[c]];
+          for (std::size_t c = 0; c < cc.size(); ++c) {
+            const std::vector<std::int32_t>* src = relocation && std::size_t(cc[c]) < relocation->source.size()
+                                                       ? &relocation->source[std::size_t(cc[c])]
+                                                       : nullptr;
+            q[c] = src && !src->empty() ? frame.pixel(std::int64_t((*src)[i]))[cc[c]] : v[cc[c]];
+          }
           int label = 0;
           style.color.predict(q.data(), &out.color[4 * i], labels ? &label : nullptr, &chain);
           if (labels) out.labels[i] = label;

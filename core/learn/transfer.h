@@ -13,6 +13,7 @@
 /// used feature or basis are an InputError naming the feature and the pixel.
 #include <vector>
 
+#include "learn/relocation.h"
 #include "learn/style.h"
 #include "learn/training_data.h"
 #include "util/run_context.h"
@@ -33,7 +34,8 @@ struct TransferredFields {
 
 /// Throws InputError (context `ctxError`, e.g. the frame) for a missing or
 /// non-finite input.
+/// `relocation` (learn/relocation.h), when given, displaces the colour model's feature queries.
 TransferredFields transferFrame(const Style& style, const FeatureStack& frame, const RunContext& ctx,
-                                const ErrorContext& ctxError = {});
+                                const ErrorContext& ctxError = {}, const Relocation* relocation = nullptr);
 
 }  // namespace plume::learn

@@ -165,7 +165,8 @@ std::vector<std::pair<int, int>> exemplarsFromRender(const std::filesystem::path
 }
 
 Json transferProject(const std::filesystem::path& dir, const std::vector<int>& frames, const std::filesystem::path& out,
-                     const std::filesystem::path& stylePath, const RunContext& ctx) {
+                     const std::filesystem::path& stylePath, const RunContext& ctx,
+                     const learn::RelocationSettings& relocation) {
   const Project p = loadProject(dir);
   const std::filesystem::path sp = stylePath.empty() ? dir / "style.json" : stylePath;
   if (!std::filesystem::exists(sp))
@@ -188,7 +189,9 @@ Json transferProject(const std::filesystem::path& dir, const std::vector<int>& f
     ctx.report(double(i) / double(frames.size()), "transfer");
     const learn::FeatureStack stack = stackOf(dir, f);
     const auto t0 = std::chrono::steady_clock::now();
-    const learn::TransferredFields a = learn::transferFrame(style, stack, ctx, {.frame = f});
+    const double r = learn::relocationMagnitude(f, style.learnFrames, relocation);
+    const learn::Relocation reloc = learn::makeRelocation(stack, style.color.features, f, r, relocation);
+    const learn::TransferredFields a = learn::transferFrame(style, stack, ctx, {.frame = f}, &reloc);
     const double s = secondsSince(t0);
     seconds += s;
     const int W = a.width, H = a.height;

@@ -43,8 +43,10 @@ std::vector<std::pair<int, int>> exemplarsFromRender(const std::filesystem::path
 /// Transfers the project's style (or `style`, when given) to `frames`, writing per frame
 /// `attributes_NNNN.exr` (color.R/G/B/A sRGB-encoded as painted, width, length, orientation.x/.y,
 /// label) and previews (`attributes_color_NNNN.png`, `attributes_orientation_NNNN.png`) into
-/// `out`. Returns the summary (per-frame seconds, ranges, all finite).
+/// `out`, the colour queries displaced by the controlled fluctuations of `relocation`
+/// (learn/relocation.h; Δ to the style's exemplar frames). Returns the summary (per-frame seconds, ranges, all finite).
 json::Json transferProject(const std::filesystem::path& dir, const std::vector<int>& frames,
-                           const std::filesystem::path& out, const std::filesystem::path& style, const RunContext& ctx);
+                           const std::filesystem::path& out, const std::filesystem::path& style, const RunContext& ctx,
+                           const learn::RelocationSettings& relocation = {});
 
 }  // namespace plume::project
