@@ -5,6 +5,9 @@
 #include "features/feature_io.h"
 #include "features/feature_run.h"
 #include "features/frame_features.h"
+#include "learn/criterion_plot.h"
+#include "learn/exemplar_selection.h"
+#include "learn/selection_features.h"
 #include "scene/scene.h"
 #include "scene/scene_info.h"
 #include "util/fs.h"
@@ -21,8 +24,6 @@ double secondsSince(Clock::time_point t0) {
 
 /// Later stages, in pipeline order, with the paper section each implements.
 const std::vector<std::pair<std::string, std::string>> kLaterStages = {
-    {"basis fields and standardisation", "§5.3–5.4 the ten basis fields, smoothing, shot statistics"},
-    {"exemplar selection", "§6 automatic exemplar frames"},
     {"training", "§7 colour, width, length and orientation models"},
     {"transfer", "§7–8 transfer with controlled fluctuations"},
     {"strokes", "§9 temporally coherent strokes"},
@@ -112,17 +113,38 @@ RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, c
       features::writeFeaturePreviews(fo.outDir, features::readFeatureFrame(fo.outDir, middle));
   report.outputs.push_back(fo.outDir.string());
   report.stages.push_back({"features",
-                           "§5.2 feature channels per frame",
+                           "§5.2–5.4 feature channels, basis fields and shot standardisation per frame",
                            true,
                            secondsSince(t0),
                            {{"folder", fo.outDir.string()},
                             {"channels", featureSummary["channel_names"]},
+                            {"bases", featureSummary["bases"]},
                             {"all_finite", featureSummary["all_finite"]},
                             {"seconds_per_frame", featureSummary["seconds_per_frame"]},
                             {"previews_frame", middle},
                             {"previews", previews.size()}}});
   if (!featureSummary["all_finite"].get<bool>())
     throw InternalError(fmt::format("non-finite feature values in {}", fo.outDir.string()));
+
+  // Stage 3: automatic exemplar frames (paper §6), the frames an artist would paint.
+  t0 = Clock::now();
+  learn::SelectionSettings selection;
+  const learn::SelectionResult chosen =
+      learn::selectExemplars(learn::computeSelectionData(scene, selection, ctx), selection, ctx);
+  const std::filesystem::path selectionPath = options.outDir / "selection.json";
+  fs::writeTextAtomically(selectionPath, json::Json(chosen).dump(1));
+  const std::filesystem::path plotPath = options.outDir / "selection.png";
+  learn::writeCriterionPlot(plotPath, chosen);
+  report.outputs.push_back(selectionPath.string());
+  report.outputs.push_back(plotPath.string());
+  report.stages.push_back(
+      {"exemplar selection",
+       "§6 automatic exemplar frames",
+       true,
+       secondsSince(t0),
+       {{"exemplars", chosen.exemplars},
+        {"validation_frame", chosen.validationFrame ? json::Json(*chosen.validationFrame) : json::Json()},
+        {"file", selectionPath.string()}}});
 
   for (const auto& [name, paper] : kLaterStages) report.stages.push_back({name, paper, false, 0.0, nullptr});
 

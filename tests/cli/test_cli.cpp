@@ -59,6 +59,10 @@ TEST_CASE("run lists the stages that are not available yet and writes its summar
   CHECK(j["stages"][1]["stage"] == "features");
   CHECK(j["stages"][1]["available"] == true);
   CHECK(j["stages"][1]["details"]["all_finite"] == true);
+  CHECK(j["stages"][2]["stage"] == "exemplar selection");
+  CHECK(j["stages"][2]["available"] == true);
+  CHECK(j["stages"][2]["details"]["exemplars"].size() >= 1);
+  CHECK(std::filesystem::exists(dir / "selection.png"));
   bool listsStrokes = false;
   for (const auto& s : j["stages_not_available"]) listsStrokes |= s == "strokes";
   CHECK(listsStrokes);
