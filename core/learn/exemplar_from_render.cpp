@@ -89,6 +89,7 @@ ExemplarAnnotation exemplarFromRender(const std::map<std::string, std::vector<fl
   };
   const double stepPx = 1.0;
   const int halfSteps = std::max(1, int(0.5 * s.length * norm / stepPx));
+  const int every = std::max(1, halfSteps / 3);  // about three vertices per half
   const double spacingPx = s.spacing * norm;
   Rng rng(hashValues({s.seed, std::uint64_t(frame), 0xE7E7u}));
   auto uniform = [&]() { return double(rng.nextU64() >> 11) * 0x1.0p-53; };
@@ -111,7 +112,7 @@ ExemplarAnnotation exemplarFromRender(const std::map<std::string, std::vector<fl
           if (!inside(q)) break;
           prev = m;
           p = q;
-          if ((k + 1) % 4 == 0) out.push_back(p);
+          if ((k + 1) % every == 0 || k + 1 == halfSteps) out.push_back(p);
         }
       }
       StrokeAnnotation st;

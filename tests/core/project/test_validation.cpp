@@ -1,0 +1,94 @@
+/// Held-out validation of the learned style (issue 5): exemplars made from the render of two
+/// frames of a small smoke shot; the style trained on one predicts the other's colour, width,
+/// length and orientation. The bounds are 1.5× the errors measured when the test was written
+/// (printed), so a regression in features, densification or the models shows here.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "features/feature_run.h"
+#include "learn/color_model.h"
+#include "learn/densify.h"
+#include "project/project.h"
+#include "project/train.h"
+#include "support/test_support.h"
+#include "util/image.h"
+
+using namespace plume;
+using namespace plume::project;
+
+namespace {
+
+// Errors measured when the test was written (2026-12-13); the bounds are 1.5× these.
+constexpr double kMeasuredDeltaE = 2.00, kMeasuredWidth = 0.140, kMeasuredLength = 0.070, kMeasuredAngle = 31.7;
+
+std::vector<float> channelOf(const Image& img, const std::string& name) {
+  int c = -1;
+  for (int k = 0; k < img.channels; ++k)
+    if (img.channelNames[std::size_t(k)] == name) c = k;
+  REQUIRE_MESSAGE(c >= 0, "no channel " << name);
+  std::vector<float> v(std::size_t(img.width) * img.height);
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = img.pixels[i * std::size_t(img.channels) + std::size_t(c)];
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("a style trained on one exemplar frame predicts a held-out frame") {
+  test::TempDir dir;
+  Project p;
+  p.scene = "builtin:rising-smoke?res=32&frames=48&width=96&height=96";
+  p.featureQuality = "draft";
+  p.featureSettings["width"] = "96";
+  for (int f : {36, 42}) {
+    learn::ExemplarAnnotation e;
+    e.frame = f;
+    e.width = e.height = 96;
+    p.exemplars.push_back(e);
+  }
+  saveProject(dir.path(), p);
+  learn::RenderExemplarSettings rs;
+  rs.spacing = 0.04;
+  exemplarsFromRender(dir.path(), rs, {});
+  // Train on frame 36 only: drop 42 from the project, keep its annotation for checking.
+  Project made = loadProject(dir.path());
+  const learn::ExemplarAnnotation heldOut = *made.exemplar(42);
+  made.exemplars.erase(made.exemplars.begin() + 1);
+  saveProject(dir.path(), made);
+  trainProject(dir.path(), {}, {});
+  test::TempDir out;
+  learn::RelocationSettings noFluctuation;
+  noFluctuation.enabled = false;
+  transferProject(dir.path(), {42}, out.path(), {}, {}, noFluctuation);
+  const Image a = readImage(out.path() / "attributes_0042.exr");
+
+  const std::vector<float> r = channelOf(a, "color.R"), g = channelOf(a, "color.G"), b = channelOf(a, "color.B");
+  const std::vector<float> w = channelOf(a, "width"), l = channelOf(a, "length");
+  const std::vector<float> ox = channelOf(a, "orientation.x"), oy = channelOf(a, "orientation.y");
+  const learn::DenseAnnotation truth = learn::densifyAnnotations(heldOut.strokes, 96, 96, {}, {});
+  double dE = 0.0, wErr = 0.0, lErr = 0.0, angle = 0.0, n = 0.0;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    if (heldOut.mask.pixels[i] < 0.5f) continue;
+    const float* t = &heldOut.color.pixels[i * 4];
+    const float pred[3] = {r[i], g[i], b[i]};
+    dE += learn::deltaE(pred, t);
+    wErr += std::abs(w[i] - truth.strokeWidth[i]) / truth.strokeWidth[i];
+    lErr += std::abs(l[i] - truth.strokeLength[i]) / truth.strokeLength[i];
+    const double dot =
+        std::clamp(double(ox[i]) * truth.orientationX[i] + double(oy[i]) * truth.orientationY[i], -1.0, 1.0);
+    angle += std::acos(dot) * 180.0 / std::numbers::pi;
+    n += 1.0;
+  }
+  REQUIRE(n > 100);
+  dE /= n;
+  wErr /= n;
+  lErr /= n;
+  angle /= n;
+  MESSAGE("held-out frame 42 (trained on 36), inside the mask: colour ΔE "
+          << dE << ", width relative error " << wErr << ", length " << lErr << ", orientation angle " << angle << "°");
+  CHECK(dE < 1.5 * kMeasuredDeltaE);
+  CHECK(wErr < 1.5 * kMeasuredWidth);
+  CHECK(lErr < 1.5 * kMeasuredLength);
+  CHECK(angle < 1.5 * kMeasuredAngle);
+}
