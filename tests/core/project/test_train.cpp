@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "attribute_checks.h"
 #include "features/feature_run.h"
 #include "project/project.h"
 #include "project/train.h"
@@ -57,17 +58,6 @@ Project paintedProject(const std::filesystem::path& dir) {
   return p;
 }
 
-/// Channel `name` of an image (EXR files list channels alphabetically).
-std::vector<float> channelOf(const Image& img, const std::string& name) {
-  int c = -1;
-  for (int k = 0; k < img.channels; ++k)
-    if (img.channelNames[std::size_t(k)] == name) c = k;
-  REQUIRE_MESSAGE(c >= 0, "no channel " << name);
-  std::vector<float> v(std::size_t(img.width) * img.height);
-  for (std::size_t i = 0; i < v.size(); ++i) v[i] = img.pixels[i * std::size_t(img.channels) + std::size_t(c)];
-  return v;
-}
-
 }  // namespace
 
 TEST_CASE("a painted project trains a style and transfers finite attributes that follow the painting") {
@@ -89,7 +79,7 @@ TEST_CASE("a painted project trains a style and transfers finite attributes that
   const char* names[3] = {"color.R", "color.G", "color.B"};
   double err = 0.0;
   for (int c = 0; c < 3; ++c) {
-    const std::vector<float> v = channelOf(a6, names[c]);
+    const std::vector<float> v = test::channelOf(a6, names[c]);
     for (std::size_t i = 0; i < v.size(); ++i) err += std::abs(v[i] - painted.pixels[i * 4 + std::size_t(c)]);
   }
   err /= double(a6.width) * a6.height * 3;
@@ -98,7 +88,7 @@ TEST_CASE("a painted project trains a style and transfers finite attributes that
   // Strokes ran left to right: inside the medium (where the model was trained) the transferred
   // orientation points right on average.
   const auto mask = features::readStandardizedFrame(dir.path() / "features", 6).at("mask");
-  const std::vector<float> ox = channelOf(a6, "orientation.x");
+  const std::vector<float> ox = test::channelOf(a6, "orientation.x");
   double sum = 0.0, count = 0.0;
   for (std::size_t i = 0; i < ox.size(); ++i)
     if (mask[i] > 0.5f) {

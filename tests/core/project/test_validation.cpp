@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "attribute_checks.h"
 #include "features/feature_run.h"
 #include "learn/color_model.h"
 #include "learn/densify.h"
@@ -22,16 +23,6 @@ namespace {
 
 // Errors measured when the test was written (2026-12-13); the bounds are 1.5× these.
 constexpr double kMeasuredDeltaE = 2.00, kMeasuredWidth = 0.140, kMeasuredLength = 0.070, kMeasuredAngle = 31.7;
-
-std::vector<float> channelOf(const Image& img, const std::string& name) {
-  int c = -1;
-  for (int k = 0; k < img.channels; ++k)
-    if (img.channelNames[std::size_t(k)] == name) c = k;
-  REQUIRE_MESSAGE(c >= 0, "no channel " << name);
-  std::vector<float> v(std::size_t(img.width) * img.height);
-  for (std::size_t i = 0; i < v.size(); ++i) v[i] = img.pixels[i * std::size_t(img.channels) + std::size_t(c)];
-  return v;
-}
 
 }  // namespace
 
@@ -63,9 +54,10 @@ TEST_CASE("a style trained on one exemplar frame predicts a held-out frame") {
   transferProject(dir.path(), {42}, out.path(), {}, {}, noFluctuation);
   const Image a = readImage(out.path() / "attributes_0042.exr");
 
-  const std::vector<float> r = channelOf(a, "color.R"), g = channelOf(a, "color.G"), b = channelOf(a, "color.B");
-  const std::vector<float> w = channelOf(a, "width"), l = channelOf(a, "length");
-  const std::vector<float> ox = channelOf(a, "orientation.x"), oy = channelOf(a, "orientation.y");
+  const std::vector<float> r = test::channelOf(a, "color.R"), g = test::channelOf(a, "color.G"),
+                           b = test::channelOf(a, "color.B");
+  const std::vector<float> w = test::channelOf(a, "width"), l = test::channelOf(a, "length");
+  const std::vector<float> ox = test::channelOf(a, "orientation.x"), oy = test::channelOf(a, "orientation.y");
   const learn::DenseAnnotation truth = learn::densifyAnnotations(heldOut.strokes, 96, 96, {}, {});
   double dE = 0.0, wErr = 0.0, lErr = 0.0, angle = 0.0, n = 0.0;
   for (std::size_t i = 0; i < r.size(); ++i) {
