@@ -56,53 +56,6 @@ const std::vector<SettingsField<StandardizationSettings>>& standardizationSettin
   return fields;
 }
 
-template <typename S>
-bool setFromText(S& s, const std::vector<SettingsField<S>>& fields, std::string_view key, const std::string& text) {
-  for (const auto& f : fields) {
-    if (key != f.key) continue;
-    auto bad = [&](const char* what) {
-      throw InputError(fmt::format("setting {} = '{}' is not {}", key, text, what), {.key = std::string(key)});
-    };
-    std::visit(
-        [&](auto m) {
-          using T = std::remove_reference_t<decltype(s.*m)>;
-          if constexpr (std::is_same_v<T, bool>) {
-            if (text == "true" || text == "1" || text == "on")
-              s.*m = true;
-            else if (text == "false" || text == "0" || text == "off")
-              s.*m = false;
-            else
-              bad("a boolean (true/false)");
-          } else if constexpr (std::is_same_v<T, int>) {
-            int v = 0;
-            auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-            if (ec != std::errc() || end != text.data() + text.size()) bad("an integer");
-            s.*m = v;
-          } else {
-            std::size_t used = 0;
-            double v = 0.0;
-            try {
-              v = std::stod(text, &used);
-            } catch (const std::exception&) {
-              bad("a number");
-            }
-            if (used != text.size() || !std::isfinite(v)) bad("a finite number");
-            s.*m = v;
-          }
-        },
-        f.member);
-    return true;
-  }
-  return false;
-}
-
-template bool setFromText(FeatureSettings&, const std::vector<SettingsField<FeatureSettings>>&, std::string_view,
-                          const std::string&);
-template bool setFromText(BasisSmoothingSettings&, const std::vector<SettingsField<BasisSmoothingSettings>>&,
-                          std::string_view, const std::string&);
-template bool setFromText(StandardizationSettings&, const std::vector<SettingsField<StandardizationSettings>>&,
-                          std::string_view, const std::string&);
-
 void applySetting(FeatureSettings& features, BasisSmoothingSettings& smoothing,
                   StandardizationSettings& standardization, const std::string& assignment) {
   const std::size_t eq = assignment.find('=');

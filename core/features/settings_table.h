@@ -1,7 +1,6 @@
 #pragma once
-/// One table per settings struct of the feature stage — key, member — from which the JSON form
-/// (metadata, hashing, docs) and the command line's `--set key=value` overrides are both made,
-/// so the two cannot drift apart. Keys are the members' snake_case names.
+/// The settings tables of the feature stage (util/settings_table.h): every member of
+/// FeatureSettings, BasisSmoothingSettings and StandardizationSettings by snake_case key.
 #include <string>
 #include <string_view>
 #include <variant>
@@ -10,32 +9,15 @@
 #include "features/basis_fields.h"
 #include "features/feature_settings.h"
 #include "features/standardize.h"
-#include "util/json_reader.h"
+#include "util/settings_table.h"
 
 namespace plume::features {
 
-template <typename S>
-struct SettingsField {
-  const char* key;
-  std::variant<int S::*, double S::*, bool S::*> member;
-};
+using plume::SettingsField;
 
 const std::vector<SettingsField<FeatureSettings>>& featureSettingsFields();
 const std::vector<SettingsField<BasisSmoothingSettings>>& smoothingSettingsFields();
 const std::vector<SettingsField<StandardizationSettings>>& standardizationSettingsFields();
-
-/// Every field of `s` as a JSON object.
-template <typename S>
-json::Json settingsToJson(const S& s, const std::vector<SettingsField<S>>& fields) {
-  json::Json j = json::Json::object();
-  for (const auto& f : fields) std::visit([&](auto m) { j[f.key] = s.*m; }, f.member);
-  return j;
-}
-
-/// Sets the field `key` of `s` from its text form (integers, numbers, true/false/1/0). Returns
-/// false when the table has no such key; throws InputError naming the key for a malformed value.
-template <typename S>
-bool setFromText(S& s, const std::vector<SettingsField<S>>& fields, std::string_view key, const std::string& text);
 
 /// Applies `key=value` to whichever of the three structs has the key. Throws InputError naming
 /// the key when none has it (listing the known keys) or the value is malformed; the structs'
