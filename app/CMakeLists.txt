@@ -1,6 +1,8 @@
 # Thin mains. plume-cli links core + the headless (OSMesa) context; plume links ui (GLFW's GL).
 find_package(CLI11 QUIET)
-add_executable(plume-cli plume_cli.cpp)
+file(GLOB PLUME_CLI_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/cli/*.cpp")
+add_executable(plume-cli ${PLUME_CLI_SOURCES})
+target_include_directories(plume-cli PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(plume-cli PRIVATE plume_core plume_headless plume_warnings plume_sanitize)
 if(PLUME_BUILD_APP)
   add_executable(plume plume_app.cpp)

@@ -1,7 +1,8 @@
-# Benchmarks: plain executables printing tables (never timed assertions).
+# Benchmarks: plain executables printing tables (never timed assertions). Every bench links the
+# headless GL context seam, so any of them may paint (bench_paint, bench_render).
 file(GLOB PLUME_BENCH_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/*.cpp")
 foreach(src ${PLUME_BENCH_SOURCES})
   get_filename_component(name "${src}" NAME_WE)
   add_executable(${name} "${src}")
-  target_link_libraries(${name} PRIVATE plume_core plume_warnings)
+  target_link_libraries(${name} PRIVATE plume_core plume_headless plume_warnings)
 endforeach()

@@ -2,7 +2,8 @@
 // (feature selection included), preview retraining at 256² reusing the selection, transfer per
 // 512² frame, and approximate vs exact colour search (ΔE and time). Synthetic but realistic
 // stacks: d = 15 smooth feature fields with pixel noise, 10 unit basis fields; targets depend on
-// a few features (posterised colour, linear width/length, feature-weighted bases).
+// a few features (posterised colour, linear width/length, feature-weighted bases). Also: transfer
+// of a frame with a flat background (repeated queries), and the orientation smoothing's cost.
 //
 // Usage: bench_models [threads (default 2)]
 #include <chrono>
@@ -16,6 +17,7 @@
 
 #include "../tests/core/models/model_test_data.h"
 #include "learn/color_model.h"
+#include "learn/orientation_smoothing.h"
 #include "learn/style.h"
 #include "learn/transfer.h"
 #include "util/parallel.h"
@@ -188,6 +190,51 @@ int main(int argc, char** argv) {
         rows.push_back({fmt::format("colour exact search 512², {} features", p), "-", te, "s"});
       }
     }
+  }
+
+  // Real frames have a flat background: outside the medium every feature is constant, so
+  // consecutive queries repeat and reuse the previous neighbours (ColorModel::Chain).
+  {
+    FeatureStack flat = query;
+    const int d = flat.dims();
+    int background = 0;
+    for (int i = 0; i < flat.pixels(); ++i)
+      if (query.pixel(i)[12] > 0.3f) {
+        for (int k = 0; k < d; ++k) flat.values[std::size_t(i) * d + k] = query.pixel(0)[k];
+        ++background;
+      }
+    double b = 1e9;
+    for (int rep = 0; rep < 3; ++rep) {
+      const auto t0 = Clock::now();
+      transferFrame(allStyle, flat, ctx);
+      b = std::min(b, since(t0));
+    }
+    fmt::print("\ntransfer, all 15 features, frame with a flat background ({:.0f}% of the pixels): {:.3f} s\n",
+               100.0 * background / flat.pixels(), b);
+    rows.push_back({"transfer 512² (all features, flat background)", "≤ 0.3 s", b, "s"});
+  }
+
+  // Orientation smoothing over ±w native frames (learn/orientation_smoothing.h): the cost of a
+  // neighbour's orientation-only transfer and of the smoothing per output frame, in a 30-frame
+  // run (each native frame pulled once, spectra kept in the ring).
+  {
+    const OrientationSmoother smoother(query.width, query.height, 24.0, {});
+    double rawSeconds = 0.0;
+    OrientationStream stream(smoother, 1, 30, [&](int) {
+      const auto t0 = Clock::now();
+      TransferredFields t = transferOrientation(allStyle, query, ctx);
+      rawSeconds += since(t0);
+      return OrientationFrame{std::move(t.orientationX), std::move(t.orientationY)};
+    });
+    const auto t0 = Clock::now();
+    for (int f = 1; f <= 30; ++f) stream.next(f, ctx);
+    const double total = since(t0);
+    fmt::print(
+        "\norientation smoothing, 30 frames at 512², w = {}: orientation-only transfer {:.3f} s/frame, "
+        "smoothing (DCTs + window sums) {:.3f} s/frame\n",
+        smoother.radius(), rawSeconds / 30.0, (total - rawSeconds) / 30.0);
+    rows.push_back({"orientation-only transfer 512² (a neighbour)", "-", rawSeconds / 30.0, "s"});
+    rows.push_back({"orientation smoothing 512² per output frame", "-", (total - rawSeconds) / 30.0, "s"});
   }
 
   fmt::print("\n{:<48} {:>10} {:>12}\n", "measurement", "target", "measured");

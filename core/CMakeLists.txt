@@ -36,7 +36,8 @@ target_link_libraries(plume_core
   PRIVATE OpenVDB::openvdb PkgConfig::OIIO PkgConfig::FFTW3F ${HDF5_C_LIBRARIES} plume_shaders plume_resources
           plume_warnings plume_sanitize)
 target_include_directories(plume_core SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
-target_compile_definitions(plume_core PUBLIC GLM_FORCE_CXX17 GLM_ENABLE_EXPERIMENTAL)
+target_compile_definitions(plume_core PUBLIC GLM_FORCE_CXX17 GLM_ENABLE_EXPERIMENTAL
+  PRIVATE PLUME_RESOURCE_DIR="${PROJECT_SOURCE_DIR}/resources")
 
 # --- the headless GL context seam (OSMesa); linked by the CLI and the GL tests, never the app ---
 file(GLOB PLUME_HEADLESS_SOURCES CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/gpu/headless/*.cpp")

@@ -41,6 +41,20 @@ PLUME_SIMD_CLONES void leafDistances(const float* __restrict leaf, int d, const 
   }
 }
 
+/// Squared distance from q to the box [lo, hi] (dp floats each, dp a multiple of 8, padded with 0).
+PLUME_SIMD_CLONES float boxDistance(const float* __restrict lo, const float* __restrict hi, const float* __restrict q,
+                                    int dp) {
+  float acc[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  for (int j = 0; j < dp; j += 8)
+    for (int l = 0; l < 8; ++l) {
+      const float a = lo[j + l] - q[j + l], b = q[j + l] - hi[j + l];
+      float t = a > b ? a : b;
+      t = t > 0.0f ? t : 0.0f;
+      acc[l] += t * t;
+    }
+  return ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7]));
+}
+
 /// Inserts (dist, idx) into the ascending top-k list (ties by index).
 inline void insertTop(int k, int& count, int* idx, float* dist, float dv, int iv) {
   if (count == k && !(dv < dist[k - 1] || (dv == dist[k - 1] && iv < idx[k - 1]))) return;
@@ -62,6 +76,7 @@ void KdTree::build(std::span<const float> points, int n, int d) {
   PLUME_CHECK_OP(points.size(), ==, std::size_t(n) * d);
   n_ = n;
   d_ = d;
+  dp_ = (d + 7) / 8 * 8;
   points_.assign(points.begin(), points.end());
   nodes_.clear();
   boxLo_.clear();
@@ -90,10 +105,10 @@ void KdTree::build(std::span<const float> points, int n, int d) {
         lo[k] = std::min(lo[k], v);
         hi[k] = std::max(hi[k], v);
       }
-    boxLo_.resize(nodes_.size() * d);
-    boxHi_.resize(nodes_.size() * d);
-    std::copy(lo.begin(), lo.end(), boxLo_.begin() + std::size_t(t.node) * d);
-    std::copy(hi.begin(), hi.end(), boxHi_.begin() + std::size_t(t.node) * d);
+    boxLo_.resize(nodes_.size() * dp_, 0.0f);
+    boxHi_.resize(nodes_.size() * dp_, 0.0f);
+    std::copy(lo.begin(), lo.end(), boxLo_.begin() + std::size_t(t.node) * dp_);
+    std::copy(hi.begin(), hi.end(), boxHi_.begin() + std::size_t(t.node) * dp_);
     if (t.end - t.begin <= L) {
       nodes_[t.node].leaf = leaves++;
       leafData_.resize(std::size_t(leaves) * d * L, kPad);
@@ -124,8 +139,8 @@ void KdTree::build(std::span<const float> points, int n, int d) {
     stack.push_back({right, mid, t.end});
     stack.push_back({left, t.begin, mid});
   }
-  boxLo_.resize(nodes_.size() * d);
-  boxHi_.resize(nodes_.size() * d);
+  boxLo_.resize(nodes_.size() * dp_, 0.0f);
+  boxHi_.resize(nodes_.size() * dp_, 0.0f);
 }
 
 int KdTree::query(const float* q, int k, int maxLeaves, int* idx, float* dist, const int* seeds, int nSeeds) const {
@@ -143,15 +158,12 @@ int KdTree::query(const float* q, int k, int maxLeaves, int* idx, float* dist, c
     }
     insertTop(k, count, idx, dist, v, i);
   }
+  thread_local std::vector<float> qp;
+  qp.assign(std::size_t(dp_), 0.0f);
+  std::copy(q, q + d_, qp.begin());
   auto boxDist = [&](int node) {
-    const float* lo = boxLo_.data() + std::size_t(node) * d_;
-    const float* hi = boxHi_.data() + std::size_t(node) * d_;
-    float s = 0.0f;
-    for (int j = 0; j < d_; ++j) {
-      const float t = std::max(std::max(lo[j] - q[j], q[j] - hi[j]), 0.0f);
-      s += t * t;
-    }
-    return s;
+    return boxDistance(boxLo_.data() + std::size_t(node) * dp_, boxHi_.data() + std::size_t(node) * dp_, qp.data(),
+                       dp_);
   };
   thread_local std::vector<std::pair<float, int>> heap;
   heap.clear();
@@ -181,7 +193,9 @@ int KdTree::query(const float* q, int k, int maxLeaves, int* idx, float* dist, c
     const int leaf = nodes_[node].leaf;
     leafDistances(leafData_.data() + std::size_t(leaf) * d_ * L, d_, q, d2);
     const int* li = leafIndex_.data() + std::size_t(leaf) * L;
-    for (int i = 0; i < L && li[i] >= 0; ++i) insertTop(k, count, idx, dist, d2[i], li[i]);
+    const float w = worst();
+    for (int i = 0; i < L; ++i)
+      if (d2[i] <= w && li[i] >= 0) insertTop(k, count, idx, dist, d2[i], li[i]);
     if (maxLeaves > 0 && ++leavesVisited >= maxLeaves) break;
   }
   return count;
@@ -237,11 +251,21 @@ void ColorModel::predict(const float* q, float* rgbaOut, int* labelOut, Chain* c
   }
   int idx[64];
   float dist[64];
-  const int found = tree.query(q, k, search == KnnSearch::Exact ? 0 : maxLeaves, idx, dist,
-                               chain ? chain->idx : nullptr, chain ? chain->count : 0);
-  if (chain) {
-    std::copy(idx, idx + found, chain->idx);
-    chain->count = found;
+  const int d = dims();
+  int found = 0;
+  if (chain && chain->queryDims == d && chain->count > 0 && std::equal(q, q + d, chain->query)) {
+    found = chain->count;
+    std::copy(chain->idx, chain->idx + found, idx);
+    ++chain->reused;
+  } else {
+    found = tree.query(q, k, search == KnnSearch::Exact ? 0 : maxLeaves, idx, dist, chain ? chain->idx : nullptr,
+                       chain ? chain->count : 0);
+    if (chain) {
+      std::copy(idx, idx + found, chain->idx);
+      chain->count = found;
+      chain->queryDims = d <= Chain::kMaxDims ? d : 0;
+      if (chain->queryDims) std::copy(q, q + d, chain->query);
+    }
   }
   float acc[4] = {0, 0, 0, 0};
   for (int i = 0; i < found; ++i)

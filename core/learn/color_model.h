@@ -11,7 +11,10 @@
 /// Search: a kd-tree (median splits on the widest dimension; leaves of ≤ kLeafSize points stored
 /// feature-major and padded, so a leaf's distances are one vectorised loop, with an AVX2 clone) queried
 /// best-bin-first: cells in order of their box distance to the query. Queries along an image row are
-/// chained: the previous pixel's neighbours seed the next search, so the bound is tight from the start.
+/// chained: the previous pixel's neighbours seed the next search, so the bound is tight from the start,
+/// and a query equal to the previous one (a flat background) reuses its neighbours. Node boxes are
+/// padded to a multiple of 8 dimensions so box distances vectorise (with the leaf scan, the hot
+/// loops of the search, bench/bench_models.cpp under perf).
 /// `Exact` visits every cell whose box is nearer than the current k-th neighbour (exact k-NN);
 /// `Approximate` stops after `maxLeaves` leaves. bench/bench_models.cpp measured, on a held-out 512² frame
 /// against 4 × 100k training pixels (leaves of 64): with the 2 selected features both are exact (ΔE 0.000,
@@ -60,8 +63,9 @@ class KdTree {
     float split = 0.0f;  ///< left points ≤ split ≤ right points along dim
   };
   int n_ = 0, d_ = 0;
+  int dp_ = 0;  ///< d rounded up to a multiple of 8 (box stride; padding 0, so box distances vectorise)
   std::vector<Node> nodes_;
-  std::vector<float> boxLo_, boxHi_;  ///< per node, d floats each
+  std::vector<float> boxLo_, boxHi_;  ///< per node, dp_ floats each
   std::vector<float> leafData_;       ///< per leaf: d × kLeafSize floats, feature-major, padded
   std::vector<int> leafIndex_;        ///< per leaf: kLeafSize original indices (−1 = padding)
   std::vector<float> points_;         ///< n × d, original order (for seeds)
@@ -102,9 +106,15 @@ struct ColorModel {
   void rebuild();
   /// Neighbours of the previous query, reused as seeds by the next (one per pixel chain, e.g.
   /// an image row, so results do not depend on the thread count).
+  /// A query equal to the previous one (bit for bit: background pixels, where the features are
+  /// constant) reuses its neighbours without a search.
   struct Chain {
+    static constexpr int kMaxDims = 32;  ///< queries of more dimensions are never reused
     int idx[64];
     int count = 0;
+    float query[kMaxDims];
+    int queryDims = 0;  ///< dimensions of `query`, 0 when none is stored
+    long reused = 0;    ///< queries answered from the previous one (for benchmarks)
   };
   /// RGBA (4 floats) and label (when non-null) of a query of dims() floats; chain (optional)
   /// carries the neighbours from one query to the next.

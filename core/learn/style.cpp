@@ -123,7 +123,9 @@ Style trainStyle(const std::vector<TrainingFrame>& frames, const StyleSettings& 
   s.length.features = s.selection.length.chosen;
   clipRange(frames, false, s.length);
   const std::vector<int> oc = columnsOf(s.selection.orientation.chosen, s.features, "orientation");
-  s.orientation = fitOrientationModel(orient.total(), oc, s.selection.orientation.chosen, s.bases);
+  s.sums.scalar = total;
+  s.sums.orientation = orient.total();
+  s.orientation = fitOrientationModel(s.sums.orientation, oc, s.selection.orientation.chosen, s.bases);
   double tFits = since(t);
 
   t = Clock::now();
@@ -133,6 +135,130 @@ Style trainStyle(const std::vector<TrainingFrame>& frames, const StyleSettings& 
   ctx.report(1.0, "style");
   if (timings) *timings = {tSums, tSel, tFits, tColor, since(t0)};
   return s;
+}
+
+namespace {
+
+std::vector<std::string> without(const std::vector<std::string>& v, const std::vector<std::string>& drop) {
+  std::vector<std::string> out;
+  for (const auto& x : v)
+    if (std::find(drop.begin(), drop.end(), x) == drop.end()) out.push_back(x);
+  return out;
+}
+
+std::vector<std::string> absent(const std::vector<std::string>& used, const std::vector<std::string>& present) {
+  std::vector<std::string> out;
+  for (const auto& x : used)
+    if (std::find(present.begin(), present.end(), x) == present.end()) out.push_back(x);
+  return out;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "'" : ", '") + x + "'";
+  return s;
+}
+
+/// The orientation sums restricted to the bases `keep` (indices into all bases).
+OrientationSums basisSubset(const OrientationSums& all, const std::vector<int>& keep) {
+  const int nb = int(keep.size());
+  OrientationSums o(nb, all.P);
+  o.n = all.n;
+  o.yy = all.yy;
+  auto pair = [](int a, int b, int n) {
+    if (a > b) std::swap(a, b);
+    return a * n - a * (a - 1) / 2 + (b - a);
+  };
+  for (int j = 0; j < nb; ++j) {
+    o.r.row(j) = all.r.row(keep[j]);
+    for (int jj = j; jj < nb; ++jj) o.m.row(pair(j, jj, nb)) = all.m.row(pair(keep[j], keep[jj], all.nb));
+  }
+  return o;
+}
+
+void noteRefit(AttributeSelection& a, const std::vector<std::string>& chosen, const std::vector<std::string>& missing) {
+  a.chosen = chosen;
+  a.note = fmt::format("refitted without {} (absent from the target shot){}{}", joined(missing),
+                       a.note.empty() ? "" : "; ", a.note);
+}
+
+}  // namespace
+
+StyleAdaptation adaptStyle(const Style& style, const std::vector<std::string>& featureNames,
+                           const std::vector<std::string>& basisNames) {
+  StyleAdaptation out{style, {}, {}, {}};
+  Style& s = out.style;
+  auto needSums = [&](const std::vector<std::string>& missing) {
+    if (style.sums.empty())
+      throw InputError(fmt::format("the target shot lacks {}, which the style uses, and the style (version {}) keeps "
+                                   "no training sums to refit without it: retrain the style with this Plume",
+                                   joined(missing), style.version),
+                       {.key = missing.front()});
+  };
+  auto note = [&](const char* model, const std::vector<std::string>& missing) {
+    out.warnings.push_back(
+        fmt::format("the target shot lacks {}: the {} model was refitted without it", joined(missing), model));
+    for (const auto& m : missing)
+      if (std::find(out.missingFeatures.begin(), out.missingFeatures.end(), m) == out.missingFeatures.end() &&
+          std::find(s.bases.begin(), s.bases.end(), m) == s.bases.end())
+        out.missingFeatures.push_back(m);
+  };
+  for (bool width : {true, false}) {
+    LinearScalarModel& m = width ? s.width : s.length;
+    const std::vector<std::string> missing = absent(m.features, featureNames);
+    if (missing.empty()) continue;
+    needSums(missing);
+    const std::vector<std::string> kept = without(m.features, missing);
+    LinearScalarModel fit = fitBayesianRidge(style.sums.scalar.select(columnsOf(kept, s.features, "width")),
+                                             width ? 0 : 1, s.settings.ridge);
+    fit.features = kept;
+    fit.clipMin = m.clipMin;
+    fit.clipMax = m.clipMax;
+    m = std::move(fit);
+    noteRefit(width ? s.selection.width : s.selection.length, kept, missing);
+    note(width ? "width" : "length", missing);
+  }
+  {
+    const std::vector<std::string> missingF = absent(s.orientation.features, featureNames);
+    const std::vector<std::string> missingB = absent(s.orientation.bases, basisNames);
+    if (!missingF.empty() || !missingB.empty()) {
+      std::vector<std::string> missing = missingF;
+      missing.insert(missing.end(), missingB.begin(), missingB.end());
+      needSums(missing);
+      const std::vector<std::string> keptF = without(s.orientation.features, missingF);
+      const std::vector<std::string> keptB = without(s.orientation.bases, missingB);
+      if (keptB.empty())
+        throw InputError(
+            fmt::format("the target shot has none of the orientation model's bases ({})", joined(s.orientation.bases)),
+            {.key = missingB.front()});
+      const std::vector<int> basisCols = columnsOf(keptB, s.bases, "orientation");
+      s.orientation = fitOrientationModel(basisSubset(style.sums.orientation, basisCols),
+                                          columnsOf(keptF, s.features, "orientation"), keptF, keptB);
+      if (!missingF.empty()) noteRefit(s.selection.orientation, keptF, missingF);
+      note("orientation", missing);
+      out.missingBases = missingB;
+    }
+  }
+  {
+    const std::vector<std::string> missing = absent(s.color.features, featureNames);
+    if (!missing.empty()) {
+      const std::vector<std::string> kept = without(s.color.features, missing);
+      const int p = s.color.dims(), n = s.color.size();
+      std::vector<int> cols;
+      for (const auto& k : kept)
+        cols.push_back(int(std::find(s.color.features.begin(), s.color.features.end(), k) - s.color.features.begin()));
+      std::vector<float> points(std::size_t(n) * cols.size());
+      for (int i = 0; i < n; ++i)
+        for (std::size_t c = 0; c < cols.size(); ++c)
+          points[std::size_t(i) * cols.size() + c] = s.color.points[std::size_t(i) * p + std::size_t(cols[c])];
+      s.color.points = std::move(points);
+      s.color.features = kept;
+      s.color.rebuild();
+      noteRefit(s.selection.color, kept, missing);
+      note("colour", missing);
+    }
+  }
+  return out;
 }
 
 // --- base64
@@ -274,6 +400,60 @@ std::vector<T> readBlob(const Reader& r, std::size_t count) {
   return out;
 }
 
+/// A matrix as base64 float64 LE, row-major.
+std::string matrixBlob(const Eigen::MatrixXd& m) {
+  std::vector<double> v(std::size_t(m.size()));
+  for (Eigen::Index r = 0; r < m.rows(); ++r)
+    for (Eigen::Index c = 0; c < m.cols(); ++c) v[std::size_t(r * m.cols() + c)] = m(r, c);
+  return base64Encode(v.data(), v.size() * sizeof(double));
+}
+
+Eigen::MatrixXd readMatrix(const Reader& r, Eigen::Index rows, Eigen::Index cols) {
+  const std::vector<double> v = readBlob<double>(r, std::size_t(rows * cols));
+  Eigen::MatrixXd m(rows, cols);
+  for (Eigen::Index i = 0; i < rows; ++i)
+    for (Eigen::Index c = 0; c < cols; ++c) m(i, c) = v[std::size_t(i * cols + c)];
+  return m;
+}
+
+Json sumsJson(const StyleTrainingSums& t) {
+  const RegressionSums& a = t.scalar;
+  const OrientationSums& o = t.orientation;
+  return {{"scalar",
+           {{"n", a.n},
+            {"sx", matrixBlob(a.sx)},
+            {"sy", matrixBlob(a.sy)},
+            {"sxx", matrixBlob(a.sxx)},
+            {"sxy", matrixBlob(a.sxy)},
+            {"syy", matrixBlob(a.syy)}}},
+          {"orientation",
+           {{"nb", o.nb}, {"P", o.P}, {"n", o.n}, {"m", matrixBlob(o.m)}, {"r", matrixBlob(o.r)}, {"yy", o.yy}}}};
+}
+
+StyleTrainingSums readSums(const Reader& r, int d, int nb) {
+  StyleTrainingSums t;
+  const Reader a = r.at("scalar");
+  t.scalar = RegressionSums(d, 2);
+  t.scalar.n = a.at("n").number();
+  t.scalar.sx = readMatrix(a.at("sx"), d, 1);
+  t.scalar.sy = readMatrix(a.at("sy"), 2, 1);
+  t.scalar.sxx = readMatrix(a.at("sxx"), d, d);
+  t.scalar.sxy = readMatrix(a.at("sxy"), d, 2);
+  t.scalar.syy = readMatrix(a.at("syy"), 2, 1);
+  a.finish();
+  const Reader o = r.at("orientation");
+  if (o.at("nb").integer() != nb) o.at("nb").fail(fmt::format("must be the {} bases of the style", nb));
+  if (o.at("P").integer() != d + 1) o.at("P").fail(fmt::format("must be 1 + the {} features of the style", d));
+  t.orientation = OrientationSums(nb, d + 1);
+  t.orientation.n = o.at("n").number();
+  t.orientation.m = readMatrix(o.at("m"), t.orientation.m.rows(), t.orientation.m.cols());
+  t.orientation.r = readMatrix(o.at("r"), nb, d + 1);
+  t.orientation.yy = o.at("yy").number();
+  o.finish();
+  r.finish();
+  return t;
+}
+
 void requireSubset(const Reader& r, const std::vector<std::string>& names, const std::vector<std::string>& of) {
   for (const auto& n : names)
     if (std::find(of.begin(), of.end(), n) == of.end()) r.fail(fmt::format("names '{}', which is not in the list", n));
@@ -284,7 +464,7 @@ void requireSubset(const Reader& r, const std::vector<std::string>& names, const
 nlohmann::json styleToJson(const Style& s) {
   Json j;
   j["format"] = "plume-style";
-  j["version"] = s.version;
+  j["version"] = s.sums.empty() ? 1 : s.version;  // without sums the file is a version-1 file
   j["features"] = s.features;
   j["bases"] = s.bases;
   j["learn_frames"] = s.learnFrames;
@@ -335,6 +515,7 @@ nlohmann::json styleToJson(const Style& s) {
                       {"theta", theta},
                       {"training_pixels", s.orientation.trainingPixels},
                       {"rank", s.orientation.rank}};
+  if (!s.sums.empty()) j["training_sums"] = sumsJson(s.sums);
   return j;
 }
 
@@ -344,7 +525,7 @@ Style styleFromJson(const nlohmann::json& j, const std::string& file) {
   if (r.at("format").string() != "plume-style") r.at("format").fail("is not 'plume-style'");
   Style s;
   s.version = r.at("version").integer();
-  if (s.version != kStyleVersion)
+  if (s.version != kStyleVersion && s.version != 1)
     r.at("version").fail(
         fmt::format("style version {} is not supported (this Plume reads {})", s.version, kStyleVersion));
   s.features = strings(r.at("features"));
@@ -439,6 +620,7 @@ Style styleFromJson(const nlohmann::json& j, const std::string& file) {
     s.orientation.rank = o.at("rank").integer();
     o.finish();
   }
+  if (s.version >= 2) s.sums = readSums(r.at("training_sums"), int(s.features.size()), int(s.bases.size()));
   r.finish();
   return s;
 }

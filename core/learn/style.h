@@ -7,7 +7,7 @@
 /// features can be mapped the same way, paper Fig. 12) and the parameters.
 ///
 /// File format (docs/formats.md to be written from this): one JSON document,
-///   {"format": "plume-style", "version": 1, "features": [...], "bases": [...],
+///   {"format": "plume-style", "version": 2, "features": [...], "bases": [...],
 ///    "learn_frames": [...], "standardization": {...}, "settings": {...},
 ///    "selection": {...}, "color": {"features": [...], "count": n, "points":
 ///    <base64 float32 LE n×p>,
@@ -17,7 +17,11 @@
 ///    "iterations",
 ///              "clip_min", "clip_max"},
 ///    "orientation": {"features", "bases", "theta": nb rows of p+1,
-///    "training_pixels", "rank"}}
+///    "training_pixels", "rank"},
+///    "training_sums" (version 2): {"scalar": {"n", "sx", "sy", "sxx", "sxy", "syy"},
+///              "orientation": {"nb", "P", "n", "m", "r", "yy"}} — vectors and matrices as
+///              base64 float64 LE, matrices row-major (StyleTrainingSums)}
+/// Version 1 files (no training sums) still load; they cannot be refitted (adaptStyle).
 /// Numbers are written with round-trip precision and blobs bit-exactly, so save
 /// → load gives an identical Style (the kd-tree is rebuilt deterministically on
 /// load). Loading is strict: a missing, mistyped or unknown key is an
@@ -38,7 +42,7 @@
 
 namespace plume::learn {
 
-inline constexpr int kStyleVersion = 1;
+inline constexpr int kStyleVersion = 2;
 
 struct StyleSettings {
   ColorModelSettings color;
@@ -47,6 +51,17 @@ struct StyleSettings {
 
   /// Throws InputError naming the first member out of range.
   void validate() const;
+};
+
+/// Sufficient statistics of the training pixels over every feature and basis of the style
+/// (all of Style::features and Style::bases, whatever the selection chose), kept so a style can
+/// be refitted without a feature or basis a target shot lacks (adaptStyle) without the exemplar
+/// stacks: ≈ 80 KB for d = 16, 10 bases. Empty (n = 0) for version-1 files.
+struct StyleTrainingSums {
+  RegressionSums scalar;        ///< inputs: all features; targets (width, length)
+  OrientationSums orientation;  ///< w = (1, all features), all bases
+
+  bool empty() const { return !(scalar.n > 0.0) || !(orientation.n > 0.0); }
 };
 
 struct Style {
@@ -60,6 +75,7 @@ struct Style {
   ColorModel color;
   LinearScalarModel width, length;
   OrientationModel orientation;
+  StyleTrainingSums sums;
 
   /// The features transfer reads (union of the models' inputs, in `features`
   /// order).
@@ -82,6 +98,31 @@ struct StyleTimings {
 Style trainStyle(const std::vector<TrainingFrame>& frames, const StyleSettings& settings,
                  const features::StandardizationStats& standardization, const RunContext& ctx,
                  const FeatureSelection* reuse = nullptr, StyleTimings* timings = nullptr);
+
+/// The style for a shot whose frames hold `featureNames` and `basisNames`, by the documented
+/// policy for inputs the target lacks (issue: "refit without it, with a warning"): every model
+/// that uses a missing feature (or, for orientation, a missing basis) is refitted on the same
+/// training pixels without it —
+///   - width, length: BayesianRidge on the stored sums of the remaining chosen features;
+///   - orientation: the least-squares fit on the stored sums of the remaining chosen features
+///     and the remaining bases;
+///   - colour: the k-NN over the stored training samples with the missing columns dropped
+///     (exactly a refit on the same subsample);
+/// no new features are selected (the selection record's `chosen` is updated and its note says
+/// why). Models that use only present inputs are returned unchanged. One warning per refitted
+/// model names the missing inputs. Call once per shot. Throws InputError naming the input when a
+/// refit is needed but the style has no training sums (version 1: retrain it), or when the
+/// orientation model would be left without any basis.
+struct StyleAdaptation {
+  Style style;
+  std::vector<std::string> missingFeatures;  ///< used by some model, absent from the shot
+  std::vector<std::string> missingBases;     ///< used by the orientation model, absent from the shot
+  std::vector<std::string> warnings;
+
+  bool refitted() const { return !missingFeatures.empty() || !missingBases.empty(); }
+};
+StyleAdaptation adaptStyle(const Style& style, const std::vector<std::string>& featureNames,
+                           const std::vector<std::string>& basisNames);
 
 nlohmann::json styleToJson(const Style& style);
 /// Strict; `file` names the source in errors.

@@ -28,17 +28,16 @@ std::vector<int> mapNames(const std::vector<std::string>& names, const FeatureSt
   return cols;
 }
 
-}  // namespace
-
-TransferredFields transferFrame(const Style& style, const FeatureStack& frame, const RunContext& ctx,
-                                const ErrorContext& ec, const Relocation* relocation) {
+TransferredFields transferImpl(const Style& style, const FeatureStack& frame, const RunContext& ctx,
+                               const ErrorContext& ec, const Relocation* relocation, bool orientationOnly) {
   const std::size_t n = std::size_t(frame.pixels());
   if (frame.width <= 0 || frame.height <= 0 || frame.values.size() != n * frame.dims() ||
       frame.bases.size() != n * frame.basisCount() * 2)
     throw InputError(fmt::format("feature stack of {}×{} has inconsistent sizes", frame.width, frame.height), ec);
-  const std::vector<int> cc = mapNames(style.color.features, frame, false, ec, "colour");
-  const std::vector<int> wc = mapNames(style.width.features, frame, false, ec, "width");
-  const std::vector<int> lc = mapNames(style.length.features, frame, false, ec, "length");
+  const std::vector<std::string> none;
+  const std::vector<int> cc = mapNames(orientationOnly ? none : style.color.features, frame, false, ec, "colour");
+  const std::vector<int> wc = mapNames(orientationOnly ? none : style.width.features, frame, false, ec, "width");
+  const std::vector<int> lc = mapNames(orientationOnly ? none : style.length.features, frame, false, ec, "length");
   const std::vector<int> oc = mapNames(style.orientation.features, frame, false, ec, "orientation");
   const std::vector<int> ob = mapNames(style.orientation.bases, frame, true, ec, "orientation");
 
@@ -71,12 +70,14 @@ TransferredFields transferFrame(const Style& style, const FeatureStack& frame, c
   TransferredFields out;
   out.width = frame.width;
   out.height = frame.height;
-  out.color.resize(n * 4);
-  out.strokeWidth.resize(n);
-  out.strokeLength.resize(n);
+  if (!orientationOnly) {
+    out.color.resize(n * 4);
+    out.strokeWidth.resize(n);
+    out.strokeLength.resize(n);
+  }
   out.orientationX.resize(n);
   out.orientationY.resize(n);
-  const bool labels = style.color.hasLabels();
+  const bool labels = !orientationOnly && style.color.hasLabels();
   if (labels) out.labels.resize(n);
   const int nob = int(ob.size());
   parallelFor(
@@ -88,19 +89,21 @@ TransferredFields transferFrame(const Style& style, const FeatureStack& frame, c
         for (int x = 0; x < frame.width; ++x) {
           const std::size_t i = std::size_t(y) * frame.width + x;
           const float* v = frame.pixel(std::int64_t(i));
-          for (std::size_t c = 0; c < cc.size(); ++c) {
-            const std::vector<std::int32_t>* src = relocation && std::size_t(cc[c]) < relocation->source.size()
-                                                       ? &relocation->source[std::size_t(cc[c])]
-                                                       : nullptr;
-            q[c] = src && !src->empty() ? frame.pixel(std::int64_t((*src)[i]))[cc[c]] : v[cc[c]];
+          if (!orientationOnly) {
+            for (std::size_t c = 0; c < cc.size(); ++c) {
+              const std::vector<std::int32_t>* src = relocation && std::size_t(cc[c]) < relocation->source.size()
+                                                         ? &relocation->source[std::size_t(cc[c])]
+                                                         : nullptr;
+              q[c] = src && !src->empty() ? frame.pixel(std::int64_t((*src)[i]))[cc[c]] : v[cc[c]];
+            }
+            int label = 0;
+            style.color.predict(q.data(), &out.color[4 * i], labels ? &label : nullptr, &chain);
+            if (labels) out.labels[i] = label;
+            for (std::size_t c = 0; c < wc.size(); ++c) q[c] = v[wc[c]];
+            out.strokeWidth[i] = float(style.width.predict(q.data()));
+            for (std::size_t c = 0; c < lc.size(); ++c) q[c] = v[lc[c]];
+            out.strokeLength[i] = float(style.length.predict(q.data()));
           }
-          int label = 0;
-          style.color.predict(q.data(), &out.color[4 * i], labels ? &label : nullptr, &chain);
-          if (labels) out.labels[i] = label;
-          for (std::size_t c = 0; c < wc.size(); ++c) q[c] = v[wc[c]];
-          out.strokeWidth[i] = float(style.width.predict(q.data()));
-          for (std::size_t c = 0; c < lc.size(); ++c) q[c] = v[lc[c]];
-          out.strokeLength[i] = float(style.length.predict(q.data()));
           for (std::size_t c = 0; c < oc.size(); ++c) q[c] = v[oc[c]];
           const float* bb = frame.basis(std::int64_t(i));
           for (int j = 0; j < nob; ++j) {
@@ -115,6 +118,18 @@ TransferredFields transferFrame(const Style& style, const FeatureStack& frame, c
       },
       8);
   return out;
+}
+
+}  // namespace
+
+TransferredFields transferFrame(const Style& style, const FeatureStack& frame, const RunContext& ctx,
+                                const ErrorContext& ec, const Relocation* relocation) {
+  return transferImpl(style, frame, ctx, ec, relocation, false);
+}
+
+TransferredFields transferOrientation(const Style& style, const FeatureStack& frame, const RunContext& ctx,
+                                      const ErrorContext& ec) {
+  return transferImpl(style, frame, ctx, ec, nullptr, true);
 }
 
 }  // namespace plume::learn

@@ -9,8 +9,14 @@
 /// The frame must hold the features the style's models use
 /// (Style::requiredFeatures; features the selection dropped may be absent — a
 /// style trained with selection transfers to scenes that lack them) and the
-/// orientation model's bases, by name, in any order. Non-finite values in a
-/// used feature or basis are an InputError naming the feature and the pixel.
+/// orientation model's bases, by name, in any order; a missing one is an
+/// InputError naming it. A shot that lacks some is first handled by the policy
+/// of learn/style.h adaptStyle (refit without them, with a warning), once per
+/// shot. Non-finite values in a used feature or basis are an InputError naming
+/// the feature and the pixel.
+///
+/// The orientation returned here is the raw per-frame field; the space–time
+/// smoothing over ±w native frames (paper §8) is learn/orientation_smoothing.h.
 #include <vector>
 
 #include "learn/relocation.h"
@@ -37,5 +43,11 @@ struct TransferredFields {
 /// `relocation` (learn/relocation.h), when given, displaces the colour model's feature queries.
 TransferredFields transferFrame(const Style& style, const FeatureStack& frame, const RunContext& ctx,
                                 const ErrorContext& ctxError = {}, const Relocation* relocation = nullptr);
+
+/// Only the raw orientation of a frame (orientationX/Y set, the other maps empty): what the
+/// smoothing needs from the ±w neighbours of an output frame (O(nb·p) per pixel, no colour
+/// search). Same checks as transferFrame, for the orientation model's inputs only.
+TransferredFields transferOrientation(const Style& style, const FeatureStack& frame, const RunContext& ctx,
+                                      const ErrorContext& ctxError = {});
 
 }  // namespace plume::learn

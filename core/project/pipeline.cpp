@@ -3,11 +3,12 @@
 #include <chrono>
 
 #include "features/feature_io.h"
-#include "features/feature_run.h"
-#include "features/frame_features.h"
-#include "learn/criterion_plot.h"
-#include "learn/exemplar_selection.h"
-#include "learn/selection_features.h"
+#include "project/new_project.h"
+#include "project/project.h"
+#include "project/render.h"
+#include "project/train.h"
+#include "project/video.h"
+#include "util/resources.h"
 #include "scene/scene.h"
 #include "scene/scene_info.h"
 #include "util/fs.h"
@@ -21,14 +22,6 @@ using Clock = std::chrono::steady_clock;
 double secondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
-
-/// Later stages, in pipeline order, with the paper section each implements.
-const std::vector<std::pair<std::string, std::string>> kLaterStages = {
-    {"training", "§7 colour, width, length and orientation models"},
-    {"transfer", "§7–8 transfer with controlled fluctuations"},
-    {"strokes", "§9 temporally coherent strokes"},
-    {"painting", "§9 painterly rendering and export"},
-};
 
 }  // namespace
 
@@ -48,7 +41,7 @@ Json RunReport::toJson() const {
   return {{"scene", scene}, {"stages", stagesJson}, {"stages_not_available", missing}, {"outputs", outputs}};
 }
 
-RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, const RunContext& ctx) {
+RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, gpu::Context& gl, const RunContext& ctx) {
   RunReport report;
   report.scene = sceneSpec;
 
@@ -100,53 +93,84 @@ RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, c
                           {"info", infoPath.string()}}};
   report.stages.push_back(sceneStage);
 
-  // Stage 2: per-frame features (standard preset) into out/features, with the feature views
-  // of the middle frame.
+  // Stage 2: the project — the example bundled for a builtin scene (its exemplars painted by
+  // resources/examples/make_examples.sh), else a new project whose exemplar frames are chosen
+  // automatically (§6) and made from their own features (the paper's Colliding Smokes route).
   t0 = Clock::now();
-  features::FeatureRunOptions fo;
-  fo.frames = frames;
-  fo.settings = features::presetSettings("standard");
-  fo.outDir = options.outDir / "features";
-  json::Json featureSummary = features::computeFeatureSequence(scene, fo, ctx);
-  const int middle = frames[frames.size() / 2];
-  std::vector<std::filesystem::path> previews =
-      features::writeFeaturePreviews(fo.outDir, features::readFeatureFrame(fo.outDir, middle));
-  report.outputs.push_back(fo.outDir.string());
-  report.stages.push_back({"features",
-                           "§5.2–5.4 feature channels, basis fields and shot standardisation per frame",
+  const std::filesystem::path projectDir = options.outDir / "project";
+  Json projectDetails = {{"folder", projectDir.string()}};
+  if (!std::filesystem::exists(manifestPath(projectDir))) {
+    // Only the plain builtin spec matches the example's frames (options change the simulation).
+    const bool plainBuiltin = sceneSpec.rfind("builtin:", 0) == 0 && sceneSpec.find('?') == std::string::npos;
+    const std::optional<std::filesystem::path> example =
+        plainBuiltin ? bundledExample(sceneSpec.substr(8)) : std::nullopt;
+    if (example) {
+      Project p = loadProject(*example);
+      p.scene = sceneSpec;
+      saveProject(projectDir, p);
+      projectDetails["source"] = "bundled example " + example->string();
+    } else {
+      NewProjectOptions np;
+      createProject(sceneSpec, projectDir, np, ctx);
+      exemplarsFromRender(projectDir, learn::RenderExemplarSettings{}, ctx);
+      projectDetails["source"] = "exemplars selected automatically and made from their frames' features";
+    }
+  } else {
+    projectDetails["source"] = "existing project (kept)";
+  }
+  {
+    const Project p = loadProject(projectDir);
+    Json exemplars = Json::array();
+    for (const auto& e : p.exemplars) exemplars.push_back(e.frame);
+    projectDetails["exemplars"] = exemplars;
+  }
+  report.outputs.push_back(projectDir.string());
+  report.stages.push_back({"project", "§6 exemplar frames and their annotations", true, secondsSince(t0), projectDetails});
+
+  // Stage 3: training (§7).
+  t0 = Clock::now();
+  const TrainReport trained = trainProject(projectDir, {}, ctx);
+  Json attributes = Json::object();
+  for (const auto& [name, a] : {std::pair{"color", &trained.style.selection.color},
+                                std::pair{"width", &trained.style.selection.width},
+                                std::pair{"length", &trained.style.selection.length},
+                                std::pair{"orientation", &trained.style.selection.orientation}})
+    attributes[name] = {{"features", a->chosen}, {"held_out_error", a->error}};
+  report.stages.push_back({"training",
+                           "§7 colour, width, length and orientation models",
                            true,
                            secondsSince(t0),
-                           {{"folder", fo.outDir.string()},
-                            {"channels", featureSummary["channel_names"]},
-                            {"bases", featureSummary["bases"]},
-                            {"all_finite", featureSummary["all_finite"]},
-                            {"seconds_per_frame", featureSummary["seconds_per_frame"]},
-                            {"previews_frame", middle},
-                            {"previews", previews.size()}}});
-  if (!featureSummary["all_finite"].get<bool>())
-    throw InternalError(fmt::format("non-finite feature values in {}", fo.outDir.string()));
+                           {{"style", trained.stylePath.string()},
+                            {"attributes", attributes},
+                            {"warnings", trained.warnings},
+                            {"feature_seconds", trained.featureSeconds}}});
 
-  // Stage 3: automatic exemplar frames (paper §6), the frames an artist would paint.
+  // Stage 4: features of every frame, transfer (§7–8), strokes and painting (§9).
   t0 = Clock::now();
-  learn::SelectionSettings selection;
-  const learn::SelectionResult chosen =
-      learn::selectExemplars(learn::computeSelectionData(scene, selection, ctx), selection, ctx);
-  const std::filesystem::path selectionPath = options.outDir / "selection.json";
-  fs::writeTextAtomically(selectionPath, json::Json(chosen).dump(1));
-  const std::filesystem::path plotPath = options.outDir / "selection.png";
-  learn::writeCriterionPlot(plotPath, chosen);
-  report.outputs.push_back(selectionPath.string());
-  report.outputs.push_back(plotPath.string());
-  report.stages.push_back(
-      {"exemplar selection",
-       "§6 automatic exemplar frames",
-       true,
-       secondsSince(t0),
-       {{"exemplars", chosen.exemplars},
-        {"validation_frame", chosen.validationFrame ? json::Json(*chosen.validationFrame) : json::Json()},
-        {"file", selectionPath.string()}}});
+  const RenderSettings rs = renderSettingsFor(projectDir, options.renderOverrides);
+  RenderSettings withVideo = rs;
+  if (findFfmpeg()) withVideo.videoFile = options.outDir / "animation.mp4";
+  const Json rendered = renderProject(projectDir, frames, options.outDir, {}, withVideo, gl, ctx);
+  report.outputs.push_back((options.outDir / "frames").string());
+  for (const auto& [key, path] : rendered["outputs"].items())
+    if (key == "gif" || key == "video") report.outputs.push_back(path.get<std::string>());
+  report.stages.push_back({"render",
+                           "§5 features, §7–8 transfer, §9 strokes and painting",
+                           true,
+                           secondsSince(t0),
+                           {{"style", rendered["style"]},
+                            {"canvas", rendered["canvas"]},
+                            {"mean_strokes", rendered["mean_strokes"]},
+                            {"mean_void_ratio", rendered["mean_void_ratio"]},
+                            {"mean_inserted_after_first", rendered["mean_inserted_after_first"]},
+                            {"mean_deleted", rendered["mean_deleted"]},
+                            {"flicker", rendered["flicker"]},
+                            {"seconds", rendered["seconds"]},
+                            {"summary", (options.outDir / "render.json").string()}}});
 
-  for (const auto& [name, paper] : kLaterStages) report.stages.push_back({name, paper, false, 0.0, nullptr});
+  // Feature views of the middle frame, for looking at what the style was transferred from.
+  const int middle = frames[frames.size() / 2];
+  features::writeFeaturePreviews(projectDir / "features", features::readFeatureFrame(projectDir / "features", middle));
 
   std::filesystem::path runPath = options.outDir / "run.json";
   report.outputs.push_back(runPath.string());

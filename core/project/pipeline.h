@@ -1,11 +1,13 @@
 #pragma once
-/// The end-to-end driver behind `plume-cli run`: performs every pipeline stage Plume has and
-/// reports, honestly, the stages not yet available (nothing is written for a stage that does
-/// not exist yet).
+/// The end-to-end driver behind `plume-cli run`: scene → project (the bundled example for a
+/// builtin scene, else exemplar frames selected automatically and made from their own features)
+/// → training → features, transfer, strokes and painting of every frame (project/render.h) →
+/// PNG/EXR sequences, GIF, and MP4 when ffmpeg is installed.
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "gpu/context.h"
 #include "util/json_reader.h"
 #include "util/run_context.h"
 
@@ -16,6 +18,7 @@ struct RunOptions {
   int frameStart = 0;  ///< 0 = the scene's first frame
   int frameEnd = 0;    ///< 0 = the scene's last frame
   int frameStep = 1;
+  std::vector<std::string> renderOverrides;  ///< `strokes.KEY=V`, `paint.KEY=V` (project/render.h)
 };
 
 struct StageReport {
@@ -34,6 +37,7 @@ struct RunReport {
 };
 
 /// Runs the pipeline on a scene (`builtin:NAME`, a scene file or folder) into options.outDir.
-RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, const RunContext& ctx);
+/// Painting uses `gl` (made current on this thread).
+RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, gpu::Context& gl, const RunContext& ctx);
 
 }  // namespace plume::project

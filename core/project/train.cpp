@@ -1,8 +1,10 @@
 #include "project/train.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <utility>
 
 #include "features/feature_io.h"
 #include "features/feature_run.h"
@@ -164,41 +166,104 @@ std::vector<std::pair<int, int>> exemplarsFromRender(const std::filesystem::path
   return out;
 }
 
-Json transferProject(const std::filesystem::path& dir, const std::vector<int>& frames, const std::filesystem::path& out,
-                     const std::filesystem::path& stylePath, const RunContext& ctx,
-                     const learn::RelocationSettings& relocation) {
+Json transferProject(const std::filesystem::path& dir, const std::vector<int>& requested,
+                     const std::filesystem::path& out, const std::filesystem::path& stylePath, const RunContext& ctx,
+                     const learn::RelocationSettings& relocation,
+                     const learn::OrientationSmoothingSettings& smoothing) {
   const Project p = loadProject(dir);
   const std::filesystem::path sp = stylePath.empty() ? dir / "style.json" : stylePath;
   if (!std::filesystem::exists(sp))
     throw InputError("no style to transfer: run `plume-cli train PROJECT` first, or give --style FILE",
                      {.file = sp.string()});
-  const learn::Style style = learn::loadStyle(sp);
+  smoothing.validate();
+  const learn::Style trained = learn::loadStyle(sp);
   const scene::Scene scene = scene::openScene(resolvedScene(dir, p), ctx);
+  std::vector<int> frames = requested;
+  std::sort(frames.begin(), frames.end());
+  frames.erase(std::unique(frames.begin(), frames.end()), frames.end());
   for (int f : frames)
     if (f < scene.frameStart || f > scene.frameEnd)
       throw InputError(fmt::format("frame {} is outside the scene's range {}–{}", f, scene.frameStart, scene.frameEnd),
                        {.frame = f});
-  const double featureSeconds = ensureFeatures(dir, p, scene, frames, ctx);
   std::filesystem::create_directories(out);
+  if (frames.empty())
+    return {{"project", dir.string()},
+            {"style", sp.string()},
+            {"frames", Json::array()},
+            {"all_finite", true},
+            {"out", out.string()}};
+
+  // The first frame gives the size (for the smoother) and the shot's inputs (for the style policy).
+  const double firstFeatureSeconds = ensureFeatures(dir, p, scene, {frames.front()}, ctx);
+  learn::FeatureStack first = stackOf(dir, frames.front());
+  const learn::OrientationSmoother smoother(first.width, first.height, scene.fps, smoothing);
+  std::vector<int> needed;
+  for (int f : frames) {
+    const auto [a, b] = smoother.window(f, scene.frameStart, scene.frameEnd);
+    for (int g = std::max(a, needed.empty() ? a : needed.back() + 1); g <= b; ++g) needed.push_back(g);
+  }
+  const double featureSeconds = firstFeatureSeconds + ensureFeatures(dir, p, scene, needed, ctx);
+
+  learn::StyleAdaptation adapted = learn::adaptStyle(trained, first.featureNames, first.basisNames);
+  for (const std::string& w : adapted.warnings) log::warn("{}: {}", sp.string(), w);
+  const learn::Style& style = adapted.style;
+
+  // Raw orientation of every native frame the windows need, each transferred once: output frames
+  // fully (their other maps wait in `pending` until the frame is written), neighbours only for
+  // their orientation.
+  std::map<int, learn::TransferredFields> pending;
+  std::map<int, double> transferSeconds;
+  double neighbourSeconds = 0.0, stackSeconds = 0.0, rawSeconds = 0.0;
+  auto raw = [&](int f) {
+    auto t0 = std::chrono::steady_clock::now();
+    learn::FeatureStack stack;
+    if (f == frames.front() && !first.values.empty())
+      stack = std::exchange(first, {});
+    else
+      stack = stackOf(dir, f);
+    stackSeconds += secondsSince(t0);
+    rawSeconds += secondsSince(t0);
+    t0 = std::chrono::steady_clock::now();
+    learn::OrientationFrame o;
+    if (std::binary_search(frames.begin(), frames.end(), f)) {
+      const double r = learn::relocationMagnitude(f, style.learnFrames, relocation);
+      const learn::Relocation reloc = learn::makeRelocation(stack, style.color.features, f, r, relocation);
+      learn::TransferredFields a = learn::transferFrame(style, stack, ctx, {.frame = f}, &reloc);
+      o = {a.orientationX, a.orientationY};
+      pending[f] = std::move(a);
+      transferSeconds[f] = secondsSince(t0);
+      rawSeconds += transferSeconds[f];
+    } else {
+      learn::TransferredFields a = learn::transferOrientation(style, stack, ctx, {.frame = f});
+      o = {std::move(a.orientationX), std::move(a.orientationY)};
+      neighbourSeconds += secondsSince(t0);
+      rawSeconds += secondsSince(t0);
+    }
+    return o;
+  };
+  learn::OrientationStream stream(smoother, scene.frameStart, scene.frameEnd, raw);
+
   Json perFrame = Json::array();
   bool finite = true;
-  double seconds = 0.0;
+  double seconds = 0.0, smoothSeconds = 0.0;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const int f = frames[i];
     ctx.cancel.check();
     ctx.report(double(i) / double(frames.size()), "transfer");
-    const learn::FeatureStack stack = stackOf(dir, f);
     const auto t0 = std::chrono::steady_clock::now();
-    const double r = learn::relocationMagnitude(f, style.learnFrames, relocation);
-    const learn::Relocation reloc = learn::makeRelocation(stack, style.color.features, f, r, relocation);
-    const learn::TransferredFields a = learn::transferFrame(style, stack, ctx, {.frame = f}, &reloc);
-    const double s = secondsSince(t0);
+    const double rawBefore = rawSeconds;
+    const learn::OrientationFrame smooth = stream.next(f, ctx);
+    const double tSmooth = secondsSince(t0) - (rawSeconds - rawBefore);  // the solve, without the transfers
+    const learn::TransferredFields a = std::move(pending.at(f));
+    pending.erase(f);
+    const double s = transferSeconds.at(f);
     seconds += s;
+    smoothSeconds += tSmooth;
     const int W = a.width, H = a.height;
     const bool labels = !a.labels.empty();
-    Image img(W, H, 8 + (labels ? 1 : 0));
-    img.channelNames = {"color.R", "color.G", "color.B",       "color.A",
-                        "width",   "length",  "orientation.x", "orientation.y"};
+    Image img(W, H, 10 + (labels ? 1 : 0));
+    img.channelNames = {"color.R", "color.G",       "color.B",       "color.A",           "width",
+                        "length",  "orientation.x", "orientation.y", "orientation_raw.x", "orientation_raw.y"};
     if (labels) img.channelNames.push_back("label");
     Image color(W, H, 4), orient(W, H, 3);
     for (std::size_t px = 0; px < std::size_t(W) * H; ++px) {
@@ -206,28 +271,47 @@ Json transferProject(const std::filesystem::path& dir, const std::vector<int>& f
       for (int c = 0; c < 4; ++c) o[c] = color.pixels[px * 4 + std::size_t(c)] = a.color[px * 4 + std::size_t(c)];
       o[4] = a.strokeWidth[px];
       o[5] = a.strokeLength[px];
-      o[6] = a.orientationX[px];
-      o[7] = a.orientationY[px];
-      if (labels) o[8] = float(a.labels[px]);
+      o[6] = smooth.x[px];
+      o[7] = smooth.y[px];
+      o[8] = a.orientationX[px];
+      o[9] = a.orientationY[px];
+      if (labels) o[10] = float(a.labels[px]);
       // Orientation as a colour: x → red, y → green, around mid-grey.
-      orient.pixels[px * 3 + 0] = 0.5f + 0.5f * a.orientationX[px];
-      orient.pixels[px * 3 + 1] = 0.5f + 0.5f * a.orientationY[px];
+      orient.pixels[px * 3 + 0] = 0.5f + 0.5f * smooth.x[px];
+      orient.pixels[px * 3 + 1] = 0.5f + 0.5f * smooth.y[px];
       orient.pixels[px * 3 + 2] = 0.5f;
       for (int c = 0; c < img.channels; ++c) finite = finite && std::isfinite(o[c]);
     }
     writeImage(out / fmt::format("attributes_{:04d}.exr", f), img, false, true);
     writeImage(out / fmt::format("attributes_color_{:04d}.png", f), color);
     writeImage(out / fmt::format("attributes_orientation_{:04d}.png", f), orient);
-    perFrame.push_back(
-        {{"frame", f}, {"seconds", s}, {"file", (out / fmt::format("attributes_{:04d}.exr", f)).string()}});
+    perFrame.push_back({{"frame", f},
+                        {"seconds", s},
+                        {"smoothing_seconds", tSmooth},
+                        {"file", (out / fmt::format("attributes_{:04d}.exr", f)).string()}});
   }
   ctx.report(1.0, "transfer");
+  const double n = double(frames.size());
   return {{"project", dir.string()},
           {"style", sp.string()},
           {"frames", perFrame},
           {"all_finite", finite},
+          {"warnings", adapted.warnings},
+          {"refitted_without",
+           [&] {
+             std::vector<std::string> v = adapted.missingFeatures;
+             v.insert(v.end(), adapted.missingBases.begin(), adapted.missingBases.end());
+             return v;
+           }()},
           {"feature_seconds", featureSeconds},
-          {"transfer_seconds_per_frame", frames.empty() ? 0.0 : seconds / double(frames.size())},
+          {"transfer_seconds_per_frame", seconds / n},
+          {"smoothing",
+           {{"enabled", smoothing.enabled},
+            {"window_radius", smoother.radius()},
+            {"raw_frames_transferred", stream.rawPulled()},
+            {"neighbour_orientation_seconds", neighbourSeconds},
+            {"feature_read_seconds", stackSeconds},
+            {"smoothing_seconds_per_frame", smoothSeconds / n}}},
           {"out", out.string()}};
 }
 

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "learn/exemplar_from_render.h"
+#include "learn/orientation_smoothing.h"
 #include "learn/style.h"
 #include "learn/transfer.h"
 #include "util/json_reader.h"
@@ -40,13 +41,31 @@ std::vector<std::pair<int, int>> exemplarsFromRender(const std::filesystem::path
                                                      const learn::RenderExemplarSettings& settings,
                                                      const RunContext& ctx);
 
-/// Transfers the project's style (or `style`, when given) to `frames`, writing per frame
-/// `attributes_NNNN.exr` (color.R/G/B/A sRGB-encoded as painted, width, length, orientation.x/.y,
-/// label) and previews (`attributes_color_NNNN.png`, `attributes_orientation_NNNN.png`) into
-/// `out`, the colour queries displaced by the controlled fluctuations of `relocation`
-/// (learn/relocation.h; Δ to the style's exemplar frames). Returns the summary (per-frame seconds, ranges, all finite).
+/// Transfers the project's style (or `style`, when given) to `frames` (any order; duplicates
+/// dropped; processed ascending), writing per frame `attributes_NNNN.exr` (color.R/G/B/A
+/// sRGB-encoded as painted, width, length, orientation.x/.y — the smoothed orientation —,
+/// orientation_raw.x/.y — the per-frame transferred one —, label) and previews
+/// (`attributes_color_NNNN.png`, `attributes_orientation_NNNN.png`, smoothed) into `out`, the
+/// colour queries displaced by the controlled fluctuations of `relocation` (learn/relocation.h;
+/// Δ to the style's exemplar frames).
+///
+/// Orientation smoothing (learn/orientation_smoothing.h, paper §8): each output frame's
+/// orientation is smoothed over the native frames f − w … f + w of the scene's range, so the
+/// result for a frame is the same whatever the requested frames (a farm slice equals the full
+/// run). Features are computed for those neighbours too (into PROJECT/features). Every native
+/// frame a window needs is read and transferred once: output frames fully, neighbours for
+/// their orientation only, and the DCT spectra of the last 2w + 1 frames are kept in a ring, so
+/// a contiguous range costs one full transfer per output frame plus 2w orientation-only
+/// transfers at its ends.
+///
+/// Inputs the shot lacks (a feature or basis the style uses, e.g. temperature): the style is
+/// refitted once for the whole run by learn/style.h adaptStyle, with a warning (logged and in
+/// the summary's `warnings`, `refitted_without`).
+///
+/// Returns the summary (per-frame seconds, smoothing cost, ranges, all finite).
 json::Json transferProject(const std::filesystem::path& dir, const std::vector<int>& frames,
                            const std::filesystem::path& out, const std::filesystem::path& style, const RunContext& ctx,
-                           const learn::RelocationSettings& relocation = {});
+                           const learn::RelocationSettings& relocation = {},
+                           const learn::OrientationSmoothingSettings& smoothing = {});
 
 }  // namespace plume::project

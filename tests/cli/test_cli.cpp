@@ -48,27 +48,40 @@ TEST_CASE("info --json describes the analytic ball") {
   CHECK(j["lights"].size() == 2);
 }
 
-TEST_CASE("run lists the stages that are not available yet and writes its summary") {
+TEST_CASE("run paints a scene end to end: automatic exemplars, training, strokes, frames and a GIF") {
   TempDir dir;
-  auto r = runCli("run 'builtin:sphere?res=16&frames=2' --json -q --out '" + dir.path().string() + "'");
+  auto r = runCli("run 'builtin:sphere?res=16&frames=2' --canvas 128 --json -q --out '" + dir.path().string() + "'");
   REQUIRE(r.exitCode == 0);
   Json j = Json::parse(r.out);
-  CHECK(j["stages"][0]["stage"] == "scene");
-  CHECK(j["stages"][0]["available"] == true);
+  std::vector<std::string> names;
+  for (const auto& s : j["stages"]) {
+    names.push_back(s["stage"]);
+    CHECK(s["available"] == true);
+  }
+  CHECK(names == std::vector<std::string>{"scene", "project", "training", "render"});
   CHECK(j["stages"][0]["details"]["frames_validated"] == 2);
-  CHECK(j["stages"][1]["stage"] == "features");
-  CHECK(j["stages"][1]["available"] == true);
-  CHECK(j["stages"][1]["details"]["all_finite"] == true);
-  CHECK(j["stages"][2]["stage"] == "exemplar selection");
-  CHECK(j["stages"][2]["available"] == true);
-  CHECK(j["stages"][2]["details"]["exemplars"].size() >= 1);
-  CHECK(std::filesystem::exists(dir / "selection.png"));
-  bool listsStrokes = false;
-  for (const auto& s : j["stages_not_available"]) listsStrokes |= s == "strokes";
-  CHECK(listsStrokes);
-  CHECK(std::filesystem::exists(dir / "features" / "features_0002.exr"));
+  CHECK(j["stages"][1]["details"]["exemplars"].size() >= 1);
+  const Json& render = j["stages"][3]["details"];
+  CHECK(render["mean_strokes"].get<double>() > 10);
+  CHECK(render["canvas"][0] == 128);
+  CHECK(std::filesystem::exists(dir / "frames" / "frame_0002.png"));
+  CHECK(std::filesystem::exists(dir / "frames" / "frame_0002.exr"));
+  CHECK(std::filesystem::exists(dir / "strokes" / "strokes_0002.bin"));
+  CHECK(std::filesystem::exists(dir / "animation.gif"));
+  CHECK(std::filesystem::exists(dir / "project" / "style.json"));
   CHECK(std::filesystem::exists(dir / "run.json"));
   CHECK(std::filesystem::exists(dir / "scene_info.json"));
+}
+
+TEST_CASE("render: a bare scene without a style says how to get one; bad settings name the key") {
+  TempDir dir;
+  auto r = runCli("render 'builtin:sphere?res=16&frames=2' -q --out '" + dir.path().string() + "'");
+  CHECK(r.exitCode == 2);
+  CHECK(r.err.find("needs --style") != std::string::npos);
+  CHECK(r.err.find("plume-cli train") != std::string::npos);
+  r = runCli("run 'builtin:sphere?res=16&frames=2' -q --set strokes.no_such_key=1 --out '" + dir.path().string() + "'");
+  CHECK(r.exitCode == 3);
+  CHECK(r.err.find("no_such_key") != std::string::npos);
 }
 
 TEST_CASE("export-vdb writes a scene that reads back with the same grids") {

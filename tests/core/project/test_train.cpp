@@ -8,6 +8,7 @@
 
 #include "attribute_checks.h"
 #include "features/feature_run.h"
+#include "learn/orientation_smoothing.h"
 #include "project/project.h"
 #include "project/train.h"
 #include "support/test_support.h"
@@ -22,22 +23,22 @@ namespace {
 const char* kScene = "builtin:rising-smoke?res=16&frames=12&width=48&height=48";
 
 /// The project's features for `frames`, computed the way trainProject computes them.
-void computeFeatures(const std::filesystem::path& dir, const std::vector<int>& frames) {
+void computeFeatures(const std::filesystem::path& dir, const std::vector<int>& frames, const char* scene = kScene) {
   features::FeatureRunOptions o;
   o.preset = "draft";
   o.settings = features::presetSettings("draft");
   o.settings.width = 48;
   o.frames = frames;
   o.outDir = dir / "features";
-  features::computeFeatureSequence(scene::openScene(kScene, {}), o, {});
+  features::computeFeatureSequence(scene::openScene(scene, {}), o, {});
 }
 
-Project paintedProject(const std::filesystem::path& dir) {
+Project paintedProject(const std::filesystem::path& dir, const char* scene = kScene) {
   Project p;
-  p.scene = kScene;
+  p.scene = scene;
   p.featureQuality = "draft";
   p.featureSettings["width"] = "48";
-  computeFeatures(dir, {6});
+  computeFeatures(dir, {6}, scene);
   int w = 0, h = 0;
   const auto st = features::readStandardizedFrame(dir / "features", 6, &w, &h);
   learn::ExemplarAnnotation e;
@@ -72,7 +73,7 @@ TEST_CASE("a painted project trains a style and transfers finite attributes that
   const json::Json s = transferProject(dir.path(), {6, 9}, out.path(), {}, {});
   CHECK(s["all_finite"].get<bool>());
   const Image a6 = readImage(out.path() / "attributes_0006.exr");
-  REQUIRE(a6.channels == 8);
+  REQUIRE(a6.channels == 10);  // colour 4, width, length, orientation.x/.y, orientation_raw.x/.y
   // On the exemplar frame the colour reproduces the painting (nearest neighbours of itself).
   const Project p = loadProject(dir.path());
   const Image& painted = p.exemplars.front().color;
@@ -118,4 +119,49 @@ TEST_CASE("training an unpainted project or transferring without a style are inp
   }
   test::TempDir out;
   CHECK_THROWS_AS(transferProject(dir.path(), {6}, out.path(), {}, {}), InputError);
+}
+
+TEST_CASE("transfer smooths the orientation over ±w native frames: a farm slice equals the full run") {
+  const char* scene = "builtin:rising-smoke?res=16&frames=40&width=48&height=48";
+  test::TempDir dir;
+  saveProject(dir.path(), paintedProject(dir.path(), scene));
+  trainProject(dir.path(), {}, {});
+  test::TempDir slice, full;
+  std::vector<int> part, all;
+  for (int f = 10; f <= 20; ++f) part.push_back(f);
+  for (int f = 1; f <= 40; ++f) all.push_back(f);
+  const json::Json s = transferProject(dir.path(), part, slice.path(), {}, {});
+  CHECK(s["all_finite"].get<bool>());
+  CHECK(s["smoothing"]["window_radius"] == 11);
+  CHECK(s["smoothing"]["raw_frames_transferred"] == 31);  // frames 1…31, each once
+  const json::Json t = transferProject(dir.path(), all, full.path(), {}, {});
+  CHECK(t["smoothing"]["raw_frames_transferred"] == 40);
+  MESSAGE("40 frames at 48²: transfer " << t["transfer_seconds_per_frame"].get<double>() << " s/frame, smoothing "
+                                        << t["smoothing"]["smoothing_seconds_per_frame"].get<double>()
+                                        << " s/frame, neighbour orientation "
+                                        << t["smoothing"]["neighbour_orientation_seconds"].get<double>() << " s");
+  double worst = 0.0;
+  for (int f : part) {
+    const Image a = readImage(slice.path() / fmt::format("attributes_{:04d}.exr", f));
+    const Image b = readImage(full.path() / fmt::format("attributes_{:04d}.exr", f));
+    for (const char* c : {"orientation.x", "orientation.y"}) {
+      const std::vector<float> va = test::channelOf(a, c), vb = test::channelOf(b, c);
+      for (std::size_t i = 0; i < va.size(); ++i) worst = std::max(worst, double(std::abs(va[i] - vb[i])));
+    }
+  }
+  CHECK(worst <= 1e-5);
+  // Smoothing improves temporal coherence: consecutive frames' orientations change less.
+  auto frameOf = [&](int f, bool raw) {
+    const Image a = readImage(full.path() / fmt::format("attributes_{:04d}.exr", f));
+    return learn::OrientationFrame{test::channelOf(a, raw ? "orientation_raw.x" : "orientation.x"),
+                                   test::channelOf(a, raw ? "orientation_raw.y" : "orientation.y")};
+  };
+  double rawChange = 0.0, smoothChange = 0.0;
+  for (int f = 5; f < 35; ++f) {
+    rawChange += learn::meanAngleChange(frameOf(f, true), frameOf(f + 1, true));
+    smoothChange += learn::meanAngleChange(frameOf(f, false), frameOf(f + 1, false));
+  }
+  MESSAGE("mean angle change between consecutive frames: raw " << rawChange / 30 << " rad, smoothed "
+                                                               << smoothChange / 30 << " rad");
+  CHECK(smoothChange < rawChange);
 }

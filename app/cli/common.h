@@ -1,0 +1,64 @@
+#pragma once
+// What every plume-cli command shares: the global options, progress on stderr, the RunContext,
+// and the summary printer. Commands register themselves with CLI11 and hand main an action.
+#include <chrono>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <string_view>
+
+#include <CLI/CLI.hpp>
+
+#include "util/json_reader.h"
+#include "util/run_context.h"
+
+namespace plume::cli {
+
+struct Globals {
+  int threads = 0;
+  std::uint64_t seed = 0;
+  bool json = false;
+  bool quiet = false;
+};
+
+/// The command main runs after a successful parse (so its errors reach main's handler).
+using Action = std::function<int()>;
+
+/// Adds the global options to a sub-command (they are accepted before and after its name) and
+/// makes `action` the command's work.
+void addCommand(CLI::App* sub, Globals& g, Action& selected, Action action);
+
+/// Progress on stderr: one line per stage with an ETA, updated in place at most 5 times a
+/// second on a terminal; elsewhere (logs, CI) only each stage's completion line.
+class ProgressPrinter {
+ public:
+  explicit ProgressPrinter(bool enabled);
+  ~ProgressPrinter();
+  void operator()(double fraction, std::string_view stage);
+
+ private:
+  bool enabled_;
+  bool tty_;
+  bool done_ = false;
+  std::mutex mutex_;
+  std::string stage_;
+  std::chrono::steady_clock::time_point start_, last_;
+};
+
+/// A RunContext with the globals' threads and seed reporting to `progress`.
+RunContext makeContext(const Globals& g, ProgressPrinter& progress);
+
+/// Prints the JSON summary (--json) or the text.
+void emit(const Globals& g, const json::Json& summary, const std::string& text);
+
+/// Frames of `spec` (A:B[:S]) or, when empty, every frame from first to last.
+std::vector<int> framesOrAll(const std::string& spec, int first, int last);
+
+// Registration of each command family (one file each).
+void registerSceneCommands(CLI::App& app, Globals& g, Action& selected);
+void registerFeatureCommands(CLI::App& app, Globals& g, Action& selected);
+void registerProjectCommands(CLI::App& app, Globals& g, Action& selected);
+void registerRenderCommands(CLI::App& app, Globals& g, Action& selected);
+
+}  // namespace plume::cli

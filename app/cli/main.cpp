@@ -1,0 +1,43 @@
+// plume-cli: the headless front end. Parses options, calls core, maps errors to exit codes
+// (0 ok, 2 usage, 3 bad input, 4 internal). All work lives in core/; each command family is
+// registered from its own file in app/cli/.
+#include <cstdio>
+
+#include "cli/common.h"
+#include "util/error.h"
+#include "util/log.h"
+
+int main(int argc, char** argv) {
+  using namespace plume::cli;
+  CLI::App app{"plume-cli — painterly stroke transfer for participating media (headless pipeline)"};
+  app.require_subcommand(1);
+  Globals g;
+  app.add_option("--threads", g.threads, "worker threads (0 = all)")->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", g.seed, "random seed");
+  app.add_flag("--json", g.json, "print one JSON summary on stdout");
+  app.add_flag("-q,--quiet", g.quiet, "no progress on stderr");
+
+  Action selected;
+  registerSceneCommands(app, g, selected);
+  registerFeatureCommands(app, g, selected);
+  registerProjectCommands(app, g, selected);
+  registerRenderCommands(app, g, selected);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    int rc = app.exit(e);
+    return rc == 0 ? 0 : 2;
+  }
+  if (!selected) return 2;
+  try {
+    if (g.json) plume::log::setMinLevel(plume::log::Level::Warning);
+    return selected();
+  } catch (const plume::Error& e) {
+    std::fprintf(stderr, "\nplume-cli: error: %s\n", e.what());
+    return e.exitCode();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "\nplume-cli: internal error: %s\n", e.what());
+    return 4;
+  }
+}

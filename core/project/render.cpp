@@ -1,0 +1,389 @@
+#include "project/render.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+
+#include "features/feature_io.h"
+#include "features/image_ops.h"
+#include "paint/brush_textures.h"
+#include "paint/painter.h"
+#include "project/project.h"
+#include "project/train.h"
+#include "scene/scene.h"
+#include "strokes/generator.h"
+#include "strokes/stroke_io.h"
+#include "util/error.h"
+#include "util/fs.h"
+#include "util/log.h"
+
+namespace plume::project {
+namespace {
+
+using json::Json;
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string valueText(const Json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
+
+/// Sets `group.key` from text; false when the group is unknown.
+bool applyGrouped(RenderSettings& s, const std::string& group, const std::string& key, const std::string& text) {
+  if (group == "strokes") {
+    if (!setFromText(s.strokes, strokes::strokeSettingsFields(), key, text))
+      throw InputError(fmt::format("unknown stroke setting '{}' (known: {})", key,
+                                   settingsKeys(strokes::strokeSettingsFields())),
+                       {.key = "strokes." + key});
+    return true;
+  }
+  if (group == "paint") {
+    paint::applyPaintSetting(s.paint, key, text);
+    return true;
+  }
+  if (group == "color_optimization") {
+    if (!setFromText(s.colorOptimization, paint::colorOptimizationSettingsTable(), key, text))
+      throw InputError(fmt::format("unknown colour optimisation setting '{}' (known: {})", key,
+                                   settingsKeys(paint::colorOptimizationSettingsTable())),
+                       {.key = "color_optimization." + key});
+    return true;
+  }
+  return false;
+}
+
+/// A named channel of an attribute EXR, or empty when absent.
+std::vector<float> channelOf(const Image& image, const std::string& name) {
+  for (int c = 0; c < image.channels; ++c) {
+    if (c >= int(image.channelNames.size()) || image.channelNames[std::size_t(c)] != name) continue;
+    std::vector<float> out(std::size_t(image.width) * image.height);
+    for (std::size_t i = 0; i < out.size(); ++i) out[i] = image.pixels[i * image.channels + c];
+    return out;
+  }
+  return {};
+}
+
+std::filesystem::path attributesPath(const std::filesystem::path& out, int frame) {
+  return out / "attributes" / fmt::format("attributes_{:04d}.exr", frame);
+}
+std::filesystem::path statePath(const std::filesystem::path& out, int frame) {
+  return out / "strokes" / fmt::format("state_{:04d}.bin", frame);
+}
+
+/// The stroke stage's inputs of one frame: the transferred attributes plus the feature stage's
+/// medium mask and apparent relative velocity (raw, fit-axis units per second = canvas units per
+/// second for a canvas of the frame's aspect).
+struct FrameInputs {
+  strokes::StrokeFields fields;
+  Image undercoat;  ///< the transferred colour, sRGB straight RGBA
+  std::vector<float> intensity;  ///< L*/100 of the frame's intensity, for the flicker measure
+};
+
+FrameInputs readFrameInputs(const std::filesystem::path& projectDir, const std::filesystem::path& out, int frame) {
+  const std::filesystem::path file = attributesPath(out, frame);
+  const Image attributes = readImage(file);
+  FrameInputs in;
+  strokes::StrokeFields& f = in.fields;
+  f.width = attributes.width;
+  f.height = attributes.height;
+  const std::size_t n = std::size_t(f.width) * f.height;
+  const char* rgba[4] = {"color.R", "color.G", "color.B", "color.A"};
+  in.undercoat = Image(f.width, f.height, 4);
+  for (int c = 0; c < 4; ++c) {
+    std::vector<float> ch = channelOf(attributes, rgba[c]);
+    if (ch.empty()) throw InputError(fmt::format("attribute file lacks channel {}", rgba[c]), {.file = file.string(), .frame = frame});
+    for (std::size_t i = 0; i < n; ++i) in.undercoat.pixels[i * 4 + c] = ch[i];
+  }
+  f.color = in.undercoat.pixels;
+  auto need = [&](const char* name) {
+    std::vector<float> ch = channelOf(attributes, name);
+    if (ch.empty()) throw InputError(fmt::format("attribute file lacks channel {}", name), {.file = file.string(), .frame = frame});
+    return ch;
+  };
+  f.strokeWidth = need("width");
+  f.strokeLength = need("length");
+  f.orientationX = need("orientation.x");
+  f.orientationY = need("orientation.y");
+  if (std::vector<float> labels = channelOf(attributes, "label"); !labels.empty()) {
+    f.labels.resize(n);
+    for (std::size_t i = 0; i < n; ++i) f.labels[i] = int(std::lround(labels[i]));
+  }
+  const features::FrameFeatures raw = features::readFeatureFrame(projectDir / "features", frame);
+  if (raw.width != f.width || raw.height != f.height)
+    throw InputError(fmt::format("features are {}×{}, the transferred attributes {}×{}", raw.width, raw.height, f.width,
+                                 f.height),
+                     {.file = features::featureImagePath(projectDir / "features", frame).string(), .frame = frame});
+  if (raw.has("mask")) f.mask = raw.channel("mask");
+  if (raw.has("apparent_relative_velocity_u") && raw.has("apparent_relative_velocity_v")) {
+    f.velocityU = raw.channel("apparent_relative_velocity_u");
+    f.velocityV = raw.channel("apparent_relative_velocity_v");
+  }
+  if (raw.has("intensity_l")) {
+    in.intensity = raw.channel("intensity_l");
+    for (float& v : in.intensity) v /= 100.0f;
+  }
+  f.validate({.file = file.string(), .frame = frame});
+  return in;
+}
+
+/// The two footprints of the stroke stage for the painting style: the style's brush (full) and
+/// the oil brush's shrunk occupancy footprint, which sets how densely strokes are packed
+/// (spec §6.3) — one packing rule for every style, so the void ratio means the same in each.
+strokes::StrokeBrushes strokeBrushes(const paint::PaintSettings& paint, const strokes::StrokeSettings& s) {
+  using paint::BuiltinTexture;
+  Image full;
+  if (!paint.brushFile.empty()) {
+    full = paint::loadTextureFile(paint.brushFile);
+  } else {
+    switch (paint.style) {
+      case paint::PaintStyle::Pencil: full = paint::loadBuiltinTexture(BuiltinTexture::PencilBrush); break;
+      case paint::PaintStyle::Charcoal: full = paint::loadBuiltinTexture(BuiltinTexture::CharcoalBrush); break;
+      default: full = paint::loadBuiltinTexture(BuiltinTexture::OilColor); break;
+    }
+  }
+  strokes::StrokeBrushes b;
+  b.full = strokes::BrushAtlas::fromImage(full, s.numTextures, s.textureLengthMipmapLevel);
+  b.shrunk = strokes::BrushAtlas::fromImage(paint::loadBuiltinTexture(BuiltinTexture::OilOccupancy), 1, 1);
+  if (s.numTextures != 1 || s.textureLengthMipmapLevel != 1) b.shrunk = b.full;
+  return b;
+}
+
+/// Mean |ΔL| between two painted frames flattened over white, at the field resolution.
+std::vector<float> paintedLightness(const Image& premultiplied, int width, int height) {
+  const std::size_t n = std::size_t(premultiplied.width) * premultiplied.height;
+  std::vector<float> l(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* p = premultiplied.pixels.data() + i * 4;
+    const float a = p[3];
+    const float y = 0.2126f * (p[0] + 1 - a) + 0.7152f * (p[1] + 1 - a) + 0.0722f * (p[2] + 1 - a);
+    l[i] = y > 0.008856f ? 1.16f * std::cbrt(y) - 0.16f : 9.033f * y;
+  }
+  return features::resizeBilinear(l, premultiplied.width, premultiplied.height, width, height);
+}
+
+double meanAbsDifference(const std::vector<float>& a, const std::vector<float>& b) {
+  if (a.empty() || a.size() != b.size()) return 0.0;
+  double s = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) s += std::abs(double(a[i]) - b[i]);
+  return s / double(a.size());
+}
+
+}  // namespace
+
+void applyRenderSetting(RenderSettings& settings, const std::string& assignment) {
+  const std::size_t eq = assignment.find('='), dot = assignment.find('.');
+  if (eq == std::string::npos || dot == std::string::npos || dot > eq)
+    throw InputError(fmt::format("render setting '{}' is not GROUP.KEY=VALUE (groups: strokes, paint, "
+                                 "color_optimization)",
+                                 assignment),
+                     {.key = assignment});
+  const std::string group = assignment.substr(0, dot), key = assignment.substr(dot + 1, eq - dot - 1);
+  if (!applyGrouped(settings, group, key, assignment.substr(eq + 1)))
+    throw InputError(fmt::format("unknown settings group '{}' (groups: strokes, paint, color_optimization)", group),
+                     {.key = assignment.substr(0, eq)});
+}
+
+RenderSettings renderSettingsFor(const std::filesystem::path& projectDir, const std::vector<std::string>& overrides) {
+  RenderSettings s;
+  const Project p = loadProject(projectDir);
+  const scene::Scene scene = scene::openScene(resolvedScene(projectDir, p), {});
+  s.strokes.fps = scene.fps;
+  s.video.fps = scene.fps;
+  s.paint.optimizeColors = true;  // the transparent style matches the transferred colours unless told not to
+  if (p.style.is_object()) {
+    for (auto group = p.style.begin(); group != p.style.end(); ++group) {
+      if (!group.value().is_object()) continue;
+      for (auto it = group.value().begin(); it != group.value().end(); ++it) {
+        try {
+          if (!applyGrouped(s, group.key(), it.key(), valueText(it.value()))) break;
+        } catch (const InputError& e) {
+          throw InputError(e.message(), {.file = manifestPath(projectDir).string(),
+                                         .key = "/style/" + group.key() + "/" + it.key()});
+        }
+      }
+    }
+  }
+  for (const std::string& o : overrides) applyRenderSetting(s, o);
+  s.strokes.validate();
+  s.paint.validate();
+  s.colorOptimization.validate();
+  return s;
+}
+
+json::Json renderProject(const std::filesystem::path& projectDir, const std::vector<int>& frames,
+                         const std::filesystem::path& out, const std::filesystem::path& style,
+                         const RenderSettings& settings, gpu::Context& gl, const RunContext& ctx) {
+  if (frames.empty()) throw InputError("no frames to render", {.file = projectDir.string()});
+  const int step = frames.size() > 1 ? frames[1] - frames[0] : 1;
+  for (std::size_t i = 1; i < frames.size(); ++i)
+    if (frames[i] - frames[i - 1] != step || step <= 0)
+      throw InputError("render needs ascending frames with one step (A:B:S)", {.file = projectDir.string()});
+  settings.strokes.validate();
+  settings.paint.validate();
+  const Project project = loadProject(projectDir);
+  const scene::Scene scene = scene::openScene(resolvedScene(projectDir, project), ctx);
+  if (frames.front() < scene.frameStart || frames.back() > scene.frameEnd)
+    throw InputError(fmt::format("frames {}–{} are outside the scene's range {}–{}", frames.front(), frames.back(),
+                                 scene.frameStart, scene.frameEnd),
+                     {.file = projectDir.string()});
+  for (const char* sub : {"attributes", "frames", "strokes"}) std::filesystem::create_directories(out / sub);
+
+  // Where the stroke stage starts: the latest saved state on this step grid at or before the
+  // first frame, else the scene's first frame of the grid (replayed without painting).
+  std::vector<int> replay;
+  std::optional<strokes::StrokeState> state;
+  for (int f = frames.front(); f >= scene.frameStart; f -= step) {
+    if (std::filesystem::exists(statePath(out, f))) {
+      state = strokes::loadStrokeState(statePath(out, f));
+      break;
+    }
+    if (!settings.replay) break;
+    if (f != frames.front()) replay.insert(replay.begin(), f);
+  }
+  if (!state) state = strokes::StrokeState{};
+  if (!replay.empty())
+    log::info("render: replaying the stroke stage over {} earlier frame(s) ({}–{}) to start at frame {}", replay.size(),
+              replay.front(), replay.back(), frames.front());
+
+  std::vector<int> all = replay;
+  all.insert(all.end(), frames.begin(), frames.end());
+  auto t0 = Clock::now();
+  RunContext transferCtx = ctx;
+  transferCtx.progress = [&ctx](double f, std::string_view) { ctx.report(f, "transfer"); };
+  Json transfer = transferProject(projectDir, all, out / "attributes", style, transferCtx, settings.relocation,
+                                  settings.smoothing);
+  const double transferSeconds = secondsSince(t0);
+
+  // The canvas takes the attribute fields' aspect: canvas_width pixels across.
+  const FrameInputs first = readFrameInputs(projectDir, out, all.front());
+  paint::PaintSettings paintSettings = settings.paint;
+  paintSettings.canvasHeight =
+      std::max(1, int(std::lround(double(paintSettings.canvasWidth) * first.fields.height / first.fields.width)));
+  const strokes::Canvas canvas{paintSettings.canvasWidth, paintSettings.canvasHeight};
+  gl.makeCurrent();
+  paint::Painter painter(paintSettings);
+  const strokes::StrokeBrushes brushes = strokeBrushes(settings.paint, settings.strokes);
+
+  Json perFrame = Json::array();
+  std::vector<std::filesystem::path> pngs;
+  std::vector<float> previousPainted, previousIntensity;
+  double flickerSum = 0.0, intensityChangeSum = 0.0;
+  int flickerPairs = 0;
+  double strokeSeconds = 0.0, paintSeconds = 0.0, optimizeSeconds = 0.0;
+  Json optimization = Json::array();
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    ctx.cancel.check();
+    const int frame = all[i];
+    const bool paintIt = i >= replay.size();
+    ctx.report(double(i) / double(all.size()), paintIt ? "strokes and painting" : "stroke replay");
+    FrameInputs in = readFrameInputs(projectDir, out, frame);
+    auto ts = Clock::now();
+    if (!state->anchors.empty() && state->frame != frame)
+      throw InputError(fmt::format("anchor state is for frame {}, not {}", state->frame, frame),
+                       {.file = statePath(out, frame).string(), .frame = frame});
+    strokes::FrameStrokes made =
+        strokes::generateStrokes(*state, frame, in.fields, brushes, canvas, settings.strokes, ctx);
+    strokes::saveFrameStrokes(out / "strokes" / fmt::format("strokes_{:04d}.bin", frame), made);
+    const int next = frame + step;
+    strokes::advectAnchors(*state, in.fields, next, settings.strokes, ctx);
+    strokes::saveStrokeState(statePath(out, next), *state);
+    strokeSeconds += secondsSince(ts);
+    if (!paintIt) continue;
+
+    Json fj = {{"frame", frame},
+               {"strokes", made.stats.strokes},
+               {"inserted", made.stats.inserted},
+               {"deleted_hidden", made.stats.deletedHidden},
+               {"deleted_degenerate", made.stats.deletedDegenerate},
+               {"void_ratio", made.stats.voidRatio},
+               {"stroke_seconds", made.stats.secondsTotal}};
+    if (settings.paint.style == paint::PaintStyle::Transparent && settings.paint.optimizeColors) {
+      auto to = Clock::now();
+      paint::ColorOptimizationSettings co = settings.colorOptimization;
+      co.opacity = settings.paint.opacity;
+      const glm::vec3 bg(srgbToLinear(float(settings.paint.backgroundR)), srgbToLinear(float(settings.paint.backgroundG)),
+                         srgbToLinear(float(settings.paint.backgroundB)));
+      const paint::ColorOptimizationReport r = paint::optimizeStrokeColors(
+          made.strokes, brushes.full, canvas.width, canvas.height, in.undercoat, bg, co, ctx);
+      optimizeSeconds += secondsSince(to);
+      fj["color_optimization"] = {{"mean_delta_e_before", r.meanDeltaEBefore},
+                                  {"mean_delta_e_after", r.meanDeltaEAfter},
+                                  {"iterations", r.iterations}};
+      optimization.push_back(fj["color_optimization"]);
+    }
+    auto tp = Clock::now();
+    const Image painted = painter.paint(made.strokes, &in.undercoat, ctx);
+    const std::filesystem::path png = out / "frames" / fmt::format("frame_{:04d}.png", frame);
+    writeImage(png, paint::unpremultiply(painted), /*encodeSrgb=*/true);
+    if (settings.writeExr) writeImage(out / "frames" / fmt::format("frame_{:04d}.exr", frame), painted);
+    paintSeconds += secondsSince(tp);
+    fj["paint_seconds"] = secondsSince(tp);
+    pngs.push_back(png);
+
+    // Flicker: mean |ΔL*| of the painted frames over that of the intensity feature.
+    std::vector<float> lightness = paintedLightness(painted, in.fields.width, in.fields.height);
+    if (!previousPainted.empty() && !in.intensity.empty() && !previousIntensity.empty()) {
+      const double dp = meanAbsDifference(lightness, previousPainted), di = meanAbsDifference(in.intensity, previousIntensity);
+      flickerSum += dp;
+      intensityChangeSum += di;
+      ++flickerPairs;
+      fj["painted_change"] = dp;
+      fj["intensity_change"] = di;
+    }
+    previousPainted = std::move(lightness);
+    previousIntensity = in.intensity;
+    perFrame.push_back(fj);
+  }
+  ctx.report(1.0, "strokes and painting");
+
+  Json outputs = {{"frames", (out / "frames").string()}, {"strokes", (out / "strokes").string()},
+                  {"attributes", (out / "attributes").string()}};
+  if (settings.gif) {
+    writeGif(out / "animation.gif", pngs, settings.video, ctx);
+    outputs["gif"] = (out / "animation.gif").string();
+  }
+  if (!settings.videoFile.empty()) {
+    if (settings.videoFile.extension() == ".gif")
+      writeGif(settings.videoFile, pngs, settings.video, ctx);
+    else
+      writeMp4(settings.videoFile, pngs, settings.video, ctx);
+    outputs["video"] = settings.videoFile.string();
+  }
+
+  double voidSum = 0.0, voidMax = 0.0, insertedSum = 0.0, deletedSum = 0.0, strokesSum = 0.0;
+  for (const Json& f : perFrame) {
+    voidSum += f["void_ratio"].get<double>();
+    voidMax = std::max(voidMax, f["void_ratio"].get<double>());
+    strokesSum += f["strokes"].get<double>();
+    insertedSum += f["inserted"].get<double>();
+    deletedSum += f["deleted_hidden"].get<double>() + f["deleted_degenerate"].get<double>();
+  }
+  const double n = double(perFrame.size());
+  Json summary = {
+      {"project", projectDir.string()},
+      {"frames", frames},
+      {"replayed_frames", replay},
+      {"canvas", {canvas.width, canvas.height}},
+      {"style", paint::paintStyleName(settings.paint.style)},
+      {"per_frame", perFrame},
+      {"mean_strokes", strokesSum / n},
+      {"mean_void_ratio", voidSum / n},
+      {"max_void_ratio", voidMax},
+      // The first frame inserts every stroke; coherence is about the frames after it.
+      {"mean_inserted_after_first", n > 1 ? (insertedSum - perFrame[0]["inserted"].get<double>()) / (n - 1) : 0.0},
+      {"mean_deleted", deletedSum / n},
+      {"flicker", flickerPairs ? flickerSum / std::max(intensityChangeSum, 1e-12) : 0.0},
+      {"flicker_pairs", flickerPairs},
+      {"transfer", transfer},
+      {"seconds",
+       {{"transfer", transferSeconds},
+        {"strokes", strokeSeconds},
+        {"color_optimization", optimizeSeconds},
+        {"painting", paintSeconds},
+        {"per_frame", (strokeSeconds + paintSeconds + optimizeSeconds) / double(all.size())}}},
+      {"outputs", outputs}};
+  if (!optimization.empty()) summary["color_optimization"] = optimization;
+  fs::writeTextAtomically(out / "render.json", summary.dump(1));
+  return summary;
+}
+
+}  // namespace plume::project

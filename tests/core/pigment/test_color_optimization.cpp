@@ -1,0 +1,165 @@
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "paint/color_optimization.h"
+#include "paint/transparent.h"
+#include "util/hash.h"
+
+using namespace plume;
+
+namespace {
+
+/// A soft elliptical brush, one tile.
+strokes::BrushAtlas softBrush() {
+  Image img(32, 16, 1);
+  for (int y = 0; y < 16; ++y)
+    for (int x = 0; x < 32; ++x) {
+      const float u = (x + 0.5f) / 16.0f - 1.0f, v = (y + 0.5f) / 8.0f - 1.0f;
+      img.at(x, y, 0) = std::clamp(1.5f * (1.0f - (u * u + v * v)), 0.0f, 1.0f);
+    }
+  return strokes::BrushAtlas::fromImage(img, 1, 1);
+}
+
+/// A smooth sRGB colour field.
+Image smoothField(int w, int h) {
+  Image img(w, h, 4, 1.0f);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const float u = (x + 0.5f) / w, v = (y + 0.5f) / h;
+      img.at(x, y, 0) = 0.5f + 0.4f * std::sin(3.0f * u + 1.0f);
+      img.at(x, y, 1) = 0.45f + 0.35f * std::cos(2.5f * v - u);
+      img.at(x, y, 2) = 0.5f + 0.4f * std::sin(2.0f * (u + v));
+    }
+  return img;
+}
+
+/// `count` straight strokes of ~lengthPx pixels with random orientation, coloured by the field at
+/// their centre (the "transferred" colour).
+std::vector<strokes::Stroke> randomStrokes(int count, int canvas, float lengthPx, const Image& field) {
+  std::vector<strokes::Stroke> out;
+  for (int k = 0; k < count; ++k) {
+    Rng rng(hashValues({7, 0, std::uint64_t(k)}));
+    const float cx = float(rng.uniform()), cy = float(rng.uniform()), angle = float(rng.uniform(0.0, 6.2831853));
+    const float half = 0.5f * lengthPx / canvas;
+    strokes::Stroke s;
+    s.anchorId = std::uint64_t(k);
+    const glm::vec2 d(std::cos(angle) * half, std::sin(angle) * half);
+    s.points = {glm::vec2(cx, cy) - d, glm::vec2(cx, cy), glm::vec2(cx, cy) + d};
+    s.width = 0.45f * lengthPx / canvas;
+    s.length = 2.0f * half;
+    const int px = std::clamp(int(cx * field.width), 0, field.width - 1);
+    const int py = std::clamp(int((1.0f - cy) * field.height), 0, field.height - 1);
+    s.color = glm::vec4(field.at(px, py, 0), field.at(px, py, 1), field.at(px, py, 2), 1.0f);
+    out.push_back(s);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("transparent composite: one opaque-ish stroke over white mixes as the pigment model says") {
+  const auto brush = softBrush();
+  strokes::Stroke s;
+  s.points = {{0.2f, 0.5f}, {0.8f, 0.5f}};
+  s.width = 0.3f;
+  s.length = 0.6f;
+  s.color = glm::vec4(0.0f, 0.0f, 1.0f, 1.0f);
+  RunContext ctx;
+  const Image out = paint::compositeTransparent({s}, brush, 32, 32, glm::vec3(1.0f), 0.5, ctx);
+  REQUIRE(out.channels == 4);
+  // Far corner: background only.
+  CHECK(out.at(0, 0, 0) == doctest::Approx(1.0f).epsilon(1e-4));
+  CHECK(out.at(0, 0, 3) == doctest::Approx(0.0f));
+  // Centre: brush alpha 1 there (u = v = 0.5 → 1.5·1 clamped), so a = 0.5: the 50 % mix.
+  const auto& model = paint::PigmentModel::standard();
+  const glm::vec3 expected = model.mix(glm::vec3(1.0f), glm::vec3(0, 0, 1), 0.5f);
+  CHECK(out.at(16, 16, 3) == doctest::Approx(0.5f).epsilon(1e-3));
+  for (int c = 0; c < 3; ++c) CHECK(out.at(16, 16, c) == doctest::Approx(expected[c]).epsilon(1e-3));
+}
+
+TEST_CASE("colour optimisation at least halves the mean ΔE and never raises it") {
+  const auto brush = softBrush();
+  const int canvas = 96;
+  const Image field = smoothField(64, 64);
+  auto strokes = randomStrokes(700, canvas, 12.0f, field);
+  paint::ColorOptimizationSettings settings;
+  RunContext ctx;
+  const auto report =
+      paint::optimizeStrokeColors(strokes, brush, canvas, canvas, field, glm::vec3(1.0f), settings, ctx);
+  MESSAGE("mean ΔE before " << report.meanDeltaEBefore << " after " << report.meanDeltaEAfter << " in "
+                            << report.iterations << " iterations, " << report.seconds << " s, " << report.pixels
+                            << " px");
+  CHECK(report.pixels > std::size_t(canvas * canvas / 2));
+  CHECK(report.meanDeltaEAfter <= report.meanDeltaEBefore);
+  CHECK(report.meanDeltaEAfter < 0.5 * report.meanDeltaEBefore);
+  for (const auto& s : strokes) {
+    CHECK(s.color.a == 1.0f);
+    for (int c = 0; c < 3; ++c) CHECK((s.color[c] >= 0.0f && s.color[c] <= 1.0f));
+  }
+  // Re-running on the optimised colours cannot make them worse.
+  const auto again = paint::optimizeStrokeColors(strokes, brush, canvas, canvas, field, glm::vec3(1.0f), settings, ctx);
+  CHECK(again.meanDeltaEBefore == doctest::Approx(report.meanDeltaEAfter).epsilon(1e-3));
+  CHECK(again.meanDeltaEAfter <= again.meanDeltaEBefore + 1e-9);
+}
+
+TEST_CASE("colour optimisation does not depend on the thread count") {
+  const auto brush = softBrush();
+  const Image field = smoothField(32, 32);
+  auto one = randomStrokes(150, 48, 10.0f, field);
+  auto two = one;
+  paint::ColorOptimizationSettings settings;
+  settings.iterations = 4;
+  RunContext ctx1, ctx2;
+  ctx1.threads = 1;
+  ctx2.threads = 2;
+  const auto r1 = paint::optimizeStrokeColors(one, brush, 48, 48, field, glm::vec3(0.9f), settings, ctx1);
+  const auto r2 = paint::optimizeStrokeColors(two, brush, 48, 48, field, glm::vec3(0.9f), settings, ctx2);
+  CHECK(r1.meanDeltaEAfter == r2.meanDeltaEAfter);
+  CHECK(r1.iterations == r2.iterations);
+  for (std::size_t k = 0; k < one.size(); ++k) CHECK(one[k].color == two[k].color);
+}
+
+TEST_CASE("colour optimisation inputs") {
+  const auto brush = softBrush();
+  const Image field = smoothField(8, 8);
+  paint::ColorOptimizationSettings settings;
+  RunContext ctx;
+  SUBCASE("empty stroke list: zero report") {
+    std::vector<strokes::Stroke> none;
+    const auto r = paint::optimizeStrokeColors(none, brush, 16, 16, field, glm::vec3(1.0f), settings, ctx);
+    CHECK(r.pixels == 0);
+    CHECK(r.iterations == 0);
+  }
+  SUBCASE("zero-size target") {
+    auto strokes = randomStrokes(3, 16, 6.0f, field);
+    CHECK_THROWS_AS(paint::optimizeStrokeColors(strokes, brush, 16, 16, Image(), glm::vec3(1.0f), settings, ctx),
+                    InputError);
+  }
+  SUBCASE("NaN stroke colour") {
+    auto strokes = randomStrokes(3, 16, 6.0f, field);
+    strokes[1].color.g = std::numeric_limits<float>::quiet_NaN();
+    CHECK_THROWS_AS(paint::optimizeStrokeColors(strokes, brush, 16, 16, field, glm::vec3(1.0f), settings, ctx),
+                    InputError);
+  }
+  SUBCASE("bad settings name their key") {
+    auto strokes = randomStrokes(3, 16, 6.0f, field);
+    settings.opacity = 1.5;
+    try {
+      paint::optimizeStrokeColors(strokes, brush, 16, 16, field, glm::vec3(1.0f), settings, ctx);
+      FAIL("expected InputError");
+    } catch (const InputError& e) {
+      CHECK(e.context().key == "opacity");
+    }
+  }
+  SUBCASE("settings table sets every key") {
+    auto s = paint::ColorOptimizationSettings{};
+    CHECK(setFromText(s, paint::colorOptimizationSettingsTable(), "iterations", "3"));
+    CHECK(setFromText(s, paint::colorOptimizationSettingsTable(), "regularization", "0.5"));
+    CHECK(s.iterations == 3);
+    CHECK(s.regularization == 0.5);
+    CHECK_FALSE(setFromText(s, paint::colorOptimizationSettingsTable(), "nope", "1"));
+  }
+}
