@@ -26,6 +26,9 @@ using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+/// CIE L*/100 of a relative luminance.
+float lightnessOf(float y) { return y > 0.008856f ? 1.16f * std::cbrt(y) - 0.16f : 9.033f * y; }
+
 std::string valueText(const Json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
 
 /// Sets `group.key` from text; false when the group is unknown.
@@ -76,6 +79,7 @@ struct FrameInputs {
   strokes::StrokeFields fields;
   Image undercoat;  ///< the transferred colour, sRGB straight RGBA
   std::vector<float> intensity;  ///< L*/100 of the frame's intensity, for the flicker measure
+  std::vector<float> colorLightness;  ///< L*/100 of the transferred colour over white, likewise
 };
 
 FrameInputs readFrameInputs(const std::filesystem::path& projectDir, const std::filesystem::path& out, int frame) {
@@ -94,6 +98,14 @@ FrameInputs readFrameInputs(const std::filesystem::path& projectDir, const std::
     for (std::size_t i = 0; i < n; ++i) in.undercoat.pixels[i * 4 + c] = ch[i];
   }
   f.color = in.undercoat.pixels;
+  in.colorLightness.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* c = in.undercoat.pixels.data() + i * 4;
+    const float a = c[3];
+    const float y = 0.2126f * (a * srgbToLinear(c[0]) + 1 - a) + 0.7152f * (a * srgbToLinear(c[1]) + 1 - a) +
+                    0.0722f * (a * srgbToLinear(c[2]) + 1 - a);
+    in.colorLightness[i] = lightnessOf(y);
+  }
   auto need = [&](const char* name) {
     std::vector<float> ch = channelOf(attributes, name);
     if (ch.empty()) throw InputError(fmt::format("attribute file lacks channel {}", name), {.file = file.string(), .frame = frame});
@@ -147,7 +159,7 @@ strokes::StrokeBrushes strokeBrushes(const paint::PaintSettings& paint, const st
   return b;
 }
 
-/// Mean |ΔL| between two painted frames flattened over white, at the field resolution.
+/// L*/100 of a painted frame flattened over white, at the field resolution.
 std::vector<float> paintedLightness(const Image& premultiplied, int width, int height) {
   const std::size_t n = std::size_t(premultiplied.width) * premultiplied.height;
   std::vector<float> l(n);
@@ -155,7 +167,7 @@ std::vector<float> paintedLightness(const Image& premultiplied, int width, int h
     const float* p = premultiplied.pixels.data() + i * 4;
     const float a = p[3];
     const float y = 0.2126f * (p[0] + 1 - a) + 0.7152f * (p[1] + 1 - a) + 0.0722f * (p[2] + 1 - a);
-    l[i] = y > 0.008856f ? 1.16f * std::cbrt(y) - 0.16f : 9.033f * y;
+    l[i] = lightnessOf(y);
   }
   return features::resizeBilinear(l, premultiplied.width, premultiplied.height, width, height);
 }
@@ -182,27 +194,46 @@ void applyRenderSetting(RenderSettings& settings, const std::string& assignment)
                      {.key = assignment.substr(0, eq)});
 }
 
+/// Defaults that depend on the painting style: pencil, charcoal and transparent strokes go on
+/// white paper without the undercoat (as drawn or washed on paper; the colour optimisation of
+/// transparent strokes models exactly that composite); oil keeps the undercoat (spec §14).
+void applyStyleDefaults(RenderSettings& s) {
+  if (s.paint.style == paint::PaintStyle::Oil) return;
+  s.paint.backgroundR = s.paint.backgroundG = s.paint.backgroundB = s.paint.backgroundA = 1.0;
+  s.paint.undercoatOpacity = 0.0;
+}
+
 RenderSettings renderSettingsFor(const std::filesystem::path& projectDir, const std::vector<std::string>& overrides) {
-  RenderSettings s;
   const Project p = loadProject(projectDir);
   const scene::Scene scene = scene::openScene(resolvedScene(projectDir, p), {});
-  s.strokes.fps = scene.fps;
-  s.video.fps = scene.fps;
-  s.paint.optimizeColors = true;  // the transparent style matches the transferred colours unless told not to
-  if (p.style.is_object()) {
-    for (auto group = p.style.begin(); group != p.style.end(); ++group) {
-      if (!group.value().is_object()) continue;
-      for (auto it = group.value().begin(); it != group.value().end(); ++it) {
-        try {
-          if (!applyGrouped(s, group.key(), it.key(), valueText(it.value()))) break;
-        } catch (const InputError& e) {
-          throw InputError(e.message(), {.file = manifestPath(projectDir).string(),
-                                         .key = "/style/" + group.key() + "/" + it.key()});
+  auto build = [&](const paint::PaintStyle* style) {
+    RenderSettings s;
+    s.strokes.fps = scene.fps;
+    s.video.fps = scene.fps;
+    s.paint.optimizeColors = true;  // the transparent style matches the transferred colours unless told not to
+    if (style) {
+      s.paint.style = *style;
+      applyStyleDefaults(s);
+    }
+    if (p.style.is_object()) {
+      for (auto group = p.style.begin(); group != p.style.end(); ++group) {
+        if (!group.value().is_object()) continue;
+        for (auto it = group.value().begin(); it != group.value().end(); ++it) {
+          try {
+            if (!applyGrouped(s, group.key(), it.key(), valueText(it.value()))) break;
+          } catch (const InputError& e) {
+            throw InputError(e.message(), {.file = manifestPath(projectDir).string(),
+                                           .key = "/style/" + group.key() + "/" + it.key()});
+          }
         }
       }
     }
-  }
-  for (const std::string& o : overrides) applyRenderSetting(s, o);
+    for (const std::string& o : overrides) applyRenderSetting(s, o);
+    return s;
+  };
+  // Once to learn the style, then again with its defaults under the explicit settings.
+  const paint::PaintStyle style = build(nullptr).paint.style;
+  RenderSettings s = build(&style);
   s.strokes.validate();
   s.paint.validate();
   s.colorOptimization.validate();
@@ -263,10 +294,13 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
   paint::Painter painter(paintSettings);
   const strokes::StrokeBrushes brushes = strokeBrushes(settings.paint, settings.strokes);
 
+  // Per-frame work reports one progress line for the whole loop, not one per frame and stage.
+  RunContext quiet = ctx;
+  quiet.progress = {};
   Json perFrame = Json::array();
   std::vector<std::filesystem::path> pngs;
-  std::vector<float> previousPainted, previousIntensity;
-  double flickerSum = 0.0, intensityChangeSum = 0.0;
+  std::vector<float> previousPainted, previousIntensity, previousColor;
+  double flickerSum = 0.0, intensityChangeSum = 0.0, colorChangeSum = 0.0;
   int flickerPairs = 0;
   double strokeSeconds = 0.0, paintSeconds = 0.0, optimizeSeconds = 0.0;
   Json optimization = Json::array();
@@ -281,10 +315,10 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
       throw InputError(fmt::format("anchor state is for frame {}, not {}", state->frame, frame),
                        {.file = statePath(out, frame).string(), .frame = frame});
     strokes::FrameStrokes made =
-        strokes::generateStrokes(*state, frame, in.fields, brushes, canvas, settings.strokes, ctx);
+        strokes::generateStrokes(*state, frame, in.fields, brushes, canvas, settings.strokes, quiet);
     strokes::saveFrameStrokes(out / "strokes" / fmt::format("strokes_{:04d}.bin", frame), made);
     const int next = frame + step;
-    strokes::advectAnchors(*state, in.fields, next, settings.strokes, ctx);
+    strokes::advectAnchors(*state, in.fields, next, settings.strokes, quiet);
     strokes::saveStrokeState(statePath(out, next), *state);
     strokeSeconds += secondsSince(ts);
     if (!paintIt) continue;
@@ -303,7 +337,7 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
       const glm::vec3 bg(srgbToLinear(float(settings.paint.backgroundR)), srgbToLinear(float(settings.paint.backgroundG)),
                          srgbToLinear(float(settings.paint.backgroundB)));
       const paint::ColorOptimizationReport r = paint::optimizeStrokeColors(
-          made.strokes, brushes.full, canvas.width, canvas.height, in.undercoat, bg, co, ctx);
+          made.strokes, brushes.full, canvas.width, canvas.height, in.undercoat, bg, co, quiet);
       optimizeSeconds += secondsSince(to);
       fj["color_optimization"] = {{"mean_delta_e_before", r.meanDeltaEBefore},
                                   {"mean_delta_e_after", r.meanDeltaEAfter},
@@ -311,7 +345,7 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
       optimization.push_back(fj["color_optimization"]);
     }
     auto tp = Clock::now();
-    const Image painted = painter.paint(made.strokes, &in.undercoat, ctx);
+    const Image painted = painter.paint(made.strokes, &in.undercoat, quiet);
     const std::filesystem::path png = out / "frames" / fmt::format("frame_{:04d}.png", frame);
     writeImage(png, paint::unpremultiply(painted), /*encodeSrgb=*/true);
     if (settings.writeExr) writeImage(out / "frames" / fmt::format("frame_{:04d}.exr", frame), painted);
@@ -319,18 +353,24 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
     fj["paint_seconds"] = secondsSince(tp);
     pngs.push_back(png);
 
-    // Flicker: mean |ΔL*| of the painted frames over that of the intensity feature.
+    // Flicker: mean |ΔL*| of consecutive painted frames over that of the intensity feature (the
+    // issue's measure), and over that of the transferred colour (what the strokes add to it).
     std::vector<float> lightness = paintedLightness(painted, in.fields.width, in.fields.height);
-    if (!previousPainted.empty() && !in.intensity.empty() && !previousIntensity.empty()) {
-      const double dp = meanAbsDifference(lightness, previousPainted), di = meanAbsDifference(in.intensity, previousIntensity);
+    if (!previousPainted.empty()) {
+      const double dp = meanAbsDifference(lightness, previousPainted);
+      const double di = meanAbsDifference(in.intensity, previousIntensity);
+      const double dc = meanAbsDifference(in.colorLightness, previousColor);
       flickerSum += dp;
       intensityChangeSum += di;
+      colorChangeSum += dc;
       ++flickerPairs;
       fj["painted_change"] = dp;
       fj["intensity_change"] = di;
+      fj["color_change"] = dc;
     }
     previousPainted = std::move(lightness);
     previousIntensity = in.intensity;
+    previousColor = in.colorLightness;
     perFrame.push_back(fj);
   }
   ctx.report(1.0, "strokes and painting");
@@ -372,6 +412,8 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
       {"mean_inserted_after_first", n > 1 ? (insertedSum - perFrame[0]["inserted"].get<double>()) / (n - 1) : 0.0},
       {"mean_deleted", deletedSum / n},
       {"flicker", flickerPairs ? flickerSum / std::max(intensityChangeSum, 1e-12) : 0.0},
+      {"flicker_vs_color", flickerPairs ? flickerSum / std::max(colorChangeSum, 1e-12) : 0.0},
+      {"mean_painted_change", flickerPairs ? flickerSum / flickerPairs : 0.0},
       {"flicker_pairs", flickerPairs},
       {"transfer", transfer},
       {"seconds",

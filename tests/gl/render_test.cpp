@@ -1,0 +1,118 @@
+// The render stage end to end on a tiny shot: transfer → strokes → painting, and its claims
+// about frame ranges: a slice rendered alone (replaying the stroke stage) or resumed from the
+// saved anchor state gives exactly the frames of one render of the whole range.
+#include <doctest/doctest.h>
+
+#include <filesystem>
+
+#include "gl/gl_fixture.h"
+#include "project/new_project.h"
+#include "project/project.h"
+#include "project/render.h"
+#include "project/train.h"
+#include "support/test_support.h"
+#include "util/error.h"
+#include "util/image.h"
+
+namespace {
+
+using plume::test::TempDir;
+namespace pp = plume::project;
+
+/// A trained project for 6 frames of a coarse rising smoke: exemplars made from its own features.
+void makeProject(const std::filesystem::path& dir) {
+  pp::NewProjectOptions np;
+  np.width = 48;
+  np.select = false;
+  pp::Project p = pp::createProject("builtin:rising-smoke?res=16&frames=6", dir, np, {}).project;
+  plume::learn::ExemplarAnnotation e;
+  e.frame = 3;
+  e.width = e.height = 48;
+  p.exemplars.push_back(e);
+  pp::saveProject(dir, p);
+  pp::exemplarsFromRender(dir, {}, {});
+  pp::trainProject(dir, {}, {});
+}
+
+pp::RenderSettings smallSettings(const std::filesystem::path& project) {
+  pp::RenderSettings s = pp::renderSettingsFor(project, {"paint.canvas_width=96", "strokes.width_factor=0.6"});
+  s.writeExr = false;
+  s.gif = false;
+  return s;
+}
+
+double maxDifference(const std::filesystem::path& a, const std::filesystem::path& b) {
+  const plume::Image x = plume::readImage(a), y = plume::readImage(b);
+  REQUIRE(x.pixels.size() == y.pixels.size());
+  double m = 0.0;
+  for (std::size_t i = 0; i < x.pixels.size(); ++i) m = std::max(m, double(std::abs(x.pixels[i] - y.pixels[i])));
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("render: a slice replayed or resumed equals one render of the whole shot") {
+  plume::test::glContext();
+  TempDir dir;
+  const std::filesystem::path project = dir / "project";
+  makeProject(project);
+  const pp::RenderSettings settings = smallSettings(project);
+  auto& gl = plume::test::glContext();
+
+  const plume::json::Json full = pp::renderProject(project, {1, 2, 3, 4, 5, 6}, dir / "full", {}, settings, gl, {});
+  CHECK(full["mean_strokes"].get<double>() > 20);
+  CHECK(full["per_frame"].size() == 6);
+  for (const auto& f : full["per_frame"]) {
+    CHECK(f["void_ratio"].get<double>() >= 0.0);
+    CHECK(f["void_ratio"].get<double>() < 0.2);
+  }
+  CHECK(std::filesystem::exists(dir / "full" / "strokes" / "state_0007.bin"));
+
+  // A slice with no saved state replays frames 1–3 without painting them.
+  const plume::json::Json slice = pp::renderProject(project, {4, 5, 6}, dir / "slice", {}, settings, gl, {});
+  CHECK(slice["replayed_frames"].size() == 3);
+  CHECK_FALSE(std::filesystem::exists(dir / "slice" / "frames" / "frame_0003.png"));
+  for (int f : {4, 5, 6}) {
+    const std::string name = "frame_000" + std::to_string(f) + ".png";
+    CHECK(maxDifference(dir / "full" / "frames" / name, dir / "slice" / "frames" / name) == 0.0);
+  }
+
+  // A render resuming from the saved state of frame 5 replays nothing.
+  const plume::json::Json resumed = pp::renderProject(project, {5, 6}, dir / "full", {}, settings, gl, {});
+  CHECK(resumed["replayed_frames"].empty());
+
+  // --no-replay starts fresh strokes: frame 4 is then a first frame, all its strokes inserted.
+  pp::RenderSettings fresh = settings;
+  fresh.replay = false;
+  const plume::json::Json cold = pp::renderProject(project, {4}, dir / "cold", {}, fresh, gl, {});
+  CHECK(cold["per_frame"][0]["inserted"] == cold["per_frame"][0]["strokes"].get<int>() +
+                                                 cold["per_frame"][0]["deleted_hidden"].get<int>());
+}
+
+TEST_CASE("render settings: project style object, overrides and style defaults; bad keys are named") {
+  plume::test::glContext();
+  TempDir dir;
+  const std::filesystem::path project = dir / "project";
+  makeProject(project);
+  pp::Project p = pp::loadProject(project);
+  p.style = {{"strokes", {{"width_factor", 0.5}}}, {"paint", {{"style", "pencil"}, {"glossiness", 12.0}}}};
+  pp::saveProject(project, p);
+  pp::RenderSettings s = pp::renderSettingsFor(project, {"paint.glossiness=20"});
+  CHECK(s.strokes.widthFactor == doctest::Approx(0.5));
+  CHECK(s.paint.style == plume::paint::PaintStyle::Pencil);
+  CHECK(s.paint.glossiness == doctest::Approx(20.0));
+  CHECK(s.paint.undercoatOpacity == doctest::Approx(0.0));  // pencil draws on paper
+  CHECK(s.paint.backgroundA == doctest::Approx(1.0));
+  s = pp::renderSettingsFor(project, {"paint.style=oil"});
+  CHECK(s.paint.undercoatOpacity == doctest::Approx(1.0));
+  CHECK_THROWS_AS(pp::renderSettingsFor(project, {"strokes.nope=1"}), plume::InputError);
+  CHECK_THROWS_AS(pp::renderSettingsFor(project, {"nogroup"}), plume::InputError);
+  p.style = {{"strokes", {{"width_factor", "wide"}}}};
+  pp::saveProject(project, p);
+  try {
+    pp::renderSettingsFor(project, {});
+    FAIL("a malformed style value must be an error");
+  } catch (const plume::InputError& e) {
+    CHECK(std::string(e.what()).find("/style/strokes/width_factor") != std::string::npos);
+  }
+}
