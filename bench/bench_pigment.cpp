@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
@@ -72,9 +74,74 @@ std::vector<strokes::Stroke> randomStrokes(int canvas, float lengthPx, double la
   }
   return out;
 }
+
+// Production-size strokes: `count` strokes of width 0.006 and length 0.016 canvas units, centres
+// uniform, directions from a smooth angle field with a little jitter, coloured by `field` at
+// their centre.
+std::vector<strokes::Stroke> productionStrokes(int count, const Image& field) {
+  std::vector<strokes::Stroke> out;
+  out.reserve(std::size_t(count));
+  for (int k = 0; k < count; ++k) {
+    Rng rng(hashValues({11, 0, std::uint64_t(k)}));
+    const float cx = float(rng.uniform()), cy = float(rng.uniform());
+    const float angle = 2.0f * std::sin(3.0f * cx + 1.0f) * std::cos(2.0f * cy) + float(rng.uniform(-0.3, 0.3));
+    const float half = 0.008f;
+    strokes::Stroke s;
+    s.anchorId = std::uint64_t(k);
+    const glm::vec2 d(std::cos(angle) * half, std::sin(angle) * half);
+    s.points = {glm::vec2(cx, cy) - d, glm::vec2(cx, cy), glm::vec2(cx, cy) + d};
+    s.width = 0.006f;
+    s.length = 2.0f * half;
+    const int px = std::clamp(int(cx * field.width), 0, field.width - 1);
+    const int py = std::clamp(int((1.0f - cy) * field.height), 0, field.height - 1);
+    s.color = glm::vec4(field.at(px, py, 0), field.at(px, py, 1), field.at(px, py, 2), 1.0f);
+    out.push_back(s);
+  }
+  return out;
+}
+
+// `bench_pigment production [count [threads [iterations [solver_iterations]]]]`: the 1024^2
+// production case at opacity 0.35 over white, for 30k and 50k strokes and 1 and 2 threads unless given.
+int production(int argc, char** argv) {
+  const std::vector<int> counts = argc > 2 ? std::vector<int>{std::atoi(argv[2])} : std::vector<int>{30000, 50000};
+  const std::vector<int> threads = argc > 3 ? std::vector<int>{std::atoi(argv[3])} : std::vector<int>{1, 2};
+  auto t0 = Clock::now();
+  paint::PigmentModel::standard();
+  fmt::print("model build: {:.3f} s\n", secondsSince(t0));
+  const Image field = smoothField(256, 256);
+  const auto brush = softBrush();
+  for (int count : counts)
+    for (int t : threads) {
+      auto strokes = productionStrokes(count, field);
+      RunContext ctx;
+      ctx.threads = t;
+      paint::ColorOptimizationSettings settings;
+      if (argc > 4) settings.iterations = std::atoi(argv[4]);
+      if (argc > 5) settings.solverIterations = std::atoi(argv[5]);
+      const auto r = paint::optimizeStrokeColors(strokes, brush, 1024, 1024, field, glm::vec3(1.0f), settings, ctx);
+      fmt::print(
+          "1024^2, {} strokes 0.006 x 0.016, opacity {}, {} thread(s): mean dE {:.3f} -> {:.3f} ({:.1f}%), {} it, "
+          "{:.2f} s, {} px\n",
+          count, settings.opacity, t, r.meanDeltaEBefore, r.meanDeltaEAfter,
+          100.0 * r.meanDeltaEAfter / r.meanDeltaEBefore, r.iterations, r.seconds, r.pixels);
+    }
+  return 0;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "production") return production(argc, argv);
+  if (argc > 2 && std::string(argv[1]) == "write-table") {  // regenerates resources/embed/pigment_table_33.u16
+    auto t0 = Clock::now();
+    const paint::PigmentModel fresh(paint::standardPigments());
+    const std::string bytes = fresh.encodedTable();
+    std::FILE* f = std::fopen(argv[2], "wb");
+    if (!f || std::fwrite(bytes.data(), 1, bytes.size(), f) != bytes.size()) return 1;
+    std::fclose(f);
+    fmt::print("solved the {}^3 table in {:.3f} s, wrote {} bytes to {}\n", paint::PigmentModel::kTableSize,
+               secondsSince(t0), bytes.size(), argv[2]);
+    return 0;
+  }
   if (argc > 1) {
     const int canvas = std::atoi(argv[1]);
     const double layers = argc > 2 ? std::atof(argv[2]) : 2.0;
@@ -96,7 +163,11 @@ int main(int argc, char** argv) {
   }
   auto t0 = Clock::now();
   const auto& model = paint::PigmentModel::standard();
-  fmt::print("model build (table {}^3): {:.3f} s\n", paint::PigmentModel::kTableSize, secondsSince(t0));
+  fmt::print("model build (standard, embedded table {}^3): {:.3f} s\n", paint::PigmentModel::kTableSize,
+             secondsSince(t0));
+  t0 = Clock::now();
+  const paint::PigmentModel solved(paint::standardPigments());
+  fmt::print("model build (table solved): {:.3f} s\n", secondsSince(t0));
 
   for (int p = 0; p < 4; ++p) {
     float c[4] = {0, 0, 0, 0};

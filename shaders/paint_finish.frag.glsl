@@ -2,9 +2,9 @@
 // The painter's last pass (core/paint/painter.h): lights the oil relief (spec strokes.md §12,
 // with the negative dot products clamped) or the paper ground (§13.1), darkens charcoal
 // overlaps, and composites strokes over undercoat over paper over background, all linear
-// premultiplied RGBA.
+// premultiplied RGBA. The painter splices `#define STYLE n` in (0 oil, 1 pencil, 2 charcoal), so
+// each style compiles only its own code.
 in vec2 vUv;  // (0,0) bottom-left … (1,1) top-right of the canvas
-uniform int uStyle;              // 0 oil, 1 pencil, 2 charcoal, 3 transparent (pigment-decoded strokes)
 uniform sampler2D uColor;        // stroke colour buffer, premultiplied
 uniform sampler2D uAux;          // oil: (count/256, top height); charcoal: (deposit sum)
 uniform sampler2D uUndercoat;    // premultiplied linear, Image rows (top row at t = 0)
@@ -48,17 +48,20 @@ vec4 over(vec4 top, vec4 bottom) { return top + (1.0 - top.a) * bottom; }
 void main() {
   vec2 ndc = vUv * 2.0 - 1.0;
   vec4 ground = uBackground;
+#if STYLE == 1 || STYLE == 2
   if (uPaperOpacity > 0.0) {
     vec3 n = paperNormal(uPaper, vUv * uCanvasUnits, uPaper3.x, uPaper3.y, uPaper3.z);
     vec2 light = blinnPhong(n, ndc);
     float lit = clamp(uMaterial.z + uIntensity * (uMaterial.x * light.x + uMaterial.y * light.y), 0.0, 1.0);
     ground = over(vec4(vec3(lit), 1.0) * uPaperOpacity, ground);
   }
+#endif
   if (uHasUndercoat != 0)
     ground = over(texture(uUndercoat, vec2(vUv.x, 1.0 - vUv.y)) * uUndercoatOpacity, ground);
 
   vec4 c = texture(uColor, vUv);
-  if (uStyle == 0 && c.a > 0.0) {
+#if STYLE == 0
+  if (c.a > 0.0) {
     vec4 aux = texture(uAux, vUv);
     float mask = aux.r > 0.0 ? 1.0 : 0.0;
     float h = combinedHeight(aux) * uHeightScale;
@@ -69,9 +72,12 @@ void main() {
     vec3 straight = c.rgb / c.a;
     vec3 lit = uMaterial.z * straight + mask * uIntensity * (uMaterial.x * light.x * straight + uMaterial.y * light.y);
     c = vec4(clamp(lit, 0.0, 1.0) * c.a, c.a);
-  } else if (uStyle == 2) {
+  }
+#elif STYLE == 2
+  {
     float layers = texture(uAux, vUv).r;
     c.rgb *= 1.0 - uDarkening * (1.0 - exp(-0.7 * max(layers - 1.0, 0.0)));  // saturating build-up
   }
+#endif
   fragColor = over(c, ground);
 }

@@ -14,6 +14,7 @@ namespace {
 GLenum internalFormat(TextureFormat format) {
   switch (format) {
     case TextureFormat::Rgba8: return GL_RGBA8;
+    case TextureFormat::Rgba16F: return GL_RGBA16F;
     case TextureFormat::Rgba32F: return GL_RGBA32F;
     case TextureFormat::R32F: return GL_R32F;
   }

@@ -19,6 +19,7 @@ namespace plume::gpu {
 /// Texel formats Plume allocates.
 enum class TextureFormat {
   Rgba8,    ///< 8-bit unsigned normalised RGBA (display images, brush textures)
+  Rgba16F,  ///< 16-bit (half) float RGBA: 11-bit significand, integers exact up to 2048 (paint targets)
   Rgba32F,  ///< 32-bit float RGBA (feature and attribute maps)
   R32F,     ///< 32-bit float single channel
 };

@@ -1,8 +1,10 @@
 #include "paint/color_optimization.h"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
+#include <memory>
 
 #include <glm/mat3x3.hpp>
 
@@ -15,6 +17,10 @@ namespace plume::paint {
 namespace {
 
 constexpr float kLabDelta = 6.0f / 29.0f;
+/// ε of the Charbonnier penalty ρ(t) = sqrt(t² + ε²) − ε on ΔE (so ρ ≈ ΔE − ε beyond a few ε).
+constexpr float kCharbonnier = 1.0f;
+/// Levenberg–Marquardt damping of each stroke's 3×3 block, as a fraction of its mean diagonal.
+constexpr float kDamping = 0.03f;
 constexpr float kWhite[3] = {0.9504700f, 1.0000001f, 1.0888300f};
 // Linear sRGB → XYZ (D65), row-major.
 constexpr float kRgbToXyz[3][3] = {
@@ -75,6 +81,92 @@ void encodeJacobian(const PigmentModel& model, glm::vec3 x, glm::vec3 (&rows)[7]
   }
 }
 
+/// ∂Lab/∂z of a pixel at its current composite latent: seven columns (c0..c3, r0..r2).
+struct PixelJacobian {
+  glm::vec3 col[7];
+};
+
+/// d encode / d rgb of a stroke: seven rows (c0..c3, r0..r2), each a gradient over rgb.
+struct StrokeJacobian {
+  glm::vec3 row[7];
+};
+
+using Latent7 = std::array<float, 7>;
+
+/// The objective over the covered pixels and its Gauss–Newton model at the current colours.
+struct Solver {
+  const TransparentLayers& L;
+  const PigmentModel& model;
+  const RunContext& ctx;
+  PigmentLatent bg{};
+  float lambda = 0.0f;
+  float eps = kCharbonnier;
+  std::vector<std::uint32_t> covered;        ///< pixel of each covered index
+  std::vector<glm::vec3> targetLab;          ///< per covered pixel
+  std::vector<std::uint32_t> strokeCovered;  ///< per stroke layer (strokeLayers order): covered index
+  std::vector<float> strokeWeight;           ///< per stroke layer: w_k(p)
+  std::vector<glm::vec3> x0Lab;              ///< per stroke
+  std::vector<float> mass;                   ///< per stroke: n_k = Σ_p w_k(p)
+
+  // At the colours last evaluated:
+  std::vector<PigmentLatent> latents;    ///< per stroke
+  std::unique_ptr<PixelJacobian[]> jac;  ///< per covered pixel (not zeroed: written by evaluate first)
+  std::vector<glm::vec3> err;            ///< per covered pixel: Lab(composite) − Lab(target)
+  std::vector<double> pixelCost, pixelDeltaE, strokeCost;
+
+  std::size_t strokeCount() const { return latents.size(); }
+  template <typename F>
+  void forStrokeLayers(std::size_t k, F&& f) const {
+    for (std::uint32_t s = L.strokeStart[k]; s < L.strokeStart[k + 1]; ++s) f(strokeCovered[s], strokeWeight[s]);
+  }
+
+  /// The objective at colours x (and the mean ΔE); refreshes latents, jac and err.
+  double evaluate(const std::vector<glm::vec3>& x, double* meanDeltaE) {
+    const std::size_t n = strokeCount();
+    parallelFor(
+        ctx, 0, std::int64_t(n), [&](std::int64_t k) { latents[std::size_t(k)] = model.encode(x[std::size_t(k)]); },
+        256);
+    parallelFor(
+        ctx, 0, std::int64_t(covered.size()),
+        [&](std::int64_t ii) {
+          const std::size_t i = std::size_t(ii);
+          const PigmentLatent z = compositeLatent(L, covered[i], latents, bg);
+          glm::vec3 jc[4];
+          const glm::vec3 rgb = model.mixtureRgb(z.c, jc) + glm::vec3(z.residual[0], z.residual[1], z.residual[2]);
+          const glm::mat3 jl = labJacobian(rgb);
+          for (int c = 0; c < 4; ++c) jac[i].col[c] = jl * jc[c];
+          for (int r = 0; r < 3; ++r) jac[i].col[4 + r] = jl[r];
+          const glm::vec3 e = linearRgbToLab(rgb) - targetLab[i];
+          const float e2 = glm::dot(e, e), root = std::sqrt(e2 + eps * eps);
+          pixelDeltaE[i] = std::sqrt(double(e2));
+          pixelCost[i] = double(root) - eps;
+          const float sw = std::sqrt(1.0f / root);  // IRLS weight of the Gauss–Newton model
+          err[i] = sw * e;
+          for (auto& c : jac[i].col) c *= sw;
+        },
+        512);
+    parallelFor(
+        ctx, 0, std::int64_t(n),
+        [&](std::int64_t kk) {
+          const std::size_t k = std::size_t(kk);
+          const glm::vec3 d = linearRgbToLab(x[k]) - x0Lab[k];
+          strokeCost[k] = double(lambda) * mass[k] * (std::sqrt(double(glm::dot(d, d)) + eps * eps) - eps);
+        },
+        256);
+    double total = 0.0, sumDeltaE = 0.0;  // sequential sums: independent of the thread count
+    for (std::size_t i = 0; i < covered.size(); ++i) total += pixelCost[i], sumDeltaE += pixelDeltaE[i];
+    for (double c : strokeCost) total += c;
+    if (meanDeltaE) *meanDeltaE = sumDeltaE / double(covered.size());
+    return total;
+  }
+};
+
+double dot(const std::vector<glm::vec3>& a, const std::vector<glm::vec3>& b) {
+  double s = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) s += double(glm::dot(a[k], b[k]));
+  return s;
+}
+
 }  // namespace
 
 void ColorOptimizationSettings::validate() const {
@@ -83,6 +175,8 @@ void ColorOptimizationSettings::validate() const {
   };
   if (!(opacity > 0.0 && opacity <= 1.0)) fail("opacity", fmt::format("= {} is outside (0, 1]", opacity));
   if (iterations < 0 || iterations > 1000) fail("iterations", fmt::format("= {} is outside [0, 1000]", iterations));
+  if (solverIterations < 1 || solverIterations > 1000)
+    fail("solver_iterations", fmt::format("= {} is outside [1, 1000]", solverIterations));
   if (!(regularization >= 0.0 && std::isfinite(regularization)))
     fail("regularization", fmt::format("= {} must be finite and ≥ 0", regularization));
   if (!(tolerance >= 0.0 && std::isfinite(tolerance)))
@@ -93,6 +187,7 @@ const std::vector<SettingsField<ColorOptimizationSettings>>& colorOptimizationSe
   using S = ColorOptimizationSettings;
   static const std::vector<SettingsField<S>> table = {{"opacity", &S::opacity},
                                                       {"iterations", &S::iterations},
+                                                      {"solver_iterations", &S::solverIterations},
                                                       {"regularization", &S::regularization},
                                                       {"tolerance", &S::tolerance}};
   return table;
@@ -116,150 +211,201 @@ ColorOptimizationReport optimizeStrokeColors(std::vector<strokes::Stroke>& strok
 
   ColorOptimizationReport report;
   const TransparentLayers L = buildTransparentLayers(strokes, brush, canvasWidth, canvasHeight, settings.opacity, ctx);
-  const PigmentModel& model = PigmentModel::standard();
+  Solver S{.L = L, .model = PigmentModel::standard(), .ctx = ctx};
   const std::size_t pixels = L.backgroundWeight.size(), n = strokes.size();
-  std::vector<std::uint32_t> covered;
+  std::vector<std::uint32_t> coveredIndex(pixels, 0);
   for (std::size_t p = 0; p < pixels; ++p)
-    if (L.pixelStart[p + 1] > L.pixelStart[p]) covered.push_back(std::uint32_t(p));
-  report.pixels = covered.size();
+    if (L.pixelStart[p + 1] > L.pixelStart[p]) {
+      coveredIndex[p] = std::uint32_t(S.covered.size());
+      S.covered.push_back(std::uint32_t(p));
+    }
+  const std::size_t m = S.covered.size();
+  report.pixels = m;
   auto finish = [&] {
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return report;
   };
-  if (covered.empty()) return finish();
+  if (m == 0) return finish();
 
-  std::vector<glm::vec3> targetLab(covered.size());
+  S.targetLab.resize(m);
   parallelFor(
-      ctx, 0, std::int64_t(covered.size()),
+      ctx, 0, std::int64_t(m),
       [&](std::int64_t i) {
-        const std::uint32_t p = covered[std::size_t(i)];
-        targetLab[std::size_t(i)] =
+        const std::uint32_t p = S.covered[std::size_t(i)];
+        S.targetLab[std::size_t(i)] =
             linearRgbToLab(sampleTarget(target, int(p % canvasWidth), int(p / canvasWidth), canvasWidth, canvasHeight));
       },
       1024);
-  const PigmentLatent bg = model.encode(background);
+  S.strokeCovered.resize(L.strokeLayers.size());
+  S.strokeWeight.resize(L.strokeLayers.size());
+  parallelFor(
+      ctx, 0, std::int64_t(n),
+      [&](std::int64_t k) {
+        for (std::uint32_t s = L.strokeStart[std::size_t(k)]; s < L.strokeStart[std::size_t(k) + 1]; ++s) {
+          S.strokeCovered[s] = coveredIndex[L.strokePixel[s]];
+          S.strokeWeight[s] = L.layerWeight[L.strokeLayers[s]];
+        }
+      },
+      64);
+  S.bg = S.model.encode(background);
+  S.lambda = float(settings.regularization);
   std::vector<glm::vec3> x0(n), x(n);
-  std::vector<glm::vec3> x0Lab(n);
-  std::vector<float> mass(n, 0.0f);
+  S.x0Lab.resize(n);
+  S.mass.assign(n, 0.0f);
   for (std::size_t k = 0; k < n; ++k) {
     x0[k] = glm::clamp(linearOf(strokes[k].color), glm::vec3(0.0f), glm::vec3(1.0f));
-    x0Lab[k] = linearRgbToLab(x0[k]);
-    for (std::uint32_t s = L.strokeStart[k]; s < L.strokeStart[k + 1]; ++s) mass[k] += L.layerWeight[L.strokeLayers[s]];
+    S.x0Lab[k] = linearRgbToLab(x0[k]);
+    S.forStrokeLayers(k, [&](std::uint32_t, float w) { S.mass[k] += w; });
   }
   x = x0;
-  const float lambda = float(settings.regularization);
+  S.latents.resize(n);
+  S.jac.reset(new PixelJacobian[m]);
+  S.err.resize(m);
+  S.pixelCost.resize(m);
+  S.pixelDeltaE.resize(m);
+  S.strokeCost.resize(n);
 
-  std::vector<PigmentLatent> latents(n);
-  std::vector<double> pixelCost(covered.size()), strokeCost(n);
-  // Objective (and the mean ΔE) of colours `colors`; fills `latents`.
-  auto evaluate = [&](const std::vector<glm::vec3>& colors, double* meanDeltaE) {
+  double cost = S.evaluate(x, &report.meanDeltaEBefore);
+  report.meanDeltaEAfter = report.meanDeltaEBefore;
+  report.objectiveBefore = report.objectiveAfter = cost;
+
+  // Per outer iteration: the Gauss–Newton model of the whole objective at x (per-pixel ∂Lab/∂z,
+  // per-stroke ∂encode/∂x), its normal equations solved by block-Jacobi preconditioned conjugate
+  // gradients (matrix-free: every product is one pass over the pixels' layers and one over the
+  // strokes'), then a backtracking line search on the exact objective, accepting only a decrease.
+  std::vector<StrokeJacobian> E(n);
+  std::vector<glm::mat3> R(n), Hinv(n);  // regularisation Gauss–Newton block (with damping), preconditioner
+  std::vector<glm::vec3> g(n), free(n), delta(n), r(n), zv(n), pv(n), q(n), candidate(n);
+  std::vector<Latent7> strokeDir(n);
+  const std::unique_ptr<Latent7[]> pixelBack(new Latent7[m]);  // every pass writes it before reading
+  // pixelBack[i] = J_iᵀ J_i Σ_k w_k(i) E_k v_k for per-stroke directions v, then q_k = E_kᵀ Σ_i w_k(i) pixelBack[i].
+  auto applyNormal = [&](const std::vector<glm::vec3>& v, std::vector<glm::vec3>& out) {
     parallelFor(
         ctx, 0, std::int64_t(n),
-        [&](std::int64_t k) { latents[std::size_t(k)] = model.encode(colors[std::size_t(k)]); }, 256);
-    std::vector<double> deltaE(covered.size());
+        [&](std::int64_t kk) {
+          const std::size_t k = std::size_t(kk);
+          for (int j = 0; j < 7; ++j) strokeDir[k][j] = glm::dot(E[k].row[j], v[k]);
+        },
+        256);
     parallelFor(
-        ctx, 0, std::int64_t(covered.size()),
-        [&](std::int64_t i) {
-          const glm::vec3 lab = linearRgbToLab(model.decode(compositeLatent(L, covered[std::size_t(i)], latents, bg)));
-          const glm::vec3 d = lab - targetLab[std::size_t(i)];
-          pixelCost[std::size_t(i)] = double(glm::dot(d, d));
-          deltaE[std::size_t(i)] = std::sqrt(pixelCost[std::size_t(i)]);
+        ctx, 0, std::int64_t(m),
+        [&](std::int64_t ii) {
+          const std::size_t i = std::size_t(ii);
+          const std::uint32_t p = S.covered[i];
+          Latent7 dz{};
+          for (std::uint32_t l = L.pixelStart[p]; l < L.pixelStart[p + 1]; ++l) {
+            const float w = L.layerWeight[l];
+            const Latent7& d = strokeDir[L.layerStroke[l]];
+            for (int j = 0; j < 7; ++j) dz[j] += w * d[j];
+          }
+          glm::vec3 u(0.0f);
+          for (int j = 0; j < 7; ++j) u += S.jac[i].col[j] * dz[j];
+          for (int j = 0; j < 7; ++j) pixelBack[i][j] = glm::dot(S.jac[i].col[j], u);
         },
         1024);
     parallelFor(
         ctx, 0, std::int64_t(n),
-        [&](std::int64_t k) {
-          const glm::vec3 d = linearRgbToLab(colors[std::size_t(k)]) - x0Lab[std::size_t(k)];
-          strokeCost[std::size_t(k)] = double(lambda) * mass[std::size_t(k)] * double(glm::dot(d, d));
+        [&](std::int64_t kk) {
+          const std::size_t k = std::size_t(kk);
+          Latent7 acc{};
+          S.forStrokeLayers(k, [&](std::uint32_t i, float w) {
+            for (int j = 0; j < 7; ++j) acc[j] += w * pixelBack[i][j];
+          });
+          glm::vec3 o = R[k] * v[k];
+          for (int j = 0; j < 7; ++j) o += E[k].row[j] * acc[j];
+          out[k] = o;
         },
-        256);
-    double total = 0.0, sumDeltaE = 0.0;  // sequential sums: independent of the thread count
-    for (std::size_t i = 0; i < covered.size(); ++i) total += pixelCost[i], sumDeltaE += deltaE[i];
-    for (double c : strokeCost) total += c;
-    if (meanDeltaE) *meanDeltaE = sumDeltaE / double(covered.size());
-    return total;
+        64);
   };
 
-  double cost = evaluate(x, &report.meanDeltaEBefore);
-  report.meanDeltaEAfter = report.meanDeltaEBefore;
-  std::vector<std::uint32_t> coveredIndex(pixels, 0);
-  for (std::size_t i = 0; i < covered.size(); ++i) coveredIndex[covered[i]] = std::uint32_t(i);
-  // Gauss–Seidel sweeps in draw order: stroke k's 3×3 Gauss–Newton step with its neighbours'
-  // colours as they are now, accepted only when it lowers the stroke's own terms of the
-  // objective (the only ones its colour changes), so the objective decreases monotonically.
-  std::vector<PigmentLatent> pixelLatent;
   for (int iteration = 0; iteration < settings.iterations; ++iteration) {
     ctx.cancel.check();
     ctx.report(double(iteration) / settings.iterations, "colour optimisation");
+    // Gradient (of half the objective) and the block-Jacobi preconditioner.
+    parallelFor(
+        ctx, 0, std::int64_t(m),
+        [&](std::int64_t ii) {
+          const std::size_t i = std::size_t(ii);
+          for (int j = 0; j < 7; ++j) pixelBack[i][j] = glm::dot(S.jac[i].col[j], S.err[i]);
+        },
+        1024);
+    parallelFor(
+        ctx, 0, std::int64_t(n),
+        [&](std::int64_t kk) {
+          const std::size_t k = std::size_t(kk);
+          encodeJacobian(S.model, x[k], E[k].row);
+          Latent7 acc{};
+          glm::mat3 H(0.0f);
+          S.forStrokeLayers(k, [&](std::uint32_t i, float w) {
+            for (int j = 0; j < 7; ++j) acc[j] += w * pixelBack[i][j];
+            glm::mat3 B(0.0f);  // ∂Lab(i)/∂x_k, one column per rgb axis
+            for (int a = 0; a < 3; ++a)
+              for (int j = 0; j < 7; ++j) B[a] += S.jac[i].col[j] * (w * E[k].row[j][a]);
+            H += glm::transpose(B) * B;
+          });
+          glm::vec3 gk(0.0f);
+          for (int j = 0; j < 7; ++j) gk += E[k].row[j] * acc[j];
+          const glm::mat3 jr = labJacobian(x[k]);
+          const glm::vec3 dr = linearRgbToLab(x[k]) - S.x0Lab[k];
+          const float reg = S.lambda * S.mass[k] / std::sqrt(glm::dot(dr, dr) + S.eps * S.eps);
+          R[k] = reg * glm::transpose(jr) * jr;
+          gk += reg * (glm::transpose(jr) * dr);
+          H += R[k];
+          const float damping = kDamping * (H[0][0] + H[1][1] + H[2][2]) / 3.0f + 1e-9f;
+          for (int a = 0; a < 3; ++a) R[k][a][a] += damping, H[a][a] += damping;
+          g[k] = gk;
+          Hinv[k] = glm::inverse(H);
+        },
+        64);
+    // Preconditioned conjugate gradients on (JᵀJ + R) δ = −g from δ = 0.
+    // Components at a bound of [0,1] that the gradient pushes outward stay fixed (the active set).
     for (std::size_t k = 0; k < n; ++k) {
-      const std::uint32_t s0 = L.strokeStart[k], s1 = L.strokeStart[k + 1];
-      if (s0 == s1) continue;
-      const std::size_t m = s1 - s0;
-      pixelLatent.resize(m);
-      double current = 0.0;
-      glm::vec3 e[7];
-      encodeJacobian(model, x[k], e);
-      glm::mat3 H(0.0f);
-      glm::vec3 g(0.0f);
-      for (std::size_t j = 0; j < m; ++j) {
-        const std::uint32_t pixel = L.strokePixel[s0 + j];
-        const float w = L.layerWeight[L.strokeLayers[s0 + j]];
-        const PigmentLatent z = compositeLatent(L, pixel, latents, bg);
-        glm::vec3 jc[4];
-        const glm::vec3 rgb = model.mixtureRgb(z.c, jc) + glm::vec3(z.residual[0], z.residual[1], z.residual[2]);
-        const glm::mat3 jl = labJacobian(rgb);
-        const glm::vec3 err = linearRgbToLab(rgb) - targetLab[coveredIndex[pixel]];
-        current += double(glm::dot(err, err));
-        glm::mat3 G(0.0f);  // ∂Lab(p)/∂x_k, one column per rgb axis
-        for (int axis = 0; axis < 3; ++axis) {
-          for (int c = 0; c < 4; ++c) G[axis] += (jl * jc[c]) * (w * e[c][axis]);
-          for (int r = 0; r < 3; ++r) G[axis] += jl[r] * (w * e[4 + r][axis]);
-        }
-        H += glm::transpose(G) * G;
-        g += glm::transpose(G) * err;
-        pixelLatent[j] = z;
-      }
-      const glm::mat3 jr = labJacobian(x[k]);
-      const float reg = lambda * mass[k];
-      const glm::vec3 dReg = linearRgbToLab(x[k]) - x0Lab[k];
-      current += double(reg) * double(glm::dot(dReg, dReg));
-      H += reg * glm::transpose(jr) * jr;
-      g += reg * (glm::transpose(jr) * dReg);
-      const float trace = H[0][0] + H[1][1] + H[2][2];
-      for (int a = 0; a < 3; ++a) H[a][a] += 1e-4f * trace + 1e-12f;
-      if (!(std::abs(glm::determinant(H)) > 0.0f)) continue;
-      const glm::vec3 delta = -(glm::inverse(H) * g);
-      if (!(std::isfinite(delta.x) && std::isfinite(delta.y) && std::isfinite(delta.z))) continue;
-      for (float scale = 1.0f; scale >= 0.125f; scale *= 0.5f) {
-        const glm::vec3 candidate = glm::clamp(x[k] + scale * delta, glm::vec3(0.0f), glm::vec3(1.0f));
-        const PigmentLatent zk = model.encode(candidate);
-        double trialCost = 0.0;
-        for (std::size_t j = 0; j < m && trialCost < current; ++j) {
-          const float w = L.layerWeight[L.strokeLayers[s0 + j]];
-          PigmentLatent z = pixelLatent[j];  // linear in stroke k's latent
-          for (int c = 0; c < 4; ++c) z.c[c] += w * (zk.c[c] - latents[k].c[c]);
-          for (int r = 0; r < 3; ++r) z.residual[r] += w * (zk.residual[r] - latents[k].residual[r]);
-          const glm::vec3 err = linearRgbToLab(model.decode(z)) - targetLab[coveredIndex[L.strokePixel[s0 + j]]];
-          trialCost += double(glm::dot(err, err));
-        }
-        const glm::vec3 d = linearRgbToLab(candidate) - x0Lab[k];
-        trialCost += double(reg) * double(glm::dot(d, d));
-        if (trialCost < current) {
-          x[k] = candidate;
-          latents[k] = zk;
-          break;
-        }
-      }
+      for (int a = 0; a < 3; ++a)
+        free[k][a] = (x[k][a] <= 0.0f && g[k][a] > 0.0f) || (x[k][a] >= 1.0f && g[k][a] < 0.0f) ? 0.0f : 1.0f;
+      delta[k] = glm::vec3(0.0f);
+      r[k] = -g[k] * free[k];
+      zv[k] = free[k] * (Hinv[k] * r[k]);
     }
-    const double newCost = evaluate(x, nullptr);
+    pv = zv;
+    double rz = dot(r, zv);
+    const double rz0 = rz;
+    for (int it = 0; it < settings.solverIterations && rz > 1e-12 * rz0 && rz > 0.0; ++it) {
+      applyNormal(pv, q);
+      for (std::size_t k = 0; k < n; ++k) q[k] *= free[k];
+      const double pq = dot(pv, q);
+      if (!(pq > 0.0)) break;
+      const float alpha = float(rz / pq);
+      for (std::size_t k = 0; k < n; ++k)
+        delta[k] += alpha * pv[k], r[k] -= alpha * q[k], zv[k] = free[k] * (Hinv[k] * r[k]);
+      const double rzNext = dot(r, zv);
+      const float beta = float(rzNext / rz);
+      rz = rzNext;
+      for (std::size_t k = 0; k < n; ++k) pv[k] = zv[k] + beta * pv[k];
+    }
+    bool finite = true;
+    for (const glm::vec3& d : delta) finite = finite && std::isfinite(d.x) && std::isfinite(d.y) && std::isfinite(d.z);
+    if (!finite) break;
+    // Backtracking on the exact objective.
     report.iterations = iteration + 1;
+    double newCost = cost, newMean = report.meanDeltaEAfter;
+    bool accepted = false;
+    for (float scale = 1.0f; scale >= 0.125f && !accepted; scale *= 0.5f) {
+      for (std::size_t k = 0; k < n; ++k)
+        candidate[k] = glm::clamp(x[k] + scale * delta[k], glm::vec3(0.0f), glm::vec3(1.0f));
+      newCost = S.evaluate(candidate, &newMean);
+      accepted = newCost < cost;
+    }
+    if (!accepted) break;  // S now describes a rejected candidate; x and the report keep the accepted state
+    x.swap(candidate);
+    report.meanDeltaEAfter = newMean;
+    report.objectiveAfter = newCost;
     const double decrease = (cost - newCost) / std::max(cost, 1e-30);
     cost = newCost;
     if (decrease < settings.tolerance) break;
   }
-  evaluate(x, &report.meanDeltaEAfter);
-  if (report.meanDeltaEAfter > report.meanDeltaEBefore) {  // the squared objective fell, the mean ΔE did not
+  if (report.meanDeltaEAfter > report.meanDeltaEBefore) {  // the objective fell, the mean ΔE did not
     report.meanDeltaEAfter = report.meanDeltaEBefore;
+    report.objectiveAfter = report.objectiveBefore;
     return finish();
   }
   for (std::size_t k = 0; k < n; ++k)

@@ -1,6 +1,8 @@
 #include "paint/painter.h"
 
+#include <algorithm>
 #include <chrono>
+#include <initializer_list>
 #include <cmath>
 #include <optional>
 #include <string>
@@ -52,6 +54,49 @@ ShaderProgram buildProgram(const gpu::ProgramDesc& desc, std::string_view insert
 
 int styleIndex(PaintStyle style) {
   return int(style);
+}
+
+bool contains(std::initializer_list<std::string_view> names, std::string_view name) {
+  return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+/// `desc` without the uniforms and attributes that `style`'s specialisation (STYLE = style) of
+/// the stroke and finish shaders does not use (GL drops them, and ShaderProgram checks that every
+/// declared one is active).
+gpu::ProgramDesc styleDesc(gpu::ProgramDesc desc, PaintStyle style) {
+  const bool oil = style == PaintStyle::Oil, pencil = style == PaintStyle::Pencil;
+  const bool charcoal = style == PaintStyle::Charcoal, transparent = style == PaintStyle::Transparent;
+  const bool paper = pencil || charcoal;
+  auto unused = [&](std::string_view n) {
+    if (n == "uStyle") return true;
+    if (n == "uBrushHeight" || n == "uCombine" || n == "uTexStep" || n == "uHeightScale") return !oil;
+    if (n == "uAux") return !(oil || charcoal);
+    if (n == "uPixelsPerUnit" || n == "uPaper" || n == "uPaper3" || n == "uPaperOpacity" || n == "uCanvasUnits")
+      return !paper;
+    if (n == "uPencilFactor" || n == "aTangent") return !pencil;
+    if (n == "uCharcoal" || n == "uDarkening") return !charcoal;
+    if (n == "uOpacity" || n == "aPigment") return !transparent;
+    if (contains({"uLight", "uVz", "uGlossiness", "uMaterial", "uIntensity", "uCanvasScale"}, n)) return transparent;
+    return false;
+  };
+  std::erase_if(desc.uniforms, [&](const gpu::UniformDecl& u) { return unused(u.name); });
+  std::erase_if(desc.attributes, [&](const gpu::AttributeDecl& a) { return unused(a.name); });
+  return desc;
+}
+
+bool declares(const ShaderProgram& p, std::string_view name) {
+  const auto& u = p.desc().uniforms;
+  return std::any_of(u.begin(), u.end(), [&](const gpu::UniformDecl& d) { return d.name == name; });
+}
+
+/// Sets the uniform when the program's specialisation uses it.
+template <typename T>
+void setUsed(ShaderProgram& p, std::string_view name, const T& value) {
+  if (declares(p, name)) p.set(name, value);
+}
+
+void setSamplerUsed(ShaderProgram& p, std::string_view name, int unit) {
+  if (declares(p, name)) p.setSampler(name, unit);
 }
 
 /// A texture of the style: the user's file when given, else the builtin.
@@ -146,16 +191,21 @@ struct Painter::Impl {
                                    settings.canvasWidth, settings.canvasHeight, limit),
                        {.key = settings.canvasWidth > limit ? "canvas_width" : "canvas_height"});
     loadTextures();
-    const std::string_view common = embeddedShader("paint_common.glsl");
-    strokeProgram = buildProgram(gpu::programs::paintStroke(), common);
-    finishProgram = buildProgram(gpu::programs::paintFinish(), common);
+    const std::string insert =
+        fmt::format("#define STYLE {}\n{}", styleIndex(settings.style), embeddedShader("paint_common.glsl"));
+    strokeProgram = buildProgram(styleDesc(gpu::programs::paintStroke(), settings.style), insert);
+    if (settings.style != PaintStyle::Transparent)
+      finishProgram = buildProgram(styleDesc(gpu::programs::paintFinish(), settings.style), insert);
     if (settings.style == PaintStyle::Transparent) {
       pigments = &PigmentModel::standard();
       groundProgram = buildProgram(gpu::programs::paintLatentGround(), "");
       decodeProgram = buildProgram(gpu::programs::paintPigmentDecode(), pigments->glslDecode());
     }
+    // Half floats for the stroke targets: half the blending bandwidth of 32F. Precision: colour
+    // and pigment latents in [0, 1] keep 11 significant bits (~5e-4, below an 8-bit step); the oil
+    // overlap count k/256 is exact for k ≤ 2048; brush heights come from 8-bit textures.
     strokeTarget = Framebuffer::create(settings.canvasWidth, settings.canvasHeight,
-                                       {TextureFormat::Rgba32F, TextureFormat::Rgba32F});
+                                       {TextureFormat::Rgba16F, TextureFormat::Rgba16F});
     output = Framebuffer::create(settings.canvasWidth, settings.canvasHeight, {TextureFormat::Rgba32F});
     strokeVao = gpu::VertexArray::create();
     emptyVao = gpu::VertexArray::create();
@@ -251,18 +301,17 @@ struct Painter::Impl {
     if (batch.vertexCount == 0) return;
     ShaderProgram& p = strokeProgram;
     const float m = pixelsPerUnit();
-    p.set("uCanvasToNdc", glm::vec2(2.0f * m / float(settings.canvasWidth), 2.0f * m / float(settings.canvasHeight)));
-    p.set("uStyle", styleIndex(settings.style));
-    p.setSampler("uBrush", 0);
-    p.setSampler("uBrushHeight", 1);
-    p.setSampler("uPaper", 2);
-    p.set("uAtlas", glm::vec2(float(settings.brushVariants), float(settings.brushLevels)));
-    p.set("uPixelsPerUnit", m);
-    p.set("uPaper3", paperParams());
-    p.set("uPencilFactor", float(settings.pencilFactor));
-    p.set("uCharcoal",
+    setUsed(p, "uCanvasToNdc", glm::vec2(2.0f * m / float(settings.canvasWidth), 2.0f * m / float(settings.canvasHeight)));
+    setSamplerUsed(p, "uBrush", 0);
+    setSamplerUsed(p, "uBrushHeight", 1);
+    setSamplerUsed(p, "uPaper", 2);
+    setUsed(p, "uAtlas", glm::vec2(float(settings.brushVariants), float(settings.brushLevels)));
+    setUsed(p, "uPixelsPerUnit", m);
+    setUsed(p, "uPaper3", paperParams());
+    setUsed(p, "uPencilFactor", float(settings.pencilFactor));
+    setUsed(p, "uCharcoal",
           glm::vec3(float(settings.charcoalTooth), float(settings.charcoalSoftness), float(settings.charcoalSmudge)));
-    p.set("uOpacity", float(settings.opacity));
+    setUsed(p, "uOpacity", float(settings.opacity));
     p.use();
     bindTexture(0, brush);
     bindTexture(1, heightBrush ? heightBrush : blank);
@@ -278,29 +327,28 @@ struct Painter::Impl {
     output.bind();
     ShaderProgram& p = finishProgram;
     const PaintSettings& s = settings;
-    p.set("uRect", glm::vec4(-1.0f, -1.0f, 1.0f, 1.0f));
-    p.set("uStyle", styleIndex(s.style));
-    p.setSampler("uColor", 0);
-    p.setSampler("uAux", 1);
-    p.setSampler("uUndercoat", 2);
-    p.setSampler("uPaper", 3);
-    p.set("uHasUndercoat", undercoat ? 1 : 0);
-    p.set("uBackground", backgroundPremultiplied());
-    p.set("uUndercoatOpacity", float(s.undercoatOpacity));
-    p.set("uPaperOpacity", hasPaper() ? float(s.paperOpacity) : 0.0f);
-    p.set("uCombine", glm::vec3(float(s.topFactor), float(s.additiveFactor), float(s.additiveLogFactor)));
-    p.set("uTexStep", float(s.texStep));
-    p.set("uHeightScale", float(s.heightScale));
-    p.set("uLight", glm::vec3(float(s.lx), float(s.ly), float(s.lz)));
-    p.set("uVz", float(s.vz));
-    p.set("uGlossiness", float(s.glossiness));
-    p.set("uMaterial", glm::vec3(float(s.kd), float(s.ks), float(s.ka)));
-    p.set("uIntensity", float(s.lightIntensity));
-    p.set("uCanvasScale", float(s.canvasScale));
+    setUsed(p, "uRect", glm::vec4(-1.0f, -1.0f, 1.0f, 1.0f));
+    setSamplerUsed(p, "uColor", 0);
+    setSamplerUsed(p, "uAux", 1);
+    setSamplerUsed(p, "uUndercoat", 2);
+    setSamplerUsed(p, "uPaper", 3);
+    setUsed(p, "uHasUndercoat", undercoat ? 1 : 0);
+    setUsed(p, "uBackground", backgroundPremultiplied());
+    setUsed(p, "uUndercoatOpacity", float(s.undercoatOpacity));
+    setUsed(p, "uPaperOpacity", hasPaper() ? float(s.paperOpacity) : 0.0f);
+    setUsed(p, "uCombine", glm::vec3(float(s.topFactor), float(s.additiveFactor), float(s.additiveLogFactor)));
+    setUsed(p, "uTexStep", float(s.texStep));
+    setUsed(p, "uHeightScale", float(s.heightScale));
+    setUsed(p, "uLight", glm::vec3(float(s.lx), float(s.ly), float(s.lz)));
+    setUsed(p, "uVz", float(s.vz));
+    setUsed(p, "uGlossiness", float(s.glossiness));
+    setUsed(p, "uMaterial", glm::vec3(float(s.kd), float(s.ks), float(s.ka)));
+    setUsed(p, "uIntensity", float(s.lightIntensity));
+    setUsed(p, "uCanvasScale", float(s.canvasScale));
     const float m = pixelsPerUnit();
-    p.set("uCanvasUnits", glm::vec2(float(s.canvasWidth) / m, float(s.canvasHeight) / m));
-    p.set("uPaper3", paperParams());
-    p.set("uDarkening", float(s.charcoalDarkening));
+    setUsed(p, "uCanvasUnits", glm::vec2(float(s.canvasWidth) / m, float(s.canvasHeight) / m));
+    setUsed(p, "uPaper3", paperParams());
+    setUsed(p, "uDarkening", float(s.charcoalDarkening));
     p.use();
     bindTexture(0, strokeTarget.color(0));
     bindTexture(1, strokeTarget.color(1));

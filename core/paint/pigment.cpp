@@ -2,12 +2,21 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include <fmt/format.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 #include <glm/geometric.hpp>
 
+#include "util/error.h"
 #include "util/image.h"
 #include "util/parallel.h"
+
+namespace plume::embedded::resources {
+std::string_view find(std::string_view name);
+}
 
 namespace plume::paint {
 namespace {
@@ -113,11 +122,45 @@ std::array<Pigment, kPigmentCount> standardPigments() {
 }
 
 const PigmentModel& PigmentModel::standard() {
-  static const PigmentModel model(standardPigments());
+  static const PigmentModel model = [] {
+    const std::string_view table = embedded::resources::find(kStandardTableResource);
+    return table.empty() ? PigmentModel(standardPigments()) : PigmentModel(standardPigments(), table);
+  }();
   return model;
 }
 
 PigmentModel::PigmentModel(std::array<Pigment, kPigmentCount> pigments) : pigments_(std::move(pigments)) {
+  setUpSpectra();
+  solveTable();
+}
+
+PigmentModel::PigmentModel(std::array<Pigment, kPigmentCount> pigments, std::string_view table)
+    : pigments_(std::move(pigments)) {
+  constexpr std::size_t nodes = std::size_t(kTableSize) * kTableSize * kTableSize;
+  if (table.size() != nodes * 8)
+    throw InputError(fmt::format("pigment encode table has {} bytes, expected {}", table.size(), nodes * 8),
+                     {.key = "pigment_table"});
+  setUpSpectra();
+  table_.resize(nodes);
+  for (std::size_t i = 0; i < nodes; ++i)
+    for (int p = 0; p < 4; ++p) {
+      const auto lo = std::uint8_t(table[i * 8 + 2 * p]), hi = std::uint8_t(table[i * 8 + 2 * p + 1]);
+      table_[i][p] = float(unsigned(lo) | unsigned(hi) << 8) / 65535.0f;
+    }
+}
+
+std::string PigmentModel::encodedTable() const {
+  std::string out(table_.size() * 8, '\0');
+  for (std::size_t i = 0; i < table_.size(); ++i)
+    for (int p = 0; p < 4; ++p) {
+      const auto v = unsigned(std::lround(std::clamp(table_[i][p], 0.0f, 1.0f) * 65535.0f));
+      out[i * 8 + 2 * p] = char(v & 0xff);
+      out[i * 8 + 2 * p + 1] = char(v >> 8);
+    }
+  return out;
+}
+
+void PigmentModel::setUpSpectra() {
   // Spectral weights: XYZ = Σ cmf·D65·R / Σ ȳ·D65, then linear sRGB, then white-balanced so that R ≡ 1 → (1,1,1).
   double norm = 0.0;
   for (int l = 0; l < kWavelengthCount; ++l) norm += double(kCmf[l][1]) * kD65[l];
@@ -133,40 +176,92 @@ PigmentModel::PigmentModel(std::array<Pigment, kPigmentCount> pigments) : pigmen
   }
   for (int l = 0; l < kWavelengthCount; ++l)
     toRgb_[l] = glm::vec3(float(rgb[l][0] / white[0]), float(rgb[l][1] / white[1]), float(rgb[l][2] / white[2]));
-  solveTable();
+  for (int l = 0; l < kWavelengthCount; ++l) {
+    for (int i = 0; i < kPigmentCount; ++i) {
+      absorption_[i][l] = pigments_[i].absorption[l];
+      scattering_[i][l] = pigments_[i].scattering[l];
+    }
+    for (int ch = 0; ch < 3; ++ch) toRgbLanes_[ch][l] = toRgb_[l][ch];
+  }
 }
 
 glm::vec3 PigmentModel::mixtureRgb(const float c[4], glm::vec3* jacobian) const {
-  const float c0 = std::max(c[0], 0.0f), c1 = std::max(c[1], 0.0f), c2 = std::max(c[2], 0.0f),
-              c3 = std::max(c[3], 0.0f);
+  // Four wavelengths at a time (SSE2 where available, the same operations lane by lane
+  // otherwise); the sums over wavelengths are kept per lane and added up as (l0 + l1) + (l2 + l3).
   constexpr float k1 = kSaundersonK1, k2 = kSaundersonK2, a = (1.0f - k1) * (1.0f - k2);
-  glm::vec3 rgb(0.0f);
-  if (jacobian)
-    for (int i = 0; i < 4; ++i) jacobian[i] = glm::vec3(0.0f);
-  for (int l = 0; l < kWavelengthCount; ++l) {
-    const auto& P = pigments_;
-    const float k =
-        c0 * P[0].absorption[l] + c1 * P[1].absorption[l] + c2 * P[2].absorption[l] + c3 * P[3].absorption[l];
-    const float s = c0 * P[0].scattering[l] + c1 * P[1].scattering[l] + c2 * P[2].scattering[l] +
-                    c3 * P[3].scattering[l] + kSEpsilon;
-    const float q = k / s;
-    const float root = std::sqrt(q * q + 2.0f * q);
-    const float rInf = 1.0f / (1.0f + q + root);
-    const float denom = 1.0f - k2 * rInf;
-    const float r = k1 + a * rInf / denom;
-    rgb += toRgb_[l] * r;
+  const float cc[4] = {std::max(c[0], 0.0f), std::max(c[1], 0.0f), std::max(c[2], 0.0f), std::max(c[3], 0.0f)};
+  alignas(16) float rgbLanes[3][4] = {};
+  alignas(16) float jacLanes[4][3][4] = {};
+#if defined(__SSE2__)
+  const __m128 vc[4] = {_mm_set1_ps(cc[0]), _mm_set1_ps(cc[1]), _mm_set1_ps(cc[2]), _mm_set1_ps(cc[3])};
+  const __m128 one = _mm_set1_ps(1.0f), two = _mm_set1_ps(2.0f), vk1 = _mm_set1_ps(k1), vk2 = _mm_set1_ps(k2),
+               va = _mm_set1_ps(a), eps = _mm_set1_ps(kSEpsilon), rootFloor = _mm_set1_ps(1e-6f);
+  __m128 acc[3] = {_mm_setzero_ps(), _mm_setzero_ps(), _mm_setzero_ps()};
+  __m128 jacc[4][3];
+  for (auto& row : jacc)
+    for (auto& v : row) v = _mm_setzero_ps();
+  for (int l = 0; l < kWavelengthCount; l += 4) {
+    __m128 k = _mm_mul_ps(vc[0], _mm_load_ps(&absorption_[0][l]));
+    __m128 s = _mm_mul_ps(vc[0], _mm_load_ps(&scattering_[0][l]));
+    for (int i = 1; i < 4; ++i) {
+      k = _mm_add_ps(k, _mm_mul_ps(vc[i], _mm_load_ps(&absorption_[i][l])));
+      s = _mm_add_ps(s, _mm_mul_ps(vc[i], _mm_load_ps(&scattering_[i][l])));
+    }
+    s = _mm_add_ps(s, eps);
+    const __m128 q = _mm_div_ps(k, s);
+    const __m128 root = _mm_sqrt_ps(_mm_add_ps(_mm_mul_ps(q, q), _mm_mul_ps(two, q)));
+    const __m128 rInf = _mm_div_ps(one, _mm_add_ps(_mm_add_ps(one, q), root));
+    const __m128 denom = _mm_sub_ps(one, _mm_mul_ps(vk2, rInf));
+    const __m128 r = _mm_add_ps(vk1, _mm_div_ps(_mm_mul_ps(va, rInf), denom));
+    for (int ch = 0; ch < 3; ++ch) acc[ch] = _mm_add_ps(acc[ch], _mm_mul_ps(_mm_load_ps(&toRgbLanes_[ch][l]), r));
     if (jacobian) {
-      const float dRdRinf = a / (denom * denom);
-      const float dRinfdq = -(1.0f + (q + 1.0f) / std::max(root, 1e-6f)) * rInf * rInf;
-      const float common = dRdRinf * dRinfdq / s;
-      const float ci[4] = {c[0], c[1], c[2], c[3]};
+      const __m128 dRdRinf = _mm_div_ps(va, _mm_mul_ps(denom, denom));
+      const __m128 dRinfdq = _mm_mul_ps(
+          _mm_sub_ps(_mm_setzero_ps(), _mm_add_ps(one, _mm_div_ps(_mm_add_ps(q, one), _mm_max_ps(root, rootFloor)))),
+          _mm_mul_ps(rInf, rInf));
+      const __m128 common = _mm_div_ps(_mm_mul_ps(dRdRinf, dRinfdq), s);
       for (int i = 0; i < 4; ++i) {
-        if (ci[i] < 0.0f) continue;
-        jacobian[i] += toRgb_[l] * (common * (P[i].absorption[l] - q * P[i].scattering[l]));
+        const __m128 t = _mm_mul_ps(
+            common, _mm_sub_ps(_mm_load_ps(&absorption_[i][l]), _mm_mul_ps(q, _mm_load_ps(&scattering_[i][l]))));
+        for (int ch = 0; ch < 3; ++ch)
+          jacc[i][ch] = _mm_add_ps(jacc[i][ch], _mm_mul_ps(_mm_load_ps(&toRgbLanes_[ch][l]), t));
       }
     }
   }
-  return rgb;
+  for (int ch = 0; ch < 3; ++ch) _mm_store_ps(rgbLanes[ch], acc[ch]);
+  if (jacobian)
+    for (int i = 0; i < 4; ++i)
+      for (int ch = 0; ch < 3; ++ch) _mm_store_ps(jacLanes[i][ch], jacc[i][ch]);
+#else
+  for (int l0 = 0; l0 < kWavelengthCount; l0 += 4)
+    for (int lane = 0; lane < 4; ++lane) {
+      const int l = l0 + lane;
+      float k = cc[0] * absorption_[0][l], s = cc[0] * scattering_[0][l];
+      for (int i = 1; i < 4; ++i) k = k + cc[i] * absorption_[i][l], s = s + cc[i] * scattering_[i][l];
+      s = s + kSEpsilon;
+      const float q = k / s;
+      const float root = std::sqrt(q * q + 2.0f * q);
+      const float rInf = 1.0f / ((1.0f + q) + root);
+      const float denom = 1.0f - k2 * rInf;
+      const float r = k1 + (a * rInf) / denom;
+      for (int ch = 0; ch < 3; ++ch) rgbLanes[ch][lane] += toRgbLanes_[ch][l] * r;
+      if (jacobian) {
+        const float dRdRinf = a / (denom * denom);
+        const float dRinfdq = (0.0f - (1.0f + (q + 1.0f) / std::max(root, 1e-6f))) * (rInf * rInf);
+        const float common = (dRdRinf * dRinfdq) / s;
+        for (int i = 0; i < 4; ++i) {
+          const float t = common * (absorption_[i][l] - q * scattering_[i][l]);
+          for (int ch = 0; ch < 3; ++ch) jacLanes[i][ch][lane] += toRgbLanes_[ch][l] * t;
+        }
+      }
+    }
+#endif
+  auto total = [](const float(&v)[4]) { return (v[0] + v[1]) + (v[2] + v[3]); };
+  if (jacobian)
+    for (int i = 0; i < 4; ++i)
+      jacobian[i] = c[i] < 0.0f ? glm::vec3(0.0f)
+                                : glm::vec3(total(jacLanes[i][0]), total(jacLanes[i][1]), total(jacLanes[i][2]));
+  return {total(rgbLanes[0]), total(rgbLanes[1]), total(rgbLanes[2])};
 }
 
 std::array<float, kWavelengthCount> PigmentModel::mixtureReflectance(const float c[4]) const {

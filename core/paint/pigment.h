@@ -16,6 +16,7 @@
 /// is linear interpolation of latents: blue and yellow mix to green as paint does.
 #include <array>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -60,13 +61,26 @@ class PigmentModel {
   /// Cells per axis of the encode table (over sRGB-encoded RGB in [0,1]³).
   static constexpr int kTableSize = 33;
 
+  /// Name of the embedded resource (resources/embed/) holding the standard model's encode table,
+  /// as written by encodedTable(); regenerate it with `bench_pigment write-table <file>`.
+  static constexpr const char* kStandardTableResource = "pigment_table_33.u16";
+
   /// The model with the four standard primaries (titanium-like white, phthalo-like cyan-blue,
-  /// quinacridone-like magenta, hansa-like yellow; docs/pigments.md). Built once (≈ 2.5 s on 2 cores),
-  /// thread-safe.
+  /// quinacridone-like magenta, hansa-like yellow; docs/pigments.md). Built once, thread-safe; the
+  /// encode table comes from the embedded resource kStandardTableResource (a fresh solve of the
+  /// same table, tests/core/pigment checks that), solved at first use only if that is missing.
   static const PigmentModel& standard();
 
-  /// Builds a model from four pigments and solves its encode table.
+  /// Builds a model from four pigments and solves its encode table (≈ 0.5 s on 2 cores).
   explicit PigmentModel(std::array<Pigment, kPigmentCount> pigments);
+  /// Builds a model from four pigments with the encode table `table` (the bytes encodedTable()
+  /// writes). Throws InputError when its size is not that of a kTableSize³ table.
+  PigmentModel(std::array<Pigment, kPigmentCount> pigments, std::string_view table);
+
+  /// The encode table as bytes: kTableSize³ nodes in index order, each four concentrations as
+  /// little-endian uint16 (c·65535 rounded; quantisation ≤ 7.7e-6, absorbed by the residual of
+  /// encode, so decode(encode(x)) = x still holds exactly).
+  std::string encodedTable() const;
 
   /// Latent of a linear-RGB colour. Any finite input is accepted (the table lookup clamps to
   /// [0,1]³, the residual carries the rest); non-finite components are treated as 0.
@@ -86,7 +100,7 @@ class PigmentModel {
 
   /// GLSL 4.5 source defining `vec3 pigmentDecode(vec4 c, vec3 residual)` (and
   /// `float pigmentKmReflectance(float k, float s)`), the tables baked in as constants; it
-  /// computes what decode() computes, in the same order.
+  /// computes what decode() computes (the same per-wavelength terms; sums in another order).
   std::string glslDecode() const;
 
   const std::array<Pigment, kPigmentCount>& pigments() const { return pigments_; }
@@ -96,11 +110,17 @@ class PigmentModel {
   std::array<float, 4> tableEntry(int i, int j, int k) const;
 
  private:
+  void setUpSpectra();
   void solveTable();
   std::array<float, 4> solveConcentrations(glm::vec3 linearRgb, std::array<float, 4> start) const;
 
   std::array<Pigment, kPigmentCount> pigments_;
   std::array<glm::vec3, kWavelengthCount> toRgb_{};
+  static_assert(kWavelengthCount % 4 == 0, "mixtureRgb works on four wavelengths at a time");
+  // The same constants laid out per pigment / channel for mixtureRgb's four-wide loop.
+  alignas(16) float absorption_[kPigmentCount][kWavelengthCount]{};
+  alignas(16) float scattering_[kPigmentCount][kWavelengthCount]{};
+  alignas(16) float toRgbLanes_[3][kWavelengthCount]{};
   std::vector<std::array<float, 4>> table_;  ///< kTableSize³, index (k·n + j)·n + i
 };
 

@@ -73,9 +73,10 @@ struct Fragment {
 /// Rasterises strokes[0..n) (in the given visiting order) in parallel, chunk by chunk, and calls
 /// apply(k, fragments) for each stroke sequentially in that order — deterministic whatever the
 /// thread count, since only the per-stroke fragment lists are made in parallel.
+/// Without `withShrunk` the shrunk alphas are left 0 and only full-brush fragments are listed.
 template <typename Apply>
 void forEachStrokeFragments(const std::vector<const Stroke*>& strokes, const StrokeBrushes& brushes, Canvas c,
-                            const RunContext& ctx, Apply&& apply) {
+                            const RunContext& ctx, Apply&& apply, bool withShrunk = true) {
   constexpr std::size_t kChunk = 2048;
   std::vector<std::vector<Fragment>> lists(std::min(kChunk, strokes.size()));
   for (std::size_t begin = 0; begin < strokes.size(); begin += kChunk) {
@@ -84,9 +85,11 @@ void forEachStrokeFragments(const std::vector<const Stroke*>& strokes, const Str
       const Stroke& s = *strokes[k];
       auto& list = lists[k - begin];
       list.clear();
+      const BrushTile fullTile = brushes.full.tile(s.texId, s.mipLevel);
+      const BrushTile shrunkTile = brushes.shrunk.tile(s.texId, s.mipLevel);
       forEachRibbonPixel(s, c.width, c.height, [&](int px, int py, float u, float v) {
-        const float full = brushes.full.sample(s.texId, s.mipLevel, u, v);
-        const float shrunk = brushes.shrunk.sample(s.texId, s.mipLevel, u, v);
+        const float full = fullTile.sample(u, v);
+        const float shrunk = withShrunk ? shrunkTile.sample(u, v) : 0.0f;
         if (full > 0.0f || shrunk > 0.0f)
           list.push_back({std::uint32_t(std::size_t(py) * c.width + px), s.color.a * full, s.color.a * shrunk});
       });
@@ -183,7 +186,7 @@ FrameStrokes generateStrokes(StrokeState& state, int frame, const StrokeFields& 
     for (std::size_t i = 0; i < strokes.size(); ++i) existing[i] = &strokes[i];
     forEachStrokeFragments(existing, brushes, canvas, ctx, [&](std::size_t, const std::vector<Fragment>& frags) {
       for (const Fragment& fr : frags) occupancy[fr.pixel] += fr.full * (1.0f - occupancy[fr.pixel]);
-    });
+    }, /*withShrunk=*/false);
   }
   std::vector<std::uint8_t> isVoid(pixels);
   for (std::size_t i = 0; i < pixels; ++i) isVoid[i] = inMask[i] && occupancy[i] < threshold;

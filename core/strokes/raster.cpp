@@ -37,22 +37,4 @@ BrushAtlas BrushAtlas::fromImage(const Image& image, int variants, int lengthLev
   return atlas;
 }
 
-float BrushAtlas::sample(int texId, int mipLevel, float u, float v) const {
-  if (!(u >= 0.0f && u <= 1.0f && v >= 0.0f && v <= 1.0f) || alpha.empty()) return 0.0f;
-  texId = std::clamp(texId, 0, variants - 1);
-  mipLevel = std::clamp(mipLevel, 0, lengthLevels - 1);
-  const int th = tileHeight();
-  const int tw = tileWidth() << mipLevel;
-  const int col0 = ((1 << mipLevel) - 1) * tileWidth();
-  const int row0 = texId * th;
-  const float fx = u * float(tw) - 0.5f, fy = v * float(th) - 0.5f;
-  const float flx = std::floor(fx), fly = std::floor(fy);
-  const float ax = fx - flx, ay = fy - fly;
-  const int ix = int(flx), iy = int(fly);
-  const int xa = std::clamp(ix, 0, tw - 1), xb = std::clamp(ix + 1, 0, tw - 1);
-  const int ya = std::clamp(iy, 0, th - 1), yb = std::clamp(iy + 1, 0, th - 1);
-  auto at = [&](int x, int y) { return alpha[std::size_t(row0 + y) * width + col0 + x]; };
-  return (1.0f - ay) * ((1.0f - ax) * at(xa, ya) + ax * at(xb, ya)) + ay * ((1.0f - ax) * at(xa, yb) + ax * at(xb, yb));
-}
-
 }  // namespace plume::strokes

@@ -21,6 +21,28 @@
 
 namespace plume::strokes {
 
+/// One tile of a brush atlas with its addressing resolved, for sampling many pixels of a stroke
+/// (BrushAtlas::sample resolves it per call). Same arithmetic as BrushAtlas::sample.
+struct BrushTile {
+  const float* texels = nullptr;  ///< the tile's top-left texel
+  int stride = 0;                 ///< atlas width
+  int width = 0, height = 0;      ///< tile texels
+
+  /// Bilinear alpha at (u, v) ∈ [0, 1]², 0 outside (see BrushAtlas::sample).
+  float sample(float u, float v) const {
+    if (!(u >= 0.0f && u <= 1.0f && v >= 0.0f && v <= 1.0f) || !texels) return 0.0f;
+    const float fx = u * float(width) - 0.5f, fy = v * float(height) - 0.5f;
+    const float flx = std::floor(fx), fly = std::floor(fy);
+    const float ax = fx - flx, ay = fy - fly;
+    const int ix = int(flx), iy = int(fly);
+    const int xa = std::clamp(ix, 0, width - 1), xb = std::clamp(ix + 1, 0, width - 1);
+    const int ya = std::clamp(iy, 0, height - 1), yb = std::clamp(iy + 1, 0, height - 1);
+    const float* ra = texels + std::size_t(ya) * std::size_t(stride);
+    const float* rb = texels + std::size_t(yb) * std::size_t(stride);
+    return (1.0f - ay) * ((1.0f - ax) * ra[xa] + ax * ra[xb]) + ay * ((1.0f - ax) * rb[xa] + ax * rb[xb]);
+  }
+};
+
 /// Brush alpha atlas (spec §6.2): `variants` tiles stacked vertically (variant t starts at row
 /// t·tileHeight, counted from the top), `lengthLevels` levels laid out horizontally (level k is
 /// 2^k tile widths wide, starting at column (2^k − 1)·tileWidth). Out-of-tile lookups are 0.
@@ -42,7 +64,17 @@ struct BrushAtlas {
   /// at stroke coordinates u along ∈ [0, 1] (after the texStart/texEnd remap) and v across ∈
   /// [0, 1] (v = 0 at the tile's top row); 0 outside [0, 1]². texId and mipLevel are clamped to
   /// the atlas.
-  float sample(int texId, int mipLevel, float u, float v) const;
+  float sample(int texId, int mipLevel, float u, float v) const { return tile(texId, mipLevel).sample(u, v); }
+
+  /// Tile (texId, mipLevel), both clamped to the atlas; an empty atlas gives a tile sampling 0.
+  BrushTile tile(int texId, int mipLevel) const {
+    if (alpha.empty()) return {};
+    texId = std::clamp(texId, 0, variants - 1);
+    mipLevel = std::clamp(mipLevel, 0, lengthLevels - 1);
+    const int th = tileHeight(), tw = tileWidth() << mipLevel;
+    const int col0 = ((1 << mipLevel) - 1) * tileWidth(), row0 = texId * th;
+    return {alpha.data() + std::size_t(row0) * std::size_t(width) + std::size_t(col0), width, tw, th};
+  }
 };
 
 /// u along the brush tile for ribbon arc fraction s: (s − texStart)/(1 − texStart − texEnd)
@@ -122,7 +154,19 @@ void forEachRibbonPixel(const Stroke& stroke, int canvasWidth, int canvasHeight,
     }
     for (int yy = ty0; yy <= ty1; ++yy) {
       const double cy = yy + 0.5;
-      for (int xx = tx0; xx <= tx1; ++xx) {
+      // Columns where every edge function can be ≥ 0, widened by a pixel against rounding; the
+      // exact test below decides each of them, so this only skips pixels that are outside.
+      double lo = tx0, hi = tx1;
+      for (int k = 0; k < 3; ++k) {
+        const double cross = -(eb[k] * cy + ec[k]) / ea[k] - 0.5;  // column where E_k = 0
+        if (ea[k] > 0.0)
+          lo = std::max(lo, cross - 1.0);
+        else if (ea[k] < 0.0)
+          hi = std::min(hi, cross + 1.0);
+      }
+      if (!(lo <= hi)) continue;
+      const int xs = int(std::floor(lo)), xe = std::min(tx1, int(std::ceil(hi)));
+      for (int xx = std::max(tx0, xs); xx <= xe; ++xx) {
         const double cx = xx + 0.5;
         double w[3];
         bool inside = true;
@@ -157,8 +201,9 @@ void forEachRibbonPixel(const Stroke& stroke, int canvasWidth, int canvasHeight,
 template <typename Fragment>
 void rasterizeStroke(const Stroke& stroke, const BrushAtlas& brush, int canvasWidth, int canvasHeight,
                      Fragment&& fragment) {
+  const BrushTile tile = brush.tile(stroke.texId, stroke.mipLevel);
   forEachRibbonPixel(stroke, canvasWidth, canvasHeight, [&](int px, int py, float u, float v) {
-    const float a = brush.sample(stroke.texId, stroke.mipLevel, u, v);
+    const float a = tile.sample(u, v);
     if (a > 0.0f) fragment(px, py, a, u, v);
   });
 }

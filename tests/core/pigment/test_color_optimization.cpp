@@ -23,12 +23,13 @@ strokes::BrushAtlas softBrush() {
   return strokes::BrushAtlas::fromImage(img, 1, 1);
 }
 
-/// A smooth sRGB colour field.
-Image smoothField(int w, int h) {
+/// A smooth sRGB colour field over [u0, u0 + span] × [v0, v0 + span] of the unit square (the
+/// bench_pigment field; span < 1 gives a crop of it).
+Image smoothField(int w, int h, float span = 1.0f, float u0 = 0.0f, float v0 = 0.0f) {
   Image img(w, h, 4, 1.0f);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      const float u = (x + 0.5f) / w, v = (y + 0.5f) / h;
+      const float u = u0 + span * (x + 0.5f) / w, v = v0 + span * (y + 0.5f) / h;
       img.at(x, y, 0) = 0.5f + 0.4f * std::sin(3.0f * u + 1.0f);
       img.at(x, y, 1) = 0.45f + 0.35f * std::cos(2.5f * v - u);
       img.at(x, y, 2) = 0.5f + 0.4f * std::sin(2.0f * (u + v));
@@ -49,6 +50,29 @@ std::vector<strokes::Stroke> randomStrokes(int count, int canvas, float lengthPx
     const glm::vec2 d(std::cos(angle) * half, std::sin(angle) * half);
     s.points = {glm::vec2(cx, cy) - d, glm::vec2(cx, cy), glm::vec2(cx, cy) + d};
     s.width = 0.45f * lengthPx / canvas;
+    s.length = 2.0f * half;
+    const int px = std::clamp(int(cx * field.width), 0, field.width - 1);
+    const int py = std::clamp(int((1.0f - cy) * field.height), 0, field.height - 1);
+    s.color = glm::vec4(field.at(px, py, 0), field.at(px, py, 1), field.at(px, py, 2), 1.0f);
+    out.push_back(s);
+  }
+  return out;
+}
+
+/// `count` strokes of 6 × 16 pixels along a smooth direction field (with a little jitter), centres
+/// uniform, coloured by the field at their centre.
+std::vector<strokes::Stroke> alignedStrokes(int count, int canvas, const Image& field) {
+  std::vector<strokes::Stroke> out;
+  for (int k = 0; k < count; ++k) {
+    Rng rng(hashValues({11, 0, std::uint64_t(k)}));
+    const float cx = float(rng.uniform()), cy = float(rng.uniform());
+    const float angle = 2.0f * std::sin(3.0f * cx + 1.0f) * std::cos(2.0f * cy) + float(rng.uniform(-0.3, 0.3));
+    const float half = 8.0f / canvas;
+    strokes::Stroke s;
+    s.anchorId = std::uint64_t(k);
+    const glm::vec2 d(std::cos(angle) * half, std::sin(angle) * half);
+    s.points = {glm::vec2(cx, cy) - d, glm::vec2(cx, cy), glm::vec2(cx, cy) + d};
+    s.width = 6.0f / canvas;
     s.length = 2.0f * half;
     const int px = std::clamp(int(cx * field.width), 0, field.width - 1);
     const int py = std::clamp(int((1.0f - cy) * field.height), 0, field.height - 1);
@@ -80,43 +104,62 @@ TEST_CASE("transparent composite: one opaque-ish stroke over white mixes as the 
   for (int c = 0; c < 3; ++c) CHECK(out.at(16, 16, c) == doctest::Approx(expected[c]).epsilon(1e-3));
 }
 
-TEST_CASE("colour optimisation at least halves the mean ΔE and never raises it") {
+TEST_CASE("colour optimisation at least halves the mean ΔE and never raises the objective") {
+  // A 128² crop of the production frame of bench_pigment: 6 px × 16 px strokes (the 1024² frame's
+  // 0.006 × 0.016 canvas units) along a smooth direction field, ≈ 3 layers per pixel, opacity 0.35,
+  // white ground, the colour field varying on the frame's scale (one eighth of it in the crop).
   const auto brush = softBrush();
-  const int canvas = 96;
-  const Image field = smoothField(64, 64);
-  auto strokes = randomStrokes(700, canvas, 12.0f, field);
+  const int canvas = 128;
+  const Image field = smoothField(64, 64, 0.125f, 0.4f, 0.3f);
+  const auto original = alignedStrokes(650, canvas, field);
+  auto strokes = original;
   paint::ColorOptimizationSettings settings;
   RunContext ctx;
   const auto report =
       paint::optimizeStrokeColors(strokes, brush, canvas, canvas, field, glm::vec3(1.0f), settings, ctx);
-  MESSAGE("mean ΔE before " << report.meanDeltaEBefore << " after " << report.meanDeltaEAfter << " in "
+  MESSAGE("mean ΔE before " << report.meanDeltaEBefore << " after " << report.meanDeltaEAfter << " ("
+                            << 100.0 * report.meanDeltaEAfter / report.meanDeltaEBefore << " %) in "
                             << report.iterations << " iterations, " << report.seconds << " s, " << report.pixels
                             << " px");
-  CHECK(report.pixels > std::size_t(canvas * canvas / 2));
-  CHECK(report.meanDeltaEAfter <= report.meanDeltaEBefore);
-  CHECK(report.meanDeltaEAfter < 0.5 * report.meanDeltaEBefore);
+  CHECK(report.pixels > std::size_t(canvas * canvas * 9 / 10));
+  CHECK(report.meanDeltaEBefore > 5.0);  // the pale, muddy composite the optimisation is for
+  CHECK(report.meanDeltaEAfter < 0.45 * report.meanDeltaEBefore);
+  CHECK(report.objectiveAfter < report.objectiveBefore);
   for (const auto& s : strokes) {
     CHECK(s.color.a == 1.0f);
     for (int c = 0; c < 3; ++c) CHECK((s.color[c] >= 0.0f && s.color[c] <= 1.0f));
   }
+  // The objective after k iterations never rises with k.
+  double previous = report.objectiveBefore;
+  for (int k = 1; k <= 4; ++k) {
+    auto copy = original;
+    settings.iterations = k;
+    const auto r = paint::optimizeStrokeColors(copy, brush, canvas, canvas, field, glm::vec3(1.0f), settings, ctx);
+    CHECK(r.objectiveAfter <= previous);
+    previous = r.objectiveAfter;
+  }
   // Re-running on the optimised colours cannot make them worse.
+  settings = {};
   const auto again = paint::optimizeStrokeColors(strokes, brush, canvas, canvas, field, glm::vec3(1.0f), settings, ctx);
   CHECK(again.meanDeltaEBefore == doctest::Approx(report.meanDeltaEAfter).epsilon(1e-3));
   CHECK(again.meanDeltaEAfter <= again.meanDeltaEBefore + 1e-9);
+  CHECK(again.objectiveAfter <= again.objectiveBefore);
 }
 
 TEST_CASE("colour optimisation does not depend on the thread count") {
   const auto brush = softBrush();
-  const Image field = smoothField(32, 32);
-  auto one = randomStrokes(150, 48, 10.0f, field);
+  const Image field = smoothField(32, 32, 0.25f);
+  auto one = alignedStrokes(650, 128, field);
   auto two = one;
   paint::ColorOptimizationSettings settings;
   settings.iterations = 4;
   RunContext ctx1, ctx2;
   ctx1.threads = 1;
   ctx2.threads = 2;
-  const auto r1 = paint::optimizeStrokeColors(one, brush, 48, 48, field, glm::vec3(0.9f), settings, ctx1);
-  const auto r2 = paint::optimizeStrokeColors(two, brush, 48, 48, field, glm::vec3(0.9f), settings, ctx2);
+  const auto r1 = paint::optimizeStrokeColors(one, brush, 128, 128, field, glm::vec3(0.9f), settings, ctx1);
+  const auto r2 = paint::optimizeStrokeColors(two, brush, 128, 128, field, glm::vec3(0.9f), settings, ctx2);
+  CHECK(r1.meanDeltaEAfter < r1.meanDeltaEBefore);
+  CHECK(r1.objectiveAfter == r2.objectiveAfter);
   CHECK(r1.meanDeltaEAfter == r2.meanDeltaEAfter);
   CHECK(r1.iterations == r2.iterations);
   for (std::size_t k = 0; k < one.size(); ++k) CHECK(one[k].color == two[k].color);
@@ -154,10 +197,22 @@ TEST_CASE("colour optimisation inputs") {
       CHECK(e.context().key == "opacity");
     }
   }
+  SUBCASE("no conjugate-gradient iterations is refused by key") {
+    auto strokes = randomStrokes(3, 16, 6.0f, field);
+    settings.solverIterations = 0;
+    try {
+      paint::optimizeStrokeColors(strokes, brush, 16, 16, field, glm::vec3(1.0f), settings, ctx);
+      FAIL("expected InputError");
+    } catch (const InputError& e) {
+      CHECK(e.context().key == "solver_iterations");
+    }
+  }
   SUBCASE("settings table sets every key") {
     auto s = paint::ColorOptimizationSettings{};
     CHECK(setFromText(s, paint::colorOptimizationSettingsTable(), "iterations", "3"));
     CHECK(setFromText(s, paint::colorOptimizationSettingsTable(), "regularization", "0.5"));
+    CHECK(setFromText(s, paint::colorOptimizationSettingsTable(), "solver_iterations", "7"));
+    CHECK(s.solverIterations == 7);
     CHECK(s.iterations == 3);
     CHECK(s.regularization == 0.5);
     CHECK_FALSE(setFromText(s, paint::colorOptimizationSettingsTable(), "nope", "1"));

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "paint/pigment.h"
+#include "util/error.h"
 #include "util/image.h"
 
 using namespace plume;
@@ -177,4 +178,29 @@ TEST_CASE("the GLSL decode has the tables and the entry point") {
   CHECK(glsl.find("PIGMENT_K[36]") != std::string::npos);
   CHECK(glsl.find("PIGMENT_RGB[36]") != std::string::npos);
   CHECK(glsl.find("nan") == std::string::npos);
+}
+
+TEST_CASE("the embedded standard encode table is a fresh solve of the standard pigments") {
+  const auto& shipped = PigmentModel::standard();
+  const PigmentModel fresh(paint::standardPigments());
+  constexpr int n = PigmentModel::kTableSize;
+  float worst = 0.0f, quantisation = 0.0f;
+  for (int k = 0; k < n; ++k)
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const auto a = shipped.tableEntry(i, j, k), b = fresh.tableEntry(i, j, k);
+        for (int p = 0; p < 4; ++p) {
+          worst = std::max(worst, std::abs(a[p] - b[p]));
+          // standard() took the table from the resource: every entry is a multiple of 1/65535.
+          quantisation = std::max(quantisation, std::abs(a[p] * 65535.0f - std::round(a[p] * 65535.0f)));
+        }
+      }
+  MESSAGE("max |shipped − fresh| concentration " << worst);
+  CHECK(worst < 1e-4f);
+  CHECK(quantisation < 0.02f);
+  // The byte form round-trips to within the quantisation, and a wrong size is refused.
+  const PigmentModel reloaded(paint::standardPigments(), fresh.encodedTable());
+  for (int p = 0; p < 4; ++p)
+    CHECK(std::abs(reloaded.tableEntry(5, 17, 30)[p] - fresh.tableEntry(5, 17, 30)[p]) < 8e-6f);
+  CHECK_THROWS_AS(PigmentModel(paint::standardPigments(), std::string_view("short")), InputError);
 }

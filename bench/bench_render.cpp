@@ -1,0 +1,165 @@
+/// One frame of the §9 stage end to end — stroke generation (core/strokes/generator.h) plus
+/// painting (core/paint/painter.h) — at a 1024² canvas: the time target (≤ 2 s per frame
+/// for ~50k strokes, ≤ 3 s for ~80k, painting included).
+///
+/// Inputs: the synthetic fields of bench_fields.h (sizes scaled to reach ~50k and ~80k strokes),
+/// the real builtin brushes (oil colour footprint as the full brush, the oil occupancy footprint
+/// as the shrunk one), the fields' colour as the undercoat; size scales 1.5 and 1.17 give ~50k and
+/// ~80k strokes with these brushes (their ragged alpha covers less than bench_strokes' blobs).
+/// Per shot, F frames with advection between them; every frame's strokes are painted in each style. Each thread count runs in its
+/// own child process (llvmpipe reads LP_NUM_THREADS when its first context is made; the stroke
+/// generator gets the same count), one table row per (shot, threads): means over the frames of
+/// strokes, generation phases, painting per style and generation + painting per style, plus the
+/// slowest frame of each total.
+///
+/// Usage: bench_render [--frames N] [--threads 1,2] [--canvas N] [--fields N] [--scales 1.5,1.17]
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bench_fields.h"
+#include "gpu/headless/headless_context.h"
+#include "paint/brush_textures.h"
+#include "paint/painter.h"
+#include "strokes/generator.h"
+#include "util/error.h"
+
+using namespace plume;
+
+namespace {
+
+struct Options {
+  int frames = 10, canvas = 1024, fieldRes = 512;
+  std::vector<int> threads{1, 2};
+  std::vector<double> scales{1.5, 1.17};
+};
+
+constexpr paint::PaintStyle kStyles[] = {paint::PaintStyle::Oil, paint::PaintStyle::Pencil,
+                                         paint::PaintStyle::Charcoal, paint::PaintStyle::Transparent};
+
+double seconds(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+void runShot(double scale, int threads, const Options& o, const strokes::StrokeBrushes& brushes,
+             std::vector<paint::Painter>& painters) {
+  const strokes::StrokeFields fields = bench::syntheticFields(o.fieldRes, scale, scale);
+  Image undercoat(o.fieldRes, o.fieldRes, 4);
+  undercoat.pixels = fields.color;
+  const strokes::StrokeSettings settings;
+  RunContext ctx;
+  ctx.threads = threads;
+  strokes::StrokeState state;
+  double n = 0, rebuild = 0, occupancy = 0, fill = 0, hidden = 0, other = 0, gen = 0, genMax = 0;
+  double paintSum[4] = {}, totalSum[4] = {}, totalMax[4] = {};
+  for (int f = 1; f <= o.frames; ++f) {
+    const strokes::FrameStrokes out =
+        strokes::generateStrokes(state, f, fields, brushes, {o.canvas, o.canvas}, settings, ctx);
+    const auto t = std::chrono::steady_clock::now();
+    strokes::advectAnchors(state, fields, f + 1, settings, ctx);
+    const strokes::FrameStats& s = out.stats;
+    const double g = s.secondsTotal + seconds(t);
+    n += double(s.strokes);
+    rebuild += s.secondsRebuild, occupancy += s.secondsOccupancy, fill += s.secondsFill, hidden += s.secondsHidden;
+    other += g - s.secondsRebuild - s.secondsOccupancy - s.secondsFill - s.secondsHidden;
+    gen += g;
+    genMax = std::max(genMax, g);
+    for (std::size_t k = 0; k < painters.size(); ++k) {
+      painters[k].paint(out.strokes, &undercoat, ctx);
+      const double p = painters[k].lastTimings().total();
+      paintSum[k] += p;
+      totalSum[k] += g + p;
+      totalMax[k] = std::max(totalMax[k], g + p);
+    }
+  }
+  const double F = o.frames;
+  std::printf("| %.2f | %d | %.0f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |", scale, threads, n / F,
+              rebuild / F, occupancy / F, fill / F, hidden / F, other / F, gen / F, genMax);
+  for (int k = 0; k < 4; ++k) std::printf(" %.3f |", paintSum[k] / F);
+  for (int k = 0; k < 4; ++k) std::printf(" %.2f / %.2f |", totalSum[k] / F, totalMax[k]);
+  std::printf("\n");
+  std::fflush(stdout);
+}
+
+/// The child process of one thread count: its own GL context, painters and shots.
+int runThreads(int threads, const Options& o) {
+  setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 1);
+  auto context = gpu::createHeadlessContext();
+  context->makeCurrent();
+  strokes::StrokeBrushes brushes{
+      strokes::BrushAtlas::fromImage(paint::loadBuiltinTexture(paint::BuiltinTexture::OilColor)),
+      strokes::BrushAtlas::fromImage(paint::loadBuiltinTexture(paint::BuiltinTexture::OilOccupancy))};
+  std::vector<paint::Painter> painters;
+  for (paint::PaintStyle style : kStyles) {
+    paint::PaintSettings ps;
+    ps.style = style;
+    ps.canvasWidth = ps.canvasHeight = o.canvas;
+    painters.emplace_back(ps);
+  }
+  if (threads == o.threads.front()) std::fprintf(stderr, "# %s\n", context->describe().c_str());
+  for (double scale : o.scales) runShot(scale, threads, o, brushes, painters);
+  return 0;
+}
+
+template <typename T>
+std::vector<T> parseList(const std::string& text) {
+  std::vector<T> out;
+  std::stringstream ss(text);
+  for (std::string item; std::getline(ss, item, ',');) out.push_back(T(std::stod(item)));
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool hasValue = i + 1 < argc;
+    if (a == "--frames" && hasValue)
+      o.frames = std::atoi(argv[++i]);
+    else if (a == "--canvas" && hasValue)
+      o.canvas = std::atoi(argv[++i]);
+    else if (a == "--fields" && hasValue)
+      o.fieldRes = std::atoi(argv[++i]);
+    else if (a == "--threads" && hasValue)
+      o.threads = parseList<int>(argv[++i]);
+    else if (a == "--scales" && hasValue)
+      o.scales = parseList<double>(argv[++i]);
+    else {
+      std::fprintf(stderr, "usage: bench_render [--frames N] [--threads 1,2] [--canvas N] [--fields N] "
+                           "[--scales 1.5,1.17]\n");
+      return 2;
+    }
+  }
+  std::printf("%d² canvas, %d² fields, %d frames; seconds per frame (means; max = slowest frame)\n\n", o.canvas,
+              o.fieldRes, o.frames);
+  std::printf("| size scale | threads | strokes | rebuild | occupancy | fill | hidden | other | generation | gen max "
+              "| paint oil | paint pencil | paint charcoal | paint transparent | oil total / max | pencil total / max "
+              "| charcoal total / max | transparent total / max |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+  std::fflush(stdout);
+  for (int threads : o.threads) {
+    const pid_t pid = fork();
+    if (pid == 0) {
+      try {
+        std::_Exit(runThreads(threads, o));
+      } catch (const Error& e) {
+        std::fprintf(stderr, "bench_render: %s\n", e.what());
+        std::fflush(stderr);
+        std::_Exit(e.exitCode());
+      }
+    }
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+  }
+  return 0;
+}
