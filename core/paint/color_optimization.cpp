@@ -99,6 +99,7 @@ struct Solver {
   const PigmentModel& model;
   const RunContext& ctx;
   PigmentLatent bg{};
+  std::vector<PigmentLatent> ground;  ///< per covered pixel, when an underlay is given (else bg)
   float lambda = 0.0f;
   float eps = kCharbonnier;
   std::vector<std::uint32_t> covered;        ///< pixel of each covered index
@@ -130,7 +131,7 @@ struct Solver {
         ctx, 0, std::int64_t(covered.size()),
         [&](std::int64_t ii) {
           const std::size_t i = std::size_t(ii);
-          const PigmentLatent z = compositeLatent(L, covered[i], latents, bg);
+          const PigmentLatent z = compositeLatent(L, covered[i], latents, ground.empty() ? bg : ground[i]);
           glm::vec3 jc[4];
           const glm::vec3 rgb = model.mixtureRgb(z.c, jc) + glm::vec3(z.residual[0], z.residual[1], z.residual[2]);
           const glm::mat3 jl = labJacobian(rgb);
@@ -196,7 +197,7 @@ const std::vector<SettingsField<ColorOptimizationSettings>>& colorOptimizationSe
 ColorOptimizationReport optimizeStrokeColors(std::vector<strokes::Stroke>& strokes, const strokes::BrushAtlas& brush,
                                              int canvasWidth, int canvasHeight, const Image& target,
                                              glm::vec3 background, const ColorOptimizationSettings& settings,
-                                             const RunContext& ctx) {
+                                             const RunContext& ctx, const Image* underlay, double underlayOpacity) {
   const auto start = std::chrono::steady_clock::now();
   settings.validate();
   if (target.width <= 0 || target.height <= 0 || target.empty())
@@ -248,6 +249,34 @@ ColorOptimizationReport optimizeStrokeColors(std::vector<strokes::Stroke>& strok
       },
       64);
   S.bg = S.model.encode(background);
+  if (underlay) {
+    if (underlay->width <= 0 || underlay->height <= 0 || underlay->channels < 3)
+      throw InputError("colour optimisation underlay needs RGB or RGBA pixels", {.key = "underlay"});
+    for (float v : underlay->pixels)
+      if (!std::isfinite(v)) throw InputError("colour optimisation underlay has non-finite values", {.key = "underlay"});
+    // The painter's transparent ground: the underlay's latents over the background's, weighted
+    // by its alpha × opacity (shaders/paint_latent_ground.frag.glsl), sampled like the target.
+    S.ground.resize(m);
+    parallelFor(
+        ctx, 0, std::int64_t(m),
+        [&](std::int64_t i) {
+          const std::uint32_t p = S.covered[std::size_t(i)];
+          const int px = int(p % canvasWidth), py = int(p / canvasWidth);
+          const glm::vec3 rgb = sampleTarget(*underlay, px, py, canvasWidth, canvasHeight);
+          float a = float(underlayOpacity);
+          if (underlay->channels >= 4) {
+            const float sx = std::clamp((px + 0.5f) * underlay->width / canvasWidth - 0.5f, 0.0f, float(underlay->width - 1));
+            const float sy =
+                std::clamp((py + 0.5f) * underlay->height / canvasHeight - 0.5f, 0.0f, float(underlay->height - 1));
+            a *= std::clamp(underlay->at(int(sx + 0.5f), int(sy + 0.5f), 3), 0.0f, 1.0f);
+          }
+          const PigmentLatent u = S.model.encode(rgb);
+          PigmentLatent& g = S.ground[std::size_t(i)];
+          for (int c = 0; c < 4; ++c) g.c[c] = a * u.c[c] + (1 - a) * S.bg.c[c];
+          for (int c = 0; c < 3; ++c) g.residual[c] = a * u.residual[c] + (1 - a) * S.bg.residual[c];
+        },
+        1024);
+  }
   S.lambda = float(settings.regularization);
   std::vector<glm::vec3> x0(n), x(n);
   S.x0Lab.resize(n);

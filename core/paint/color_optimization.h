@@ -63,12 +63,15 @@ struct ColorOptimizationReport {
 /// resampled bilinearly to the canvas; alpha ignored), over `background` (linear RGB). ΔE is
 /// CIE76 between the composite's decoded colour and the target, mean over covered pixels.
 /// The colours are kept as they were when the optimised ones would raise the mean ΔE (the
-/// objective is not exactly the mean). An empty stroke list, or strokes covering no pixel, return a zero
+/// objective is not exactly the mean). `underlay` (e.g. the undercoat; sRGB straight RGB(A), any
+/// size, sampled like the target), when given, lies between the background and the strokes with
+/// weight alpha × `underlayOpacity`, as the painter's transparent ground does. An empty stroke list, or strokes covering no pixel, return a zero
 /// report and change nothing. Throws InputError for invalid settings, a non-positive canvas, a target with no pixels or
 /// fewer than 3 channels, and non-finite stroke colours, target values or background.
 ColorOptimizationReport optimizeStrokeColors(std::vector<strokes::Stroke>& strokes, const strokes::BrushAtlas& brush,
                                              int canvasWidth, int canvasHeight, const Image& target,
                                              glm::vec3 background, const ColorOptimizationSettings& settings,
-                                             const RunContext& ctx);
+                                             const RunContext& ctx, const Image* underlay = nullptr,
+                                             double underlayOpacity = 1.0);
 
 }  // namespace plume::paint

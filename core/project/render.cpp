@@ -337,7 +337,8 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
       const glm::vec3 bg(srgbToLinear(float(settings.paint.backgroundR)), srgbToLinear(float(settings.paint.backgroundG)),
                          srgbToLinear(float(settings.paint.backgroundB)));
       const paint::ColorOptimizationReport r = paint::optimizeStrokeColors(
-          made.strokes, brushes.full, canvas.width, canvas.height, in.undercoat, bg, co, quiet);
+          made.strokes, brushes.full, canvas.width, canvas.height, in.undercoat, bg, co, quiet,
+          settings.paint.undercoatOpacity > 0.0 ? &in.undercoat : nullptr, settings.paint.undercoatOpacity);
       optimizeSeconds += secondsSince(to);
       fj["color_optimization"] = {{"mean_delta_e_before", r.meanDeltaEBefore},
                                   {"mean_delta_e_after", r.meanDeltaEAfter},

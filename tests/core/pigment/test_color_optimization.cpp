@@ -146,6 +146,32 @@ TEST_CASE("colour optimisation at least halves the mean ΔE and never raises the
   CHECK(again.objectiveAfter <= again.objectiveBefore);
 }
 
+TEST_CASE("colour optimisation with an underlay models the painter's ground") {
+  // The transferred colour itself washed under the strokes: the composite starts much closer to
+  // the target than over white, and the optimisation still lowers it; a zero-opacity underlay is
+  // the plain white ground.
+  const auto brush = softBrush();
+  const Image field = smoothField(64, 64, 0.125f, 0.4f, 0.3f);
+  const auto original = alignedStrokes(650, 128, field);
+  paint::ColorOptimizationSettings settings;
+  RunContext ctx;
+  auto plain = original, washed = original, none = original;
+  const auto r0 = paint::optimizeStrokeColors(plain, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx);
+  const auto r1 =
+      paint::optimizeStrokeColors(washed, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx, &field, 1.0);
+  const auto r2 =
+      paint::optimizeStrokeColors(none, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx, &field, 0.0);
+  MESSAGE("over white " << r0.meanDeltaEBefore << " → " << r0.meanDeltaEAfter << "; over the wash "
+                        << r1.meanDeltaEBefore << " → " << r1.meanDeltaEAfter);
+  CHECK(r1.meanDeltaEBefore < 0.5 * r0.meanDeltaEBefore);
+  CHECK(r1.meanDeltaEAfter < r1.meanDeltaEBefore);
+  CHECK(r2.meanDeltaEBefore == doctest::Approx(r0.meanDeltaEBefore).epsilon(1e-4));
+  Image bad = field;
+  bad.pixels[5] = std::numeric_limits<float>::quiet_NaN();
+  CHECK_THROWS_AS(paint::optimizeStrokeColors(plain, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx, &bad, 1.0),
+                  InputError);
+}
+
 TEST_CASE("colour optimisation does not depend on the thread count") {
   const auto brush = softBrush();
   const Image field = smoothField(32, 32, 0.25f);
