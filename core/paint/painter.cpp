@@ -68,7 +68,6 @@ gpu::ProgramDesc styleDesc(gpu::ProgramDesc desc, PaintStyle style) {
   const bool charcoal = style == PaintStyle::Charcoal, transparent = style == PaintStyle::Transparent;
   const bool paper = pencil || charcoal;
   auto unused = [&](std::string_view n) {
-    if (n == "uStyle") return true;
     if (n == "uBrushHeight" || n == "uCombine" || n == "uTexStep" || n == "uHeightScale") return !oil;
     if (n == "uAux") return !(oil || charcoal);
     if (n == "uPixelsPerUnit" || n == "uPaper" || n == "uPaper3" || n == "uPaperOpacity" || n == "uCanvasUnits")
