@@ -285,10 +285,10 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
   const double transferSeconds = secondsSince(t0);
 
   // The canvas takes the attribute fields' aspect: canvas_width pixels across.
-  const FrameInputs first = readFrameInputs(projectDir, out, all.front());
+  std::optional<FrameInputs> first = readFrameInputs(projectDir, out, all.front());
   paint::PaintSettings paintSettings = settings.paint;
   paintSettings.canvasHeight =
-      std::max(1, int(std::lround(double(paintSettings.canvasWidth) * first.fields.height / first.fields.width)));
+      std::max(1, int(std::lround(double(paintSettings.canvasWidth) * first->fields.height / first->fields.width)));
   const strokes::Canvas canvas{paintSettings.canvasWidth, paintSettings.canvasHeight};
   gl.makeCurrent();
   paint::Painter painter(paintSettings);
@@ -309,7 +309,9 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
     const int frame = all[i];
     const bool paintIt = i >= replay.size();
     ctx.report(double(i) / double(all.size()), paintIt ? "strokes and painting" : "stroke replay");
-    FrameInputs in = readFrameInputs(projectDir, out, frame);
+    // The first frame was read for the canvas size above; read every other frame once here.
+    FrameInputs in = i == 0 ? std::move(*first) : readFrameInputs(projectDir, out, frame);
+    if (i == 0) first.reset();
     auto ts = Clock::now();
     if (!state->anchors.empty() && state->frame != frame)
       throw InputError(fmt::format("anchor state is for frame {}, not {}", state->frame, frame),
