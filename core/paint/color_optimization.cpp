@@ -52,18 +52,22 @@ glm::vec3 linearOf(const glm::vec4& srgb) {
   return {srgbToLinear(srgb.r), srgbToLinear(srgb.g), srgbToLinear(srgb.b)};
 }
 
-/// Bilinear sample of `image` (sRGB values) at canvas pixel (px, py), decoded to linear RGB.
-glm::vec3 sampleTarget(const Image& image, int px, int py, int width, int height) {
+/// Bilinear sample of channel c of `image` at canvas pixel (px, py) of a width × height canvas.
+float sampleChannel(const Image& image, int c, int px, int py, int width, int height) {
   const float sx = std::clamp((px + 0.5f) * image.width / width - 0.5f, 0.0f, float(image.width - 1));
   const float sy = std::clamp((py + 0.5f) * image.height / height - 0.5f, 0.0f, float(image.height - 1));
   const int x0 = int(sx), y0 = int(sy), x1 = std::min(x0 + 1, image.width - 1), y1 = std::min(y0 + 1, image.height - 1);
   const float fx = sx - x0, fy = sy - y0;
+  const float top = (1 - fx) * image.at(x0, y0, c) + fx * image.at(x1, y0, c);
+  const float bottom = (1 - fx) * image.at(x0, y1, c) + fx * image.at(x1, y1, c);
+  return (1 - fy) * top + fy * bottom;
+}
+
+/// Bilinear sample of `image` (sRGB values) at canvas pixel (px, py), decoded to linear RGB.
+glm::vec3 sampleTarget(const Image& image, int px, int py, int width, int height) {
   glm::vec3 out;
-  for (int c = 0; c < 3; ++c) {
-    const float top = (1 - fx) * image.at(x0, y0, c) + fx * image.at(x1, y0, c);
-    const float bottom = (1 - fx) * image.at(x0, y1, c) + fx * image.at(x1, y1, c);
-    out[c] = srgbToLinear(std::clamp((1 - fy) * top + fy * bottom, 0.0f, 1.0f));
-  }
+  for (int c = 0; c < 3; ++c)
+    out[c] = srgbToLinear(std::clamp(sampleChannel(image, c, px, py, width, height), 0.0f, 1.0f));
   return out;
 }
 
@@ -86,52 +90,128 @@ struct PixelJacobian {
   glm::vec3 col[7];
 };
 
-/// d encode / d rgb of a stroke: seven rows (c0..c3, r0..r2), each a gradient over rgb.
-struct StrokeJacobian {
+/// d encode / d rgb of a colour node: seven rows (c0..c3, r0..r2), each a gradient over rgb.
+struct NodeJacobian {
   glm::vec3 row[7];
 };
 
 using Latent7 = std::array<float, 7>;
 
+/// The unknowns are colour nodes: one per one-coloured stroke, four (its corners) per stroke with
+/// corner colours. A layer of stroke k at a pixel with weight w contributes w to a one-coloured
+/// stroke's node, and w·b_i(s, v) to corner node i (strokes::cornerWeights).
+struct NodeLayers {
+  std::vector<std::uint32_t> strokeNode;  ///< per stroke: its first node
+  std::vector<std::uint32_t> pixelStart;  ///< per covered pixel: its entries [pixelStart[i], pixelStart[i+1])
+  std::vector<std::uint32_t> pixelNode;   ///< per pixel entry: the node
+  std::vector<float> pixelWeight;         ///< per pixel entry: the latent weight
+  std::vector<std::uint32_t> nodeStart;   ///< per node: its entries [nodeStart[n], nodeStart[n+1])
+  std::vector<std::uint32_t> nodeCovered; ///< per node entry: the covered pixel index
+  std::vector<float> nodeWeight;          ///< per node entry: the latent weight
+  std::vector<float> backgroundWeight;    ///< per covered pixel: w_bg
+
+  std::size_t nodes() const { return nodeStart.size() - 1; }
+};
+
+NodeLayers buildNodeLayers(const TransparentLayers& L, const std::vector<strokes::Stroke>& strokes,
+                           const std::vector<std::uint32_t>& covered) {
+  NodeLayers N;
+  N.strokeNode.resize(strokes.size());
+  auto nodesOf = [&](std::size_t k) { return strokes[k].corners ? 4u : 1u; };
+  std::uint32_t nodes = 0;
+  for (std::size_t k = 0; k < strokes.size(); ++k) N.strokeNode[k] = nodes, nodes += nodesOf(k);
+  N.pixelStart.assign(covered.size() + 1, 0);
+  for (std::size_t i = 0; i < covered.size(); ++i) {
+    std::uint32_t entries = 0;
+    for (std::uint32_t l = L.pixelStart[covered[i]]; l < L.pixelStart[covered[i] + 1]; ++l)
+      entries += nodesOf(L.layerStroke[l]);
+    N.pixelStart[i + 1] = N.pixelStart[i] + entries;
+  }
+  N.pixelNode.resize(N.pixelStart.back());
+  N.pixelWeight.resize(N.pixelStart.back());
+  N.nodeStart.assign(std::size_t(nodes) + 1, 0);
+  N.backgroundWeight.resize(covered.size());
+  for (std::size_t i = 0; i < covered.size(); ++i) {
+    N.backgroundWeight[i] = L.backgroundWeight[covered[i]];
+    std::uint32_t e = N.pixelStart[i];
+    for (std::uint32_t l = L.pixelStart[covered[i]]; l < L.pixelStart[covered[i] + 1]; ++l) {
+      const std::uint32_t k = L.layerStroke[l], node = N.strokeNode[k];
+      const float w = L.layerWeight[l];
+      if (strokes[k].corners) {
+        const auto b = strokes::cornerWeights(L.layerArc[l], L.layerAcross[l]);
+        for (std::uint32_t j = 0; j < 4; ++j) {
+          N.pixelNode[e] = node + j, N.pixelWeight[e++] = w * b[j];
+          ++N.nodeStart[node + j + 1];
+        }
+      } else {
+        N.pixelNode[e] = node, N.pixelWeight[e++] = w;
+        ++N.nodeStart[node + 1];
+      }
+    }
+  }
+  for (std::size_t n = 0; n < nodes; ++n) N.nodeStart[n + 1] += N.nodeStart[n];
+  N.nodeCovered.resize(N.nodeStart.back());
+  N.nodeWeight.resize(N.nodeStart.back());
+  std::vector<std::uint32_t> fill(N.nodeStart.begin(), N.nodeStart.end() - 1);
+  for (std::size_t i = 0; i < covered.size(); ++i)
+    for (std::uint32_t e = N.pixelStart[i]; e < N.pixelStart[i + 1]; ++e) {
+      const std::uint32_t slot = fill[N.pixelNode[e]]++;
+      N.nodeCovered[slot] = std::uint32_t(i);
+      N.nodeWeight[slot] = N.pixelWeight[e];
+    }
+  return N;
+}
+
 /// The objective over the covered pixels and its Gauss–Newton model at the current colours.
 struct Solver {
-  const TransparentLayers& L;
+  const NodeLayers& N;
   const PigmentModel& model;
   const RunContext& ctx;
   PigmentLatent bg{};
   std::vector<PigmentLatent> ground;  ///< per covered pixel, when an underlay is given (else bg)
   float lambda = 0.0f;
   float eps = kCharbonnier;
-  std::vector<std::uint32_t> covered;        ///< pixel of each covered index
-  std::vector<glm::vec3> targetLab;          ///< per covered pixel
-  std::vector<std::uint32_t> strokeCovered;  ///< per stroke layer (strokeLayers order): covered index
-  std::vector<float> strokeWeight;           ///< per stroke layer: w_k(p)
-  std::vector<glm::vec3> x0Lab;              ///< per stroke
-  std::vector<float> mass;                   ///< per stroke: n_k = Σ_p w_k(p)
+  std::vector<glm::vec3> targetLab;  ///< per covered pixel
+  std::vector<glm::vec3> x0Lab;      ///< per node
+  std::vector<float> mass;           ///< per node: n = Σ_p of its weights
 
   // At the colours last evaluated:
-  std::vector<PigmentLatent> latents;    ///< per stroke
+  std::vector<PigmentLatent> latents;    ///< per node
   std::unique_ptr<PixelJacobian[]> jac;  ///< per covered pixel (not zeroed: written by evaluate first)
   std::vector<glm::vec3> err;            ///< per covered pixel: Lab(composite) − Lab(target)
-  std::vector<double> pixelCost, pixelDeltaE, strokeCost;
+  std::vector<double> pixelCost, pixelDeltaE, nodeCost;
 
-  std::size_t strokeCount() const { return latents.size(); }
+  std::size_t nodeCount() const { return latents.size(); }
+  std::size_t coveredCount() const { return targetLab.size(); }
   template <typename F>
-  void forStrokeLayers(std::size_t k, F&& f) const {
-    for (std::uint32_t s = L.strokeStart[k]; s < L.strokeStart[k + 1]; ++s) f(strokeCovered[s], strokeWeight[s]);
+  void forNodeEntries(std::size_t n, F&& f) const {
+    for (std::uint32_t e = N.nodeStart[n]; e < N.nodeStart[n + 1]; ++e) f(N.nodeCovered[e], N.nodeWeight[e]);
+  }
+  PigmentLatent composite(std::size_t i) const {
+    PigmentLatent z = ground.empty() ? bg : ground[i];
+    const float wb = N.backgroundWeight[i];
+    for (float& c : z.c) c *= wb;
+    for (float& r : z.residual) r *= wb;
+    for (std::uint32_t e = N.pixelStart[i]; e < N.pixelStart[i + 1]; ++e) {
+      const float w = N.pixelWeight[e];
+      const PigmentLatent& s = latents[N.pixelNode[e]];
+      for (int c = 0; c < 4; ++c) z.c[c] += w * s.c[c];
+      for (int c = 0; c < 3; ++c) z.residual[c] += w * s.residual[c];
+    }
+    return z;
   }
 
   /// The objective at colours x (and the mean ΔE); refreshes latents, jac and err.
   double evaluate(const std::vector<glm::vec3>& x, double* meanDeltaE) {
-    const std::size_t n = strokeCount();
+    const std::size_t n = nodeCount(), m = coveredCount();
     parallelFor(
         ctx, 0, std::int64_t(n), [&](std::int64_t k) { latents[std::size_t(k)] = model.encode(x[std::size_t(k)]); },
         256);
     parallelFor(
-        ctx, 0, std::int64_t(covered.size()),
+        ctx, 0, std::int64_t(m),
         [&](std::int64_t ii) {
           const std::size_t i = std::size_t(ii);
-          const PigmentLatent z = compositeLatent(L, covered[i], latents, ground.empty() ? bg : ground[i]);
+          const PigmentLatent z = composite(i);
           glm::vec3 jc[4];
           const glm::vec3 rgb = model.mixtureRgb(z.c, jc) + glm::vec3(z.residual[0], z.residual[1], z.residual[2]);
           const glm::mat3 jl = labJacobian(rgb);
@@ -151,13 +231,13 @@ struct Solver {
         [&](std::int64_t kk) {
           const std::size_t k = std::size_t(kk);
           const glm::vec3 d = linearRgbToLab(x[k]) - x0Lab[k];
-          strokeCost[k] = double(lambda) * mass[k] * (std::sqrt(double(glm::dot(d, d)) + eps * eps) - eps);
+          nodeCost[k] = double(lambda) * mass[k] * (std::sqrt(double(glm::dot(d, d)) + eps * eps) - eps);
         },
         256);
     double total = 0.0, sumDeltaE = 0.0;  // sequential sums: independent of the thread count
-    for (std::size_t i = 0; i < covered.size(); ++i) total += pixelCost[i], sumDeltaE += pixelDeltaE[i];
-    for (double c : strokeCost) total += c;
-    if (meanDeltaE) *meanDeltaE = sumDeltaE / double(covered.size());
+    for (std::size_t i = 0; i < m; ++i) total += pixelCost[i], sumDeltaE += pixelDeltaE[i];
+    for (double c : nodeCost) total += c;
+    if (meanDeltaE) *meanDeltaE = sumDeltaE / double(m);
     return total;
   }
 };
@@ -197,7 +277,9 @@ const std::vector<SettingsField<ColorOptimizationSettings>>& colorOptimizationSe
 ColorOptimizationReport optimizeStrokeColors(std::vector<strokes::Stroke>& strokes, const strokes::BrushAtlas& brush,
                                              int canvasWidth, int canvasHeight, const Image& target,
                                              glm::vec3 background, const ColorOptimizationSettings& settings,
-                                             const RunContext& ctx, const Image* underlay, double underlayOpacity) {
+                                             const RunContext& ctx, const ColorOptimizationInputs& inputs) {
+  const Image* underlay = inputs.underlay;
+  const double underlayOpacity = inputs.underlayOpacity;
   const auto start = std::chrono::steady_clock::now();
   settings.validate();
   if (target.width <= 0 || target.height <= 0 || target.empty())
@@ -211,17 +293,31 @@ ColorOptimizationReport optimizeStrokeColors(std::vector<strokes::Stroke>& strok
     throw InputError("colour optimisation background is not finite", {.key = "background"});
 
   ColorOptimizationReport report;
-  const TransparentLayers L = buildTransparentLayers(strokes, brush, canvasWidth, canvasHeight, settings.opacity, ctx);
-  Solver S{.L = L, .model = PigmentModel::standard(), .ctx = ctx};
-  const std::size_t pixels = L.backgroundWeight.size(), n = strokes.size();
-  std::vector<std::uint32_t> coveredIndex(pixels, 0);
-  for (std::size_t p = 0; p < pixels; ++p)
-    if (L.pixelStart[p + 1] > L.pixelStart[p]) {
-      coveredIndex[p] = std::uint32_t(S.covered.size());
-      S.covered.push_back(std::uint32_t(p));
+  std::vector<std::uint32_t> covered;  // pixel of each covered index
+  NodeLayers N;
+  {
+    const TransparentLayers L = buildTransparentLayers(strokes, brush, canvasWidth, canvasHeight, settings.opacity, ctx);
+    const Image* mask = inputs.mask;
+    if (mask) {
+      if (mask->width <= 0 || mask->height <= 0 || mask->channels < 1 || mask->empty())
+        throw InputError("colour optimisation mask has no pixels", {.key = "mask"});
+      for (float v : mask->pixels)
+        if (!std::isfinite(v)) throw InputError("colour optimisation mask has non-finite values", {.key = "mask"});
     }
-  const std::size_t m = S.covered.size();
-  report.pixels = m;
+    for (std::size_t p = 0; p < L.backgroundWeight.size(); ++p) {
+      if (L.pixelStart[p + 1] == L.pixelStart[p]) continue;
+      if (mask && sampleChannel(*mask, 0, int(p % canvasWidth), int(p / canvasWidth), canvasWidth, canvasHeight) < 0.5f) {
+        ++report.pixelsOutsideMask;
+        continue;
+      }
+      covered.push_back(std::uint32_t(p));
+    }
+    N = buildNodeLayers(L, strokes, covered);
+  }
+  report.pixels = covered.size();
+  Solver S{.N = N, .model = PigmentModel::standard(), .ctx = ctx};
+  const std::size_t m = covered.size(), n = N.nodes();
+  report.colorNodes = n;
   auto finish = [&] {
     report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     return report;
@@ -232,22 +328,11 @@ ColorOptimizationReport optimizeStrokeColors(std::vector<strokes::Stroke>& strok
   parallelFor(
       ctx, 0, std::int64_t(m),
       [&](std::int64_t i) {
-        const std::uint32_t p = S.covered[std::size_t(i)];
+        const std::uint32_t p = covered[std::size_t(i)];
         S.targetLab[std::size_t(i)] =
             linearRgbToLab(sampleTarget(target, int(p % canvasWidth), int(p / canvasWidth), canvasWidth, canvasHeight));
       },
       1024);
-  S.strokeCovered.resize(L.strokeLayers.size());
-  S.strokeWeight.resize(L.strokeLayers.size());
-  parallelFor(
-      ctx, 0, std::int64_t(n),
-      [&](std::int64_t k) {
-        for (std::uint32_t s = L.strokeStart[std::size_t(k)]; s < L.strokeStart[std::size_t(k) + 1]; ++s) {
-          S.strokeCovered[s] = coveredIndex[L.strokePixel[s]];
-          S.strokeWeight[s] = L.layerWeight[L.strokeLayers[s]];
-        }
-      },
-      64);
   S.bg = S.model.encode(background);
   if (underlay) {
     if (underlay->width <= 0 || underlay->height <= 0 || underlay->channels < 3)
@@ -260,16 +345,12 @@ ColorOptimizationReport optimizeStrokeColors(std::vector<strokes::Stroke>& strok
     parallelFor(
         ctx, 0, std::int64_t(m),
         [&](std::int64_t i) {
-          const std::uint32_t p = S.covered[std::size_t(i)];
+          const std::uint32_t p = covered[std::size_t(i)];
           const int px = int(p % canvasWidth), py = int(p / canvasWidth);
           const glm::vec3 rgb = sampleTarget(*underlay, px, py, canvasWidth, canvasHeight);
           float a = float(underlayOpacity);
-          if (underlay->channels >= 4) {
-            const float sx = std::clamp((px + 0.5f) * underlay->width / canvasWidth - 0.5f, 0.0f, float(underlay->width - 1));
-            const float sy =
-                std::clamp((py + 0.5f) * underlay->height / canvasHeight - 0.5f, 0.0f, float(underlay->height - 1));
-            a *= std::clamp(underlay->at(int(sx + 0.5f), int(sy + 0.5f), 3), 0.0f, 1.0f);
-          }
+          if (underlay->channels >= 4)
+            a *= std::clamp(sampleChannel(*underlay, 3, px, py, canvasWidth, canvasHeight), 0.0f, 1.0f);
           const PigmentLatent u = S.model.encode(rgb);
           PigmentLatent& g = S.ground[std::size_t(i)];
           for (int c = 0; c < 4; ++c) g.c[c] = a * u.c[c] + (1 - a) * S.bg.c[c];
@@ -281,10 +362,17 @@ ColorOptimizationReport optimizeStrokeColors(std::vector<strokes::Stroke>& strok
   std::vector<glm::vec3> x0(n), x(n);
   S.x0Lab.resize(n);
   S.mass.assign(n, 0.0f);
+  for (std::size_t k = 0; k < strokes.size(); ++k) {
+    if (!strokes[k].corners) {
+      x0[N.strokeNode[k]] = linearOf(strokes[k].color);
+      continue;
+    }
+    for (std::size_t j = 0; j < 4; ++j) x0[N.strokeNode[k] + j] = linearOf(glm::vec4((*strokes[k].corners)[j], 1.0f));
+  }
   for (std::size_t k = 0; k < n; ++k) {
-    x0[k] = glm::clamp(linearOf(strokes[k].color), glm::vec3(0.0f), glm::vec3(1.0f));
+    x0[k] = glm::clamp(x0[k], glm::vec3(0.0f), glm::vec3(1.0f));
     S.x0Lab[k] = linearRgbToLab(x0[k]);
-    S.forStrokeLayers(k, [&](std::uint32_t, float w) { S.mass[k] += w; });
+    S.forNodeEntries(k, [&](std::uint32_t, float w) { S.mass[k] += w; });
   }
   x = x0;
   S.latents.resize(n);
@@ -292,39 +380,38 @@ ColorOptimizationReport optimizeStrokeColors(std::vector<strokes::Stroke>& strok
   S.err.resize(m);
   S.pixelCost.resize(m);
   S.pixelDeltaE.resize(m);
-  S.strokeCost.resize(n);
+  S.nodeCost.resize(n);
 
   double cost = S.evaluate(x, &report.meanDeltaEBefore);
   report.meanDeltaEAfter = report.meanDeltaEBefore;
   report.objectiveBefore = report.objectiveAfter = cost;
 
   // Per outer iteration: the Gauss–Newton model of the whole objective at x (per-pixel ∂Lab/∂z,
-  // per-stroke ∂encode/∂x), its normal equations solved by block-Jacobi preconditioned conjugate
-  // gradients (matrix-free: every product is one pass over the pixels' layers and one over the
-  // strokes'), then a backtracking line search on the exact objective, accepting only a decrease.
-  std::vector<StrokeJacobian> E(n);
+  // per-node ∂encode/∂x), its normal equations solved by block-Jacobi preconditioned conjugate
+  // gradients (matrix-free: every product is one pass over the pixels' entries and one over the
+  // nodes'), then a backtracking line search on the exact objective, accepting only a decrease.
+  std::vector<NodeJacobian> E(n);
   std::vector<glm::mat3> R(n), Hinv(n);  // regularisation Gauss–Newton block (with damping), preconditioner
   std::vector<glm::vec3> g(n), free(n), delta(n), r(n), zv(n), pv(n), q(n), candidate(n);
-  std::vector<Latent7> strokeDir(n);
+  std::vector<Latent7> nodeDir(n);
   const std::unique_ptr<Latent7[]> pixelBack(new Latent7[m]);  // every pass writes it before reading
-  // pixelBack[i] = J_iᵀ J_i Σ_k w_k(i) E_k v_k for per-stroke directions v, then q_k = E_kᵀ Σ_i w_k(i) pixelBack[i].
+  // pixelBack[i] = J_iᵀ J_i Σ_k w_k(i) E_k v_k for per-node directions v, then q_k = E_kᵀ Σ_i w_k(i) pixelBack[i].
   auto applyNormal = [&](const std::vector<glm::vec3>& v, std::vector<glm::vec3>& out) {
     parallelFor(
         ctx, 0, std::int64_t(n),
         [&](std::int64_t kk) {
           const std::size_t k = std::size_t(kk);
-          for (int j = 0; j < 7; ++j) strokeDir[k][j] = glm::dot(E[k].row[j], v[k]);
+          for (int j = 0; j < 7; ++j) nodeDir[k][j] = glm::dot(E[k].row[j], v[k]);
         },
         256);
     parallelFor(
         ctx, 0, std::int64_t(m),
         [&](std::int64_t ii) {
           const std::size_t i = std::size_t(ii);
-          const std::uint32_t p = S.covered[i];
           Latent7 dz{};
-          for (std::uint32_t l = L.pixelStart[p]; l < L.pixelStart[p + 1]; ++l) {
-            const float w = L.layerWeight[l];
-            const Latent7& d = strokeDir[L.layerStroke[l]];
+          for (std::uint32_t e = N.pixelStart[i]; e < N.pixelStart[i + 1]; ++e) {
+            const float w = N.pixelWeight[e];
+            const Latent7& d = nodeDir[N.pixelNode[e]];
             for (int j = 0; j < 7; ++j) dz[j] += w * d[j];
           }
           glm::vec3 u(0.0f);
@@ -337,7 +424,7 @@ ColorOptimizationReport optimizeStrokeColors(std::vector<strokes::Stroke>& strok
         [&](std::int64_t kk) {
           const std::size_t k = std::size_t(kk);
           Latent7 acc{};
-          S.forStrokeLayers(k, [&](std::uint32_t i, float w) {
+          S.forNodeEntries(k, [&](std::uint32_t i, float w) {
             for (int j = 0; j < 7; ++j) acc[j] += w * pixelBack[i][j];
           });
           glm::vec3 o = R[k] * v[k];
@@ -365,7 +452,7 @@ ColorOptimizationReport optimizeStrokeColors(std::vector<strokes::Stroke>& strok
           encodeJacobian(S.model, x[k], E[k].row);
           Latent7 acc{};
           glm::mat3 H(0.0f);
-          S.forStrokeLayers(k, [&](std::uint32_t i, float w) {
+          S.forNodeEntries(k, [&](std::uint32_t i, float w) {
             for (int j = 0; j < 7; ++j) acc[j] += w * pixelBack[i][j];
             glm::mat3 B(0.0f);  // ∂Lab(i)/∂x_k, one column per rgb axis
             for (int a = 0; a < 3; ++a)
@@ -437,8 +524,21 @@ ColorOptimizationReport optimizeStrokeColors(std::vector<strokes::Stroke>& strok
     report.objectiveAfter = report.objectiveBefore;
     return finish();
   }
-  for (std::size_t k = 0; k < n; ++k)
-    for (int c = 0; c < 3; ++c) strokes[k].color[c] = std::clamp(linearToSrgb(x[k][c]), 0.0f, 1.0f);
+  // Colours the solver left where they started are not rewritten (the sRGB round trip is not exact).
+  auto writeBack = [&](float* colour, std::size_t node) {
+    if (x[node] == x0[node]) return;
+    for (int c = 0; c < 3; ++c) colour[c] = std::clamp(linearToSrgb(x[node][c]), 0.0f, 1.0f);
+  };
+  for (std::size_t k = 0; k < strokes.size(); ++k) {
+    strokes::Stroke& st = strokes[k];
+    if (!st.corners) {
+      writeBack(&st.color[0], N.strokeNode[k]);
+      continue;
+    }
+    for (std::size_t j = 0; j < 4; ++j) writeBack(&(*st.corners)[j][0], N.strokeNode[k] + j);
+    const glm::vec4 centre = strokes::colorAt(st, 0.5f, 0.5f);
+    st.color = centre;
+  }
   return finish();
 }
 

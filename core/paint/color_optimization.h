@@ -4,7 +4,7 @@
 /// With opacity < 1 the strokes mix (in the pigment latent, paint/transparent.h) with the strokes
 /// below and the background, so painting each stroke in its transferred colour gives a composite
 /// that is paler / muddier than the transferred colour field. This solves for the stroke colours
-/// x_k (linear RGB in [0,1]) minimising
+/// x_k (linear RGB in [0,1]; four per stroke with corner colours, one per corner) minimising
 ///   Σ_p ρ(ΔE_p) + λ Σ_k n_k ρ(‖Lab(x_k) − Lab(x_k⁰)‖),
 ///   ΔE_p = ‖Lab(decode(Σ_k w_k(p) encode(x_k) + w_bg(p) encode(bg))) − Lab(target(p))‖,
 /// n_k = Σ_p w_k(p), x_k⁰ the transferred colour, over the pixels the strokes cover, with the
@@ -55,23 +55,38 @@ struct ColorOptimizationReport {
   double objectiveAfter = 0.0;    ///< and at the colours written back (≤ objectiveBefore)
   int iterations = 0;             ///< Gauss–Newton iterations taken
   double seconds = 0.0;           ///< wall time of the whole call
-  std::size_t pixels = 0;         ///< pixels at least one stroke covers (the ΔE means run over these)
+  std::size_t pixels = 0;         ///< pixels at least one stroke covers, inside the mask (the ΔE means run over these)
+  std::size_t pixelsOutsideMask = 0;  ///< covered pixels the mask left out
+  std::size_t colorNodes = 0;     ///< unknown colours: one per stroke, four per stroke with corner colours
 };
 
-/// Rewrites strokes[k].color (rgb, sRGB-encoded in [0,1]; alpha kept) so that the transparent
+/// Optional inputs of optimizeStrokeColors.
+struct ColorOptimizationInputs {
+  /// Lies between the background and the strokes with weight alpha × `underlayOpacity`, as the
+  /// painter's transparent ground does (e.g. the undercoat; sRGB straight RGB(A), any size,
+  /// sampled like the target).
+  const Image* underlay = nullptr;
+  double underlayOpacity = 1.0;
+  /// The medium's mask (first channel, any size, sampled bilinearly): covered pixels where it is
+  /// below 0.5 are left out of the objective and of the ΔE means. The transferred colour is only
+  /// defined inside the medium; strokes overhanging its rim show the paper there, as drawn.
+  const Image* mask = nullptr;
+};
+
+/// Rewrites the strokes' colours (rgb of `color`, or of the four `corners` of strokes that have
+/// them — each corner an unknown of its own — with `color` then set to the centre's; sRGB-encoded
+/// in [0,1]; alpha kept) so that the transparent
 /// composite matches `target` (the transferred colour field, sRGB straight RGB(A), any size,
 /// resampled bilinearly to the canvas; alpha ignored), over `background` (linear RGB). ΔE is
-/// CIE76 between the composite's decoded colour and the target, mean over covered pixels.
-/// The colours are kept as they were when the optimised ones would raise the mean ΔE (the
-/// objective is not exactly the mean). `underlay` (e.g. the undercoat; sRGB straight RGB(A), any
-/// size, sampled like the target), when given, lies between the background and the strokes with
-/// weight alpha × `underlayOpacity`, as the painter's transparent ground does. An empty stroke list, or strokes covering no pixel, return a zero
-/// report and change nothing. Throws InputError for invalid settings, a non-positive canvas, a target with no pixels or
-/// fewer than 3 channels, and non-finite stroke colours, target values or background.
+/// CIE76 between the composite's decoded colour and the target, mean over the covered pixels
+/// (inside the mask when one is given). The colours are kept as they were when the optimised
+/// ones would raise the mean ΔE (the objective is not exactly the mean). An empty stroke list, or
+/// strokes covering no pixel, return a zero report and change nothing. Throws InputError for
+/// invalid settings, a non-positive canvas, a target with no pixels or fewer than 3 channels,
+/// an empty mask, and non-finite stroke colours, target, underlay or mask values or background.
 ColorOptimizationReport optimizeStrokeColors(std::vector<strokes::Stroke>& strokes, const strokes::BrushAtlas& brush,
                                              int canvasWidth, int canvasHeight, const Image& target,
                                              glm::vec3 background, const ColorOptimizationSettings& settings,
-                                             const RunContext& ctx, const Image* underlay = nullptr,
-                                             double underlayOpacity = 1.0);
+                                             const RunContext& ctx, const ColorOptimizationInputs& inputs = {});
 
 }  // namespace plume::paint

@@ -1,6 +1,7 @@
 #include "paint/stroke_batch.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <string>
@@ -28,6 +29,9 @@ std::string strokeProblem(const strokes::Stroke& s) {
   if (!std::isfinite(s.width) || s.width <= 0.0f) return fmt::format("width {} is not a positive number", s.width);
   for (int c = 0; c < 4; ++c)
     if (!std::isfinite(s.color[c])) return "colour is not finite";
+  if (s.corners)
+    for (const glm::vec3& c : *s.corners)
+      if (!std::isfinite(c.r) || !std::isfinite(c.g) || !std::isfinite(c.b)) return "corner colour is not finite";
   if (!std::isfinite(s.texStart) || !std::isfinite(s.texEnd)) return "brush offsets are not finite";
   return {};
 }
@@ -131,13 +135,23 @@ StrokeBatch buildStrokeBatch(const std::vector<strokes::Stroke>& strokes, const 
         }
         const float half = 0.5f * st.width;
 
-        glm::vec4 color(srgbToLinear(std::clamp(st.color.r, 0.0f, 1.0f)),
-                        srgbToLinear(std::clamp(st.color.g, 0.0f, 1.0f)),
-                        srgbToLinear(std::clamp(st.color.b, 0.0f, 1.0f)), std::clamp(st.color.a, 0.0f, 1.0f));
-        PigmentLatent latent{};
-        if (transparent) {
-          latent = pigments->encode(glm::vec3(color));
-          color = glm::vec4(latent.residual[0], latent.residual[1], latent.residual[2], color.a);
+        // The colour (transparent: its latent) at the ribbon's corners; a one-coloured stroke has
+        // four equal corners. Vertices mix them bilinearly at their (s, v), as the CPU references do.
+        auto linear = [](glm::vec3 c) {
+          return glm::vec3(srgbToLinear(std::clamp(c.r, 0.0f, 1.0f)), srgbToLinear(std::clamp(c.g, 0.0f, 1.0f)),
+                           srgbToLinear(std::clamp(c.b, 0.0f, 1.0f)));
+        };
+        const float alpha = std::clamp(st.color.a, 0.0f, 1.0f);
+        std::array<glm::vec3, 4> corner;  // linear RGB, or (transparent) the latent's residual
+        std::array<glm::vec4, 4> concentration{};
+        const std::size_t corners = st.corners ? 4 : 1;
+        for (std::size_t i = 0; i < corners; ++i) {
+          corner[i] = linear(st.corners ? (*st.corners)[i] : glm::vec3(st.color));
+          if (transparent) {
+            const PigmentLatent z = pigments->encode(corner[i]);
+            corner[i] = glm::vec3(z.residual[0], z.residual[1], z.residual[2]);
+            concentration[i] = glm::vec4(z.c[0], z.c[1], z.c[2], z.c[3]);
+          }
         }
         const float variant = std::clamp(float(st.texId), 0.0f, maxVariant);
         const float level = std::clamp(float(st.mipLevel), 0.0f, maxLevel);
@@ -146,11 +160,18 @@ StrokeBatch buildStrokeBatch(const std::vector<strokes::Stroke>& strokes, const 
           const glm::vec2 side(r.tangent[k].y, -r.tangent[k].x);
           const float u = strokes::brushU(st, r.s[k]);
           for (int plus = 0; plus < 2; ++plus, out += stride) {
+            glm::vec3 color = corner[0];
+            glm::vec4 c = concentration[0];
+            if (corners == 4) {
+              const auto w = strokes::cornerWeights(r.s[k], float(plus));
+              color = glm::vec3(0.0f), c = glm::vec4(0.0f);
+              for (std::size_t i = 0; i < 4; ++i) color += w[i] * corner[i], c += w[i] * concentration[i];
+            }
             const glm::vec2 pos = r.c[k] + (plus ? half : -half) * side;
             const float values[kPigmentVertexFloats] = {
                 pos.x,       pos.y,       u,           float(plus), color.r,        color.g,
-                color.b,     color.a,     variant,     level,       r.tangent[k].x, r.tangent[k].y,
-                latent.c[0], latent.c[1], latent.c[2], latent.c[3]};
+                color.b,     alpha,       variant,     level,       r.tangent[k].x, r.tangent[k].y,
+                c[0],        c[1],        c[2],        c[3]};
             std::copy(values, values + stride, out);
           }
         }

@@ -17,7 +17,7 @@ class PigmentModel;
 /// Interleaved vertices with a triangle index list (two vertices per centre-line point, two
 /// triangles per segment: the ribbon of spec §6.1). Per vertex (floats): position (2, canvas units), uv (2,
 /// u = brush coordinate after the texStart/texEnd remap, v across), colour (4, *linear* straight
-/// RGBA: the strokes' sRGB colours are decoded here; transparent style: (pigment residual,
+/// RGBA: the strokes' sRGB colours are decoded here, corner colours mixed at the vertex's (s, v); transparent style: (pigment residual,
 /// alpha)), tile (2: variant, level, clamped to the atlas), tangent (2, the averaged unit
 /// tangent), and for the transparent style pigment concentrations (4).
 struct StrokeBatch {

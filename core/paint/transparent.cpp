@@ -13,6 +13,8 @@ namespace {
 struct Fragment {
   std::uint32_t pixel;
   float alpha;
+  float arc;     ///< ribbon arc fraction s
+  float across;  ///< ribbon coordinate v
 };
 
 float labF(float t) {
@@ -36,7 +38,11 @@ TransparentLayers buildTransparentLayers(const std::vector<strokes::Stroke>& str
     throw InputError(fmt::format("opacity {} is outside (0, 1]", opacity), {.key = "opacity"});
   for (std::size_t k = 0; k < strokes.size(); ++k) {
     const glm::vec4 c = strokes[k].color;
-    if (!(std::isfinite(c.r) && std::isfinite(c.g) && std::isfinite(c.b) && std::isfinite(c.a)))
+    bool finite = std::isfinite(c.r) && std::isfinite(c.g) && std::isfinite(c.b) && std::isfinite(c.a);
+    if (strokes[k].corners)
+      for (const glm::vec3& e : *strokes[k].corners)
+        finite = finite && std::isfinite(e.r) && std::isfinite(e.g) && std::isfinite(e.b);
+    if (!finite)
       throw InputError(fmt::format("stroke {} has a non-finite colour", k),
                        {.key = fmt::format("strokes/{}/color", k)});
   }
@@ -48,10 +54,15 @@ TransparentLayers buildTransparentLayers(const std::vector<strokes::Stroke>& str
         const auto& stroke = strokes[std::size_t(k)];
         const float scale = float(opacity) * std::clamp(stroke.color.a, 0.0f, 1.0f);
         auto& out = fragments[std::size_t(k)];
+        // The rasteriser reports u after the texStart/texEnd remap; the colour runs in s.
+        const float span = 1.0f - stroke.texStart - stroke.texEnd;
         strokes::rasterizeStroke(stroke, brush, canvasWidth, canvasHeight,
-                                 [&](int px, int py, float alpha, float, float) {
+                                 [&](int px, int py, float alpha, float u, float v) {
                                    const float a = std::clamp(alpha * scale, 0.0f, 1.0f);
-                                   if (a > 0.0f) out.push_back({std::uint32_t(std::size_t(py) * canvasWidth + px), a});
+                                   const float arc = std::clamp(stroke.texStart + u * span, 0.0f, 1.0f);
+                                   if (a > 0.0f)
+                                     out.push_back({std::uint32_t(std::size_t(py) * canvasWidth + px), a, arc,
+                                                    std::clamp(v, 0.0f, 1.0f)});
                                  });
       },
       16);
@@ -69,6 +80,8 @@ TransparentLayers buildTransparentLayers(const std::vector<strokes::Stroke>& str
   const std::size_t layers = L.pixelStart[pixels];
   L.layerStroke.resize(layers);
   L.layerWeight.resize(layers);
+  L.layerArc.resize(layers);
+  L.layerAcross.resize(layers);
   L.strokeLayers.resize(layers);
   L.strokePixel.resize(layers);
   std::vector<std::uint32_t> fill(L.pixelStart.begin(), L.pixelStart.end() - 1);
@@ -78,6 +91,8 @@ TransparentLayers buildTransparentLayers(const std::vector<strokes::Stroke>& str
       const std::uint32_t slot = fill[f.pixel]++;
       L.layerStroke[slot] = std::uint32_t(k);
       L.layerWeight[slot] = f.alpha;
+      L.layerArc[slot] = f.arc;
+      L.layerAcross[slot] = f.across;
       L.strokeLayers[s] = slot;
       L.strokePixel[s++] = f.pixel;
     }
@@ -98,17 +113,34 @@ TransparentLayers buildTransparentLayers(const std::vector<strokes::Stroke>& str
   return L;
 }
 
-PigmentLatent compositeLatent(const TransparentLayers& layers, std::size_t pixel,
-                              const std::vector<PigmentLatent>& strokeLatents, const PigmentLatent& background) {
+StrokeLatents encodeStrokeColors(const std::vector<strokes::Stroke>& strokes, const PigmentModel& model) {
+  StrokeLatents z;
+  z.corners.resize(strokes.size());
+  auto linear = [](glm::vec3 c) { return glm::vec3(srgbToLinear(c.r), srgbToLinear(c.g), srgbToLinear(c.b)); };
+  for (std::size_t k = 0; k < strokes.size(); ++k) {
+    const auto& corners = strokes[k].corners;
+    for (std::size_t i = 0; i < 4; ++i)
+      z.corners[k][i] = corners ? model.encode(linear((*corners)[i]))
+                        : i == 0 ? model.encode(linear(glm::vec3(strokes[k].color)))
+                                 : z.corners[k][0];
+  }
+  return z;
+}
+
+PigmentLatent compositeLatent(const TransparentLayers& layers, std::size_t pixel, const StrokeLatents& strokeLatents,
+                              const PigmentLatent& background) {
   PigmentLatent z{};
   const float wb = layers.backgroundWeight[pixel];
   for (int i = 0; i < 4; ++i) z.c[i] = wb * background.c[i];
   for (int i = 0; i < 3; ++i) z.residual[i] = wb * background.residual[i];
   for (std::uint32_t l = layers.pixelStart[pixel]; l < layers.pixelStart[pixel + 1]; ++l) {
-    const float w = layers.layerWeight[l];
-    const PigmentLatent& s = strokeLatents[layers.layerStroke[l]];
-    for (int i = 0; i < 4; ++i) z.c[i] += w * s.c[i];
-    for (int i = 0; i < 3; ++i) z.residual[i] += w * s.residual[i];
+    const auto b = strokes::cornerWeights(layers.layerArc[l], layers.layerAcross[l]);
+    const auto& corners = strokeLatents.corners[layers.layerStroke[l]];
+    for (std::size_t j = 0; j < 4; ++j) {
+      const float w = layers.layerWeight[l] * b[j];
+      for (int i = 0; i < 4; ++i) z.c[i] += w * corners[j].c[i];
+      for (int i = 0; i < 3; ++i) z.residual[i] += w * corners[j].residual[i];
+    }
   }
   return z;
 }
@@ -118,11 +150,7 @@ Image compositeTransparent(const std::vector<strokes::Stroke>& strokes, const st
                            const RunContext& ctx) {
   const TransparentLayers layers = buildTransparentLayers(strokes, brush, canvasWidth, canvasHeight, opacity, ctx);
   const PigmentModel& model = PigmentModel::standard();
-  std::vector<PigmentLatent> latents(strokes.size());
-  for (std::size_t k = 0; k < strokes.size(); ++k) {
-    const glm::vec4 c = strokes[k].color;
-    latents[k] = model.encode({srgbToLinear(c.r), srgbToLinear(c.g), srgbToLinear(c.b)});
-  }
+  const StrokeLatents latents = encodeStrokeColors(strokes, model);
   const PigmentLatent bg = model.encode(background);
   Image out(canvasWidth, canvasHeight, 4);
   out.channelNames = {"R", "G", "B", "A"};

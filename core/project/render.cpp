@@ -197,10 +197,14 @@ void applyRenderSetting(RenderSettings& settings, const std::string& assignment)
 /// Defaults that depend on the painting style: pencil, charcoal and transparent strokes go on
 /// white paper without the undercoat (as drawn or washed on paper; the colour optimisation of
 /// transparent strokes models exactly that composite); oil keeps the undercoat (spec §14).
+/// Transparent strokes also carry corner colours (strokes.color_gradient): washes mix with what
+/// is below them, so their colour must follow the field across each stroke for the mixture to
+/// match it (docs/painting.md, "Colour optimisation").
 void applyStyleDefaults(RenderSettings& s) {
   if (s.paint.style == paint::PaintStyle::Oil) return;
   s.paint.backgroundR = s.paint.backgroundG = s.paint.backgroundB = s.paint.backgroundA = 1.0;
   s.paint.undercoatOpacity = 0.0;
+  if (s.paint.style == paint::PaintStyle::Transparent) s.strokes.colorGradient = true;
 }
 
 RenderSettings renderSettingsFor(const std::filesystem::path& projectDir, const std::vector<std::string>& overrides) {
@@ -338,13 +342,23 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
       co.opacity = settings.paint.opacity;
       const glm::vec3 bg(srgbToLinear(float(settings.paint.backgroundR)), srgbToLinear(float(settings.paint.backgroundG)),
                          srgbToLinear(float(settings.paint.backgroundB)));
+      Image mask;
+      if (!in.fields.mask.empty()) {
+        mask = Image(in.fields.width, in.fields.height, 1);
+        mask.pixels = in.fields.mask;
+      }
       const paint::ColorOptimizationReport r = paint::optimizeStrokeColors(
           made.strokes, brushes.full, canvas.width, canvas.height, in.undercoat, bg, co, quiet,
-          settings.paint.undercoatOpacity > 0.0 ? &in.undercoat : nullptr, settings.paint.undercoatOpacity);
+          {.underlay = settings.paint.undercoatOpacity > 0.0 ? &in.undercoat : nullptr,
+           .underlayOpacity = settings.paint.undercoatOpacity,
+           .mask = mask.empty() ? nullptr : &mask});
       optimizeSeconds += secondsSince(to);
       fj["color_optimization"] = {{"mean_delta_e_before", r.meanDeltaEBefore},
                                   {"mean_delta_e_after", r.meanDeltaEAfter},
-                                  {"iterations", r.iterations}};
+                                  {"iterations", r.iterations},
+                                  {"pixels", r.pixels},
+                                  {"pixels_outside_mask", r.pixelsOutsideMask},
+                                  {"color_nodes", r.colorNodes}};
       optimization.push_back(fj["color_optimization"]);
     }
     auto tp = Clock::now();

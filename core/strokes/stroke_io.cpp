@@ -19,7 +19,10 @@ namespace {
 
 constexpr char kStateMagic[8] = {'P', 'L', 'U', 'M', 'E', 'A', 'N', 'C'};
 constexpr char kStrokeMagic[8] = {'P', 'L', 'U', 'M', 'E', 'S', 'T', 'K'};
-constexpr std::uint32_t kVersion = 1;
+constexpr std::uint32_t kStateVersion = 1;
+/// Stroke files: version 2 adds the optional corner colours (a flag byte per stroke, then 4 × RGB
+/// floats for each stroke that has them); version 1 files still load.
+constexpr std::uint32_t kStrokeVersion = 2;
 
 class Writer {
  public:
@@ -46,15 +49,18 @@ class Writer {
 
 class Reader {
  public:
-  Reader(const std::filesystem::path& path, const char* magic, const char* what) : path_(path) {
+  Reader(const std::filesystem::path& path, const char* magic, const char* what, std::uint32_t newest)
+      : path_(path) {
     std::ifstream f(path, std::ios::binary);
     if (!f) fail(fmt::format("cannot open {}", what));
     bytes_.assign(std::istreambuf_iterator<char>(f), std::istreambuf_iterator<char>());
     if (bytes_.size() < 12 || std::memcmp(bytes_.data(), magic, 8) != 0) fail(fmt::format("is not a {}", what));
     pos_ = 8;
-    const auto version = get<std::uint32_t>();
-    if (version != kVersion) fail(fmt::format("{} version {} is not supported (expected {})", what, version, kVersion));
+    version_ = get<std::uint32_t>();
+    if (version_ < 1 || version_ > newest)
+      fail(fmt::format("{} version {} is not supported (1 to {})", what, version_, newest));
   }
+  std::uint32_t version() const { return version_; }
   template <typename T>
   T get() {
     if (bytes_.size() - pos_ < sizeof(T)) fail("is truncated");
@@ -76,6 +82,7 @@ class Reader {
   std::filesystem::path path_;
   std::vector<char> bytes_;
   std::size_t pos_ = 0;
+  std::uint32_t version_ = 0;
 };
 
 float finite(Reader& r, float v, const char* what) {
@@ -88,7 +95,7 @@ float finite(Reader& r, float v, const char* what) {
 void saveStrokeState(const std::filesystem::path& path, const StrokeState& state) {
   Writer w;
   w.raw(kStateMagic, 8);
-  w.put(kVersion);
+  w.put(kStateVersion);
   w.put(std::int32_t(state.frame));
   w.put(std::uint64_t(state.nextId));
   w.put(std::uint64_t(state.anchors.size()));
@@ -103,7 +110,7 @@ void saveStrokeState(const std::filesystem::path& path, const StrokeState& state
 }
 
 StrokeState loadStrokeState(const std::filesystem::path& path) {
-  Reader r(path, kStateMagic, "stroke anchor state file");
+  Reader r(path, kStateMagic, "stroke anchor state file", kStateVersion);
   StrokeState s;
   s.frame = r.get<std::int32_t>();
   s.nextId = r.get<std::uint64_t>();
@@ -128,7 +135,7 @@ StrokeState loadStrokeState(const std::filesystem::path& path) {
 void saveFrameStrokes(const std::filesystem::path& path, const FrameStrokes& fs) {
   Writer w;
   w.raw(kStrokeMagic, 8);
-  w.put(kVersion);
+  w.put(kStrokeVersion);
   w.put(std::int32_t(fs.frame));
   w.put(std::int32_t(fs.canvas.width));
   w.put(std::int32_t(fs.canvas.height));
@@ -144,6 +151,11 @@ void saveFrameStrokes(const std::filesystem::path& path, const FrameStrokes& fs)
   for (const Stroke& s : fs.strokes) w.put(s.length);
   for (const Stroke& s : fs.strokes)
     for (int c = 0; c < 4; ++c) w.put(s.color[c]);
+  for (const Stroke& s : fs.strokes) w.put(std::uint8_t(s.corners.has_value()));
+  for (const Stroke& s : fs.strokes)
+    if (s.corners)
+      for (const glm::vec3& c : *s.corners)
+        for (int i = 0; i < 3; ++i) w.put(c[i]);
   for (const Stroke& s : fs.strokes) w.put(std::int32_t(s.texId));
   for (const Stroke& s : fs.strokes) w.put(std::int32_t(s.mipLevel));
   for (const Stroke& s : fs.strokes) w.put(s.texStart);
@@ -157,7 +169,7 @@ void saveFrameStrokes(const std::filesystem::path& path, const FrameStrokes& fs)
 }
 
 FrameStrokes loadFrameStrokes(const std::filesystem::path& path) {
-  Reader r(path, kStrokeMagic, "stroke data file");
+  Reader r(path, kStrokeMagic, "stroke data file", kStrokeVersion);
   FrameStrokes fs;
   fs.frame = r.get<std::int32_t>();
   fs.canvas.width = r.get<std::int32_t>();
@@ -178,6 +190,20 @@ FrameStrokes loadFrameStrokes(const std::filesystem::path& path) {
   for (Stroke& s : fs.strokes) s.length = finite(r, r.get<float>(), "length");
   for (Stroke& s : fs.strokes)
     for (int c = 0; c < 4; ++c) s.color[c] = finite(r, r.get<float>(), "colour");
+  if (r.version() >= 2) {
+    std::vector<std::uint8_t> graded(n);
+    for (auto& g : graded) {
+      g = r.get<std::uint8_t>();
+      if (g > 1) r.fail("has a corner-colour flag other than 0 or 1");
+    }
+    for (std::size_t i = 0; i < n; ++i)
+      if (graded[i]) {
+        CornerColors corners;
+        for (glm::vec3& c : corners)
+          for (int k = 0; k < 3; ++k) c[k] = finite(r, r.get<float>(), "corner colour");
+        fs.strokes[i].corners = corners;
+      }
+  }
   for (Stroke& s : fs.strokes) s.texId = r.get<std::int32_t>();
   for (Stroke& s : fs.strokes) s.mipLevel = r.get<std::int32_t>();
   for (Stroke& s : fs.strokes) s.texStart = finite(r, r.get<float>(), "texture start");

@@ -64,6 +64,7 @@ const std::vector<SettingsField<StrokeSettings>>& strokeSettingsFields() {
       {"fps", &S::fps},
       {"advection_substeps", &S::advectionSubsteps},
       {"occupancy_threshold", &S::occupancyThreshold},
+      {"color_gradient", &S::colorGradient},
       {"seed", &S::seed},
   };
   return fields;

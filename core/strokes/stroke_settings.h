@@ -59,6 +59,11 @@ struct StrokeSettings {
   int advectionSubsteps = 5;
   /// A canvas pixel is occupied when the accumulated brush alpha reaches this, (0, 1] (default 0.5).
   double occupancyThreshold = 0.5;
+  /// Ours: give each stroke colours at its ribbon's corners, mixed bilinearly along and across it
+  /// (Stroke::corners): the least-squares fit of the colour field sampled inside the mask along
+  /// its centre line and sides, instead of the one colour at its anchor (default false: the
+  /// released behaviour; the transparent style turns it on, core/project/render.h).
+  bool colorGradient = false;
   /// Seed of the per-anchor random values hash(seed, anchor id) and of the void sampling
   /// hash(seed, frame), ≥ 0 (default 1).
   int seed = 1;

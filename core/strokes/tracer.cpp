@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include <Eigen/Dense>
 #include <glm/geometric.hpp>
 
 #include "util/hash.h"
@@ -108,6 +109,50 @@ HalfStroke traceHalfStroke(const FieldSampler& fields, const StrokeSettings& set
   return half;
 }
 
+namespace {
+
+/// Least-squares fit of the corner colours (strokes/stroke.h) to the colour field sampled at the
+/// centre line's points and at the ribbon's two sides beside them (v = 0, ½, 1), the samples
+/// outside the mask left out; the corners are clamped to [0, 1] and `color` becomes the
+/// centre's colour (alpha stays the anchor's: coverage and visibility use one alpha per
+/// stroke). Leaves the stroke one-coloured when the samples do not determine the fit.
+void fitCornerColors(const FieldSampler& fields, Stroke& stroke) {
+  const std::size_t n = stroke.points.size();
+  std::vector<double> s(n, 0.0);
+  for (std::size_t i = 1; i < n; ++i) s[i] = s[i - 1] + double(glm::length(stroke.points[i] - stroke.points[i - 1]));
+  if (!(s[n - 1] > 0.0)) return;
+  Eigen::Matrix4d A = Eigen::Matrix4d::Zero();
+  Eigen::Matrix<double, 4, 3> B = Eigen::Matrix<double, 4, 3>::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    // The ribbon's averaged tangent at point i (as makeRibbon), its side B = T rotated by −90°.
+    const glm::dvec2 a(stroke.points[i > 0 ? i - 1 : i]), b(stroke.points[i + 1 < n ? i + 1 : i]);
+    const glm::dvec2 d = b - a;
+    const double len = glm::length(d);
+    if (!(len > 0.0)) continue;
+    const glm::dvec2 side = glm::dvec2(d.y, -d.x) / len;
+    for (double v : {0.0, 0.5, 1.0}) {
+      const glm::dvec2 p = glm::dvec2(stroke.points[i]) + (v - 0.5) * double(stroke.width) * side;
+      if (fields.mask(p) < 0.5f) continue;
+      const auto w = cornerWeights(float(s[i] / s[n - 1]), float(v));
+      const Eigen::Vector4d phi(w[0], w[1], w[2], w[3]);
+      const glm::vec4 c = fields.color(p);
+      A += phi * phi.transpose();
+      B += phi * Eigen::RowVector3d(c.r, c.g, c.b);
+    }
+  }
+  const Eigen::LDLT<Eigen::Matrix4d> ldlt(A);
+  if (ldlt.info() != Eigen::Success || !(ldlt.rcond() > 1e-6)) return;
+  const Eigen::Matrix<double, 4, 3> X = ldlt.solve(B);
+  CornerColors corners;
+  for (int k = 0; k < 4; ++k)
+    corners[std::size_t(k)] = glm::clamp(glm::vec3(float(X(k, 0)), float(X(k, 1)), float(X(k, 2))), glm::vec3(0.0f),
+                                         glm::vec3(1.0f));
+  stroke.corners = corners;
+  stroke.color = colorAt(stroke, 0.5f, 0.5f);
+}
+
+}  // namespace
+
 bool buildStroke(const FieldSampler& fields, const StrokeSettings& settings, const BrushAtlas& brush,
                  glm::vec2 position, const AnchorRandoms& r, std::uint64_t anchorId, Stroke& out) {
   const glm::dvec2 c(position);
@@ -130,6 +175,8 @@ bool buildStroke(const FieldSampler& fields, const StrokeSettings& settings, con
   for (const glm::dvec2& p : fwd.points) out.points.emplace_back(p);
   out.width = float(width);
   out.color = fields.color(c);
+  out.corners.reset();
+  if (settings.colorGradient) fitCornerColors(fields, out);
   out.length = float(fwd.length + bwd.length);
   const int variants = std::max(1, brush.variants), levels = std::max(1, brush.lengthLevels);
   out.texId = std::clamp(int(std::floor(double(r[3]) * variants)), 0, variants - 1);

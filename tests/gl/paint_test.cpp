@@ -18,6 +18,7 @@
 #include "paint/brush_textures.h"
 #include "paint/painter.h"
 #include "paint/pigment.h"
+#include "paint/transparent.h"
 #include "paint_support.h"
 #include "strokes/raster.h"
 #include "support/test_support.h"
@@ -209,6 +210,52 @@ TEST_SUITE("gl") {
     // Outside the stroke the undercoat is untouched.
     CHECK(out.at(24, 2, 0) == doctest::Approx(srgbToLinear(yellowSrgb.r)).epsilon(0.01));
     gpu::checkGlError("transparent painting");
+  }
+
+  TEST_CASE("corner colours: transparent as the CPU composite, oil from end to end") {
+    test::glContext();
+    const test::TempDir dir("plume-paint");
+    const glm::vec3 blueSrgb(0.1f, 0.2f, 0.75f), yellowSrgb(0.98f, 0.85f, 0.1f);
+    strokes::Stroke stroke = test::straightStroke({0.1f, 0.5f}, {0.9f, 0.5f}, 0.3f, {blueSrgb, 1.0f});
+    stroke.corners = strokes::CornerColors{blueSrgb, yellowSrgb, blueSrgb, yellowSrgb};  // along, not across
+    PaintSettings s = smallCanvas(PaintStyle::Transparent, 64);
+    s.brushFile = opaqueBrush(dir);
+    s.opacity = 0.5;
+    s.backgroundR = s.backgroundG = s.backgroundB = s.backgroundA = 1.0;
+    s.undercoatOpacity = 0.0;
+    const Image gl = Painter(s).paint({stroke}, nullptr, RunContext{});
+    const auto atlas = strokes::BrushAtlas::fromImage(readImage(s.brushFile), 1, 1);
+    const Image cpu = paint::compositeTransparent({stroke}, atlas, 64, 64, glm::vec3(1.0f), 0.5, RunContext{});
+    for (int x : {8, 20, 32, 44, 56}) {
+      CAPTURE(x);
+      REQUIRE(cpu.at(x, 32, 3) > 0.4f);
+      for (int c = 0; c < 3; ++c) CHECK(gl.at(x, 32, c) == doctest::Approx(cpu.at(x, 32, c)).epsilon(0.03));
+    }
+    CHECK(gl.at(8, 32, 2) > gl.at(56, 32, 2));  // blue at the start, yellow at the end
+    CHECK(gl.at(8, 32, 0) < gl.at(56, 32, 0));
+    // Across: blue on the v = 0 side (above a stroke running along +x), yellow below.
+    strokes::Stroke across = stroke;
+    across.corners = strokes::CornerColors{blueSrgb, blueSrgb, yellowSrgb, yellowSrgb};
+    const Image glAcross = Painter(s).paint({across}, nullptr, RunContext{});
+    const Image cpuAcross = paint::compositeTransparent({across}, atlas, 64, 64, glm::vec3(1.0f), 0.5, RunContext{});
+    for (int y : {25, 32, 39}) {
+      CAPTURE(y);
+      REQUIRE(cpuAcross.at(32, y, 3) > 0.4f);
+      for (int c = 0; c < 3; ++c) CHECK(glAcross.at(32, y, c) == doctest::Approx(cpuAcross.at(32, y, c)).epsilon(0.03));
+    }
+    CHECK(glAcross.at(32, 25, 2) > glAcross.at(32, 39, 2));
+
+    PaintSettings o = smallCanvas(PaintStyle::Oil, 64);
+    o.brushFile = opaqueBrush(dir);
+    const Image oil = Painter(o).paint({stroke}, nullptr, RunContext{});
+    for (int c = 0; c < 3; ++c) {
+      CAPTURE(c);
+      const float start = srgbToLinear(blueSrgb[c]), end = srgbToLinear(yellowSrgb[c]);
+      const float a = oil.at(8, 32, c), b = oil.at(32, 32, c), e = oil.at(56, 32, c);
+      CHECK((b - a) * (end - start) > 0.0f);  // monotone from the start colour to the end colour
+      CHECK((e - b) * (end - start) > 0.0f);
+    }
+    gpu::checkGlError("colour gradient painting");
   }
 
   TEST_CASE("charcoal: overlapping strokes are darker than one") {

@@ -105,6 +105,11 @@ TEST_CASE("render settings: project style object, overrides and style defaults; 
   CHECK(s.paint.backgroundA == doctest::Approx(1.0));
   s = pp::renderSettingsFor(project, {"paint.style=oil"});
   CHECK(s.paint.undercoatOpacity == doctest::Approx(1.0));
+  CHECK_FALSE(s.strokes.colorGradient);  // oil keeps one colour per stroke (the released behaviour)
+  s = pp::renderSettingsFor(project, {"paint.style=transparent"});
+  CHECK(s.strokes.colorGradient);  // washes follow the field across each stroke
+  s = pp::renderSettingsFor(project, {"paint.style=transparent", "strokes.color_gradient=false"});
+  CHECK_FALSE(s.strokes.colorGradient);
   CHECK_THROWS_AS(pp::renderSettingsFor(project, {"strokes.nope=1"}), plume::InputError);
   CHECK_THROWS_AS(pp::renderSettingsFor(project, {"nogroup"}), plume::InputError);
   p.style = {{"strokes", {{"width_factor", "wide"}}}};

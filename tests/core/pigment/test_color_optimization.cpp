@@ -158,9 +158,9 @@ TEST_CASE("colour optimisation with an underlay models the painter's ground") {
   auto plain = original, washed = original, none = original;
   const auto r0 = paint::optimizeStrokeColors(plain, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx);
   const auto r1 =
-      paint::optimizeStrokeColors(washed, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx, &field, 1.0);
+      paint::optimizeStrokeColors(washed, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx, {.underlay = &field, .underlayOpacity = 1.0});
   const auto r2 =
-      paint::optimizeStrokeColors(none, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx, &field, 0.0);
+      paint::optimizeStrokeColors(none, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx, {.underlay = &field, .underlayOpacity = 0.0});
   MESSAGE("over white " << r0.meanDeltaEBefore << " → " << r0.meanDeltaEAfter << "; over the wash "
                         << r1.meanDeltaEBefore << " → " << r1.meanDeltaEAfter);
   CHECK(r1.meanDeltaEBefore < 0.5 * r0.meanDeltaEBefore);
@@ -168,7 +168,108 @@ TEST_CASE("colour optimisation with an underlay models the painter's ground") {
   CHECK(r2.meanDeltaEBefore == doctest::Approx(r0.meanDeltaEBefore).epsilon(1e-4));
   Image bad = field;
   bad.pixels[5] = std::numeric_limits<float>::quiet_NaN();
-  CHECK_THROWS_AS(paint::optimizeStrokeColors(plain, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx, &bad, 1.0),
+  CHECK_THROWS_AS(paint::optimizeStrokeColors(plain, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx, {.underlay = &bad, .underlayOpacity = 1.0}),
+                  InputError);
+}
+
+TEST_CASE("corner colours: each corner is an unknown, and they fit a field that varies over the strokes") {
+  // A field with a faster variation than smoothField (≈ 0.5–0.7 rad of phase along a 16 px stroke):
+  // one colour per stroke cannot follow it, colours at its corners can.
+  const auto brush = softBrush();
+  Image field(64, 64, 4, 1.0f);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const float u = (x + 0.5f) / 64.0f, v = (y + 0.5f) / 64.0f;
+      field.at(x, y, 0) = 0.5f + 0.4f * std::sin(6.0f * u);
+      field.at(x, y, 1) = 0.5f + 0.35f * std::cos(5.0f * v + 2.0f * u);
+      field.at(x, y, 2) = 0.45f + 0.3f * std::sin(4.0f * (u + v));
+    }
+  const auto oneColour = alignedStrokes(1300, 128, field);
+  auto graded = oneColour;
+  auto fieldAt = [&](glm::vec2 p) {  // canvas units (y up) → the field's sRGB colour
+    const int px = std::clamp(int(p.x * field.width), 0, field.width - 1);
+    const int py = std::clamp(int((1.0f - p.y) * field.height), 0, field.height - 1);
+    return glm::vec4(field.at(px, py, 0), field.at(px, py, 1), field.at(px, py, 2), 1.0f);
+  };
+  for (std::size_t k = 0; k < graded.size(); ++k) {  // three in four strokes: a mixed list
+    if (k % 4 == 3) continue;
+    const glm::vec2 a = graded[k].points.front(), b = graded[k].points.back(), t = glm::normalize(b - a);
+    const glm::vec2 side = 0.5f * graded[k].width * glm::vec2(t.y, -t.x);
+    graded[k].corners = strokes::CornerColors{glm::vec3(fieldAt(a - side)), glm::vec3(fieldAt(b - side)),
+                                              glm::vec3(fieldAt(a + side)), glm::vec3(fieldAt(b + side))};
+    graded[k].color = strokes::colorAt(graded[k], 0.5f, 0.5f);
+  }
+  paint::ColorOptimizationSettings settings;
+  settings.iterations = 10;
+  RunContext ctx;
+  auto a = oneColour, b = graded;
+  const auto ra = paint::optimizeStrokeColors(a, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx);
+  const auto rb = paint::optimizeStrokeColors(b, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx);
+  MESSAGE("one colour " << ra.meanDeltaEBefore << " → " << ra.meanDeltaEAfter << "; with gradients "
+                        << rb.meanDeltaEBefore << " → " << rb.meanDeltaEAfter);
+  CHECK(ra.colorNodes == 1300);
+  CHECK(rb.colorNodes == 1300 + 3 * 975);
+  CHECK(rb.meanDeltaEBefore < ra.meanDeltaEBefore);
+  CHECK(rb.meanDeltaEAfter < 0.9 * ra.meanDeltaEAfter);
+  CHECK(rb.meanDeltaEAfter < 0.5 * rb.meanDeltaEBefore);
+  for (std::size_t k = 0; k < b.size(); ++k) {
+    CHECK(b[k].corners.has_value() == (k % 4 != 3));
+    if (b[k].corners) CHECK((*b[k].corners)[3] != (*graded[k].corners)[3]);  // the last corner moved too
+  }
+  // The optimised colours, composited as the painter does, give the reported mean.
+  const Image out = paint::compositeTransparent(b, brush, 128, 128, glm::vec3(1.0f), settings.opacity, ctx);
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (int y = 0; y < 128; ++y)
+    for (int x = 0; x < 128; ++x) {
+      if (!(out.at(x, y, 3) > 0.0f)) continue;
+      const float sx = std::clamp((x + 0.5f) * 64 / 128 - 0.5f, 0.0f, 63.0f), sy = std::clamp((y + 0.5f) * 64 / 128 - 0.5f, 0.0f, 63.0f);
+      const int x0 = int(sx), y0 = int(sy), x1 = std::min(x0 + 1, 63), y1 = std::min(y0 + 1, 63);
+      const float fx = sx - x0, fy = sy - y0;
+      glm::vec3 t;
+      for (int c = 0; c < 3; ++c)
+        t[c] = srgbToLinear((1 - fy) * ((1 - fx) * field.at(x0, y0, c) + fx * field.at(x1, y0, c)) +
+                            fy * ((1 - fx) * field.at(x0, y1, c) + fx * field.at(x1, y1, c)));
+      sum += glm::length(paint::linearRgbToLab({out.at(x, y, 0), out.at(x, y, 1), out.at(x, y, 2)}) - paint::linearRgbToLab(t));
+      ++n;
+    }
+  CHECK(n == rb.pixels);
+  CHECK(sum / double(n) == doctest::Approx(rb.meanDeltaEAfter).epsilon(1e-3));
+}
+
+TEST_CASE("the medium mask leaves the pixels outside it out of the objective and the means") {
+  const auto brush = softBrush();
+  const Image field = smoothField(64, 64, 0.125f, 0.4f, 0.3f);
+  const auto original = alignedStrokes(650, 128, field);
+  paint::ColorOptimizationSettings settings;
+  RunContext ctx;
+  Image mask(32, 32, 1, 0.0f);  // the left half of the canvas
+  for (int y = 0; y < 32; ++y)
+    for (int x = 0; x < 16; ++x) mask.at(x, y, 0) = 1.0f;
+  auto all = original, masked = original;
+  const auto r0 = paint::optimizeStrokeColors(all, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx);
+  const auto r1 = paint::optimizeStrokeColors(masked, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx,
+                                              {.mask = &mask});
+  CHECK(r0.pixelsOutsideMask == 0);
+  CHECK(r1.pixelsOutsideMask > r0.pixels / 3);
+  CHECK(r1.pixels + r1.pixelsOutsideMask == r0.pixels);
+  CHECK(r1.meanDeltaEAfter < r1.meanDeltaEBefore);
+  // Strokes wholly in the right half have no pixel in the objective: only their (zero-mass)
+  // regularisation, so they keep their colours.
+  int untouched = 0;
+  for (std::size_t k = 0; k < masked.size(); ++k)
+    if (std::min(masked[k].points.front().x, masked[k].points.back().x) > 0.56f) {
+      CHECK(masked[k].color == original[k].color);
+      ++untouched;
+    }
+  CHECK(untouched > 100);
+  Image empty;
+  CHECK_THROWS_AS(paint::optimizeStrokeColors(masked, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx,
+                                              {.mask = &empty}),
+                  InputError);
+  mask.pixels[3] = std::numeric_limits<float>::infinity();
+  CHECK_THROWS_AS(paint::optimizeStrokeColors(masked, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx,
+                                              {.mask = &mask}),
                   InputError);
 }
 

@@ -46,6 +46,49 @@ TEST_CASE("a uniform field gives a straight stroke of the field's length and wid
   CHECK(stroke.color == glm::vec4(0.5f, 0.5f, 0.5f, 1.0f));
 }
 
+TEST_CASE("corner colours: a linear colour field gives its colours at the ribbon's corners") {
+  StrokeFields fields = uniformFields(64, 0.1f, 0.3f, 1.0f, 0.0f);
+  for (int r = 0; r < 64; ++r)
+    for (int c = 0; c < 64; ++c) {
+      const std::size_t i = std::size_t(r) * 64 + c;
+      fields.color[4 * i + 0] = (c + 0.5f) / 64.0f;       // red = x
+      fields.color[4 * i + 1] = 1.0f - (r + 0.5f) / 64.0f;  // green = y (rows run down)
+      fields.color[4 * i + 3] = 0.8f;
+    }
+  const FieldSampler f(fields);
+  StrokeSettings s = straightSettings();
+  Stroke plain, graded;
+  REQUIRE(buildStroke(f, s, solidBrush(), {0.5f, 0.5f}, anchorRandoms(s, 7), 7, plain));
+  CHECK_FALSE(plain.corners.has_value());
+  CHECK(plain.color.r == doctest::Approx(0.5).epsilon(0.02));
+  s.colorGradient = true;
+  REQUIRE(buildStroke(f, s, solidBrush(), {0.5f, 0.5f}, anchorRandoms(s, 7), 7, graded));
+  REQUIRE(graded.corners.has_value());
+  CHECK(graded.points == plain.points);  // the colours change, not the geometry
+  // The stroke runs along +x, so v = 0 (the −B side, B = T rotated by −90°) is the upper side.
+  const float x0 = graded.points.front().x, x1 = graded.points.back().x, half = 0.5f * graded.width;
+  const glm::vec2 expected[4] = {{x0, 0.5f + half}, {x1, 0.5f + half}, {x0, 0.5f - half}, {x1, 0.5f - half}};
+  for (int i = 0; i < 4; ++i) {  // nearest sampling: within a field pixel
+    CAPTURE(i);
+    CHECK(std::abs((*graded.corners)[std::size_t(i)].r - expected[i].x) < 1.0f / 64.0f);
+    CHECK(std::abs((*graded.corners)[std::size_t(i)].g - expected[i].y) < 1.0f / 64.0f);
+    CHECK((*graded.corners)[std::size_t(i)].b == doctest::Approx(0.5f));
+  }
+  CHECK(graded.color.a == 0.8f);  // one alpha per stroke
+  CHECK(graded.color.r == doctest::Approx(colorAt(graded, 0.5f, 0.5f).r));  // colour: the centre's
+  CHECK(colorAt(graded, 1.0f, 0.0f).r == (*graded.corners)[1].r);
+
+  // Samples outside the mask are left out of the fit: in a one-column mask every sample inside
+  // has the same red, so red is flat along the stroke.
+  fields.mask.assign(64 * 64, 0.0f);
+  for (int r = 0; r < 64; ++r) fields.mask[std::size_t(r) * 64 + 32] = 1.0f;
+  const FieldSampler narrow(fields);
+  Stroke clipped;
+  REQUIRE(buildStroke(narrow, s, solidBrush(), {32.5f / 64.0f, 0.5f}, anchorRandoms(s, 7), 7, clipped));
+  REQUIRE(clipped.corners.has_value());
+  for (const glm::vec3& c : *clipped.corners) CHECK(c.r == doctest::Approx(32.5f / 64.0f).epsilon(1e-4));
+}
+
 TEST_CASE("the angular offset rotates the stroke clockwise; unnormalised fields keep the step length") {
   StrokeSettings s = straightSettings();
   s.angularRandomOffsetDeg = 10.0;

@@ -1,7 +1,10 @@
 /// Settings table, anchor-state and stroke-data files.
 #include <doctest/doctest.h>
 
+#include <cstring>
 #include <fstream>
+#include <iterator>
+#include <string>
 
 #include "strokes/stroke_io.h"
 #include "strokes/stroke_settings.h"
@@ -73,6 +76,34 @@ TEST_CASE("anchor state and stroke data round-trip exactly; corrupt files name t
   CHECK(fb.strokes[0].mipLevel == 2);
   CHECK(fb.strokes[0].texStart == 0.05f);
   CHECK(std::filesystem::file_size(dir / "strokes.bin") < 48 + 2 * 64 + 5 * 8);
+
+
+  // Version 2 keeps the optional corner colours; a version-1 file (no flag block) still loads.
+  fs.strokes[1].corners = CornerColors{glm::vec3(0.9f, 0.8f, 0.7f), glm::vec3(0.1f), glm::vec3(0.5f, 0.25f, 0.0f),
+                                       glm::vec3(1.0f)};
+  saveFrameStrokes(dir / "graded.bin", fs);
+  const FrameStrokes fg = loadFrameStrokes(dir / "graded.bin");
+  CHECK_FALSE(fg.strokes[0].corners.has_value());
+  REQUIRE(fg.strokes[1].corners.has_value());
+  CHECK(*fg.strokes[1].corners == *fs.strokes[1].corners);
+  {
+    std::ifstream in(dir / "strokes.bin", std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::size_t n = 2, flags = 8 + 4 + 12 + 16 + 8 * n + 8 * (n + 1) + 4 * n + 4 * n + 16 * n;
+    bytes.erase(flags, n);  // no stroke of this file has an end colour: drop the flag block
+    const std::uint32_t v1 = 1;
+    std::memcpy(bytes.data() + 8, &v1, 4);
+    std::ofstream(dir / "v1.bin", std::ios::binary) << bytes;
+    const FrameStrokes old = loadFrameStrokes(dir / "v1.bin");
+    REQUIRE(old.strokes.size() == 2);
+    CHECK(old.strokes[1].points == fb.strokes[1].points);
+    CHECK(old.strokes[0].texStart == 0.05f);
+    CHECK_FALSE(old.strokes[0].corners.has_value());
+    const std::uint32_t v9 = 9;
+    std::memcpy(bytes.data() + 8, &v9, 4);
+    std::ofstream(dir / "v9.bin", std::ios::binary) << bytes;
+    CHECK_THROWS_WITH_AS(loadFrameStrokes(dir / "v9.bin"), doctest::Contains("version 9"), InputError);
+  }
 
   CHECK_THROWS_WITH_AS(loadFrameStrokes(dir / "a" / "state.bin"), doctest::Contains("state.bin"), InputError);
   CHECK_THROWS_WITH_AS(loadStrokeState(dir / "missing.bin"), doctest::Contains("missing.bin"), InputError);
