@@ -12,7 +12,10 @@
 /// strokes, generation phases, painting per style and generation + painting per style, plus the
 /// slowest frame of each total.
 ///
+/// `--per-frame` prints each frame's generation phases and paint timings to stderr.
+///
 /// Usage: bench_render [--frames N] [--threads 1,2] [--canvas N] [--fields N] [--scales 1.5,1.17]
+///        [--per-frame]
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -39,6 +42,7 @@ struct Options {
   int frames = 10, canvas = 1024, fieldRes = 512;
   std::vector<int> threads{1, 2};
   std::vector<double> scales{1.5, 1.17};
+  bool perFrame = false;  ///< print each frame's phases and paint timings to stderr
 };
 
 constexpr paint::PaintStyle kStyles[] = {paint::PaintStyle::Oil, paint::PaintStyle::Pencil,
@@ -66,6 +70,9 @@ void runShot(double scale, int threads, const Options& o, const strokes::StrokeB
     strokes::advectAnchors(state, fields, f + 1, settings, ctx);
     const strokes::FrameStats& s = out.stats;
     const double g = s.secondsTotal + seconds(t);
+    if (o.perFrame)
+      std::fprintf(stderr, "# frame %d: %zu strokes, rebuild %.3f occupancy %.3f fill %.3f hidden %.3f, generation %.3f\n", f,
+                   s.strokes, s.secondsRebuild, s.secondsOccupancy, s.secondsFill, s.secondsHidden, g);
     n += double(s.strokes);
     rebuild += s.secondsRebuild, occupancy += s.secondsOccupancy, fill += s.secondsFill, hidden += s.secondsHidden;
     other += g - s.secondsRebuild - s.secondsOccupancy - s.secondsFill - s.secondsHidden;
@@ -74,6 +81,11 @@ void runShot(double scale, int threads, const Options& o, const strokes::StrokeB
     for (std::size_t k = 0; k < painters.size(); ++k) {
       painters[k].paint(out.strokes, &undercoat, ctx);
       const double p = painters[k].lastTimings().total();
+      if (o.perFrame) {
+        const auto& t = painters[k].lastTimings();
+        std::fprintf(stderr, "#   frame %d %s: build %.3f upload %.3f draw %.3f read %.3f\n", f,
+                     std::string(paint::paintStyleName(kStyles[k])).c_str(), t.build, t.upload, t.draw, t.read);
+      }
       paintSum[k] += p;
       totalSum[k] += g + p;
       totalMax[k] = std::max(totalMax[k], g + p);
@@ -133,9 +145,12 @@ int main(int argc, char** argv) {
       o.threads = parseList<int>(argv[++i]);
     else if (a == "--scales" && hasValue)
       o.scales = parseList<double>(argv[++i]);
+    else if (a == "--per-frame")
+      o.perFrame = true;
+
     else {
       std::fprintf(stderr, "usage: bench_render [--frames N] [--threads 1,2] [--canvas N] [--fields N] "
-                           "[--scales 1.5,1.17]\n");
+                           "[--scales 1.5,1.17] [--per-frame]\n");
       return 2;
     }
   }

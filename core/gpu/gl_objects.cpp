@@ -33,15 +33,29 @@ Buffer::~Buffer() {
   if (id_) glDeleteBuffers(1, &id_);
 }
 
-Buffer::Buffer(Buffer&& other) noexcept : id_(std::exchange(other.id_, 0)), size_(std::exchange(other.size_, 0)) {}
+Buffer::Buffer(Buffer&& other) noexcept
+    : id_(std::exchange(other.id_, 0)), size_(std::exchange(other.size_, 0)), mapped_(std::exchange(other.mapped_, nullptr)) {}
 
 Buffer& Buffer::operator=(Buffer&& other) noexcept {
   if (this != &other) {
-    if (id_) glDeleteBuffers(1, &id_);
+    if (id_) glDeleteBuffers(1, &id_);  // deleting a buffer unmaps it
     id_ = std::exchange(other.id_, 0);
     size_ = std::exchange(other.size_, 0);
+    mapped_ = std::exchange(other.mapped_, nullptr);
   }
   return *this;
+}
+
+Buffer Buffer::createMapped(std::size_t bytes) {
+  Buffer buffer;
+  glCreateBuffers(1, &buffer.id_);
+  if (!buffer.id_) throw InternalError("glCreateBuffers returned no buffer");
+  const GLbitfield flags = GL_MAP_WRITE_BIT | GL_MAP_PERSISTENT_BIT | GL_MAP_COHERENT_BIT;
+  glNamedBufferStorage(buffer.id_, GLsizeiptr(std::max<std::size_t>(bytes, 1)), nullptr, flags);
+  buffer.size_ = bytes;
+  buffer.mapped_ = static_cast<std::byte*>(glMapNamedBufferRange(buffer.id_, 0, GLsizeiptr(std::max<std::size_t>(bytes, 1)), flags));
+  if (!buffer.mapped_) throw InternalError(fmt::format("mapping a {}-byte buffer failed (GL error 0x{:x})", bytes, glGetError()));
+  return buffer;
 }
 
 Buffer Buffer::create(std::span<const std::byte> bytes) {
@@ -54,6 +68,7 @@ Buffer Buffer::create(std::span<const std::byte> bytes) {
 
 void Buffer::upload(std::span<const std::byte> bytes) {
   PLUME_CHECK(id_ != 0);
+  PLUME_CHECK(mapped_ == nullptr);  // immutable storage
   glNamedBufferData(id_, GLsizeiptr(bytes.size()), bytes.data(), GL_DYNAMIC_DRAW);
   size_ = bytes.size();
 }

@@ -43,6 +43,13 @@ class Buffer {
   /// Replaces the contents, reallocating when the size changes.
   void upload(std::span<const std::byte> bytes);
 
+  /// Creates a buffer of `bytes` bytes with immutable storage mapped for writing for its whole
+  /// life (persistent and coherent): the CPU writes vertex data straight into it, with no copy.
+  /// The caller must not write while a draw reading it may still run (finish or read back first).
+  static Buffer createMapped(std::size_t bytes);
+  /// The mapping of a createMapped buffer (nullptr for others).
+  std::byte* mapped() const { return mapped_; }
+
   std::uint32_t id() const { return id_; }
   std::size_t size() const { return size_; }
   explicit operator bool() const { return id_ != 0; }
@@ -50,6 +57,7 @@ class Buffer {
  private:
   std::uint32_t id_ = 0;
   std::size_t size_ = 0;
+  std::byte* mapped_ = nullptr;
 };
 
 /// A 2D texture with one mip level, linear filtering and clamp-to-edge wrapping.

@@ -177,7 +177,8 @@ struct Painter::Impl {
   Texture2D brush, heightBrush, paper, blank;
   Framebuffer strokeTarget, output;
   gpu::VertexArray strokeVao, emptyVao;
-  gpu::Buffer vertices, indices;
+  gpu::Buffer vertices, indices;  ///< persistently mapped; the stroke batch is written straight into them
+  int strokeVaoStride = 0;
 
   explicit Impl(const PaintSettings& s) : settings(s) {
     settings.validate();
@@ -254,28 +255,33 @@ struct Painter::Impl {
             srgbToLinear(float(settings.backgroundB)) * a, a};
   }
 
-  void uploadStrokes(const StrokeBatch& batch) {
-    const auto bytes = std::as_bytes(std::span(batch.data));
-    if (bytes.empty()) return;
-    if (!vertices)
-      vertices = gpu::Buffer::create(bytes);
-    else
-      vertices.upload(bytes);
-    const int stride = batch.floatsPerVertex * int(sizeof(float));
+  /// Makes the mapped vertex and index buffers hold at least `layout` (growing them by a quarter
+  /// more than asked, so a shot's slowly growing stroke count reallocates rarely) and the VAO
+  /// describe them. The previous paint() finished (glFinish + readback), so no draw still reads them.
+  void reserveStrokeBuffers(const StrokeBatchLayout& layout) {
+    const int stride = layout.floatsPerVertex * int(sizeof(float));
+    const std::size_t vertexBytes = layout.vertexCount * std::size_t(stride);
+    const std::size_t indexBytes = layout.indexCount * sizeof(std::uint32_t);
+    bool rebuilt = false;
+    if (!vertices || vertices.size() < vertexBytes) {
+      vertices = gpu::Buffer::createMapped(vertexBytes + vertexBytes / 4);
+      rebuilt = true;
+    }
+    if (!indices || indices.size() < indexBytes) {
+      indices = gpu::Buffer::createMapped(indexBytes + indexBytes / 4);
+      rebuilt = true;
+    }
+    if (!rebuilt && strokeVaoStride == stride) return;
     strokeVao = gpu::VertexArray::create();
     strokeVao.setFloatAttribute(0, vertices, 2, stride, 0);
     strokeVao.setFloatAttribute(1, vertices, 2, stride, 2 * sizeof(float));
     strokeVao.setFloatAttribute(2, vertices, 4, stride, 4 * sizeof(float));
     strokeVao.setFloatAttribute(3, vertices, 2, stride, 8 * sizeof(float));
     strokeVao.setFloatAttribute(4, vertices, 2, stride, 10 * sizeof(float));
-    if (batch.floatsPerVertex == kPigmentVertexFloats)
+    if (layout.floatsPerVertex == kPigmentVertexFloats)
       strokeVao.setFloatAttribute(5, vertices, 4, stride, 12 * sizeof(float));
-    const auto indexBytes = std::as_bytes(std::span(batch.indices));
-    if (!indices)
-      indices = gpu::Buffer::create(indexBytes);
-    else
-      indices.upload(indexBytes);
     glVertexArrayElementBuffer(strokeVao.id(), indices.id());
+    strokeVaoStride = stride;
   }
 
   void setBlending() {
@@ -296,7 +302,7 @@ struct Painter::Impl {
     }
   }
 
-  void drawStrokes(const StrokeBatch& batch) {
+  void drawStrokes(const StrokeBatchLayout& batch) {
     if (batch.vertexCount == 0) return;
     ShaderProgram& p = strokeProgram;
     const float m = pixelsPerUnit();
@@ -317,7 +323,7 @@ struct Painter::Impl {
     bindTexture(2, paper ? paper : blank);
     setBlending();
     strokeVao.bind();
-    glDrawElements(GL_TRIANGLES, GLsizei(batch.indices.size()), GL_UNSIGNED_INT, nullptr);
+    glDrawElements(GL_TRIANGLES, GLsizei(batch.indexCount), GL_UNSIGNED_INT, nullptr);
     glDisable(GL_BLEND);
     glColorMaski(1, GL_TRUE, GL_TRUE, GL_TRUE, GL_TRUE);
   }
@@ -358,7 +364,7 @@ struct Painter::Impl {
   }
 
   /// Transparent style: latent ground, strokes into the latents, decode into the output.
-  void paintTransparent(const StrokeBatch& batch, const std::optional<Image>& undercoat, const RunContext& ctx) {
+  void paintTransparent(const StrokeBatchLayout& batch, const std::optional<Image>& undercoat, const RunContext& ctx) {
     std::optional<Texture2D> under0, under1;
     if (undercoat) {
       auto [l0, l1] = latentImages(*undercoat, *pigments, ctx);
@@ -405,18 +411,25 @@ struct Painter::Impl {
     ctx.cancel.check();
     auto start = Clock::now();
     ctx.report(0.0, "painting: strokes");
-    const StrokeBatch batch = buildStrokeBatch(strokes, settings, pigments, ctx);
+    const StrokeBatchLayout batch = planStrokeBatch(strokes, settings, ctx);
+    double buildSeconds = secondsSince(start);
+    start = Clock::now();
+    reserveStrokeBuffers(batch);
+    const double reserveSeconds = secondsSince(start);
+    start = Clock::now();
+    if (batch.vertexCount > 0)
+      writeStrokeBatch(strokes, settings, pigments, batch, reinterpret_cast<float*>(vertices.mapped()),
+                       reinterpret_cast<std::uint32_t*>(indices.mapped()), ctx);
     std::optional<Image> under;
     if (undercoat) under = linearPremultiplied(*undercoat, ctx);
-    timings.build = secondsSince(start);
+    timings.build = buildSeconds + secondsSince(start);
     ctx.cancel.check();
 
     start = Clock::now();
-    uploadStrokes(batch);
     std::optional<Texture2D> underTexture;
     if (under && settings.style != PaintStyle::Transparent)
       underTexture = Texture2D::fromImage(*under, TextureFormat::Rgba32F);
-    timings.upload = secondsSince(start);
+    timings.upload = reserveSeconds + secondsSince(start);
 
     start = Clock::now();
     ctx.report(0.4, "painting: GL passes");

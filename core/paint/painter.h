@@ -39,8 +39,8 @@ namespace plume::paint {
 
 /// Wall-clock split of the last paint() call, seconds.
 struct PaintTimings {
-  double build = 0.0;   ///< CPU: validation + vertex batch (+ pigment encoding)
-  double upload = 0.0;  ///< vertex buffer + undercoat upload
+  double build = 0.0;   ///< CPU: validation + vertex batch written into the mapped buffers (+ pigment encoding)
+  double upload = 0.0;  ///< buffer growth (rare) + undercoat upload
   double draw = 0.0;    ///< GL passes, until finished
   double read = 0.0;    ///< readback
   double total() const { return build + upload + draw + read; }

@@ -51,10 +51,8 @@ struct RibbonScratch {
 
 }  // namespace
 
-StrokeBatch buildStrokeBatch(const std::vector<strokes::Stroke>& strokes, const PaintSettings& settings,
-                             const PigmentModel* pigments, const RunContext& ctx) {
-  const bool transparent = settings.style == PaintStyle::Transparent;
-  if (transparent && !pigments) throw InternalError("buildStrokeBatch: the transparent style needs a pigment model");
+StrokeBatchLayout planStrokeBatch(const std::vector<strokes::Stroke>& strokes, const PaintSettings& settings,
+                                  const RunContext& ctx) {
   const std::int64_t n = std::int64_t(strokes.size());
 
   // Validate (the lowest bad index is reported, whatever the thread count).
@@ -75,24 +73,43 @@ StrokeBatch buildStrokeBatch(const std::vector<strokes::Stroke>& strokes, const 
   }
 
   // Ribbon vertices: two per distinct point (−B side, +B side); two triangles per segment.
-  std::vector<std::size_t> offsets(std::size_t(n) + 1, 0);
-  for (std::int64_t i = 0; i < n; ++i)
-    offsets[std::size_t(i) + 1] = offsets[std::size_t(i)] + 2 * distinctPoints(strokes[std::size_t(i)]);
-
-  StrokeBatch batch;
-  batch.floatsPerVertex = transparent ? kPigmentVertexFloats : kBaseVertexFloats;
-  batch.vertexCount = offsets.back();
-  batch.data.resize(batch.vertexCount * std::size_t(batch.floatsPerVertex));
-  // Each stroke with 2k vertices has 6(k − 1) indices; its index block starts at 3·first − 6·i'
-  // where i' counts the strokes before it that have vertices.
-  std::vector<std::size_t> indexOffsets(std::size_t(n) + 1, 0);
-  for (std::int64_t i = 0; i < n; ++i) {
-    const std::size_t verts = offsets[std::size_t(i) + 1] - offsets[std::size_t(i)];
-    indexOffsets[std::size_t(i) + 1] = indexOffsets[std::size_t(i)] + (verts ? 3 * (verts - 2) : 0);
+  StrokeBatchLayout layout;
+  layout.floatsPerVertex = settings.style == PaintStyle::Transparent ? kPigmentVertexFloats : kBaseVertexFloats;
+  layout.vertexOffsets.assign(std::size_t(n) + 1, 0);
+  layout.indexOffsets.assign(std::size_t(n) + 1, 0);
+  for (std::size_t i = 0; i < std::size_t(n); ++i) {
+    const std::size_t verts = 2 * distinctPoints(strokes[i]);
+    layout.vertexOffsets[i + 1] = layout.vertexOffsets[i] + verts;
+    layout.indexOffsets[i + 1] = layout.indexOffsets[i] + (verts ? 3 * (verts - 2) : 0);  // 6 per segment
   }
-  batch.indices.resize(indexOffsets.back());
-  PLUME_CHECK_OP(batch.vertexCount, <, std::size_t(0xFFFFFFFFu));
-  const int stride = batch.floatsPerVertex;
+  layout.vertexCount = layout.vertexOffsets.back();
+  layout.indexCount = layout.indexOffsets.back();
+  PLUME_CHECK_OP(layout.vertexCount, <, std::size_t(0xFFFFFFFFu));
+  return layout;
+}
+
+StrokeBatch buildStrokeBatch(const std::vector<strokes::Stroke>& strokes, const PaintSettings& settings,
+                             const PigmentModel* pigments, const RunContext& ctx) {
+  const StrokeBatchLayout layout = planStrokeBatch(strokes, settings, ctx);
+  StrokeBatch batch;
+  batch.floatsPerVertex = layout.floatsPerVertex;
+  batch.vertexCount = layout.vertexCount;
+  batch.data.resize(layout.vertexCount * std::size_t(layout.floatsPerVertex));
+  batch.indices.resize(layout.indexCount);
+  writeStrokeBatch(strokes, settings, pigments, layout, batch.data.data(), batch.indices.data(), ctx);
+  return batch;
+}
+
+void writeStrokeBatch(const std::vector<strokes::Stroke>& strokes, const PaintSettings& settings,
+                      const PigmentModel* pigments, const StrokeBatchLayout& layout, float* vertices,
+                      std::uint32_t* indices, const RunContext& ctx) {
+  const bool transparent = settings.style == PaintStyle::Transparent;
+  if (transparent && !pigments) throw InternalError("writeStrokeBatch: the transparent style needs a pigment model");
+  PLUME_CHECK_OP(layout.vertexOffsets.size(), ==, strokes.size() + 1);
+  const std::int64_t n = std::int64_t(strokes.size());
+  const std::vector<std::size_t>& offsets = layout.vertexOffsets;
+  const std::vector<std::size_t>& indexOffsets = layout.indexOffsets;
+  const int stride = layout.floatsPerVertex;
   const float maxVariant = float(settings.brushVariants - 1), maxLevel = float(settings.brushLevels - 1);
 
   parallelFor(
@@ -155,7 +172,7 @@ StrokeBatch buildStrokeBatch(const std::vector<strokes::Stroke>& strokes, const 
         }
         const float variant = std::clamp(float(st.texId), 0.0f, maxVariant);
         const float level = std::clamp(float(st.mipLevel), 0.0f, maxLevel);
-        float* out = batch.data.data() + first * std::size_t(stride);
+        float* out = vertices + first * std::size_t(stride);
         for (std::size_t k = 0; k < np; ++k) {
           const glm::vec2 side(r.tangent[k].y, -r.tangent[k].x);
           const float u = strokes::brushU(st, r.s[k]);
@@ -175,7 +192,7 @@ StrokeBatch buildStrokeBatch(const std::vector<strokes::Stroke>& strokes, const 
             std::copy(values, values + stride, out);
           }
         }
-        std::uint32_t* idx = batch.indices.data() + indexOffsets[std::size_t(i)];
+        std::uint32_t* idx = indices + indexOffsets[std::size_t(i)];
         for (std::size_t k = 0; k + 1 < np; ++k) {  // (k,−) (k+1,−) (k+1,+) and (k,−) (k+1,+) (k,+)
           const auto m0 = std::uint32_t(first + 2 * k), p0 = m0 + 1, m1 = m0 + 2, p1 = m0 + 3;
           const std::uint32_t tri[6] = {m0, m1, p1, m0, p1, p0};
@@ -183,7 +200,6 @@ StrokeBatch buildStrokeBatch(const std::vector<strokes::Stroke>& strokes, const 
         }
       },
       256);
-  return batch;
 }
 
 }  // namespace plume::paint

@@ -30,10 +30,28 @@ struct StrokeBatch {
 inline constexpr int kBaseVertexFloats = 12;
 inline constexpr int kPigmentVertexFloats = 16;
 
-/// Builds the batch in draw order. `pigments` must be given for the transparent style (and only
-/// then is the pigment block written). Throws InputError naming the stroke (index and anchor id)
-/// for fewer than 2 points, a non-finite point, a non-positive or non-finite width, a
+/// Where each stroke's vertices and indices go, after validation.
+struct StrokeBatchLayout {
+  int floatsPerVertex = kBaseVertexFloats;
+  std::size_t vertexCount = 0, indexCount = 0;
+  std::vector<std::size_t> vertexOffsets, indexOffsets;  ///< per stroke, and the total last
+};
+
+/// Validates the strokes and lays the batch out. Throws InputError naming the stroke (index and
+/// anchor id) for fewer than 2 points, a non-finite point, a non-positive or non-finite width, a
 /// non-finite colour or brush offset. Polls ctx.cancel.
+StrokeBatchLayout planStrokeBatch(const std::vector<strokes::Stroke>& strokes, const PaintSettings& settings,
+                                  const RunContext& ctx);
+
+/// Writes the batch of `layout` (from planStrokeBatch of the same strokes and settings) in draw
+/// order into `vertices` (layout.vertexCount × floatsPerVertex floats) and `indices`
+/// (layout.indexCount), in parallel — e.g. straight into a mapped GL buffer. `pigments` must be
+/// given for the transparent style (and only then is the pigment block written).
+void writeStrokeBatch(const std::vector<strokes::Stroke>& strokes, const PaintSettings& settings,
+                      const PigmentModel* pigments, const StrokeBatchLayout& layout, float* vertices,
+                      std::uint32_t* indices, const RunContext& ctx);
+
+/// planStrokeBatch + writeStrokeBatch into vectors.
 StrokeBatch buildStrokeBatch(const std::vector<strokes::Stroke>& strokes, const PaintSettings& settings,
                              const PigmentModel* pigments, const RunContext& ctx);
 

@@ -258,6 +258,29 @@ TEST_SUITE("gl") {
     gpu::checkGlError("colour gradient painting");
   }
 
+  TEST_CASE("the reused stroke buffers: a painter gives the same picture however many strokes it painted before") {
+    test::glContext();
+    for (PaintStyle style : {PaintStyle::Oil, PaintStyle::Transparent}) {
+      CAPTURE(paint::paintStyleName(style));
+      std::vector<strokes::Stroke> few, many;
+      for (int i = 0; i < 300; ++i) {
+        const float y = 0.05f + 0.9f * float(i) / 300.0f, x = 0.1f + 0.3f * float(i % 7) / 7.0f;
+        const strokes::Stroke s = test::straightStroke({x, y}, {x + 0.4f, y + 0.02f}, 0.03f,
+                                                       {0.2f + 0.002f * i, 0.5f, 0.8f - 0.002f * i, 1.0f}, 6, std::uint64_t(i));
+        many.push_back(s);
+        if (i % 10 == 0) few.push_back(s);
+      }
+      Painter painter(smallCanvas(style, 96));
+      const Image first = painter.paint(few, nullptr, RunContext{});
+      const Image grown = painter.paint(many, nullptr, RunContext{});  // the buffers grow
+      const Image again = painter.paint(few, nullptr, RunContext{});   // and are reused, larger
+      CHECK(again.pixels == first.pixels);
+      CHECK(grown.pixels == Painter(smallCanvas(style, 96)).paint(many, nullptr, RunContext{}).pixels);
+      CHECK(painter.paint({}, nullptr, RunContext{}).pixels.size() == first.pixels.size());  // no strokes
+    }
+    gpu::checkGlError("reused stroke buffers");
+  }
+
   TEST_CASE("charcoal: overlapping strokes are darker than one") {
     test::glContext();
     Painter painter(smallCanvas(PaintStyle::Charcoal, 64));
