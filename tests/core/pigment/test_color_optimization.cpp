@@ -82,6 +82,13 @@ std::vector<strokes::Stroke> alignedStrokes(int count, int canvas, const Image& 
   return out;
 }
 
+/// 650 aligned strokes on a 128² canvas over a crop of the smooth field.
+struct CropCase {
+  strokes::BrushAtlas brush = softBrush();
+  Image field = smoothField(64, 64, 0.125f, 0.4f, 0.3f);
+  std::vector<strokes::Stroke> original = alignedStrokes(650, 128, field);
+};
+
 }  // namespace
 
 TEST_CASE("transparent composite: one opaque-ish stroke over white mixes as the pigment model says") {
@@ -150,9 +157,10 @@ TEST_CASE("colour optimisation with an underlay models the painter's ground") {
   // The transferred colour itself washed under the strokes: the composite starts much closer to
   // the target than over white, and the optimisation still lowers it; a zero-opacity underlay is
   // the plain white ground.
-  const auto brush = softBrush();
-  const Image field = smoothField(64, 64, 0.125f, 0.4f, 0.3f);
-  const auto original = alignedStrokes(650, 128, field);
+  const CropCase c;
+  const auto& brush = c.brush;
+  const Image& field = c.field;
+  const auto& original = c.original;
   paint::ColorOptimizationSettings settings;
   RunContext ctx;
   auto plain = original, washed = original, none = original;
@@ -238,9 +246,10 @@ TEST_CASE("corner colours: each corner is an unknown, and they fit a field that 
 }
 
 TEST_CASE("the medium mask leaves the pixels outside it out of the objective and the means") {
-  const auto brush = softBrush();
-  const Image field = smoothField(64, 64, 0.125f, 0.4f, 0.3f);
-  const auto original = alignedStrokes(650, 128, field);
+  const CropCase c;
+  const auto& brush = c.brush;
+  const Image& field = c.field;
+  const auto& original = c.original;
   paint::ColorOptimizationSettings settings;
   RunContext ctx;
   Image mask(32, 32, 1, 0.0f);  // the left half of the canvas
