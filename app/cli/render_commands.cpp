@@ -43,9 +43,18 @@ std::string renderText(const Json& r) {
   text += fmt::format("  strokes per frame {:.0f}, void ratio mean {:.2f} % (max {:.2f} %)\n",
                       r["mean_strokes"].get<double>(), 100.0 * r["mean_void_ratio"].get<double>(),
                       100.0 * r["max_void_ratio"].get<double>());
-  text += fmt::format("  coherence: {:.1f} strokes inserted and {:.1f} deleted per frame after the first; flicker {:.2f}\n",
-                      r["mean_inserted_after_first"].get<double>(), r["mean_deleted"].get<double>(),
-                      r["flicker"].get<double>());
+  if (r["frames"].size() > 1)
+    text += fmt::format("  coherence: {:.1f} strokes inserted per frame after the first, {:.1f} deleted per frame; "
+                        "flicker {:.2f}\n",
+                        r["mean_inserted_after_first"].get<double>(), r["mean_deleted"].get<double>(),
+                        r["flicker"].get<double>());
+  if (const auto co = r.find("color_optimization"); co != r.end() && !co->empty()) {
+    double before = 0.0, after = 0.0;
+    for (const Json& f : *co) before += f["mean_delta_e_before"].get<double>(), after += f["mean_delta_e_after"].get<double>();
+    text += fmt::format("  colour optimisation: mean ΔE {:.2f} → {:.2f} ({:.0f} % of the unoptimised; mean over {} frame(s))\n",
+                        before / double(co->size()), after / double(co->size()),
+                        before > 0.0 ? 100.0 * after / before : 100.0, co->size());
+  }
   const Json& s = r["seconds"];
   text += fmt::format("  seconds: transfer {:.1f}, strokes {:.1f}, painting {:.1f} ({:.2f} s per frame for strokes and "
                       "painting)\n",
