@@ -295,15 +295,15 @@ ColorOptimizationReport optimizeStrokeColors(std::vector<strokes::Stroke>& strok
   ColorOptimizationReport report;
   std::vector<std::uint32_t> covered;  // pixel of each covered index
   NodeLayers N;
+  const Image* mask = inputs.mask;
+  if (mask) {
+    if (mask->width <= 0 || mask->height <= 0 || mask->channels < 1 || mask->empty())
+      throw InputError("colour optimisation mask has no pixels", {.key = "mask"});
+    for (float v : mask->pixels)
+      if (!std::isfinite(v)) throw InputError("colour optimisation mask has non-finite values", {.key = "mask"});
+  }
   {
     const TransparentLayers L = buildTransparentLayers(strokes, brush, canvasWidth, canvasHeight, settings.opacity, ctx);
-    const Image* mask = inputs.mask;
-    if (mask) {
-      if (mask->width <= 0 || mask->height <= 0 || mask->channels < 1 || mask->empty())
-        throw InputError("colour optimisation mask has no pixels", {.key = "mask"});
-      for (float v : mask->pixels)
-        if (!std::isfinite(v)) throw InputError("colour optimisation mask has non-finite values", {.key = "mask"});
-    }
     for (std::size_t p = 0; p < L.backgroundWeight.size(); ++p) {
       if (L.pixelStart[p + 1] == L.pixelStart[p]) continue;
       if (mask && sampleChannel(*mask, 0, int(p % canvasWidth), int(p / canvasWidth), canvasWidth, canvasHeight) < 0.5f) {
