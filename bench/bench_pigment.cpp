@@ -13,7 +13,7 @@
 #include "paint/color_optimization.h"
 #include "paint/pigment.h"
 #include "paint/transparent.h"
-#include "util/hash.h"
+#include "support/synthetic_strokes.h"
 #include "util/image.h"
 
 using namespace plume;
@@ -32,72 +32,19 @@ std::string srgbText(glm::vec3 c) {
   };
   return fmt::format("({:3d},{:3d},{:3d})", e(c.r), e(c.g), e(c.b));
 }
-strokes::BrushAtlas softBrush() {
-  Image img(32, 16, 1);
-  for (int y = 0; y < 16; ++y)
-    for (int x = 0; x < 32; ++x) {
-      const float u = (x + 0.5f) / 16.0f - 1.0f, v = (y + 0.5f) / 8.0f - 1.0f;
-      img.at(x, y, 0) = std::clamp(1.5f * (1.0f - (u * u + v * v)), 0.0f, 1.0f);
-    }
-  return strokes::BrushAtlas::fromImage(img, 1, 1);
-}
-
-Image smoothField(int w, int h) {
-  Image img(w, h, 4, 1.0f);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const float u = (x + 0.5f) / w, v = (y + 0.5f) / h;
-      img.at(x, y, 0) = 0.5f + 0.4f * std::sin(3.0f * u + 1.0f);
-      img.at(x, y, 1) = 0.45f + 0.35f * std::cos(2.5f * v - u);
-      img.at(x, y, 2) = 0.5f + 0.4f * std::sin(2.0f * (u + v));
-    }
-  return img;
-}
+using test::smoothField;
+using test::softBrush;
 
 // `layers` average stroke layers per pixel of ~lengthPx × 0.45·lengthPx strokes, random orientation.
 std::vector<strokes::Stroke> randomStrokes(int canvas, float lengthPx, double layers, const Image& field) {
   const int count = int(layers * canvas * canvas / (lengthPx * 0.45f * lengthPx));
-  std::vector<strokes::Stroke> out;
-  for (int k = 0; k < count; ++k) {
-    Rng rng(hashValues({7, 0, std::uint64_t(k)}));
-    const float cx = float(rng.uniform()), cy = float(rng.uniform()), angle = float(rng.uniform(0.0, 6.2831853));
-    const float half = 0.5f * lengthPx / canvas;
-    strokes::Stroke s;
-    const glm::vec2 d(std::cos(angle) * half, std::sin(angle) * half);
-    s.points = {glm::vec2(cx, cy) - d, glm::vec2(cx, cy), glm::vec2(cx, cy) + d};
-    s.width = 0.45f * lengthPx / canvas;
-    s.length = 2.0f * half;
-    const int px = std::clamp(int(cx * field.width), 0, field.width - 1);
-    const int py = std::clamp(int((1.0f - cy) * field.height), 0, field.height - 1);
-    s.color = glm::vec4(field.at(px, py, 0), field.at(px, py, 1), field.at(px, py, 2), 1.0f);
-    out.push_back(s);
-  }
-  return out;
+  return test::randomStrokes(count, canvas, lengthPx, field);
 }
 
-// Production-size strokes: `count` strokes of width 0.006 and length 0.016 canvas units, centres
-// uniform, directions from a smooth angle field with a little jitter, coloured by `field` at
-// their centre.
+// Production-size strokes: `count` strokes of width 0.006 and length 0.016 canvas units along a
+// smooth direction field with a little jitter, centres uniform, coloured by `field` at their centre.
 std::vector<strokes::Stroke> productionStrokes(int count, const Image& field) {
-  std::vector<strokes::Stroke> out;
-  out.reserve(std::size_t(count));
-  for (int k = 0; k < count; ++k) {
-    Rng rng(hashValues({11, 0, std::uint64_t(k)}));
-    const float cx = float(rng.uniform()), cy = float(rng.uniform());
-    const float angle = 2.0f * std::sin(3.0f * cx + 1.0f) * std::cos(2.0f * cy) + float(rng.uniform(-0.3, 0.3));
-    const float half = 0.008f;
-    strokes::Stroke s;
-    s.anchorId = std::uint64_t(k);
-    const glm::vec2 d(std::cos(angle) * half, std::sin(angle) * half);
-    s.points = {glm::vec2(cx, cy) - d, glm::vec2(cx, cy), glm::vec2(cx, cy) + d};
-    s.width = 0.006f;
-    s.length = 2.0f * half;
-    const int px = std::clamp(int(cx * field.width), 0, field.width - 1);
-    const int py = std::clamp(int((1.0f - cy) * field.height), 0, field.height - 1);
-    s.color = glm::vec4(field.at(px, py, 0), field.at(px, py, 1), field.at(px, py, 2), 1.0f);
-    out.push_back(s);
-  }
-  return out;
+  return test::alignedStrokes(count, 0.008f, 0.006f, field);
 }
 
 // `bench_pigment production [count [threads [iterations [solver_iterations]]]]`: the 1024^2

@@ -6,80 +6,19 @@
 
 #include "paint/color_optimization.h"
 #include "paint/transparent.h"
-#include "util/hash.h"
+#include "support/synthetic_strokes.h"
 
 using namespace plume;
 
 namespace {
 
-/// A soft elliptical brush, one tile.
-strokes::BrushAtlas softBrush() {
-  Image img(32, 16, 1);
-  for (int y = 0; y < 16; ++y)
-    for (int x = 0; x < 32; ++x) {
-      const float u = (x + 0.5f) / 16.0f - 1.0f, v = (y + 0.5f) / 8.0f - 1.0f;
-      img.at(x, y, 0) = std::clamp(1.5f * (1.0f - (u * u + v * v)), 0.0f, 1.0f);
-    }
-  return strokes::BrushAtlas::fromImage(img, 1, 1);
-}
+using test::randomStrokes;
+using test::smoothField;
+using test::softBrush;
 
-/// A smooth sRGB colour field over [u0, u0 + span] × [v0, v0 + span] of the unit square (the
-/// bench_pigment field; span < 1 gives a crop of it).
-Image smoothField(int w, int h, float span = 1.0f, float u0 = 0.0f, float v0 = 0.0f) {
-  Image img(w, h, 4, 1.0f);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x) {
-      const float u = u0 + span * (x + 0.5f) / w, v = v0 + span * (y + 0.5f) / h;
-      img.at(x, y, 0) = 0.5f + 0.4f * std::sin(3.0f * u + 1.0f);
-      img.at(x, y, 1) = 0.45f + 0.35f * std::cos(2.5f * v - u);
-      img.at(x, y, 2) = 0.5f + 0.4f * std::sin(2.0f * (u + v));
-    }
-  return img;
-}
-
-/// `count` straight strokes of ~lengthPx pixels with random orientation, coloured by the field at
-/// their centre (the "transferred" colour).
-std::vector<strokes::Stroke> randomStrokes(int count, int canvas, float lengthPx, const Image& field) {
-  std::vector<strokes::Stroke> out;
-  for (int k = 0; k < count; ++k) {
-    Rng rng(hashValues({7, 0, std::uint64_t(k)}));
-    const float cx = float(rng.uniform()), cy = float(rng.uniform()), angle = float(rng.uniform(0.0, 6.2831853));
-    const float half = 0.5f * lengthPx / canvas;
-    strokes::Stroke s;
-    s.anchorId = std::uint64_t(k);
-    const glm::vec2 d(std::cos(angle) * half, std::sin(angle) * half);
-    s.points = {glm::vec2(cx, cy) - d, glm::vec2(cx, cy), glm::vec2(cx, cy) + d};
-    s.width = 0.45f * lengthPx / canvas;
-    s.length = 2.0f * half;
-    const int px = std::clamp(int(cx * field.width), 0, field.width - 1);
-    const int py = std::clamp(int((1.0f - cy) * field.height), 0, field.height - 1);
-    s.color = glm::vec4(field.at(px, py, 0), field.at(px, py, 1), field.at(px, py, 2), 1.0f);
-    out.push_back(s);
-  }
-  return out;
-}
-
-/// `count` strokes of 6 × 16 pixels along a smooth direction field (with a little jitter), centres
-/// uniform, coloured by the field at their centre.
+/// `count` strokes of 6 × 16 pixels on a `canvas`² canvas along a smooth direction field.
 std::vector<strokes::Stroke> alignedStrokes(int count, int canvas, const Image& field) {
-  std::vector<strokes::Stroke> out;
-  for (int k = 0; k < count; ++k) {
-    Rng rng(hashValues({11, 0, std::uint64_t(k)}));
-    const float cx = float(rng.uniform()), cy = float(rng.uniform());
-    const float angle = 2.0f * std::sin(3.0f * cx + 1.0f) * std::cos(2.0f * cy) + float(rng.uniform(-0.3, 0.3));
-    const float half = 8.0f / canvas;
-    strokes::Stroke s;
-    s.anchorId = std::uint64_t(k);
-    const glm::vec2 d(std::cos(angle) * half, std::sin(angle) * half);
-    s.points = {glm::vec2(cx, cy) - d, glm::vec2(cx, cy), glm::vec2(cx, cy) + d};
-    s.width = 6.0f / canvas;
-    s.length = 2.0f * half;
-    const int px = std::clamp(int(cx * field.width), 0, field.width - 1);
-    const int py = std::clamp(int((1.0f - cy) * field.height), 0, field.height - 1);
-    s.color = glm::vec4(field.at(px, py, 0), field.at(px, py, 1), field.at(px, py, 2), 1.0f);
-    out.push_back(s);
-  }
-  return out;
+  return test::alignedStrokes(count, 8.0f / float(canvas), 6.0f / float(canvas), field);
 }
 
 /// 650 aligned strokes on a 128² canvas over a crop of the smooth field.
@@ -87,6 +26,8 @@ struct CropCase {
   strokes::BrushAtlas brush = softBrush();
   Image field = smoothField(64, 64, 0.125f, 0.4f, 0.3f);
   std::vector<strokes::Stroke> original = alignedStrokes(650, 128, field);
+  paint::ColorOptimizationSettings settings;
+  RunContext ctx;
 };
 
 }  // namespace
@@ -157,26 +98,21 @@ TEST_CASE("colour optimisation with an underlay models the painter's ground") {
   // The transferred colour itself washed under the strokes: the composite starts much closer to
   // the target than over white, and the optimisation still lowers it; a zero-opacity underlay is
   // the plain white ground.
-  const CropCase c;
-  const auto& brush = c.brush;
-  const Image& field = c.field;
-  const auto& original = c.original;
-  paint::ColorOptimizationSettings settings;
-  RunContext ctx;
-  auto plain = original, washed = original, none = original;
-  const auto r0 = paint::optimizeStrokeColors(plain, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx);
+  CropCase c;
+  auto plain = c.original, washed = c.original, none = c.original;
+  const auto r0 = paint::optimizeStrokeColors(plain, c.brush, 128, 128, c.field, glm::vec3(1.0f), c.settings, c.ctx);
   const auto r1 =
-      paint::optimizeStrokeColors(washed, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx, {.underlay = &field, .underlayOpacity = 1.0});
+      paint::optimizeStrokeColors(washed, c.brush, 128, 128, c.field, glm::vec3(1.0f), c.settings, c.ctx, {.underlay = &c.field, .underlayOpacity = 1.0});
   const auto r2 =
-      paint::optimizeStrokeColors(none, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx, {.underlay = &field, .underlayOpacity = 0.0});
+      paint::optimizeStrokeColors(none, c.brush, 128, 128, c.field, glm::vec3(1.0f), c.settings, c.ctx, {.underlay = &c.field, .underlayOpacity = 0.0});
   MESSAGE("over white " << r0.meanDeltaEBefore << " → " << r0.meanDeltaEAfter << "; over the wash "
                         << r1.meanDeltaEBefore << " → " << r1.meanDeltaEAfter);
   CHECK(r1.meanDeltaEBefore < 0.5 * r0.meanDeltaEBefore);
   CHECK(r1.meanDeltaEAfter < r1.meanDeltaEBefore);
   CHECK(r2.meanDeltaEBefore == doctest::Approx(r0.meanDeltaEBefore).epsilon(1e-4));
-  Image bad = field;
+  Image bad = c.field;
   bad.pixels[5] = std::numeric_limits<float>::quiet_NaN();
-  CHECK_THROWS_AS(paint::optimizeStrokeColors(plain, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx, {.underlay = &bad, .underlayOpacity = 1.0}),
+  CHECK_THROWS_AS(paint::optimizeStrokeColors(plain, c.brush, 128, 128, c.field, glm::vec3(1.0f), c.settings, c.ctx, {.underlay = &bad, .underlayOpacity = 1.0}),
                   InputError);
 }
 
@@ -194,11 +130,7 @@ TEST_CASE("corner colours: each corner is an unknown, and they fit a field that 
     }
   const auto oneColour = alignedStrokes(1300, 128, field);
   auto graded = oneColour;
-  auto fieldAt = [&](glm::vec2 p) {  // canvas units (y up) → the field's sRGB colour
-    const int px = std::clamp(int(p.x * field.width), 0, field.width - 1);
-    const int py = std::clamp(int((1.0f - p.y) * field.height), 0, field.height - 1);
-    return glm::vec4(field.at(px, py, 0), field.at(px, py, 1), field.at(px, py, 2), 1.0f);
-  };
+  auto fieldAt = [&](glm::vec2 p) { return test::fieldColorAt(field, p); };
   for (std::size_t k = 0; k < graded.size(); ++k) {  // three in four strokes: a mixed list
     if (k % 4 == 3) continue;
     const glm::vec2 a = graded[k].points.front(), b = graded[k].points.back(), t = glm::normalize(b - a);
@@ -213,7 +145,7 @@ TEST_CASE("corner colours: each corner is an unknown, and they fit a field that 
   auto a = oneColour, b = graded;
   const auto ra = paint::optimizeStrokeColors(a, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx);
   const auto rb = paint::optimizeStrokeColors(b, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx);
-  MESSAGE("one colour " << ra.meanDeltaEBefore << " → " << ra.meanDeltaEAfter << "; with gradients "
+  MESSAGE("one colour " << ra.meanDeltaEBefore << " → " << ra.meanDeltaEAfter << "; with corner colours "
                         << rb.meanDeltaEBefore << " → " << rb.meanDeltaEAfter);
   CHECK(ra.colorNodes == 1300);
   CHECK(rb.colorNodes == 1300 + 3 * 975);
@@ -246,18 +178,13 @@ TEST_CASE("corner colours: each corner is an unknown, and they fit a field that 
 }
 
 TEST_CASE("the medium mask leaves the pixels outside it out of the objective and the means") {
-  const CropCase c;
-  const auto& brush = c.brush;
-  const Image& field = c.field;
-  const auto& original = c.original;
-  paint::ColorOptimizationSettings settings;
-  RunContext ctx;
+  CropCase c;
   Image mask(32, 32, 1, 0.0f);  // the left half of the canvas
   for (int y = 0; y < 32; ++y)
     for (int x = 0; x < 16; ++x) mask.at(x, y, 0) = 1.0f;
-  auto all = original, masked = original;
-  const auto r0 = paint::optimizeStrokeColors(all, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx);
-  const auto r1 = paint::optimizeStrokeColors(masked, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx,
+  auto all = c.original, masked = c.original;
+  const auto r0 = paint::optimizeStrokeColors(all, c.brush, 128, 128, c.field, glm::vec3(1.0f), c.settings, c.ctx);
+  const auto r1 = paint::optimizeStrokeColors(masked, c.brush, 128, 128, c.field, glm::vec3(1.0f), c.settings, c.ctx,
                                               {.mask = &mask});
   CHECK(r0.pixelsOutsideMask == 0);
   CHECK(r1.pixelsOutsideMask > r0.pixels / 3);
@@ -268,16 +195,16 @@ TEST_CASE("the medium mask leaves the pixels outside it out of the objective and
   int untouched = 0;
   for (std::size_t k = 0; k < masked.size(); ++k)
     if (std::min(masked[k].points.front().x, masked[k].points.back().x) > 0.56f) {
-      CHECK(masked[k].color == original[k].color);
+      CHECK(masked[k].color == c.original[k].color);
       ++untouched;
     }
   CHECK(untouched > 100);
   Image empty;
-  CHECK_THROWS_AS(paint::optimizeStrokeColors(masked, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx,
+  CHECK_THROWS_AS(paint::optimizeStrokeColors(masked, c.brush, 128, 128, c.field, glm::vec3(1.0f), c.settings, c.ctx,
                                               {.mask = &empty}),
                   InputError);
   mask.pixels[3] = std::numeric_limits<float>::infinity();
-  CHECK_THROWS_AS(paint::optimizeStrokeColors(masked, brush, 128, 128, field, glm::vec3(1.0f), settings, ctx,
+  CHECK_THROWS_AS(paint::optimizeStrokeColors(masked, c.brush, 128, 128, c.field, glm::vec3(1.0f), c.settings, c.ctx,
                                               {.mask = &mask}),
                   InputError);
 }
