@@ -78,7 +78,7 @@ std::filesystem::path statePath(const std::filesystem::path& out, int frame) {
 struct FrameInputs {
   strokes::StrokeFields fields;
   Image undercoat;  ///< the transferred colour, sRGB straight RGBA
-  std::vector<float> intensity;  ///< L*/100 of the frame's intensity, for the flicker measure
+  std::vector<float> intensity;  ///< L*/100 of the frame's intensity, L* clamped to [0, 100], for the flicker measure
   std::vector<float> colorLightness;  ///< L*/100 of the transferred colour over white, likewise
 };
 
@@ -130,8 +130,9 @@ FrameInputs readFrameInputs(const std::filesystem::path& projectDir, const std::
     f.velocityV = raw.channel("apparent_relative_velocity_v");
   }
   if (raw.has("intensity_l")) {
+    // Display-referred: emission takes L* far above 100 (fire), which no painted frame can show.
     in.intensity = raw.channel("intensity_l");
-    for (float& v : in.intensity) v /= 100.0f;
+    for (float& v : in.intensity) v = std::clamp(v, 0.0f, 100.0f) / 100.0f;
   }
   f.validate({.file = file.string(), .frame = frame});
   return in;
