@@ -10,6 +10,7 @@
 #include "project/project.h"
 #include "project/render.h"
 #include "project/train.h"
+#include "strokes/stroke_io.h"
 #include "support/test_support.h"
 #include "util/error.h"
 #include "util/image.h"
@@ -87,6 +88,34 @@ TEST_CASE("render: a slice replayed or resumed equals one render of the whole sh
   const plume::json::Json cold = pp::renderProject(project, {4}, dir / "cold", {}, fresh, gl, {});
   CHECK(cold["per_frame"][0]["inserted"] == cold["per_frame"][0]["strokes"].get<int>() +
                                                  cold["per_frame"][0]["deleted_hidden"].get<int>());
+}
+
+TEST_CASE("render: the transparent style optimises corner colours inside the medium and reports it") {
+  plume::test::glContext();
+  TempDir dir;
+  const std::filesystem::path project = dir / "project";
+  makeProject(project);
+  auto& gl = plume::test::glContext();
+  pp::RenderSettings s = pp::renderSettingsFor(project, {"paint.style=transparent", "paint.canvas_width=128"});
+  s.writeExr = false;
+  s.gif = false;
+  REQUIRE(s.strokes.colorGradient);
+  const plume::json::Json r = pp::renderProject(project, {3, 4}, dir / "out", {}, s, gl, {});
+  REQUIRE(r["color_optimization"].size() == 2);
+  for (const auto& c : r["color_optimization"]) {
+    const double before = c["mean_delta_e_before"].get<double>(), after = c["mean_delta_e_after"].get<double>();
+    MESSAGE("mean ΔE " << before << " → " << after << " over " << c["pixels"] << " px, "
+                       << c["pixels_outside_mask"] << " outside the mask, " << c["color_nodes"] << " nodes");
+    // This shot is tiny (≈ 350 covered pixels, strokes of a few pixels, 44–49 % here); the
+    // real-frame figures (36–41 %) are bench_color_frame's, docs/pigments.md.
+    CHECK(after < 0.6 * before);
+    CHECK(c["pixels"].get<int>() > 0);
+    CHECK(c["pixels_outside_mask"].get<int>() > 0);  // strokes overhang the medium's rim
+    CHECK(c["color_nodes"].get<int>() > 3 * r["per_frame"][0]["strokes"].get<int>());  // corners
+  }
+  const plume::strokes::FrameStrokes f = plume::strokes::loadFrameStrokes(dir / "out" / "strokes" / "strokes_0003.bin");
+  REQUIRE_FALSE(f.strokes.empty());
+  CHECK(f.strokes.front().corners.has_value());
 }
 
 TEST_CASE("render settings: project style object, overrides and style defaults; bad keys are named") {
