@@ -35,18 +35,27 @@ void checkBrush(const BrushAtlas& b, const char* name, const StrokeSettings& s, 
                      ctx);
 }
 
-/// Over-composites a stroke's alpha into `alpha` (A ← A + α(1 − A)); calls onCross(px, py) for
-/// pixels whose value reaches `threshold` with this stroke.
-template <typename OnCross>
-void drawOccupancy(const Stroke& s, const BrushAtlas& brush, Canvas c, std::vector<float>& alpha, float threshold,
-                   OnCross&& onCross) {
+/// A stroke's occupancy footprint: the pixels of its (shrunk) brush with colour α × brush α.
+void occupancyFootprint(const Stroke& s, const BrushAtlas& brush, Canvas c,
+                        std::vector<std::pair<std::uint32_t, float>>& out) {
+  out.clear();
   const float ca = s.color.a;
   rasterizeStroke(s, brush, c.width, c.height, [&](int px, int py, float a, float, float) {
-    float& dst = alpha[std::size_t(py) * c.width + px];
-    const bool before = dst >= threshold;
-    dst += ca * a * (1.0f - dst);
-    if (!before && dst >= threshold) onCross(px, py);
+    out.emplace_back(std::uint32_t(std::size_t(py) * c.width + px), ca * a);
   });
+}
+
+/// Over-composites a footprint into `alpha` (A ← A + α(1 − A)); calls onCross(pixel) for pixels
+/// whose value reaches `threshold` with it.
+template <typename OnCross>
+void drawOccupancy(const std::vector<std::pair<std::uint32_t, float>>& footprint, std::vector<float>& alpha,
+                   float threshold, OnCross&& onCross) {
+  for (const auto& [pixel, a] : footprint) {
+    float& dst = alpha[pixel];
+    const bool before = dst >= threshold;
+    dst += a * (1.0f - dst);
+    if (!before && dst >= threshold) onCross(pixel);
+  }
 }
 
 /// Canvas pixels whose centre samples mask ≥ ½.
@@ -194,29 +203,59 @@ FrameStrokes generateStrokes(StrokeState& state, int frame, const StrokeFields& 
   isVoid = {};
   st.secondsOccupancy = since(clock);
 
-  // 3. Fill the void (sequential: each insertion changes the void the next one sees).
+  // 3. Fill the void in batches: B positions drawn from the void as it stands, their strokes
+  //    traced and their occupancy footprints rasterised in parallel, then taken in order — a candidate whose position an earlier one of the
+  //    batch has covered meanwhile is dropped, so every accepted position is uniform over the
+  //    void at its turn, as one-at-a-time sampling gives. B depends only on the void left, so
+  //    the strokes do not depend on the thread count. Ids of dropped candidates stay unused.
   ctx.report(0.3, "strokes: fill");
   Rng rng(hashValues({std::uint64_t(settings.seed), 0x766f6964ull /* "void" */, std::uint64_t(std::int64_t(frame))}));
   std::int64_t previous = -1;
   int failures = 0;
-  Stroke candidate;
-  while (true) {
-    const std::int64_t remaining = pyramid.count();
-    if (remaining == 0) break;
-    failures = remaining == previous ? failures + 1 : 0;
-    previous = remaining;
-    if (failures >= settings.consecutiveFailureMax) break;
-    if ((++st.attempts & 1023) == 0) ctx.cancel.check();
+  struct Candidate {
     int px = 0, py = 0;
-    pyramid.sample(rng.uniform(), px, py);
-    const glm::vec2 position(float((px + 0.5) / m), float((canvas.height - py - 0.5) / m));
-    const AnchorRandoms random = anchorRandoms(settings, state.nextId);
-    if (!buildStroke(f, settings, brushes.full, position, random, state.nextId, candidate)) continue;
-    drawOccupancy(candidate, brushes.shrunk, canvas, occupancy, threshold,
-                  [&](int x, int y) { pyramid.occupy(x, y); });
-    anchors.push_back({state.nextId, frame, position, random});
-    strokes.push_back(candidate);
-    ++state.nextId;
+    glm::vec2 position{0.0f};
+    AnchorRandoms random{};
+    std::uint64_t id = 0;
+    bool built = false;
+    Stroke stroke;
+    std::vector<std::pair<std::uint32_t, float>> footprint;
+  };
+  std::vector<Candidate> batch;
+  bool done = false;
+  while (!done) {
+    const std::int64_t left = pyramid.count();
+    if (left == 0) break;
+    const std::size_t size = std::size_t(std::clamp<std::int64_t>(left / 256, 1, 64));
+    batch.resize(size);
+    for (Candidate& c : batch) {
+      pyramid.sample(rng.uniform(), c.px, c.py);
+      c.position = glm::vec2(float((c.px + 0.5) / m), float((canvas.height - c.py - 0.5) / m));
+      c.id = state.nextId++;
+      c.random = anchorRandoms(settings, c.id);
+    }
+    parallelFor(ctx, 0, std::int64_t(size), [&](std::int64_t j) {
+      Candidate& c = batch[std::size_t(j)];
+      c.built = buildStroke(f, settings, brushes.full, c.position, c.random, c.id, c.stroke);
+      if (c.built) occupancyFootprint(c.stroke, brushes.shrunk, canvas, c.footprint);
+    }, 4);
+    for (Candidate& c : batch) {
+      if (!pyramid.isVoid(c.px, c.py)) continue;  // covered by an earlier candidate of this batch
+      const std::int64_t remaining = pyramid.count();
+      failures = remaining == previous ? failures + 1 : 0;
+      previous = remaining;
+      if (failures >= settings.consecutiveFailureMax) {
+        done = true;
+        break;
+      }
+      if ((++st.attempts & 1023) == 0) ctx.cancel.check();
+      if (!c.built) continue;
+      drawOccupancy(c.footprint, occupancy, threshold, [&](std::uint32_t pixel) {
+        pyramid.occupy(int(pixel % std::uint32_t(canvas.width)), int(pixel / std::uint32_t(canvas.width)));
+      });
+      anchors.push_back({c.id, frame, c.position, c.random});
+      strokes.push_back(std::move(c.stroke));
+    }
   }
   st.inserted = std::int64_t(anchors.size() - nExisting);
   occupancy = {};
