@@ -204,10 +204,11 @@ FrameStrokes generateStrokes(StrokeState& state, int frame, const StrokeFields& 
   st.secondsOccupancy = since(clock);
 
   // 3. Fill the void in batches: B positions drawn from the void as it stands, their strokes
-  //    traced and their occupancy footprints rasterised in parallel, then taken in order — a candidate whose position an earlier one of the
-  //    batch has covered meanwhile is dropped, so every accepted position is uniform over the
-  //    void at its turn, as one-at-a-time sampling gives. B depends only on the void left, so
-  //    the strokes do not depend on the thread count. Ids of dropped candidates stay unused.
+  //    traced and their occupancy footprints rasterised in parallel, then taken in order — a
+  //    candidate whose position an earlier one of the batch has covered meanwhile is dropped,
+  //    so every accepted position is uniform over the void at its turn, as one-at-a-time
+  //    sampling gives. B depends only on the void left, so the strokes do not depend on the
+  //    thread count. Ids of dropped candidates stay unused.
   ctx.report(0.3, "strokes: fill");
   Rng rng(hashValues({std::uint64_t(settings.seed), 0x766f6964ull /* "void" */, std::uint64_t(std::int64_t(frame))}));
   std::int64_t previous = -1;
