@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "paint/color_optimization.h"
 #include "paint/transparent.h"
@@ -250,25 +251,23 @@ TEST_CASE("colour optimisation inputs") {
     CHECK_THROWS_AS(paint::optimizeStrokeColors(strokes, brush, 16, 16, field, glm::vec3(1.0f), settings, ctx),
                     InputError);
   }
-  SUBCASE("bad settings name their key") {
+  // The key an InputError of a call with `bad` settings names.
+  auto refusedKey = [&](const paint::ColorOptimizationSettings& bad) -> std::string {
     auto strokes = randomStrokes(3, 16, 6.0f, field);
-    settings.opacity = 1.5;
     try {
-      paint::optimizeStrokeColors(strokes, brush, 16, 16, field, glm::vec3(1.0f), settings, ctx);
-      FAIL("expected InputError");
+      paint::optimizeStrokeColors(strokes, brush, 16, 16, field, glm::vec3(1.0f), bad, ctx);
     } catch (const InputError& e) {
-      CHECK(e.context().key == "opacity");
+      return e.context().key;
     }
+    return "(no error)";
+  };
+  SUBCASE("bad settings name their key") {
+    settings.opacity = 1.5;
+    CHECK(refusedKey(settings) == "opacity");
   }
   SUBCASE("no conjugate-gradient iterations is refused by key") {
-    auto strokes = randomStrokes(3, 16, 6.0f, field);
     settings.solverIterations = 0;
-    try {
-      paint::optimizeStrokeColors(strokes, brush, 16, 16, field, glm::vec3(1.0f), settings, ctx);
-      FAIL("expected InputError");
-    } catch (const InputError& e) {
-      CHECK(e.context().key == "solver_iterations");
-    }
+    CHECK(refusedKey(settings) == "solver_iterations");
   }
   SUBCASE("settings table sets every key") {
     auto s = paint::ColorOptimizationSettings{};
