@@ -113,21 +113,30 @@ ColorMap colorMapFor(const std::string& channel) {
   return ColorMap::Sequential;
 }
 
+PreviewRange previewRange(const FrameFeatures& f, const std::string& channel) {
+  std::vector<float> inside = maskedValues(f, f.channel(channel));
+  PreviewRange r{.map = colorMapFor(channel), .lo = percentile(inside, 0.01), .hi = percentile(inside, 0.99)};
+  if (r.map == ColorMap::Diverging) {
+    const double m = std::max(std::abs(r.lo), std::abs(r.hi));
+    r.lo = -m;
+    r.hi = m;
+  }
+  if (!(r.hi > r.lo)) r.hi = r.lo + 1.0;
+  return r;
+}
+
+glm::dvec3 colorMapColor(ColorMap map, double t) {
+  return lookup(map == ColorMap::Diverging ? kDiverging : kSequential, t);
+}
+
 Image previewChannel(const FrameFeatures& f, const std::string& channel) {
   const std::vector<float>& values = f.channel(channel);
-  std::vector<float> inside = maskedValues(f, values);
-  const ColorMap map = colorMapFor(channel);
-  double lo = percentile(inside, 0.01), hi = percentile(inside, 0.99);
-  if (map == ColorMap::Diverging) {
-    double m = std::max(std::abs(lo), std::abs(hi));
-    lo = -m;
-    hi = m;
-  }
-  const double span = hi > lo ? hi - lo : 1.0;
+  const PreviewRange r = previewRange(f, channel);
+  const double span = r.hi - r.lo;
   Image img(f.width, f.height, 3);
   for (std::size_t i = 0; i < values.size(); ++i) {
-    double v = std::isfinite(values[i]) ? values[i] : lo;
-    glm::dvec3 c = lookup(map == ColorMap::Diverging ? kDiverging : kSequential, (v - lo) / span);
+    double v = std::isfinite(values[i]) ? values[i] : r.lo;
+    glm::dvec3 c = colorMapColor(r.map, (v - r.lo) / span);
     for (int k = 0; k < 3; ++k) img.pixels[i * 3 + k] = float(c[k]);
   }
   return img;

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <glm/vec3.hpp>
+
 #include "features/frame_features.h"
 #include "util/image.h"
 #include "util/json_reader.h"
@@ -29,6 +31,18 @@ FrameFeatures readFeatureFrame(const std::filesystem::path& dir, int frame, json
 /// robust ranges (the 1st–99th percentile of the finite values inside the mask).
 enum class ColorMap { Sequential, Diverging };
 ColorMap colorMapFor(const std::string& channel);
+
+/// The value range a channel's preview maps onto [0, 1] of its colour map (for legends).
+struct PreviewRange {
+  ColorMap map = ColorMap::Sequential;
+  double lo = 0.0;  ///< value at the map's first colour (−hi for diverging maps)
+  double hi = 1.0;  ///< value at its last colour, > lo
+};
+PreviewRange previewRange(const FrameFeatures& features, const std::string& channel);
+
+/// The colour of map position t ∈ [0, 1] (clamped), RGB in [0, 1] — the same stops
+/// previewChannel uses, so a legend drawn from it matches the view.
+glm::dvec3 colorMapColor(ColorMap map, double t);
 
 /// An RGB preview of one channel (values in [0,1], sRGB-ready), W×H×3.
 Image previewChannel(const FrameFeatures& features, const std::string& channel);

@@ -119,6 +119,17 @@ Texture2D Texture2D::fromImage(const Image& image, TextureFormat format) {
   return tex;
 }
 
+void Texture2D::uploadRgba8(const std::uint8_t* rgba, int x, int y, int w, int h) {
+  PLUME_CHECK(id_ != 0);
+  if (x < 0 || y < 0 || w < 0 || h < 0 || x + w > width_ || y + h > height_)
+    throw InternalError(fmt::format("texture upload of {}x{} at ({}, {}) leaves the {}x{} texture", w, h, x, y, width_,
+                                    height_));
+  if (w == 0 || h == 0) return;
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+  glTextureSubImage2D(id_, 0, x, y, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+}
+
 void Texture2D::upload(const Image& image) {
   PLUME_CHECK(id_ != 0);
   if (image.width != width_ || image.height != height_)

@@ -80,6 +80,10 @@ class Texture2D {
   /// RGB with the value and alpha with 1; 3 channels get alpha 1; 4 channels are copied. Rgba8
   /// textures clamp to [0,1] (no sRGB encoding). Throws InternalError on a size mismatch.
   void upload(const Image& image);
+  /// Uploads RGBA8 texels (`w`·`h`·4 bytes, rows top first, tightly packed) into the rectangle
+  /// of the texture whose top-left texel is (x, y) in image rows (row 0 at the top). Throws
+  /// InternalError when the rectangle leaves the texture.
+  void uploadRgba8(const std::uint8_t* rgba, int x, int y, int w, int h);
 
   std::uint32_t id() const { return id_; }
   int width() const { return width_; }

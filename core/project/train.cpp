@@ -25,31 +25,6 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-/// The project's feature run options for some frames (features into PROJECT/features).
-features::FeatureRunOptions featureOptions(const std::filesystem::path& dir, const Project& p,
-                                           const std::vector<int>& frames) {
-  features::FeatureRunOptions o;
-  o.preset = p.featureQuality;
-  o.settings = features::presetSettings(p.featureQuality);
-  for (const auto& [key, value] : p.featureSettings)
-    features::applySetting(o.settings, o.smoothing, o.standardization, key + "=" + value);
-  o.frames = frames;
-  o.outDir = dir / "features";
-  return o;
-}
-
-/// Frames of `frames` whose features are not in the folder yet, computed; returns seconds.
-double ensureFeatures(const std::filesystem::path& dir, const Project& p, const scene::Scene& scene,
-                      const std::vector<int>& frames, const RunContext& ctx) {
-  std::vector<int> missing;
-  for (int f : frames)
-    if (!std::filesystem::exists(features::featureMetadataPath(dir / "features", f))) missing.push_back(f);
-  if (missing.empty()) return 0.0;
-  const auto t0 = std::chrono::steady_clock::now();
-  features::computeFeatureSequence(scene, featureOptions(dir, p, missing), ctx);
-  return secondsSince(t0);
-}
-
 learn::FeatureStack stackOf(const std::filesystem::path& dir, int frame) {
   int w = 0, h = 0;
   const auto channels = features::readStandardizedFrame(dir / "features", frame, &w, &h);
@@ -64,6 +39,31 @@ std::vector<float> channel0(const Image& img) {
 }
 
 }  // namespace
+
+std::filesystem::path featureFolder(const std::filesystem::path& dir) { return dir / "features"; }
+
+features::FeatureRunOptions projectFeatureOptions(const std::filesystem::path& dir, const Project& p,
+                                                  const std::vector<int>& frames) {
+  features::FeatureRunOptions o;
+  o.preset = p.featureQuality;
+  o.settings = features::presetSettings(p.featureQuality);
+  for (const auto& [key, value] : p.featureSettings)
+    features::applySetting(o.settings, o.smoothing, o.standardization, key + "=" + value);
+  o.frames = frames;
+  o.outDir = featureFolder(dir);
+  return o;
+}
+
+double ensureFeatures(const std::filesystem::path& dir, const Project& p, const scene::Scene& scene,
+                      const std::vector<int>& frames, const RunContext& ctx) {
+  std::vector<int> missing;
+  for (int f : frames)
+    if (!std::filesystem::exists(features::featureMetadataPath(featureFolder(dir), f))) missing.push_back(f);
+  if (missing.empty()) return 0.0;
+  const auto t0 = std::chrono::steady_clock::now();
+  features::computeFeatureSequence(scene, projectFeatureOptions(dir, p, missing), ctx);
+  return secondsSince(t0);
+}
 
 TrainReport trainProject(const std::filesystem::path& dir, const learn::StyleSettings& settings,
                          const RunContext& ctx) {

@@ -12,14 +12,31 @@
 #include <filesystem>
 #include <vector>
 
+#include "features/feature_run.h"
 #include "learn/exemplar_from_render.h"
 #include "learn/orientation_smoothing.h"
 #include "learn/style.h"
 #include "learn/transfer.h"
+#include "project/project.h"
+#include "scene/scene.h"
 #include "util/json_reader.h"
 #include "util/run_context.h"
 
 namespace plume::project {
+
+/// The project's feature folder, `PROJECT/features`.
+std::filesystem::path featureFolder(const std::filesystem::path& dir);
+
+/// The feature run options of the project (its preset and `--set` overrides) for `frames`,
+/// writing into its feature folder.
+features::FeatureRunOptions projectFeatureOptions(const std::filesystem::path& dir, const Project& project,
+                                                  const std::vector<int>& frames);
+
+/// Computes into the feature folder the frames of `frames` that are not there yet (with the
+/// temporal neighbours their bases need); returns the seconds it took (0 when none was missing).
+/// Throws InputError for frames outside the scene, Cancelled when cancelled.
+double ensureFeatures(const std::filesystem::path& dir, const Project& project, const scene::Scene& scene,
+                      const std::vector<int>& frames, const RunContext& ctx);
 
 struct TrainReport {
   learn::Style style;

@@ -1,0 +1,140 @@
+#pragma once
+/// The edits an artist makes to a project, as commands that apply and revert themselves
+/// exactly (Krita's KUndo2Command, Blender's operators): a patch of a painted layer (a dirty
+/// rectangle's pixels before and after), the insertion, removal or replacement of one
+/// annotation stroke, and the addition or removal of an exemplar frame. Commands act on a
+/// project::Project and never see the window, so tests and replays drive them directly.
+///
+/// Invariant: for every command c and project p it was made for, c.apply(p); c.revert(p)
+/// leaves p's layers (bytes, sizes, emptiness) and stroke lists exactly as they were.
+#include <cstddef>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "learn/annotation.h"
+#include "project/project.h"
+
+namespace plume::ui {
+
+/// The painted layers of an exemplar (learn::ExemplarAnnotation).
+enum class LayerKind { Color, Mask, Regions };
+/// "colour", "mask", "regions".
+const char* layerName(LayerKind kind);
+/// Channels a new layer of this kind gets: 4 (colour), 1 (mask), 4 (regions).
+int layerChannels(LayerKind kind);
+
+/// The layer image of `kind` in `exemplar`.
+Image& layerImage(learn::ExemplarAnnotation& exemplar, LayerKind kind);
+const Image& layerImage(const learn::ExemplarAnnotation& exemplar, LayerKind kind);
+
+/// A half-open pixel rectangle [x0, x1) × [y0, y1).
+struct PixelRect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool empty() const { return x1 <= x0 || y1 <= y0; }
+  int width() const { return x1 - x0; }
+  int height() const { return y1 - y0; }
+  /// The smallest rectangle holding both (an empty one adds nothing).
+  PixelRect united(const PixelRect& o) const;
+  PixelRect clipped(int w, int h) const;
+  bool operator==(const PixelRect&) const = default;
+};
+
+/// What a command changed, for the views that mirror the project (layer textures, stroke
+/// overlays, the gallery).
+struct Change {
+  int frame = 0;
+  std::optional<LayerKind> layer;  ///< a layer's pixels changed inside `rect`
+  PixelRect rect;
+  bool strokes = false;    ///< the frame's stroke list changed
+  bool exemplars = false;  ///< the set of exemplar frames changed
+};
+
+class Command {
+ public:
+  virtual ~Command() = default;
+  virtual void apply(project::Project& project) = 0;
+  virtual void revert(project::Project& project) = 0;
+  /// Memory the command holds (for the undo budget), bytes.
+  virtual std::size_t bytes() const = 0;
+  /// A short description for menus and the history ("paint colour", "add stroke").
+  virtual std::string label() const = 0;
+  virtual Change change() const = 0;
+};
+
+/// The pixels of one layer's rectangle before and after an edit. `created`: the layer was empty
+/// before (revert empties it again; apply creates it zero-filled at the exemplar's size).
+class LayerPatch final : public Command {
+ public:
+  LayerPatch(int frame, LayerKind kind, PixelRect rect, int channels, std::vector<float> before,
+             std::vector<float> after, bool created, std::string label);
+  /// A patch from a whole layer before and after (same size and channels); the rectangle is
+  /// `rect`, which must hold every differing pixel.
+  static std::unique_ptr<LayerPatch> fromImages(int frame, LayerKind kind, const Image& before, const Image& after,
+                                                PixelRect rect, bool created, std::string label);
+
+  void apply(project::Project& project) override;
+  void revert(project::Project& project) override;
+  std::size_t bytes() const override;
+  std::string label() const override { return label_; }
+  Change change() const override { return {.frame = frame_, .layer = kind_, .rect = rect_}; }
+  const PixelRect& rect() const { return rect_; }
+
+ private:
+  void write(project::Project& project, const std::vector<float>& pixels) const;
+
+  int frame_;
+  LayerKind kind_;
+  PixelRect rect_;
+  int channels_;
+  std::vector<float> before_, after_;
+  bool created_;
+  std::string label_;
+};
+
+/// One stroke of a frame's stroke list: inserted at `index` (before empty), removed from it
+/// (after empty) or replaced there (both set).
+class StrokeEdit final : public Command {
+ public:
+  StrokeEdit(int frame, std::size_t index, std::optional<learn::StrokeAnnotation> before,
+             std::optional<learn::StrokeAnnotation> after);
+  static std::unique_ptr<StrokeEdit> insert(int frame, std::size_t index, learn::StrokeAnnotation stroke);
+  static std::unique_ptr<StrokeEdit> erase(const project::Project& project, int frame, std::size_t index);
+
+  void apply(project::Project& project) override;
+  void revert(project::Project& project) override;
+  std::size_t bytes() const override;
+  std::string label() const override;
+  Change change() const override { return {.frame = frame_, .strokes = true}; }
+
+ private:
+  static void set(project::Project& project, int frame, std::size_t index,
+                  const std::optional<learn::StrokeAnnotation>& from, const std::optional<learn::StrokeAnnotation>& to);
+  int frame_;
+  std::size_t index_;
+  std::optional<learn::StrokeAnnotation> before_, after_;
+};
+
+/// Adds an exemplar frame (kept in frame order) or removes one, with everything painted on it.
+class ExemplarEdit final : public Command {
+ public:
+  /// `add`: the exemplar to insert (its frame must not be an exemplar yet). Otherwise removes
+  /// the exemplar of `exemplar.frame`, which the command keeps for revert.
+  ExemplarEdit(learn::ExemplarAnnotation exemplar, bool add);
+  static std::unique_ptr<ExemplarEdit> remove(const project::Project& project, int frame);
+
+  void apply(project::Project& project) override;
+  void revert(project::Project& project) override;
+  std::size_t bytes() const override;
+  std::string label() const override;
+  Change change() const override { return {.frame = exemplar_.frame, .exemplars = true}; }
+
+ private:
+  void insert(project::Project& project) const;
+  void erase(project::Project& project) const;
+  learn::ExemplarAnnotation exemplar_;
+  bool add_;
+};
+
+}  // namespace plume::ui

@@ -1,0 +1,65 @@
+#pragma once
+/// What the artist is doing on the canvas, as plain data beside AppState: the tools and brush,
+/// the feature view shown under the layers, each layer's visibility and opacity, zoom and pan,
+/// the selected stroke, the pixel under the cursor, and the dialogs that are open. Panels read
+/// and edit it; it owns no GL objects, threads or project data.
+#include <optional>
+#include <string>
+
+#include <glm/vec2.hpp>
+
+#include "ui/tools.h"
+
+namespace plume::ui {
+
+/// Zoom and pan of the canvas. Screen = imageOrigin + (p + 0.5)·zoom for a layer pixel centre p.
+struct CanvasView {
+  float zoom = 1.0f;         ///< screen pixels per layer pixel, [1/32, 64]
+  glm::vec2 pan{0.0f};       ///< offset of the image centre from the canvas centre, screen pixels
+  bool fitRequested = true;  ///< fit the image to the canvas on the next frame
+  bool oneToOneRequested = false;
+  // Written by the canvas panel each frame (for replays and tests):
+  glm::vec2 imageOrigin{0.0f};  ///< screen position of the image's top-left corner
+  glm::vec2 canvasMin{0.0f}, canvasMax{0.0f};
+  bool panning = false;
+};
+
+/// How one layer is shown.
+struct LayerDisplay {
+  bool visible = true;
+  float opacity = 1.0f;  ///< [0, 1]
+};
+
+enum class BasisDisplay { Lic, Arrows };
+
+/// A modal dialog asking for a path.
+enum class PathDialog { None, Open, SaveAs, NewProject };
+
+/// What to do once the unsaved-changes prompt is answered.
+enum class PendingAction { None, Open, Quit };
+
+struct EditorState {
+  ToolBox tools;
+  BrushSettings brush;
+  std::string view = "intensity";  ///< the feature view under the layers
+  BasisDisplay basisDisplay = BasisDisplay::Lic;
+  LayerDisplay featureLayer{true, 1.0f};
+  LayerDisplay colorLayer{true, 0.85f};
+  LayerDisplay maskLayer{false, 1.0f};
+  LayerDisplay strokeLayer{true, 1.0f};
+  CanvasView canvas;
+  int selectedStroke = -1;
+  std::optional<glm::ivec2> hoverPixel;  ///< layer pixel under the cursor
+
+  PathDialog dialog = PathDialog::None;
+  std::string pathInput;      ///< the dialog's typed path
+  std::string dialogMessage;  ///< why the typed path was refused
+  int newProjectWidth = 512;
+  int newProjectQuality = 1;  ///< draft, standard, reference
+  PendingAction pending = PendingAction::None;
+  std::string pendingPath;
+  bool confirmOverwrite = false;  ///< Save As onto an existing project asks first
+  bool quit = false;              ///< the app may close now
+};
+
+}  // namespace plume::ui

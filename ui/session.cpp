@@ -1,0 +1,234 @@
+#include "ui/session.h"
+
+#include <fmt/format.h>
+
+#include "util/error.h"
+#include "util/log.h"
+
+namespace plume::ui {
+namespace {
+
+std::string percent(const JobProgress& p) {
+  return p.stage.empty() ? std::string() : fmt::format(": {} {:.0f}%", p.stage, 100.0 * p.fraction);
+}
+
+SessionMessage errorMessage(std::string title, const std::exception& e) {
+  log::error("{}: {}", title, e.what());
+  return {.error = true, .title = std::move(title), .text = e.what()};
+}
+
+}  // namespace
+
+bool isProjectFolder(const std::filesystem::path& path) {
+  std::error_code ec;
+  return std::filesystem::is_directory(path, ec) && std::filesystem::exists(project::manifestPath(path), ec);
+}
+
+std::string saveAsRefusal(const std::filesystem::path& dir) {
+  std::error_code ec;
+  if (dir.empty()) return "no folder given";
+  if (!std::filesystem::exists(dir, ec)) return {};
+  if (!std::filesystem::is_directory(dir, ec)) return fmt::format("'{}' is a file, not a folder", dir.string());
+  if (isProjectFolder(dir)) return {};
+  if (std::filesystem::directory_iterator(dir, ec) != std::filesystem::directory_iterator())
+    return fmt::format("'{}' is not empty and holds no Plume project: choose a new or empty folder", dir.string());
+  return {};
+}
+
+void normalizeLayers(project::Project& p) {
+  for (auto& e : p.exemplars) {
+    if (!e.color.empty() && e.color.channels != 4) {
+      Image rgba(e.color.width, e.color.height, 4, 1.0f);
+      for (std::size_t i = 0; i < std::size_t(e.color.width) * e.color.height; ++i)
+        for (int k = 0; k < std::min(e.color.channels, 4); ++k)
+          rgba.pixels[i * 4 + k] = e.color.pixels[i * e.color.channels + k];
+      if (e.color.channels == 1)  // grey: the one channel is the colour
+        for (std::size_t i = 0; i < std::size_t(e.color.width) * e.color.height; ++i)
+          rgba.pixels[i * 4 + 1] = rgba.pixels[i * 4 + 2] = rgba.pixels[i * 4];
+      e.color = std::move(rgba);
+    }
+    if (!e.mask.empty() && e.mask.channels != 1) {
+      Image m(e.mask.width, e.mask.height, 1);
+      for (std::size_t i = 0; i < m.pixels.size(); ++i) m.pixels[i] = e.mask.pixels[i * e.mask.channels];
+      e.mask = std::move(m);
+    }
+  }
+}
+
+std::string rebasedScene(const std::string& scene, const std::filesystem::path& from, const std::filesystem::path& to) {
+  if (scene.rfind("builtin:", 0) == 0 || std::filesystem::path(scene).is_absolute()) return scene;
+  const std::filesystem::path target = std::filesystem::absolute(from / scene).lexically_normal();
+  std::error_code ec;
+  const auto rel = std::filesystem::relative(target, std::filesystem::absolute(to), ec);
+  return !ec && !rel.empty() ? rel.string() : target.string();
+}
+
+Session::Session(std::function<void()> wake) : wake_(wake), features_(wake) {}
+
+Session::~Session() { close(); }
+
+void Session::close() {
+  loadJob_.reset();
+  sceneJob_.reset();
+  createJob_.reset();
+  saveJob_.reset();  // a save in flight finishes first: the job's destructor joins it
+  document_.reset();
+  scene_.reset();
+  sceneSpec_.clear();
+  features_.setProject({}, nullptr, nullptr);
+}
+
+void Session::cancelOpening() {
+  if (createJob_) createJob_->cancel();
+  if (loadJob_) loadJob_->cancel();
+  if (sceneJob_) sceneJob_->cancel();
+}
+
+void Session::startScene(const std::string& spec) {
+  sceneSpec_ = spec;
+  sceneJob_ = std::make_unique<Job<scene::Scene>>(
+      "opening the scene", [spec](const RunContext& ctx) { return scene::openScene(spec, ctx); }, wake_);
+}
+
+void Session::open(const std::string& path) {
+  close();
+  if (isProjectFolder(path)) {
+    const std::filesystem::path dir = std::filesystem::absolute(path).lexically_normal();
+    loadJob_ = std::make_unique<Job<Loaded>>(
+        "reading the project",
+        [dir](const RunContext&) {
+          Loaded l{dir, project::loadProject(dir)};
+          normalizeLayers(l.project);
+          return l;
+        },
+        wake_);
+    return;
+  }
+  startScene(path);
+}
+
+void Session::createProject(const std::string& sceneSpec, const std::filesystem::path& dir,
+                            const project::NewProjectOptions& options) {
+  close();
+  createJob_ = std::make_unique<Job<std::filesystem::path>>(
+      "making the project (exemplar selection)",
+      [sceneSpec, dir, options](const RunContext& ctx) {
+        project::createProject(sceneSpec, dir, options, ctx);
+        return dir;
+      },
+      wake_);
+}
+
+void Session::save(std::optional<std::filesystem::path> dir) {
+  if (!document_ || saveJob_) return;
+  const std::filesystem::path target = dir ? std::filesystem::absolute(*dir).lexically_normal() : document_->dir();
+  std::shared_ptr<const project::Project> snapshot = document_->snapshot();
+  if (target != document_->dir()) {
+    auto moved = std::make_shared<project::Project>(*snapshot);
+    moved->scene = rebasedScene(snapshot->scene, document_->dir(), target);
+    snapshot = std::move(moved);
+  }
+  const std::uint64_t state = document_->history().stateId();
+  saveJob_ = std::make_unique<Job<Saved>>(
+      "saving",
+      [snapshot, target, state](const RunContext&) {
+        if (const std::string why = saveAsRefusal(target); !why.empty()) throw InputError(why, {.file = target.string()});
+        project::saveProject(target, *snapshot);
+        return Saved{target, state};
+      },
+      wake_);
+}
+
+bool Session::busy() const { return opening() || creating() || saving() || features_.busy(); }
+
+std::vector<std::string> Session::activity() const {
+  std::vector<std::string> out;
+  if (loadJob_) out.push_back(loadJob_->name() + percent(loadJob_->progress()));
+  if (sceneJob_) out.push_back(fmt::format("opening {}{}", sceneSpec_, percent(sceneJob_->progress())));
+  if (createJob_) out.push_back(createJob_->name() + percent(createJob_->progress()));
+  if (saveJob_) out.push_back("saving");
+  if (auto f = features_.busyFrame())
+    out.push_back(fmt::format("features of frame {}{}{}", *f, features_.computing() ? " (computing)" : "",
+                              percent(features_.progress())));
+  return out;
+}
+
+std::vector<SessionMessage> Session::poll() {
+  std::vector<SessionMessage> out;
+  pollLoad(out);
+  pollScene(out);
+  pollCreate(out);
+  pollSave(out);
+  features_.poll();
+  return out;
+}
+
+void Session::pollLoad(std::vector<SessionMessage>& out) {
+  if (!loadJob_ || !loadJob_->done()) return;
+  try {
+    Loaded l = loadJob_->take();
+    loadJob_.reset();
+    const std::string spec = project::resolvedScene(l.dir, l.project);
+    document_ = std::make_unique<Document>(l.dir, std::move(l.project));
+    features_.setProject(document_->dir(), document_->snapshot(), nullptr);
+    out.push_back({.text = "opened " + document_->dir().string()});
+    startScene(spec);
+  } catch (const Cancelled&) {
+    loadJob_.reset();
+  } catch (const std::exception& e) {
+    loadJob_.reset();
+    out.push_back(errorMessage("Could not open the project", e));
+  }
+}
+
+void Session::pollScene(std::vector<SessionMessage>& out) {
+  if (!sceneJob_ || !sceneJob_->done()) return;
+  try {
+    scene_ = std::make_shared<const scene::Scene>(sceneJob_->take());
+    sceneJob_.reset();
+    features_.setScene(scene_);
+  } catch (const Cancelled&) {
+    sceneJob_.reset();
+  } catch (const std::exception& e) {
+    sceneJob_.reset();
+    if (!document_) sceneSpec_.clear();
+    out.push_back(errorMessage(document_ ? "Could not open the project's scene" : "Could not open the scene", e));
+  }
+}
+
+void Session::pollCreate(std::vector<SessionMessage>& out) {
+  if (!createJob_ || !createJob_->done()) return;
+  try {
+    const std::filesystem::path dir = createJob_->take();
+    createJob_.reset();
+    open(dir.string());
+  } catch (const Cancelled&) {
+    createJob_.reset();
+    out.push_back({.text = "making the project was cancelled"});
+  } catch (const std::exception& e) {
+    createJob_.reset();
+    out.push_back(errorMessage("Could not make the project", e));
+  }
+}
+
+void Session::pollSave(std::vector<SessionMessage>& out) {
+  if (!saveJob_ || !saveJob_->done()) return;
+  try {
+    const Saved s = saveJob_->take();
+    saveJob_.reset();
+    if (document_) {
+      if (s.dir != document_->dir()) {
+        document_->moveTo(s.dir);
+        features_.setProject(s.dir, document_->snapshot(), scene_);
+      }
+      document_->markSaved(s.state);
+    }
+    lastSaved_ = s.dir;
+    out.push_back({.text = "saved " + s.dir.string()});
+  } catch (const std::exception& e) {
+    saveJob_.reset();
+    out.push_back(errorMessage("Could not save the project", e));
+  }
+}
+
+}  // namespace plume::ui
