@@ -1,10 +1,10 @@
 // plume: the desktop authoring app. Parses options, then hands over to ui::runApp; all state,
 // panels and GL live in ui/ and core/.
 //
-//   plume [SCENE] [--frame F] [--size WxH] [--screenshot FILE.png [--frames N]]
+//   plume [PATH] [--size WxH] [--replay FILE [--report FILE]] [--screenshot FILE.png [--frames N]]
 //
-// SCENE defaults to builtin:sphere. Exit codes: 0 ok, 2 usage, 4 no GL window / internal
-// error; with --screenshot, the scene's error code when it could not be opened.
+// PATH is a project folder, a scene or builtin:NAME. Exit codes: 0 ok, 2 usage, 3 a replay or
+// screenshot run met an error, 4 no GL window / internal error.
 #include <cstdio>
 #include <string>
 #include <string_view>
@@ -17,11 +17,15 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: plume [SCENE] [--frame F] [--size WxH] [--screenshot FILE.png [--frames N]]\n"
-    "  SCENE             scene file, project folder or builtin:NAME (default builtin:sphere)\n"
-    "  --frame F         frame shown first (default the scene's first)\n"
-    "  --size WxH        window size (default 1280x800)\n"
-    "  --screenshot FILE render, save the window to FILE (PNG) and exit\n"
+    "usage: plume [PATH] [--size WxH] [--replay FILE [--report FILE]] [--screenshot FILE.png [--frames N]]\n"
+    "  PATH              a project folder; or a scene file or folder, or builtin:NAME, to make a\n"
+    "                    project for (the app offers it); default: nothing open\n"
+    "  --size WxH        window size (default: the size it had last time, else 1600x960)\n"
+    "  --replay FILE     drive the app from a replay (docs/app.md) and exit when it ends,\n"
+    "                    printing the frame-timing report as JSON\n"
+    "  --report FILE     also write the replay's report to FILE\n"
+    "  --screenshot FILE once PATH has opened and the jobs are idle, save the window to FILE\n"
+    "                    (PNG) and exit\n"
     "  --frames N        frames rendered before the screenshot (default 30)\n";
 
 int parseInt(std::string_view text, const char* option) {
@@ -48,8 +52,10 @@ plume::ui::AppOptions parseOptions(int argc, char** argv) {
     } else if (arg == "--frames") {
       options.screenshotFrames = parseInt(value(), "--frames");
       if (options.screenshotFrames < 1) throw plume::UsageError("--frames must be at least 1");
-    } else if (arg == "--frame") {
-      options.frame = parseInt(value(), "--frame");
+    } else if (arg == "--replay") {
+      options.replay = std::string(value());
+    } else if (arg == "--report") {
+      options.replayReport = std::string(value());
     } else if (arg == "--size") {
       const std::string_view size = value();
       const std::size_t x = size.find('x');
@@ -61,12 +67,15 @@ plume::ui::AppOptions parseOptions(int argc, char** argv) {
     } else if (arg.starts_with("--")) {
       throw plume::UsageError(fmt::format("unknown option {}", arg));
     } else if (!sceneGiven) {
-      options.scene = std::string(arg);
+      options.path = std::string(arg);
       sceneGiven = true;
     } else {
-      throw plume::UsageError(fmt::format("one scene only; got '{}' and '{}'", options.scene, arg));
+      throw plume::UsageError(fmt::format("one path only; got '{}' and '{}'", options.path, arg));
     }
   }
+  if (!options.replayReport.empty() && options.replay.empty()) throw plume::UsageError("--report needs --replay");
+  if (!options.replay.empty() && !options.screenshot.empty())
+    throw plume::UsageError("--replay and --screenshot do not go together (a replay takes screenshots itself)");
   return options;
 }
 

@@ -1,6 +1,7 @@
 #include "ui/app.h"
 
 #include <chrono>
+#include <cstdio>
 #include <cstdint>
 #include <future>
 #include <memory>
@@ -20,8 +21,11 @@
 #include "ui/density_preview.h"
 #include "ui/glfw_context.h"
 #include "ui/gpu_worker.h"
+#include "ui/editor.h"
 #include "ui/panels.h"
+#include "ui/replay.h"
 #include "util/error.h"
+#include "util/fs.h"
 #include "util/image.h"
 #include "util/log.h"
 
@@ -35,7 +39,7 @@ class ImGuiSession {
     IMGUI_CHECKVERSION();
     ImGui::CreateContext();
     ImGuiIO& io = ImGui::GetIO();
-    io.IniFilename = nullptr;  // the layout is tiled by computeLayout, nothing to restore
+    io.IniFilename = nullptr;  // the layout is tiled by computeEditorLayout, nothing to restore
     ImGui::StyleColorsDark();
     ImGui::GetStyle().WindowRounding = 0.0f;
     if (!ImGui_ImplGlfw_InitForOpenGL(window, true)) {
@@ -57,22 +61,6 @@ class ImGuiSession {
   ImGuiSession& operator=(const ImGuiSession&) = delete;
 };
 
-/// Stands in for the scene while it opens, or after it failed to: one frame, no medium, a
-/// default camera, named `name`.
-std::shared_ptr<const scene::Scene> emptyScene(const std::string& spec, std::string name) {
-  auto s = std::make_shared<scene::Scene>();
-  s->name = std::move(name);
-  s->origin = spec;
-  return s;
-}
-
-/// Frames are paced to at most 60 per second.
-constexpr double kMinFrameSeconds = 1.0 / 60.0;
-
-ImTextureID textureId(const gpu::Texture2D* texture) {
-  return texture ? reinterpret_cast<ImTextureID>(static_cast<std::uintptr_t>(texture->id())) : nullptr;
-}
-
 void saveScreenshot(const std::filesystem::path& path, glm::ivec2 size) {
   Image image = gpu::readPixels(0, 0, size.x, size.y);
   gpu::checkGlError("reading the window's framebuffer");
@@ -82,15 +70,38 @@ void saveScreenshot(const std::filesystem::path& path, glm::ivec2 size) {
   log::info("screenshot {}x{} written to {}", size.x, size.y, path.string());
 }
 
+/// The replay of --screenshot: wait for the jobs, render some frames, capture, quit.
+std::vector<ReplayStep> screenshotSteps(const AppOptions& o) {
+  return {{.op = "wait_idle", .timeout = o.screenshotWaitSeconds},
+          {.op = "frames", .count = std::max(1, o.screenshotFrames)},
+          {.op = "screenshot", .text = o.screenshot.string()},
+          {.op = "quit"}};
+}
+
+void writeReport(const json::Json& report, const std::filesystem::path& file) {
+  std::printf("%s\n", report.dump().c_str());
+  std::fflush(stdout);
+  if (!file.empty()) fs::writeTextAtomically(file, report.dump(1));
+}
+
+double now() { return glfwGetTime(); }
+
 }  // namespace
 
 int runApp(const AppOptions& options) {
+  std::unique_ptr<Replay> replay;
+  if (!options.replay.empty()) replay = std::make_unique<Replay>(readReplay(options.replay));
+  else if (!options.screenshot.empty()) replay = std::make_unique<Replay>(screenshotSteps(options));
+
   GlfwLibrary glfw;
+  AppConfig config = loadConfig(configPath());
+  const int width = options.width > 0 ? options.width : config.windowWidth;
+  const int height = options.height > 0 ? options.height : config.windowHeight;
   std::unique_ptr<GlfwWindowContext> window =
-      GlfwWindowContext::create({.width = options.width, .height = options.height, .title = "Plume"});
+      GlfwWindowContext::create({.width = width, .height = height, .title = "Plume"});
   window->makeCurrent();
   log::info("window context: {}", window->describe());
-  glfwSwapInterval(options.screenshot.empty() ? 1 : 0);
+  glfwSwapInterval(replay ? 0 : 1);
 
   std::unique_ptr<GpuWorker> worker;
   try {
@@ -100,88 +111,74 @@ int runApp(const AppOptions& options) {
     log::warn("no shared GL context for the worker ({}); previews upload on the UI thread", e.what());
   }
   ImGuiSession imgui(window->window());
-  DensityPreview preview(worker.get());
-
-  AppState state;
-  std::shared_ptr<const scene::Scene> current = emptyScene(options.scene, "opening " + options.scene + " ...");
-  RunContext openContext;
-  std::future<scene::Scene> opening = std::async(
-      std::launch::async, [spec = options.scene, openContext] { return scene::openScene(spec, openContext); });
-  bool sceneResolved = false;
-  int sceneExitCode = 0;
-  state.status = "opening " + options.scene;
-
-  const double started = glfwGetTime();
-  double previous = started;
-  int capturedFrames = 0;
-  while (!window->shouldClose()) {
-    glfwPollEvents();
-    const double now = glfwGetTime();
-    const double dt = now - previous;
-    previous = now;
-
-    if (!sceneResolved && opening.wait_for(std::chrono::seconds(0)) == std::future_status::ready) {
-      sceneResolved = true;
-      try {
-        current = std::make_shared<const scene::Scene>(opening.get());
-        state.frame = options.frame.value_or(current->frameStart);
-        clampToScene(*current, state);
-        state.status = "opened " + options.scene;
-        glfwSetWindowTitle(window->window(), ("Plume - " + current->name).c_str());
-      } catch (const Error& e) {
-        sceneExitCode = e.exitCode();
-        current = emptyScene(options.scene, "(no scene open)");
-        reportError(state, "Could not open the scene", e.what());
-        state.status = "could not open " + options.scene;
-        log::error("{}", e.what());
-      } catch (const std::exception& e) {
-        sceneExitCode = 4;
-        current = emptyScene(options.scene, "(no scene open)");
-        reportError(state, "Could not open the scene", e.what());
-        log::error("{}", e.what());
+  int exitCode = 0;
+  {
+    Editor editor(worker.get(), [] { glfwPostEmptyEvent(); }, std::move(config));
+    if (!options.path.empty()) editor.open(options.path);
+    std::string title;
+    double previous = now();
+    int eagerFrames = 3;  // frames drawn without waiting after input (ImGui settles hover, popups)
+    std::size_t errorsSeen = 0;
+    try {
+      while (!editor.wantsQuit()) {
+        if (replay) {
+          glfwPollEvents();
+        } else {
+          const bool busy = editor.animating();
+          const double timeout = eagerFrames > 0 ? 0.0 : busy ? 0.1 : ImGui::GetIO().WantTextInput ? 0.5 : 2.0;
+          const double waitStart = now();
+          if (timeout > 0.0) glfwWaitEventsTimeout(timeout); else glfwPollEvents();
+          // Returning before the timeout means an event came: draw a few frames eagerly.
+          eagerFrames = (timeout > 0.0 && now() - waitStart < timeout - 0.005) ? 3 : std::max(0, eagerFrames - 1);
+        }
+        if (window->shouldClose()) {
+          glfwSetWindowShouldClose(window->window(), GLFW_FALSE);
+          editor.requestQuit();
+        }
+        const double t0 = now();
+        editor.update(t0 - previous);
+        previous = t0;
+        ImGui_ImplOpenGL3_NewFrame();
+        ImGui_ImplGlfw_NewFrame();
+        if (replay && !replay->beforeFrame(editor, ImGui::GetIO()) && replay->finished() && !editor.wantsQuit())
+          editor.dispatch({.kind = ActionKind::Quit, .confirmed = true});
+        ImGui::NewFrame();
+        editor.draw();
+        ImGui::Render();
+        const glm::ivec2 size = window->framebufferSize();
+        gpu::bindDefaultFramebuffer(size.x, size.y);
+        glClearColor(0.08f, 0.08f, 0.09f, 1.0f);
+        glClear(GL_COLOR_BUFFER_BIT);
+        ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        const double uiSeconds = now() - t0;
+        editor.act();
+        if (replay) {
+          replay->afterFrame(uiSeconds);
+          if (!editor.state().errorMessage.empty() && errorsSeen == 0) {
+            ++errorsSeen;
+            log::error("replay: the app shows an error: {}", editor.state().errorMessage);
+            exitCode = 3;
+          }
+        }
+        if (auto shot = editor.takeScreenshotRequest()) saveScreenshot(*shot, size);
+        if (const std::string t = editor.windowTitle(); t != title) {
+          title = t;
+          glfwSetWindowTitle(window->window(), title.c_str());
+        }
+        window->swapBuffers();
       }
+    } catch (const Error& e) {
+      log::error("{}", e.what());
+      exitCode = e.exitCode();
     }
-
-    advancePlayback(*current, state, dt);
-    if (sceneResolved) preview.request(current, state.frame);
-    preview.poll();
-
-    ImGui_ImplOpenGL3_NewFrame();
-    ImGui_ImplGlfw_NewFrame();
-    ImGui::NewFrame();
-    const Layout layout = computeLayout(ImGui::GetIO().DisplaySize);
-    drawScenePanel(*current, state, preview.summary(), layout.scene);
-    const ViewportView view{.densityTexture = textureId(preview.texture()),
-                            .summary = preview.summary(),
-                            .busy = preview.busy(),
-                            .error = preview.error()};
-    drawViewportPanel(*current, state, view, layout.viewport);
-    drawTimelinePanel(*current, state, layout.timeline);
-    drawErrorModal(state);
-    ImGui::Render();
-
-    const glm::ivec2 size = window->framebufferSize();
-    gpu::bindDefaultFramebuffer(size.x, size.y);
-    glClearColor(0.08f, 0.08f, 0.09f, 1.0f);
-    glClear(GL_COLOR_BUFFER_BIT);
-    ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
-
-    if (!options.screenshot.empty()) {
-      const bool settled = sceneResolved && !preview.busy();
-      if (settled || now - started > options.screenshotWaitSeconds) ++capturedFrames;
-      if (capturedFrames >= std::max(options.screenshotFrames, 1)) {
-        saveScreenshot(options.screenshot, size);
-        openContext.cancel.cancel();
-        return sceneExitCode;
-      }
-    }
-    window->swapBuffers();
-    // Without vsync (e.g. under Xvfb) the loop would spin a core that the jobs need.
-    const double frameEnd = previous + kMinFrameSeconds;
-    if (glfwGetTime() < frameEnd) std::this_thread::sleep_for(std::chrono::duration<double>(frameEnd - glfwGetTime()));
+    if (replay) writeReport(replay->report(editor), options.replayReport);
+    int w = 0, h = 0;
+    glfwGetWindowSize(window->window(), &w, &h);
+    editor.config().windowWidth = std::max(640, w);
+    editor.config().windowHeight = std::max(400, h);
+    saveConfig(configPath(), editor.config());
   }
-  openContext.cancel.cancel();
-  return 0;
+  return exitCode;
 }
 
 }  // namespace plume::ui

@@ -123,7 +123,9 @@ struct ToolBox {
   StrokeTool stroke;
   EyedropperTool eyedropper;
   Tool& tool(ToolKind kind);
+  const Tool& tool(ToolKind kind) const { return const_cast<ToolBox*>(this)->tool(kind); }
   Tool& currentTool() { return tool(current); }
+  const Tool& currentTool() const { return tool(current); }
 };
 
 /// Removes the selected stroke of the frame, or its last one when none is selected; false when

@@ -1,0 +1,116 @@
+// The app end to end under Xvfb: a project made by plume-cli in a temporary folder is opened by
+// `plume --replay`, which paints a colour dab and three strokes on the exemplar, undoes one
+// stroke, saves and quits. The saved project then carries the dab's colour where it was dragged
+// and nothing else changed, two new strokes that follow the drags within 0.5 px, and
+// `plume-cli train` trains on it. Skipped (77) when xvfb-run is missing, except under CI=true.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+
+#include <fmt/format.h>
+#include <glm/geometric.hpp>
+
+#include "project/project.h"
+#include "support/test_support.h"
+
+namespace plume {
+namespace {
+
+bool haveXvfb() { return std::system("command -v xvfb-run >/dev/null 2>&1") == 0; }
+
+/// Distance from p to the segment ab.
+double segmentDistance(glm::dvec2 p, glm::dvec2 a, glm::dvec2 b) {
+  const glm::dvec2 d = b - a;
+  const double t = std::clamp(glm::dot(p - a, d) / glm::dot(d, d), 0.0, 1.0);
+  return glm::length(p - (a + t * d));
+}
+
+struct Drag {
+  glm::dvec2 from, to;
+};
+
+std::string replayText(const std::filesystem::path& project, int frame, glm::dvec2 dab, const std::vector<Drag>& drags) {
+  std::string steps = fmt::format(
+      R"([{{"do": "open", "path": "{}"}}, {{"do": "wait_idle", "timeout": 240}}, {{"do": "frame", "frame": {}}},
+  {{"do": "frames", "count": 3}}, {{"do": "tool", "name": "brush"}},
+  {{"do": "brush", "size": 9, "hardness": 1, "opacity": 1, "color": [1, 0, 1]}},
+  {{"do": "click", "at": [{}, {}]}}, {{"do": "tool", "name": "stroke"}})",
+      project.string(), frame, dab.x, dab.y);
+  for (const Drag& d : drags)
+    steps += fmt::format(R"(, {{"do": "drag", "from": [{}, {}], "to": [{}, {}], "steps": 15}})", d.from.x, d.from.y,
+                         d.to.x, d.to.y);
+  steps += R"(, {"do": "key", "key": "ctrl+z"}, {"do": "save"}, {"do": "wait_idle"}, {"do": "quit"}])";
+  return steps;
+}
+
+TEST_CASE("a replay paints, draws strokes, undoes, saves; the saved project trains") {
+  if (!haveXvfb()) {
+    const char* ci = std::getenv("CI");
+    if (ci && std::string(ci) == "true") FAIL("xvfb-run is missing (apt-get install xvfb xauth)");
+    MESSAGE("skipped: xvfb-run is missing (apt-get install xvfb xauth)");
+    std::exit(77);
+  }
+  const test::TempDir tmp("plume-app-replay");
+  const std::filesystem::path proj = tmp / "proj";
+  const std::string quoted = "'" + proj.string() + "'";
+  auto made = test::runCli("new 'builtin:rising-smoke?res=32&frames=24' " + quoted + " --width 128 -q");
+  REQUIRE_MESSAGE(made.exitCode == 0, made.err);
+  made = test::runCli("exemplar-from-render " + quoted + " -q");
+  REQUIRE_MESSAGE(made.exitCode == 0, made.err);
+  const project::Project before = project::loadProject(proj);
+  REQUIRE(!before.exemplars.empty());
+  const learn::ExemplarAnnotation& e0 = before.exemplars.front();
+  const double s = double(std::max(e0.width, e0.height) - 1);
+
+  const glm::dvec2 dab(30.0, 28.0);
+  const std::vector<Drag> drags = {{{20.0, 90.0}, {100.0, 70.0}}, {{15.0, 110.0}, {110.0, 112.5}},
+                                   {{100.0, 20.0}, {60.0, 40.0}}};
+  test::writeFile(tmp / "replay.json", replayText(proj, e0.frame, dab, drags));
+  const std::string cmd = fmt::format(
+      "cd '{}' && XDG_CONFIG_HOME='{}' timeout 170 xvfb-run -a -s '-screen 0 1600x1000x24' '{}' --replay replay.json "
+      "--size 1400x900 --report report.json >out.txt 2>err.txt",
+      tmp.path().string(), (tmp / "config").string(), PLUME_APP_PATH);
+  const int status = std::system(cmd.c_str());
+  std::ifstream err(tmp / "err.txt"), report(tmp / "report.json");
+  const std::string errText((std::istreambuf_iterator<char>(err)), {});
+  const std::string reportText((std::istreambuf_iterator<char>(report)), {});
+  REQUIRE_MESSAGE(status == 0, errText);
+  MESSAGE("replay report: " << reportText);
+
+  const project::Project after = project::loadProject(proj);
+  const learn::ExemplarAnnotation* e = after.exemplar(e0.frame);
+  REQUIRE(e);
+  // The dab: the brush colour under the click, the layer unchanged away from it.
+  REQUIRE(e->color.width == e0.width);
+  for (int k = 0; k < 3; ++k)
+    CHECK(e->color.at(int(dab.x), int(dab.y), k) == doctest::Approx(k == 1 ? 0.0f : 1.0f).epsilon(0.004));
+  int changedFar = 0, far = 0;
+  for (int y = 0; y < e0.height; ++y)
+    for (int x = 0; x < e0.width; ++x) {
+      if (glm::length(glm::dvec2(x, y) - dab) < 4.5 + 2.0) continue;
+      ++far;
+      for (int k = 0; k < e0.color.channels; ++k)
+        if (std::abs(e->color.at(x, y, k) - e0.color.at(x, y, std::min(k, e0.color.channels - 1))) > 0.5f / 255.0f)
+          ++changedFar;
+    }
+  CHECK(far > 10000);
+  CHECK(changedFar == 0);
+  // Two strokes more (the third was undone), following their drags.
+  REQUIRE(e->strokes.size() == e0.strokes.size() + 2);
+  for (int i = 0; i < 2; ++i) {
+    const auto& st = e->strokes[e0.strokes.size() + std::size_t(i)];
+    REQUIRE(st.points.size() >= 2);
+    CHECK(glm::length(st.points.front() * s - drags[i].from) <= 0.5);
+    CHECK(glm::length(st.points.back() * s - drags[i].to) <= 0.5);
+    for (const glm::dvec2& p : st.points) CHECK(segmentDistance(p * s, drags[i].from, drags[i].to) <= 0.5);
+    CHECK(st.width * s == doctest::Approx(9.0).epsilon(1e-6));
+  }
+  const auto trained = test::runCli("train " + quoted + " -q");
+  CHECK_MESSAGE(trained.exitCode == 0, trained.err);
+  CHECK(std::filesystem::exists(proj / "style.json"));
+}
+
+}  // namespace
+}  // namespace plume

@@ -1,0 +1,26 @@
+#pragma once
+/// What the app remembers apart from any project: the window's size and the recent projects,
+/// in `$XDG_CONFIG_HOME/plume/app.json` (default `~/.config/plume/app.json`). A missing or
+/// unreadable file gives the defaults (with a warning for an unreadable one); it is written
+/// atomically, so a crash never leaves half a file.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace plume::ui {
+
+struct AppConfig {
+  int windowWidth = 1600;   ///< screen coordinates, ≥ 640
+  int windowHeight = 960;   ///< ≥ 400
+  std::vector<std::string> recent;  ///< recent projects and scenes, newest first, at most 10
+};
+
+/// The config file's path (empty when neither XDG_CONFIG_HOME nor HOME is set).
+std::filesystem::path configPath();
+AppConfig loadConfig(const std::filesystem::path& file);
+/// Writes the config; logs (never throws) when it cannot.
+void saveConfig(const std::filesystem::path& file, const AppConfig& config);
+/// Moves `path` to the front of the recent list.
+void addRecent(AppConfig& config, const std::string& path);
+
+}  // namespace plume::ui

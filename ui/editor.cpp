@@ -1,0 +1,396 @@
+#include "ui/editor.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+#include <imgui.h>
+
+#include "features/feature_settings.h"
+#include "project/train.h"
+#include "ui/canvas.h"
+#include "util/error.h"
+#include "util/log.h"
+
+namespace plume::ui {
+namespace {
+
+constexpr float kMenuHeight = 19.0f;
+
+Image viewImage(const FeatureView& v) {
+  Image img(v.width, v.height, 3);
+  for (std::size_t i = 0; i < std::size_t(v.width) * v.height; ++i)
+    for (int k = 0; k < 3; ++k) img.pixels[i * 3 + k] = float(v.rgba[i * 4 + k]) / 255.0f;
+  return img;
+}
+
+std::string fileName(const std::filesystem::path& p) {
+  const std::filesystem::path n = p.filename().empty() ? p.parent_path().filename() : p.filename();
+  return n.string();
+}
+
+}  // namespace
+
+Editor::Editor(GpuWorker* worker, std::function<void()> wake, AppConfig config)
+    : wake_(wake), config_(std::move(config)), session_(wake), preview_(worker) {}
+
+Editor::~Editor() = default;
+
+// ---- per frame -----------------------------------------------------------------------------
+
+void Editor::update(double dt) {
+  showMessages(session_.poll());
+  if (Document* doc = session_.document()) {
+    textures_.sync(doc->project(), doc->takeChanges());
+    state_.exemplarFrames.clear();
+    for (const auto& e : doc->project().exemplars) state_.exemplarFrames.push_back(e.frame);
+    requestFeatures();
+  }
+  if (session_.scene()) {
+    advancePlayback(*session_.scene(), state_, dt);
+    clampToScene(*session_.scene(), state_);
+  }
+  // The scene's density preview shows frames that are not exemplars.
+  const Document* doc = session_.document();
+  if (session_.scene() && (!doc || !doc->project().exemplar(state_.frame))) preview_.request(session_.scene(), state_.frame);
+  preview_.poll();
+  if (wasSaving_ && !session_.saving()) {
+    wasSaving_ = false;
+    if (afterSave_ && doc && !doc->modified()) actions_.push_back(*afterSave_);
+    afterSave_.reset();
+  }
+}
+
+void Editor::requestFeatures() {
+  const Document* doc = session_.document();
+  // The current exemplar first (its view first of all), then the others.
+  if (doc->project().exemplar(state_.frame)) session_.features().request(state_.frame, editor_.view);
+  for (const auto& e : doc->project().exemplars) session_.features().request(e.frame);
+}
+
+void Editor::draw() {
+  const MenuModel model = menuModel();
+  drawMainMenu(model, editor_, actions_);
+  const EditorLayout layout = computeEditorLayout(ImGui::GetIO().DisplaySize, kMenuHeight);
+  Document* doc = session_.document();
+
+  const std::optional<int> validation = doc ? doc->project().validationFrame : std::nullopt;
+  drawGalleryPanel(galleryItems(), model, validation, state_, actions_, layout.gallery);
+
+  CanvasContent content = canvasContent();
+  const bool exemplarShown = content.exemplar != nullptr;
+  if (!exemplarShown && session_.scene() && doc) {
+    const ViewportView view{.densityTexture = preview_.texture() ? imguiTexture(*preview_.texture()) : nullptr,
+                            .summary = preview_.summary(),
+                            .busy = preview_.busy(),
+                            .error = preview_.error()};
+    drawViewportPanel(*session_.scene(), state_, view, layout.canvas);
+  } else {
+    drawCanvasPanel(content, editor_, doc, layout.canvas);
+  }
+  shownView_ = content.view && content.viewTexture ? content.view->name : std::string();
+
+  ToolsModel tools;
+  if (const LoadedFrame* f = session_.features().frame(state_.frame)) tools.views = f->names;
+  if (doc) {
+    tools.history = &doc->history();
+    if (const auto* e = doc->project().exemplar(state_.frame)) {
+      tools.hasColor = !e->color.empty();
+      tools.hasMask = !e->mask.empty();
+      tools.strokes = e->strokes.size();
+    }
+  }
+  drawToolsPanel(tools, editor_, actions_, layout.tools);
+  drawTimelinePanel(timelineScene(), state_, layout.timeline);
+  std::string right;
+  for (const std::string& a : session_.activity()) right += (right.empty() ? "" : "  |  ") + a;
+  if (right.empty()) right = doc ? (doc->modified() ? "modified" : "saved") : "";
+  drawStatusBar(hoverText().empty() ? state_.status : hoverText(), right, layout.status);
+  drawPathDialog(model, editor_, actions_);
+  drawUnsavedPrompt(model, editor_, actions_);
+  drawErrorModal(state_);
+  handleShortcuts(model, editor_, actions_);
+  if (!ImGui::GetIO().WantTextInput && session_.scene()) {
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_LeftArrow))) stepFrame(*session_.scene(), state_, -1);
+    if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_RightArrow))) stepFrame(*session_.scene(), state_, +1);
+  }
+}
+
+bool Editor::animating() const {
+  return state_.playing || session_.busy() || preview_.busy() || editor_.tools.currentTool().active() ||
+         editor_.canvas.panning;
+}
+
+bool Editor::idle() const { return !session_.busy() && !preview_.busy() && actions_.empty() && !afterSave_; }
+
+std::optional<std::filesystem::path> Editor::takeScreenshotRequest() {
+  auto s = screenshot_;
+  screenshot_.reset();
+  return s;
+}
+
+std::string Editor::windowTitle() const {
+  if (const Document* doc = session_.document())
+    return fmt::format("Plume - {}{}", fileName(doc->dir()), doc->modified() ? " *" : "");
+  if (!session_.sceneSpec().empty()) return "Plume - " + session_.sceneSpec();
+  return "Plume";
+}
+
+json::Json Editor::featureTimings() const {
+  json::Json j = json::Json::object();
+  for (const auto& [frame, s] : firstViewSeconds_) j[std::to_string(frame)] = s;
+  return j;
+}
+
+// ---- models for the panels -----------------------------------------------------------------
+
+MenuModel Editor::menuModel() const {
+  MenuModel m;
+  const Document* doc = session_.document();
+  m.projectOpen = doc != nullptr;
+  m.bareScene = session_.bareScene();
+  m.busy = session_.opening() || session_.creating();
+  m.recent = config_.recent;
+  m.frame = state_.frame;
+  m.canAddExemplar = doc && session_.scene();
+  if (doc) {
+    m.modified = doc->modified();
+    m.projectName = fileName(doc->dir());
+    if (const Command* c = doc->history().undoTop()) m.undoLabel = c->label();
+    if (const Command* c = doc->history().redoTop()) m.redoLabel = c->label();
+    m.frameIsExemplar = doc->project().exemplar(state_.frame) != nullptr;
+  }
+  return m;
+}
+
+std::vector<GalleryItem> Editor::galleryItems() {
+  std::vector<GalleryItem> items;
+  const Document* doc = session_.document();
+  if (!doc) return items;
+  for (const auto& e : doc->project().exemplars) {
+    GalleryItem it{.frame = e.frame, .width = e.width, .height = e.height};
+    it.validation = doc->project().validationFrame == e.frame;
+    it.strokes = e.strokes.size();
+    it.painted = !e.color.empty();
+    if (const auto* t = textures_.layer(doc->project(), e.frame, LayerKind::Color)) it.color = imguiTexture(*t);
+    if (const LoadedFrame* f = session_.features().frame(e.frame)) {
+      auto v = f->views.find(editor_.view);
+      if (v == f->views.end()) v = f->views.begin();
+      it.view = imguiTexture(*textures_.view(e.frame, *v->second));
+    } else if (const std::string err = session_.features().error(e.frame); !err.empty()) {
+      it.note = "features: " + err.substr(0, 60);
+    } else {
+      it.note = "loading features";
+    }
+    items.push_back(std::move(it));
+  }
+  return items;
+}
+
+const Image* Editor::intensityImage(int frame) {
+  auto it = intensityImages_.find(frame);
+  if (it != intensityImages_.end()) return &it->second;
+  const LoadedFrame* f = session_.features().frame(frame);
+  if (!f || !f->views.count("intensity")) return nullptr;
+  return &intensityImages_.emplace(frame, viewImage(*f->views.at("intensity"))).first->second;
+}
+
+CanvasContent Editor::canvasContent() {
+  CanvasContent c;
+  c.frame = state_.frame;
+  Document* doc = session_.document();
+  if (!doc) {
+    c.message = session_.opening() || session_.creating() ? "opening..." : "Open a project: File > Open (Ctrl+O)";
+    return c;
+  }
+  c.exemplar = doc->project().exemplar(state_.frame);
+  if (!c.exemplar) {
+    c.message = fmt::format("Frame {} is not an exemplar. Pick one in the gallery, or add this frame.", state_.frame);
+    return c;
+  }
+  if (const auto* t = textures_.layer(doc->project(), state_.frame, LayerKind::Color)) c.colorTexture = imguiTexture(*t);
+  if (const auto* t = textures_.layer(doc->project(), state_.frame, LayerKind::Mask)) c.maskTexture = imguiTexture(*t);
+  if (const LoadedFrame* f = session_.features().frame(state_.frame)) {
+    auto it = f->views.find(editor_.view);
+    if (it != f->views.end()) {
+      c.view = it->second.get();
+      c.viewTexture = imguiTexture(*textures_.view(state_.frame, *c.view));
+    }
+    c.features = f->features.get();
+    c.pickFallback = intensityImage(state_.frame);
+    if (!firstViewSeconds_.count(state_.frame)) firstViewSeconds_[state_.frame] = f->loadSeconds;
+  }
+  return c;
+}
+
+std::string Editor::hoverText() const {
+  if (!editor_.hoverPixel) return {};
+  const glm::ivec2 p = *editor_.hoverPixel;
+  std::string s = fmt::format("frame {}  x {} y {}", state_.frame, p.x, p.y);
+  const LoadedFrame* f = session_.features().frame(state_.frame);
+  if (!f || !f->features) return s;
+  const features::FrameFeatures& ff = *f->features;
+  const std::size_t i = std::size_t(p.y) * ff.width + p.x;
+  if (p.x >= ff.width || p.y >= ff.height) return s;
+  for (const auto& [name, values] : ff.channels) {
+    if (name.size() > 2 && name.substr(name.size() - 2) == ".y") continue;
+    if (name.size() > 2 && name.substr(name.size() - 2) == ".x") {
+      const std::string base = name.substr(0, name.size() - 2);
+      s += fmt::format("  {} ({:.2f}, {:.2f})", base, values[i], ff.channel(base + ".y")[i]);
+    } else {
+      s += fmt::format("  {} {:.3g}", name, values[i]);
+    }
+  }
+  return s;
+}
+
+const scene::Scene& Editor::timelineScene() {
+  if (session_.scene()) return *session_.scene();
+  if (!placeholderScene_) placeholderScene_ = std::make_shared<scene::Scene>();
+  placeholderScene_->frameStart = state_.exemplarFrames.empty() ? 1 : state_.exemplarFrames.front();
+  placeholderScene_->frameEnd = state_.exemplarFrames.empty() ? 1 : state_.exemplarFrames.back();
+  return *placeholderScene_;
+}
+
+// ---- actions -------------------------------------------------------------------------------
+
+void Editor::showMessages(const std::vector<SessionMessage>& messages) {
+  for (const SessionMessage& m : messages) {
+    if (m.error) {
+      reportError(state_, m.title, m.text);
+      state_.status = m.title;
+      afterSave_.reset();
+      if (editor_.dialog == PathDialog::SaveAs) editor_.dialogMessage = m.text;
+    } else {
+      state_.status = m.text;
+      if (m.text.rfind("opened ", 0) == 0) documentOpened();
+      if (m.text.rfind("saved ", 0) == 0 && editor_.dialog == PathDialog::SaveAs) {
+        editor_.dialog = PathDialog::None;
+        addRecent(config_, session_.document()->dir().string());
+      }
+    }
+  }
+}
+
+void Editor::documentOpened() {
+  textures_.clear();
+  intensityImages_.clear();
+  firstViewSeconds_.clear();
+  const Document* doc = session_.document();
+  state_ = AppState{};
+  state_.status = "opened " + doc->dir().string();
+  if (!doc->project().exemplars.empty()) state_.frame = doc->project().exemplars.front().frame;
+  editor_.canvas.fitRequested = true;
+  editor_.selectedStroke = -1;
+  addRecent(config_, doc->dir().string());
+}
+
+void Editor::addExemplar(int frame) {
+  Document* doc = session_.document();
+  if (!doc || !session_.scene() || doc->project().exemplar(frame)) return;
+  const scene::Scene& scene = *session_.scene();
+  if (frame < scene.frameStart || frame > scene.frameEnd) {
+    reportError(state_, "Cannot add the exemplar",
+                fmt::format("frame {} is outside the scene's range {}–{}", frame, scene.frameStart, scene.frameEnd));
+    return;
+  }
+  const features::FeatureRunOptions o = project::projectFeatureOptions(doc->dir(), doc->project(), {frame});
+  const scene::Camera cam = features::featureCamera(scene, frame, o.settings);
+  learn::ExemplarAnnotation e;
+  e.frame = frame;
+  e.width = cam.width;
+  e.height = cam.height;
+  doc->execute(std::make_unique<ExemplarEdit>(std::move(e), true));
+  state_.frame = frame;
+}
+
+void Editor::dispatch(const Action& action) { actions_.push_back(action); }
+
+void Editor::act() {
+  std::vector<Action> todo;
+  todo.swap(actions_);
+  Document* doc = session_.document();
+  for (std::size_t i = 0; i < todo.size(); ++i) {
+    const Action& a = todo[i];
+    try {
+      switch (a.kind) {
+        case ActionKind::Open:
+          if (doc && doc->modified() && !a.confirmed) {
+            editor_.pending = PendingAction::Open;
+            editor_.pendingPath = a.path;
+            break;
+          }
+          editor_.dialog = PathDialog::None;
+          session_.open(a.path);
+          textures_.clear();
+          doc = nullptr;
+          state_.status = "opening " + a.path;
+          if (!isProjectFolder(a.path)) addRecent(config_, a.path);
+          break;
+        case ActionKind::Save:
+          if (doc) {
+            session_.save();
+            wasSaving_ = true;
+            // Save chosen in the unsaved-changes prompt: what was pending follows once the save
+            // has succeeded (update()), and not at all when it failed.
+            if (i + 1 < todo.size() && todo[i + 1].confirmed) afterSave_ = todo[++i];
+          }
+          break;
+        case ActionKind::SaveAs:
+          if (doc) {
+            if (const std::string why = saveAsRefusal(a.path); !why.empty()) {
+              editor_.dialogMessage = why;
+              break;
+            }
+            session_.save(std::filesystem::path(a.path));
+            wasSaving_ = true;
+          }
+          break;
+        case ActionKind::NewProject: {
+          project::NewProjectOptions o;
+          o.width = editor_.newProjectWidth;
+          o.featureQuality = std::array{"draft", "standard", "reference"}[std::clamp(editor_.newProjectQuality, 0, 2)];
+          editor_.dialog = PathDialog::None;
+          session_.createProject(session_.sceneSpec(), a.path, o);
+          break;
+        }
+        case ActionKind::Close:
+          if (doc && doc->modified() && !a.confirmed) {
+            editor_.pending = PendingAction::Open;
+            editor_.pendingPath.clear();
+            break;
+          }
+          session_.close();
+          textures_.clear();
+          doc = nullptr;
+          state_ = AppState{};
+          break;
+        case ActionKind::Quit:
+          if (doc && doc->modified() && !a.confirmed)
+            editor_.pending = PendingAction::Quit;
+          else
+            editor_.quit = true;
+          break;
+        case ActionKind::Undo:
+          if (doc && !editor_.tools.currentTool().active()) doc->undo();
+          break;
+        case ActionKind::Redo:
+          if (doc && !editor_.tools.currentTool().active()) doc->redo();
+          break;
+        case ActionKind::DeleteStroke:
+          if (doc) deleteStroke(*doc, state_.frame, &editor_.selectedStroke);
+          break;
+        case ActionKind::AddExemplar: addExemplar(a.frame); break;
+        case ActionKind::RemoveExemplar:
+          if (doc && doc->project().exemplar(a.frame)) doc->execute(ExemplarEdit::remove(doc->project(), a.frame));
+          break;
+        case ActionKind::CancelJobs: session_.cancelOpening(); break;
+      }
+    } catch (const std::exception& e) {
+      log::error("{}", e.what());
+      reportError(state_, "That did not work", e.what());
+    }
+  }
+}
+
+}  // namespace plume::ui

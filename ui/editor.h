@@ -1,0 +1,95 @@
+#pragma once
+/// The authoring app's frame: everything between ImGui::NewFrame and ImGui::Render. It owns
+/// the Session (project, scene, jobs), the GL textures mirroring the project, the plain state
+/// the panels edit, and carries out the Actions the panels ask for. It runs on the UI thread
+/// with the window's GL context current; the main loop (ui/app.cpp) owns the window, the event
+/// wait and the swap.
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ui/app_config.h"
+#include "ui/app_state.h"
+#include "ui/canvas.h"
+#include "ui/canvas_textures.h"
+#include "ui/density_preview.h"
+#include "ui/editor_panels.h"
+#include "ui/editor_state.h"
+#include "ui/replay.h"
+#include "ui/session.h"
+
+namespace plume::ui {
+
+class GpuWorker;
+
+class Editor final : public ReplayHost {
+ public:
+  /// `wake` posts an empty event to the window (called from job threads).
+  Editor(GpuWorker* worker, std::function<void()> wake, AppConfig config);
+  ~Editor() override;
+
+  /// Opens a project folder or a scene at start.
+  void open(const std::string& path) { dispatch({.kind = ActionKind::Open, .path = path, .confirmed = true}); }
+
+  /// Takes finished jobs and the document's changes (before the frame is built).
+  void update(double dt);
+  /// Builds every window for this frame.
+  void draw();
+  /// Carries out the actions the frame's panels asked for.
+  void act();
+
+  /// The window may close now (quit confirmed, or nothing unsaved).
+  bool wantsQuit() const { return editor_.quit; }
+  /// The window's close button: asks first when there are unsaved changes.
+  void requestQuit() { dispatch({ActionKind::Quit}); }
+  /// Something runs that needs frames drawn (jobs, playback, a drag).
+  bool animating() const;
+  /// A screenshot asked for this frame (cleared when taken).
+  std::optional<std::filesystem::path> takeScreenshotRequest();
+  std::string windowTitle() const;
+  const AppConfig& config() const { return config_; }
+  AppConfig& config() { return config_; }
+
+  // ReplayHost
+  void dispatch(const Action& action) override;
+  bool idle() const override;
+  EditorState& editor() override { return editor_; }
+  AppState& state() override { return state_; }
+  void screenshot(const std::filesystem::path& path) override { screenshot_ = path; }
+  bool viewShown(const std::string& name) const override { return shownView_ == name; }
+  json::Json featureTimings() const override;
+
+ private:
+  void showMessages(const std::vector<SessionMessage>& messages);
+  void documentOpened();
+  void requestFeatures();
+  MenuModel menuModel() const;
+  std::vector<GalleryItem> galleryItems();
+  CanvasContent canvasContent();
+  const Image* intensityImage(int frame);
+  std::string hoverText() const;
+  void drawHoverValues();
+  void addExemplar(int frame);
+  const scene::Scene& timelineScene();
+
+  std::function<void()> wake_;
+  AppConfig config_;
+  Session session_;
+  CanvasTextures textures_;
+  DensityPreview preview_;
+  AppState state_;
+  EditorState editor_;
+  std::vector<Action> actions_;
+  std::optional<Action> afterSave_;
+  std::optional<std::filesystem::path> screenshot_;
+  std::string shownView_;
+  std::map<int, Image> intensityImages_;
+  std::map<int, double> firstViewSeconds_;
+  std::shared_ptr<scene::Scene> placeholderScene_;
+  bool wasSaving_ = false;
+};
+
+}  // namespace plume::ui

@@ -1,0 +1,398 @@
+#include "ui/editor_panels.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include <fmt/format.h>
+
+namespace plume::ui {
+namespace {
+
+constexpr ImGuiWindowFlags kTiled = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
+                                    ImGuiWindowFlags_NoBringToFrontOnFocus;
+
+void placeWindow(const PanelRect& rect) {
+  ImGui::SetNextWindowPos(rect.pos, ImGuiCond_Always);
+  ImGui::SetNextWindowSize(rect.size, ImGuiCond_Always);
+}
+
+void tooltip(const char* text) {
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
+}
+
+/// Letter keys are their upper-case ASCII codes in GLFW (the key index ImGui's backend uses).
+bool pressed(char key, bool repeat = false) { return ImGui::IsKeyPressed(int(key), repeat); }
+
+/// A text field over a std::string (ImGui 1.86 has no std::string overload without misc/).
+bool inputPath(const char* label, std::string& value) {
+  char buffer[2048];
+  std::snprintf(buffer, sizeof buffer, "%s", value.c_str());
+  const bool enter = ImGui::InputText(label, buffer, sizeof buffer, ImGuiInputTextFlags_EnterReturnsTrue);
+  value = buffer;
+  return enter;
+}
+
+void layerRow(const char* name, LayerDisplay& layer, bool exists, const char* help) {
+  ImGui::PushID(name);
+  ImGui::Checkbox("##visible", &layer.visible);
+  tooltip("show or hide the layer");
+  ImGui::SameLine();
+  ImGui::SetNextItemWidth(110);
+  ImGui::SliderFloat("##opacity", &layer.opacity, 0.0f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
+  tooltip("layer opacity on the canvas (display only)");
+  ImGui::SameLine();
+  if (exists)
+    ImGui::TextUnformatted(name);
+  else
+    ImGui::TextDisabled("%s (empty)", name);
+  tooltip(help);
+  ImGui::PopID();
+}
+
+const char* viewLabel(const std::string& name) {
+  if (name == "intensity") return "intensity (colour)";
+  if (name == "lab") return "L*a*b* (colour)";
+  return name.c_str();
+}
+
+}  // namespace
+
+EditorLayout computeEditorLayout(ImVec2 displaySize, float menuHeight) {
+  const float w = std::max(displaySize.x, 640.0f), h = std::max(displaySize.y, 400.0f);
+  const float gallery = std::clamp(w * 0.18f, 220.0f, 320.0f);
+  const float tools = std::clamp(w * 0.18f, 250.0f, 320.0f);
+  const float status = 24.0f, timeline = 92.0f;
+  const float top = menuHeight, bottom = h - status - timeline;
+  EditorLayout l;
+  l.menuHeight = menuHeight;
+  l.gallery = {{0, top}, {gallery, bottom - top}};
+  l.canvas = {{gallery, top}, {w - gallery - tools, bottom - top}};
+  l.tools = {{w - tools, top}, {tools, bottom - top}};
+  l.timeline = {{0, bottom}, {w, timeline}};
+  l.status = {{0, h - status}, {w, status}};
+  return l;
+}
+
+void drawMainMenu(const MenuModel& m, EditorState& ed, std::vector<Action>& actions) {
+  if (!ImGui::BeginMainMenuBar()) return;
+  if (ImGui::BeginMenu("File")) {
+    if (ImGui::MenuItem("Open...", "Ctrl+O")) ed.dialog = PathDialog::Open;
+    if (ImGui::BeginMenu("Open recent", !m.recent.empty())) {
+      for (const std::string& r : m.recent)
+        if (ImGui::MenuItem(r.c_str())) actions.push_back({ActionKind::Open, r});
+      ImGui::EndMenu();
+    }
+    if (ImGui::MenuItem("Make a project for this scene...", nullptr, false, m.bareScene))
+      ed.dialog = PathDialog::NewProject;
+    ImGui::Separator();
+    if (ImGui::MenuItem("Save", "Ctrl+S", false, m.projectOpen)) actions.push_back({ActionKind::Save});
+    if (ImGui::MenuItem("Save as...", "Ctrl+Shift+S", false, m.projectOpen)) ed.dialog = PathDialog::SaveAs;
+    if (ImGui::MenuItem("Close", nullptr, false, m.projectOpen || m.bareScene)) actions.push_back({ActionKind::Close});
+    ImGui::Separator();
+    if (ImGui::MenuItem("Quit", "Ctrl+Q")) actions.push_back({ActionKind::Quit});
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Edit")) {
+    const std::string undo = m.undoLabel.empty() ? "Undo" : "Undo " + m.undoLabel;
+    const std::string redo = m.redoLabel.empty() ? "Redo" : "Redo " + m.redoLabel;
+    if (ImGui::MenuItem(undo.c_str(), "Ctrl+Z", false, !m.undoLabel.empty())) actions.push_back({ActionKind::Undo});
+    if (ImGui::MenuItem(redo.c_str(), "Ctrl+Shift+Z", false, !m.redoLabel.empty()))
+      actions.push_back({ActionKind::Redo});
+    ImGui::Separator();
+    if (ImGui::MenuItem("Delete stroke", "Del", false, m.projectOpen)) actions.push_back({ActionKind::DeleteStroke});
+    const std::string add = fmt::format("Add frame {} as exemplar", m.frame);
+    if (ImGui::MenuItem(add.c_str(), nullptr, false, m.canAddExemplar && !m.frameIsExemplar))
+      actions.push_back({.kind = ActionKind::AddExemplar, .frame = m.frame});
+    const std::string remove = fmt::format("Remove exemplar {}", m.frame);
+    if (ImGui::MenuItem(remove.c_str(), nullptr, false, m.frameIsExemplar))
+      actions.push_back({.kind = ActionKind::RemoveExemplar, .frame = m.frame});
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("View")) {
+    if (ImGui::MenuItem("Fit", "F")) ed.canvas.fitRequested = true;
+    if (ImGui::MenuItem("1:1", "1")) ed.canvas.oneToOneRequested = true;
+    ImGui::EndMenu();
+  }
+  if (m.busy && ImGui::MenuItem("Cancel")) actions.push_back({ActionKind::CancelJobs});
+  ImGui::EndMainMenuBar();
+}
+
+bool drawGalleryPanel(const std::vector<GalleryItem>& items, const MenuModel& m, std::optional<int> validation,
+                      AppState& state, std::vector<Action>& actions, const PanelRect& rect) {
+  placeWindow(rect);
+  const int before = state.frame;
+  if (!ImGui::Begin("Exemplars", nullptr, kTiled)) {
+    ImGui::End();
+    return false;
+  }
+  if (!m.projectOpen) {
+    ImGui::TextWrapped(m.bareScene ? "This scene has no project yet. File > Make a project for this scene... "
+                                     "selects its exemplar frames automatically."
+                                   : "Open a project (File > Open, Ctrl+O).");
+    ImGui::End();
+    return false;
+  }
+  ImGui::Text("%zu exemplar frame%s", items.size(), items.size() == 1 ? "" : "s");
+  if (validation) {
+    ImGui::SameLine();
+    ImGui::TextDisabled("| validation: %d", *validation);
+    tooltip("the frame exemplar selection kept aside to measure the style's error");
+  }
+  const float width = ImGui::GetContentRegionAvail().x;
+  for (const GalleryItem& it : items) {
+    ImGui::PushID(it.frame);
+    const bool selected = it.frame == state.frame;
+    const float h = it.width > 0 ? width * float(it.height) / float(it.width) : width;
+    const ImVec2 p0 = ImGui::GetCursorScreenPos();
+    if (ImGui::InvisibleButton("##thumb", ImVec2(width, std::min(h, width * 1.5f)))) {
+      state.frame = it.frame;
+      state.playing = false;
+    }
+    ImDrawList* draw = ImGui::GetWindowDrawList();
+    const ImVec2 p1 = ImGui::GetItemRectMax();
+    draw->AddRectFilled(p0, p1, IM_COL32(20, 20, 24, 255));
+    if (it.view) draw->AddImage(it.view, p0, p1);
+    if (it.color) draw->AddImage(it.color, p0, p1, {0, 0}, {1, 1}, IM_COL32(255, 255, 255, 210));
+    if (!it.view && !it.color) draw->AddText({p0.x + 8, p0.y + 8}, IM_COL32(180, 180, 180, 255), "loading...");
+    draw->AddRect(p0, p1, selected ? IM_COL32(255, 190, 60, 255) : IM_COL32(80, 80, 90, 255), 0.0f, 0,
+                  selected ? 3.0f : 1.0f);
+    const std::string label = fmt::format("frame {}", it.frame);
+    draw->AddRectFilled(p0, {p0.x + ImGui::CalcTextSize(label.c_str()).x + 10, p0.y + 20}, IM_COL32(0, 0, 0, 170));
+    draw->AddText({p0.x + 5, p0.y + 3}, IM_COL32(240, 240, 240, 255), label.c_str());
+    if (ImGui::BeginPopupContextItem("##exemplar")) {
+      if (ImGui::MenuItem("Remove this exemplar")) actions.push_back({.kind = ActionKind::RemoveExemplar, .frame = it.frame});
+      ImGui::EndPopup();
+    }
+    ImGui::TextDisabled("%s, %zu stroke%s%s%s", it.painted ? "painted" : "not painted", it.strokes,
+                        it.strokes == 1 ? "" : "s", it.note.empty() ? "" : " | ", it.note.c_str());
+    ImGui::Spacing();
+    ImGui::PopID();
+  }
+  ImGui::Separator();
+  ImGui::BeginDisabled(!m.canAddExemplar || m.frameIsExemplar);
+  if (ImGui::Button(fmt::format("Add frame {}", m.frame).c_str(), ImVec2(-1, 0)))
+    actions.push_back({.kind = ActionKind::AddExemplar, .frame = m.frame});
+  ImGui::EndDisabled();
+  tooltip("make the current frame an exemplar to paint (any frame of the shot)");
+  ImGui::BeginDisabled(!m.frameIsExemplar);
+  if (ImGui::Button(fmt::format("Remove frame {}", m.frame).c_str(), ImVec2(-1, 0)))
+    actions.push_back({.kind = ActionKind::RemoveExemplar, .frame = m.frame});
+  ImGui::EndDisabled();
+  tooltip("remove the current exemplar and what is painted on it (undoable)");
+  ImGui::End();
+  return state.frame != before;
+}
+
+void drawToolsPanel(const ToolsModel& m, EditorState& ed, std::vector<Action>& actions, const PanelRect& rect) {
+  placeWindow(rect);
+  if (!ImGui::Begin("Tools", nullptr, kTiled)) {
+    ImGui::End();
+    return;
+  }
+  for (ToolKind k : {ToolKind::Brush, ToolKind::Stroke, ToolKind::Eraser, ToolKind::Eyedropper}) {
+    const std::string label = fmt::format("{} ({})", toolName(k), toolShortcut(k));
+    if (ImGui::RadioButton(label.c_str(), ed.tools.current == k)) ed.tools.current = k;
+  }
+  ImGui::Separator();
+  ImGui::SliderFloat("size", &ed.brush.size, 1.0f, 256.0f, "%.1f px", ImGuiSliderFlags_Logarithmic);
+  tooltip("brush diameter in exemplar pixels; the stroke tool's width ([ and ])");
+  ImGui::SliderFloat("hardness", &ed.brush.hardness, 0.0f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
+  ImGui::SliderFloat("opacity", &ed.brush.opacity, 0.0f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
+  ImGui::ColorEdit3("colour", &ed.brush.color.x, ImGuiColorEditFlags_NoInputs);
+  ImGui::SameLine();
+  ImGui::ColorEdit3("##secondary", &ed.brush.secondary.x, ImGuiColorEditFlags_NoInputs);
+  ImGui::SameLine();
+  if (ImGui::SmallButton("X")) std::swap(ed.brush.color, ed.brush.secondary);
+  tooltip("swap the primary and secondary colours (X)");
+  if (ed.tools.current == ToolKind::Stroke) {
+    ImGui::TextDisabled("%zu stroke%s", m.strokes, m.strokes == 1 ? "" : "s");
+    ImGui::SameLine();
+    if (ImGui::SmallButton(ed.selectedStroke >= 0 ? "delete selected" : "delete last"))
+      actions.push_back({ActionKind::DeleteStroke});
+  }
+
+  ImGui::Separator();
+  ImGui::TextUnformatted("Feature view");
+  ImGui::SetNextItemWidth(-1);
+  if (ImGui::BeginCombo("##view", viewLabel(ed.view))) {
+    for (const std::string& v : m.views)
+      if (ImGui::Selectable(viewLabel(v), v == ed.view)) ed.view = v;
+    ImGui::EndCombo();
+  }
+  int basis = int(ed.basisDisplay);
+  ImGui::RadioButton("line integral", &basis, int(BasisDisplay::Lic));
+  ImGui::SameLine();
+  ImGui::RadioButton("arrows", &basis, int(BasisDisplay::Arrows));
+  ed.basisDisplay = BasisDisplay(basis);
+  tooltip("how basis fields are drawn");
+
+  ImGui::Separator();
+  ImGui::TextUnformatted("Layers");
+  layerRow("strokes", ed.strokeLayer, m.strokes > 0, "the annotation strokes: width, length and orientation");
+  layerRow("mask", ed.maskLayer, m.hasMask, "where the exemplar counts as medium (dark: not medium)");
+  layerRow("colour", ed.colorLayer, m.hasColor, "the painted colour layer");
+  layerRow("feature view", ed.featureLayer, !m.views.empty(), "the feature channel under the layers");
+
+  if (m.history) {
+    ImGui::Separator();
+    ImGui::Text("History: %zu undo, %zu redo", m.history->undoSteps(), m.history->redoSteps());
+    ImGui::TextDisabled("%.1f of %.0f MB", double(m.history->bytes()) / 1048576.0,
+                        double(m.history->budget()) / 1048576.0);
+    if (m.history->droppedSteps() > 0)
+      ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "%zu oldest step%s dropped (undo memory full)",
+                         m.history->droppedSteps(), m.history->droppedSteps() == 1 ? "" : "s");
+  }
+  ImGui::End();
+}
+
+void drawStatusBar(const std::string& left, const std::string& right, const PanelRect& rect) {
+  placeWindow(rect);
+  ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(6, 4));
+  ImGui::Begin("##status", nullptr, kTiled | ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar);
+  ImGui::PopStyleVar();
+  const float rw = ImGui::CalcTextSize(right.c_str()).x;
+  ImGui::PushClipRect(ImGui::GetCursorScreenPos(),
+                      ImVec2(rect.pos.x + rect.size.x - rw - 20, rect.pos.y + rect.size.y), true);
+  ImGui::TextUnformatted(left.c_str());
+  ImGui::PopClipRect();
+  ImGui::SameLine(std::max(10.0f, rect.size.x - rw - 10));
+  ImGui::TextUnformatted(right.c_str());
+  ImGui::End();
+}
+
+void drawPathDialog(const MenuModel& m, EditorState& ed, std::vector<Action>& actions) {
+  if (ed.dialog == PathDialog::None) return;
+  const char* title = ed.dialog == PathDialog::Open     ? "Open###path_dialog"
+                      : ed.dialog == PathDialog::SaveAs ? "Save project as###path_dialog"
+                                                        : "Make a project###path_dialog";
+  if (!ImGui::IsPopupOpen("###path_dialog")) {
+    ImGui::OpenPopup(title);
+    ed.dialogMessage.clear();
+  }
+  ImGui::SetNextWindowPos(ImVec2(ImGui::GetIO().DisplaySize.x * 0.5f, ImGui::GetIO().DisplaySize.y * 0.4f),
+                          ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
+  ImGui::SetNextWindowSize(ImVec2(640, 0), ImGuiCond_Appearing);
+  if (!ImGui::BeginPopupModal(title, nullptr)) return;
+  ImGui::TextWrapped("%s", ed.dialog == PathDialog::Open ? "A project folder, a scene file or folder, or builtin:NAME"
+                           : ed.dialog == PathDialog::SaveAs
+                               ? "A new or empty folder, or an existing project to replace"
+                               : "A new folder for the project; its exemplar frames are selected automatically");
+  if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
+  ImGui::SetNextItemWidth(-1);
+  bool go = inputPath("##path", ed.pathInput);
+  if (ed.dialog == PathDialog::NewProject) {
+    ImGui::SliderInt("exemplar width", &ed.newProjectWidth, 64, 2048, "%d px", ImGuiSliderFlags_AlwaysClamp);
+    const char* qualities[] = {"draft", "standard", "reference"};
+    ImGui::Combo("feature quality", &ed.newProjectQuality, qualities, 3);
+  }
+  if (ed.dialog == PathDialog::Open && !m.recent.empty()) {
+    ImGui::TextDisabled("recent");
+    for (const std::string& r : m.recent)
+      if (ImGui::Selectable(r.c_str())) ed.pathInput = r;
+  }
+  if (!ed.dialogMessage.empty()) ImGui::TextColored(ImVec4(1.0f, 0.5f, 0.4f, 1.0f), "%s", ed.dialogMessage.c_str());
+  go |= ImGui::Button("OK", ImVec2(120, 0));
+  ImGui::SameLine();
+  const bool cancel = ImGui::Button("Cancel", ImVec2(120, 0)) || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape));
+  if (go && !ed.pathInput.empty()) {
+    const ActionKind k = ed.dialog == PathDialog::Open     ? ActionKind::Open
+                         : ed.dialog == PathDialog::SaveAs ? ActionKind::SaveAs
+                                                           : ActionKind::NewProject;
+    actions.push_back({k, ed.pathInput});
+  }
+  if (cancel) {
+    ed.dialog = PathDialog::None;
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::EndPopup();
+}
+
+void drawUnsavedPrompt(const MenuModel& m, EditorState& ed, std::vector<Action>& actions) {
+  if (ed.pending == PendingAction::None) return;
+  constexpr const char* kId = "Unsaved changes###unsaved";
+  if (!ImGui::IsPopupOpen(kId)) ImGui::OpenPopup(kId);
+  ImGui::SetNextWindowPos(ImVec2(ImGui::GetIO().DisplaySize.x * 0.5f, ImGui::GetIO().DisplaySize.y * 0.4f),
+                          ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
+  if (!ImGui::BeginPopupModal(kId, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  ImGui::Text("Save the changes to %s before %s?", m.projectName.c_str(),
+              ed.pending == PendingAction::Quit ? "quitting"
+              : ed.pendingPath.empty()          ? "closing it"
+                                                : "opening another");
+  const Action next = ed.pending == PendingAction::Quit ? Action{.kind = ActionKind::Quit, .confirmed = true}
+                      : ed.pendingPath.empty()
+                          ? Action{.kind = ActionKind::Close, .confirmed = true}
+                          : Action{.kind = ActionKind::Open, .path = ed.pendingPath, .confirmed = true};
+  auto close = [&] {
+    ed.pending = PendingAction::None;
+    ImGui::CloseCurrentPopup();
+  };
+  if (ImGui::Button("Save", ImVec2(110, 0))) {
+    actions.push_back({ActionKind::Save});
+    actions.push_back(next);
+    close();
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Discard", ImVec2(110, 0))) {
+    actions.push_back(next);
+    close();
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Cancel", ImVec2(110, 0))) close();
+  ImGui::EndPopup();
+}
+
+void handleShortcuts(const MenuModel& m, EditorState& ed, std::vector<Action>& actions) {
+  const ImGuiIO& io = ImGui::GetIO();
+  if (io.WantTextInput || ed.dialog != PathDialog::None || ed.pending != PendingAction::None) return;
+  const bool ctrl = io.KeyCtrl, shift = io.KeyShift;
+  if (ctrl) {
+    if (pressed('Z', true)) actions.push_back({shift ? ActionKind::Redo : ActionKind::Undo});
+    if (pressed('Y', true)) actions.push_back({ActionKind::Redo});
+    if (pressed('S')) {
+      if (shift)
+        ed.dialog = PathDialog::SaveAs;
+      else if (m.projectOpen)
+        actions.push_back({ActionKind::Save});
+    }
+    if (pressed('O')) ed.dialog = PathDialog::Open;
+    if (pressed('Q')) actions.push_back({ActionKind::Quit});
+    return;
+  }
+  if (ed.tools.currentTool().active()) return;  // no tool switch in the middle of a drag
+  for (ToolKind k : {ToolKind::Brush, ToolKind::Stroke, ToolKind::Eraser, ToolKind::Eyedropper})
+    if (pressed(toolShortcut(k))) ed.tools.current = k;
+  if (pressed('[', true)) ed.brush.size = std::max(1.0f, ed.brush.size / 1.15f);
+  if (pressed(']', true)) ed.brush.size = std::min(1024.0f, ed.brush.size * 1.15f);
+  if (pressed('X')) std::swap(ed.brush.color, ed.brush.secondary);
+  if (pressed('F')) ed.canvas.fitRequested = true;
+  if (pressed('1')) ed.canvas.oneToOneRequested = true;
+  if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Delete), false) ||
+      ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Backspace), false))
+    actions.push_back({ActionKind::DeleteStroke});
+}
+
+std::vector<std::pair<std::string, std::string>> shortcutList() {
+  return {{"B", "colour brush"},
+          {"S", "stroke tool (drag: a directed stroke; click: select the stroke under the cursor)"},
+          {"E", "eraser (colour layer)"},
+          {"I", "eyedropper (from the colour layer, else the intensity view)"},
+          {"Alt (held, brush)", "pick the colour instead of painting"},
+          {"Shift (held, stroke tool)", "straight stroke from the press to the cursor"},
+          {"[ / ]", "brush size smaller / larger"},
+          {"X", "swap primary and secondary colours"},
+          {"Del / Backspace", "delete the selected stroke, or the last one"},
+          {"Ctrl+Z", "undo"},
+          {"Ctrl+Shift+Z, Ctrl+Y", "redo"},
+          {"Mouse wheel", "zoom about the cursor"},
+          {"Middle drag, Space + drag", "pan"},
+          {"F", "fit the exemplar to the canvas"},
+          {"1", "1:1 (one exemplar pixel per screen pixel)"},
+          {"Left / Right arrows", "previous / next frame"},
+          {"Ctrl+O", "open a project or scene"},
+          {"Ctrl+S", "save"},
+          {"Ctrl+Shift+S", "save as"},
+          {"Ctrl+Q", "quit"}};
+}
+
+}  // namespace plume::ui

@@ -1,0 +1,111 @@
+#pragma once
+/// The authoring panels around the canvas: the main menu, the exemplar gallery, the tools panel
+/// (tools, brush, colours, feature view, layers, history), the status bar, the path dialogs and
+/// the unsaved-changes prompt, plus the keyboard shortcuts. Like the other panels they own
+/// nothing; what they cannot do themselves (open, save, undo, add an exemplar…) they append to
+/// EditorState::actions for the app to carry out.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <imgui.h>
+
+#include "ui/app_state.h"
+#include "ui/document.h"
+#include "ui/editor_state.h"
+#include "ui/panels.h"
+
+namespace plume::ui {
+
+enum class ActionKind {
+  Open,            ///< path: a project folder or a scene
+  Save,
+  SaveAs,          ///< path: the folder
+  NewProject,      ///< path: the folder for the bare scene's project
+  Close,
+  Quit,
+  Undo,
+  Redo,
+  DeleteStroke,    ///< the selected one, or the last
+  AddExemplar,     ///< frame
+  RemoveExemplar,  ///< frame
+  CancelJobs,
+};
+
+struct Action {
+  ActionKind kind;
+  std::string path;
+  int frame = 0;
+  bool confirmed = false;  ///< Open / Quit / Close: the unsaved-changes prompt was answered
+  bool operator==(const Action&) const = default;
+};
+
+/// What the menus and prompts need to know of the app.
+struct MenuModel {
+  bool projectOpen = false;
+  bool bareScene = false;  ///< a scene without a project is open
+  bool modified = false;
+  bool busy = false;  ///< a job that can be cancelled runs
+  std::string undoLabel, redoLabel;  ///< "" when there is nothing to undo / redo
+  std::vector<std::string> recent;   ///< recent projects, newest first
+  std::string projectName;           ///< for the prompt
+  int frame = 0;                     ///< the current frame
+  bool frameIsExemplar = false;
+  bool canAddExemplar = false;  ///< the scene is open (exemplar size known)
+};
+
+/// The app's windows on screen: menu bar on top, gallery left, tools right, canvas in the
+/// middle, timeline and status bar at the bottom.
+struct EditorLayout {
+  PanelRect gallery, canvas, tools, timeline, status;
+  float menuHeight = 0.0f;
+};
+EditorLayout computeEditorLayout(ImVec2 displaySize, float menuHeight);
+
+void drawMainMenu(const MenuModel& model, EditorState& editor, std::vector<Action>& actions);
+
+/// One exemplar in the gallery.
+struct GalleryItem {
+  int frame = 0;
+  int width = 0, height = 0;
+  ImTextureID view = nullptr;   ///< its feature view (null: not loaded yet)
+  ImTextureID color = nullptr;  ///< its painted colour layer (null: none)
+  bool validation = false;
+  std::size_t strokes = 0;
+  bool painted = false;  ///< has a colour layer
+  std::string note;      ///< "computing features 40%" and the like
+};
+
+/// Thumbnails of the exemplar frames (click: select and jump there), the validation frame,
+/// add / remove. Returns true when it changed AppState.
+bool drawGalleryPanel(const std::vector<GalleryItem>& items, const MenuModel& model, std::optional<int> validation,
+                      AppState& state, std::vector<Action>& actions, const PanelRect& rect);
+
+/// What the tools panel shows besides EditorState.
+struct ToolsModel {
+  std::vector<std::string> views;  ///< feature views of the current exemplar
+  const UndoStack* history = nullptr;
+  bool hasColor = false, hasMask = false;
+  std::size_t strokes = 0;
+};
+void drawToolsPanel(const ToolsModel& model, EditorState& editor, std::vector<Action>& actions,
+                    const PanelRect& rect);
+
+void drawStatusBar(const std::string& left, const std::string& right, const PanelRect& rect);
+
+/// The typed-path dialog of editor.dialog (Open, Save As, New project), with recent entries.
+void drawPathDialog(const MenuModel& model, EditorState& editor, std::vector<Action>& actions);
+
+/// The unsaved-changes prompt while editor.pending is set: Save (then go on), Discard (go on),
+/// Cancel.
+void drawUnsavedPrompt(const MenuModel& model, EditorState& editor, std::vector<Action>& actions);
+
+/// Keyboard shortcuts (ignored while a text field has the keyboard): B S E I tools, [ ] size,
+/// X swap colours, F fit, 1 one-to-one, Ctrl+Z / Ctrl+Shift+Z / Ctrl+Y undo / redo, Delete
+/// stroke, Ctrl+S save, Ctrl+Shift+S save as, Ctrl+O open.
+void handleShortcuts(const MenuModel& model, EditorState& editor, std::vector<Action>& actions);
+
+/// Every shortcut as (keys, what it does), for the help and the docs.
+std::vector<std::pair<std::string, std::string>> shortcutList();
+
+}  // namespace plume::ui

@@ -1,0 +1,260 @@
+#include "ui/replay.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "ui/canvas.h"
+#include "util/error.h"
+#include "util/log.h"
+
+namespace plume::ui {
+namespace {
+
+using json::Json;
+
+const std::vector<std::string> kOps = {"open",  "wait_idle", "tool",   "brush",        "view",   "frame",
+                                       "drag",  "click",     "key",    "save",         "save_as", "add_exemplar",
+                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar"};
+
+glm::vec2 point(const Json& j, const std::string& where) {
+  if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number())
+    throw InputError(fmt::format("{} must be [x, y]", where));
+  return {j[0].get<float>(), j[1].get<float>()};
+}
+
+/// The key index (GLFW key code, as ImGui's GLFW backend uses) of a key name.
+int keyCode(const std::string& name, const ImGuiIO& io) {
+  if (name.size() == 1) return std::toupper(static_cast<unsigned char>(name[0]));
+  static const std::vector<std::pair<std::string, ImGuiKey>> named = {
+      {"delete", ImGuiKey_Delete},     {"backspace", ImGuiKey_Backspace}, {"escape", ImGuiKey_Escape},
+      {"enter", ImGuiKey_Enter},       {"space", ImGuiKey_Space},         {"left", ImGuiKey_LeftArrow},
+      {"right", ImGuiKey_RightArrow},  {"up", ImGuiKey_UpArrow},          {"down", ImGuiKey_DownArrow},
+      {"tab", ImGuiKey_Tab}};
+  for (const auto& [n, k] : named)
+    if (n == name) return io.KeyMap[k];
+  throw InputError(fmt::format("unknown key '{}'", name));
+}
+
+}  // namespace
+
+std::vector<ReplayStep> readReplay(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw InputError("cannot read the replay file", {.file = file.string()});
+  std::stringstream text;
+  text << in.rdbuf();
+  Json doc;
+  try {
+    doc = Json::parse(text.str());
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("not JSON: {}", e.what()), {.file = file.string()});
+  }
+  if (doc.is_object() && doc.contains("steps")) doc = doc["steps"];
+  if (!doc.is_array()) throw InputError("a replay is a JSON array of steps", {.file = file.string()});
+  std::vector<ReplayStep> steps;
+  for (std::size_t i = 0; i < doc.size(); ++i) {
+    const Json& j = doc[i];
+    const std::string where = fmt::format("step {}", i);
+    try {
+      if (!j.is_object() || !j.contains("do") || !j["do"].is_string())
+        throw InputError(where + " needs \"do\": the operation");
+      ReplayStep s;
+      s.line = int(i);
+      s.op = j["do"].get<std::string>();
+      if (std::find(kOps.begin(), kOps.end(), s.op) == kOps.end())
+        throw InputError(fmt::format("{}: unknown operation '{}'", where, s.op));
+      for (const char* key : {"path", "name", "key"})
+        if (j.contains(key)) s.text = j[key].get<std::string>();
+      if (j.contains("from")) s.from = point(j["from"], where + ".from");
+      if (j.contains("to")) s.to = point(j["to"], where + ".to");
+      if (j.contains("at")) s.from = s.to = point(j["at"], where + ".at");
+      s.screen = j.value("space", std::string("image")) == "screen";
+      s.shift = j.value("shift", false);
+      s.alt = j.value("alt", false);
+      s.button = j.value("button", 0);
+      s.count = j.value("steps", j.value("count", j.value("frame", s.op == "frames" ? 1 : 12)));
+      s.timeout = j.value("timeout", 300.0);
+      if (s.op == "brush") s.brush = j;
+      if (s.button != 0 && s.button != 2) throw InputError(where + ".button must be 0 (left) or 2 (middle)");
+      if ((s.op == "open" || s.op == "screenshot" || s.op == "save_as") && s.text.empty())
+        throw InputError(where + " needs \"path\"");
+      steps.push_back(std::move(s));
+    } catch (const InputError& e) {
+      throw InputError(e.what(), {.file = file.string()});
+    } catch (const std::exception& e) {
+      throw InputError(fmt::format("{}: {}", where, e.what()), {.file = file.string()});
+    }
+  }
+  return steps;
+}
+
+Json timingSummary(std::vector<double> s) {
+  if (s.empty()) return Json::object();
+  std::sort(s.begin(), s.end());
+  auto q = [&](double p) { return 1000.0 * s[std::min(s.size() - 1, std::size_t(p * double(s.size() - 1) + 0.5))]; };
+  double sum = 0.0;
+  for (double v : s) sum += v;
+  return {{"frames", s.size()},     {"mean_ms", 1000.0 * sum / double(s.size())},
+          {"p50_ms", q(0.5)},       {"p90_ms", q(0.9)},
+          {"p99_ms", q(0.99)},      {"max_ms", 1000.0 * s.back()}};
+}
+
+glm::vec2 Replay::toScreen(ReplayHost& host, const ReplayStep& s, glm::vec2 p) const {
+  return s.screen ? p : imageToScreen(host.editor().canvas, p);
+}
+
+void Replay::applyInput(ImGuiIO& io) const {
+  io.MousePos = ImVec2(mouse_.x, mouse_.y);
+  for (int b = 0; b < 3; ++b) io.MouseDown[b] = buttons_[b];
+  io.KeyShift = shift_;
+  io.KeyAlt = alt_;
+  io.KeyCtrl = ctrl_;
+  for (int k = 0; k < 512; ++k) io.KeysDown[k] = false;
+  for (int k : keysDown_) io.KeysDown[k] = true;
+}
+
+bool Replay::stepMouse(ReplayHost& host, const ReplayStep& s) {
+  const int moves = std::max(1, s.count);
+  const bool click = s.op == "click";
+  // Phases: 0 hover at `from`; 1 press; 2 … moves + 1 move towards `to`; then release; then rest.
+  if (phase_ == 0) {
+    mouse_ = toScreen(host, s, s.from);
+    shift_ = s.shift;
+    alt_ = s.alt;
+  } else if (phase_ == 1) {
+    buttons_[s.button] = true;
+  } else if (!click && phase_ <= moves + 1) {
+    const float t = float(phase_ - 1) / float(moves);
+    mouse_ = toScreen(host, s, s.from + (s.to - s.from) * t);
+  } else if (phase_ == (click ? 2 : moves + 2)) {
+    buttons_[s.button] = false;
+  } else {
+    shift_ = alt_ = false;
+    return true;
+  }
+  ++phase_;
+  return false;
+}
+
+bool Replay::stepKey(const ReplayStep& s, ImGuiIO& io) {
+  if (phase_ == 0) {
+    std::string name = s.text;
+    std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+    ctrl_ = shift_ = alt_ = false;
+    for (std::size_t plus; (plus = name.find('+')) != std::string::npos && plus + 1 < name.size();) {
+      const std::string mod = name.substr(0, plus);
+      if (mod == "ctrl") ctrl_ = true;
+      else if (mod == "shift") shift_ = true;
+      else if (mod == "alt") alt_ = true;
+      else throw InputError(fmt::format("replay step {}: unknown modifier '{}'", s.line, mod));
+      name = name.substr(plus + 1);
+    }
+    keysDown_ = {keyCode(name, io)};
+    ++phase_;
+    return false;
+  }
+  keysDown_.clear();
+  ctrl_ = shift_ = alt_ = false;
+  return true;
+}
+
+bool Replay::stepCommand(ReplayHost& host, const ReplayStep& s) {
+  EditorState& ed = host.editor();
+  if (s.op == "open") {
+    host.dispatch({.kind = ActionKind::Open, .path = s.text, .confirmed = true});
+  } else if (s.op == "wait_idle") {
+    if (phase_ == 0) waitStart_ = std::chrono::steady_clock::now();
+    ++phase_;
+    // Two quiet frames: a job that just ended has its result on screen.
+    if (!host.idle()) {
+      phase_ = 1;
+      if (std::chrono::steady_clock::now() - waitStart_ > std::chrono::duration<double>(s.timeout))
+        throw InputError(fmt::format("replay step {}: the jobs were not idle within {} s", s.line, s.timeout));
+      return false;
+    }
+    return phase_ > 3;
+  } else if (s.op == "tool") {
+    const std::vector<std::pair<std::string, ToolKind>> tools = {
+        {"brush", ToolKind::Brush}, {"stroke", ToolKind::Stroke}, {"eraser", ToolKind::Eraser},
+        {"eyedropper", ToolKind::Eyedropper}};
+    auto it = std::find_if(tools.begin(), tools.end(), [&](auto& t) { return t.first == s.text; });
+    if (it == tools.end()) throw InputError(fmt::format("replay step {}: unknown tool '{}'", s.line, s.text));
+    ed.tools.current = it->second;
+  } else if (s.op == "brush") {
+    ed.brush.size = s.brush.value("size", ed.brush.size);
+    ed.brush.hardness = s.brush.value("hardness", ed.brush.hardness);
+    ed.brush.opacity = s.brush.value("opacity", ed.brush.opacity);
+    if (s.brush.contains("color")) {
+      const auto c = s.brush["color"].get<std::vector<float>>();
+      if (c.size() != 3) throw InputError(fmt::format("replay step {}: color must be [r, g, b]", s.line));
+      ed.brush.color = {c[0], c[1], c[2]};
+    }
+  } else if (s.op == "view") {
+    ed.view = s.text;
+    pendingView_ = s.text;
+    pendingViewFrames_ = 0;
+  } else if (s.op == "frame") {
+    host.state().frame = s.count;
+    host.state().playing = false;
+  } else if (s.op == "fit") {
+    ed.canvas.fitRequested = true;
+  } else if (s.op == "save") {
+    host.dispatch({ActionKind::Save});
+  } else if (s.op == "save_as") {
+    host.dispatch({ActionKind::SaveAs, s.text});
+  } else if (s.op == "add_exemplar" || s.op == "remove_exemplar") {
+    host.dispatch({.kind = s.op == "add_exemplar" ? ActionKind::AddExemplar : ActionKind::RemoveExemplar,
+                   .frame = s.count});
+  } else if (s.op == "frames") {
+    return ++phase_ >= s.count;
+  } else if (s.op == "screenshot") {
+    host.screenshot(s.text);
+  } else if (s.op == "quit") {
+    host.dispatch({.kind = ActionKind::Quit, .confirmed = true});
+    finished_ = true;
+  }
+  return true;
+}
+
+bool Replay::beforeFrame(ReplayHost& host, ImGuiIO& io) {
+  if (pendingView_) {
+    if (host.viewShown(*pendingView_)) {
+      viewSwitchFrames_.push_back(pendingViewFrames_);
+      pendingView_.reset();
+    } else {
+      ++pendingViewFrames_;
+    }
+  }
+  // Steps that take no frame of their own run back to back.
+  for (int guard = 0; guard < 64 && !finished_ && next_ < steps_.size(); ++guard) {
+    const ReplayStep& s = steps_[next_];
+    bool done;
+    if (s.op == "drag" || s.op == "click")
+      done = stepMouse(host, s);
+    else if (s.op == "key")
+      done = stepKey(s, io);
+    else
+      done = stepCommand(host, s);
+    if (!done) break;
+    ++next_;
+    phase_ = 0;
+    if (s.op == "drag" || s.op == "click" || s.op == "key" || s.op == "open" || s.op == "save") break;
+  }
+  if (next_ >= steps_.size()) finished_ = true;
+  applyInput(io);
+  return !finished_;
+}
+
+void Replay::afterFrame(double uiSeconds) { uiSeconds_.push_back(uiSeconds); }
+
+Json Replay::report(const ReplayHost& host) const {
+  Json j = {{"ui_thread", timingSummary(uiSeconds_)}, {"view_switch_frames", viewSwitchFrames_},
+            {"feature_views", host.featureTimings()}, {"steps", steps_.size()}, {"steps_done", next_}};
+  return j;
+}
+
+}  // namespace plume::ui
