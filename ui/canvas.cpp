@@ -21,27 +21,40 @@ ImU32 alphaColor(ImU32 rgb, float alpha) {
   return (rgb & 0x00FFFFFFu) | (ImU32(std::clamp(alpha, 0.0f, 1.0f) * 255.0f + 0.5f) << IM_COL32_A_SHIFT);
 }
 
-/// A polyline of half width `hw` (screen pixels) as quads, with an arrowhead at its end showing
-/// the drawing direction.
-void drawRibbon(ImDrawList* draw, const std::vector<glm::vec2>& pts, float hw, ImU32 fill, ImU32 edge) {
-  if (pts.size() < 2) return;
-  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
-    const glm::vec2 d = pts[i + 1] - pts[i];
-    const float len = glm::length(d);
-    if (len <= 0.0f) continue;
-    const glm::vec2 n = glm::vec2(-d.y, d.x) * (hw / len);
-    draw->AddQuadFilled(im(pts[i] + n), im(pts[i + 1] + n), im(pts[i + 1] - n), im(pts[i] - n), fill);
+/// A polyline of half width `hw` (screen pixels) as one triangle strip (no overlaps at the joins,
+/// so a translucent fill stays even), its centre line, and an arrowhead at its end showing the
+/// drawing direction.
+void drawRibbon(ImDrawList* draw, const std::vector<glm::vec2>& in, float hw, ImU32 fill, ImU32 edge) {
+  std::vector<glm::vec2> p;
+  for (glm::vec2 q : in)
+    if (p.empty() || glm::length(q - p.back()) > 0.01f) p.push_back(q);
+  if (p.size() < 2) return;
+  const int n = int(p.size());
+  draw->PrimReserve((n - 1) * 6, n * 2);
+  const ImVec2 uv = ImGui::GetFontTexUvWhitePixel();
+  const auto base = ImDrawIdx(draw->_VtxCurrentIdx);
+  for (int i = 0; i < n; ++i) {
+    const glm::vec2 t = glm::normalize(p[std::size_t(std::min(i + 1, n - 1))] - p[std::size_t(std::max(i - 1, 0))]);
+    const glm::vec2 nrm = glm::vec2(-t.y, t.x) * hw;
+    draw->PrimWriteVtx(im(p[std::size_t(i)] + nrm), uv, fill);
+    draw->PrimWriteVtx(im(p[std::size_t(i)] - nrm), uv, fill);
+  }
+  for (int i = 0; i + 1 < n; ++i) {
+    const auto a = ImDrawIdx(base + 2 * i);
+    draw->PrimWriteIdx(a);
+    draw->PrimWriteIdx(ImDrawIdx(a + 1));
+    draw->PrimWriteIdx(ImDrawIdx(a + 2));
+    draw->PrimWriteIdx(ImDrawIdx(a + 1));
+    draw->PrimWriteIdx(ImDrawIdx(a + 3));
+    draw->PrimWriteIdx(ImDrawIdx(a + 2));
   }
   std::vector<ImVec2> line;
-  for (glm::vec2 p : pts) line.push_back(im(p));
+  for (glm::vec2 q : p) line.push_back(im(q));
   draw->AddPolyline(line.data(), int(line.size()), edge, 0, 1.5f);
-  const glm::vec2 d = pts.back() - pts[pts.size() - 2];
-  const float len = glm::length(d);
-  if (len <= 0.0f) return;
-  const glm::vec2 t = d / len, n(-t.y, t.x);
-  const float head = std::max(6.0f, 1.2f * hw);
-  draw->AddTriangleFilled(im(pts.back() + t * head * 0.6f), im(pts.back() - t * head * 0.6f + n * head * 0.6f),
-                          im(pts.back() - t * head * 0.6f - n * head * 0.6f), edge);
+  const glm::vec2 t = glm::normalize(p.back() - p[p.size() - 2]), nrm(-t.y, t.x);
+  const float head = std::max(4.0f, 0.7f * hw);
+  draw->AddTriangleFilled(im(p.back() + t * head), im(p.back() - t * head + nrm * head),
+                          im(p.back() - t * head - nrm * head), edge);
 }
 
 std::vector<glm::vec2> screenPoints(const CanvasView& v, const learn::StrokeAnnotation& s, double scale) {

@@ -14,6 +14,7 @@
 #include "ui/app_state.h"
 #include "ui/density_preview.h"
 #include "ui/panels.h"
+#include "ui/null_imgui.h"
 
 namespace plume {
 namespace {
@@ -76,38 +77,11 @@ scene::Scene handMadeScene() {
   return s;
 }
 
-/// Dear ImGui with no window and no renderer: a display size, a fixed time step and a built
-/// font atlas are all NewFrame needs.
-class NullImGui {
- public:
-  NullImGui() {
-    ImGui::CreateContext();
-    ImGuiIO& io = ImGui::GetIO();
-    io.DisplaySize = ImVec2(1280, 800);
-    io.DeltaTime = 1.0f / 60.0f;
-    io.IniFilename = nullptr;
-    unsigned char* pixels = nullptr;
-    int w = 0, h = 0;
-    io.Fonts->GetTexDataAsRGBA32(&pixels, &w, &h);
-  }
-  ~NullImGui() { ImGui::DestroyContext(); }
-  NullImGui(const NullImGui&) = delete;
-  NullImGui& operator=(const NullImGui&) = delete;
-
-  template <typename Build>
-  void frame(Build&& build) {
-    ImGui::NewFrame();
-    build();
-    ImGui::Render();
-    CHECK(ImGui::GetDrawData() != nullptr);
-  }
-};
-
 }  // namespace
 
 TEST_SUITE("ui") {
   TEST_CASE("every panel builds for a few frames without a window") {
-    NullImGui imgui;
+    test::NullImGui imgui;
     const scene::Scene scene = handMadeScene();
     ui::AppState state;
     state.exemplarFrames = {4, 9};
@@ -187,7 +161,7 @@ TEST_SUITE("ui") {
   }
 
   TEST_CASE("dragging the timeline slider to its right end moves to the last frame") {
-    NullImGui imgui;
+    test::NullImGui imgui;
     const scene::Scene scene = handMadeScene();
     ui::AppState state;
     ui::clampToScene(scene, state);
