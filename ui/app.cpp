@@ -122,6 +122,10 @@ int runApp(const AppOptions& options) {
     try {
       while (!editor.wantsQuit()) {
         if (replay) {
+          // Paced like a 60 Hz display with vsync, so the replay leaves the cores to the jobs as
+          // the interactive app does.
+          const double next = previous + 1.0 / 60.0;
+          if (now() < next) std::this_thread::sleep_for(std::chrono::duration<double>(next - now()));
           glfwPollEvents();
         } else {
           const bool busy = editor.animating();

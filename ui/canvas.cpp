@@ -239,8 +239,9 @@ bool drawCanvasPanel(const CanvasContent& c, EditorState& ed, Document* doc, con
   draw->PushClipRect(im(cmin), im(cmin + avail), true);
   draw->AddRectFilled(p0, p1, IM_COL32(0, 0, 0, 255));
   const bool arrows = c.view && c.view->kind == ViewKind::Basis && ed.basisDisplay == BasisDisplay::Arrows;
-  if (ed.featureLayer.visible && c.viewTexture && !arrows)
-    draw->AddImage(c.viewTexture, p0, p1, {0, 0}, {1, 1}, alphaColor(IM_COL32_WHITE, ed.featureLayer.opacity));
+  if (ed.featureLayer.visible && c.viewTexture)  // under arrows, the line-integral view dimmed
+    draw->AddImage(c.viewTexture, p0, p1, {0, 0}, {1, 1},
+                   alphaColor(IM_COL32_WHITE, ed.featureLayer.opacity * (arrows ? 0.35f : 1.0f)));
   if (ed.colorLayer.visible && c.colorTexture)
     draw->AddImage(c.colorTexture, p0, p1, {0, 0}, {1, 1}, alphaColor(IM_COL32_WHITE, ed.colorLayer.opacity));
   if (ed.maskLayer.visible && c.maskTexture)

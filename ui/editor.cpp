@@ -230,8 +230,9 @@ std::string Editor::hoverText() const {
   const LoadedFrame* f = session_.features().frame(state_.frame);
   if (!f || !f->features) return s;
   const features::FrameFeatures& ff = *f->features;
-  const std::size_t i = std::size_t(p.y) * ff.width + p.x;
   if (p.x >= ff.width || p.y >= ff.height) return s;
+  const std::size_t i = std::size_t(p.y) * ff.width + p.x;
+  if (ff.has(editor_.view)) s += fmt::format("  [{} {:.4g}]", editor_.view, ff.channel(editor_.view)[i]);
   for (const auto& [name, values] : ff.channels) {
     if (name.size() > 2 && name.substr(name.size() - 2) == ".y") continue;
     if (name.size() > 2 && name.substr(name.size() - 2) == ".x") {

@@ -6,6 +6,7 @@
 
 #include "project/train.h"
 #include "util/error.h"
+#include "util/image.h"
 #include "util/log.h"
 
 namespace plume::ui {
@@ -35,6 +36,49 @@ Image labImage(const features::FrameFeatures& f) {
   Image img(f.width, f.height, 3);
   for (std::size_t i = 0; i < L.size(); ++i) labToSrgb(L[i], a[i], b[i], &img.pixels[i * 3]);
   return img;
+}
+
+/// A view's kind from its name alone (before the frame's channels are read).
+ViewKind kindFromName(const std::string& name) {
+  if (name == "intensity") return ViewKind::Intensity;
+  if (name == "lab") return ViewKind::Lab;
+  const auto ends = [&](const char* s) {
+    const std::string t(s);
+    return name.size() > t.size() && name.compare(name.size() - t.size(), t.size(), t) == 0;
+  };
+  return ends("_para") || ends("_perp") ? ViewKind::Basis : ViewKind::Scalar;
+}
+
+/// True when `preview` exists and is at least as new as the frame's features.
+bool freshPreview(const std::filesystem::path& preview, const std::filesystem::path& exr) {
+  std::error_code ec1, ec2;
+  const auto tp = std::filesystem::last_write_time(preview, ec1);
+  const auto te = std::filesystem::last_write_time(exr, ec2);
+  return !ec1 && !ec2 && tp >= te;
+}
+
+/// The view as the cache's preview picture (no range: the legend follows from the features).
+FeatureView viewFromPreview(const std::filesystem::path& preview, const std::string& name) {
+  const auto t0 = Clock::now();
+  const Image img = readImage(preview);
+  FeatureView v{.name = name, .kind = kindFromName(name), .width = img.width, .height = img.height};
+  v.rgba = toRgba8(img);
+  v.seconds = seconds(t0);
+  return v;
+}
+
+/// Keeps a made view in the cache for the next time the frame is opened; a read-only project
+/// folder only loses that speed-up.
+void cachePreview(const std::filesystem::path& preview, const std::filesystem::path& exr, const FeatureView& v) {
+  if (freshPreview(preview, exr)) return;
+  try {
+    Image img(v.width, v.height, 3);
+    for (std::size_t i = 0; i < std::size_t(v.width) * v.height; ++i)
+      for (int k = 0; k < 3; ++k) img.pixels[i * 3 + k] = float(v.rgba[i * 4 + k]) / 255.0f;
+    writeImage(preview, img);
+  } catch (const std::exception& e) {
+    log::debug("feature view not cached: {}", e.what());
+  }
 }
 
 }  // namespace
@@ -282,28 +326,45 @@ void FeatureViewStore::loadFrame(int frame, const std::filesystem::path& dir,
     }
     project::ensureFeatures(dir, *project, *scene, {frame}, ctx);
   }
-  ctx.report(0.0, "reading features");
-  auto f = std::make_shared<const features::FrameFeatures>(features::readFeatureFrame(folder, frame));
-  std::vector<std::string> names = viewNames(*f);
-  std::string first;
+  const std::filesystem::path exr = features::featureImagePath(folder, frame);
+  std::string wanted;
   {
     std::lock_guard lock(mutex_);
-    auto it = wanted_.find(frame);
-    if (it != wanted_.end() && std::find(names.begin(), names.end(), it->second) != names.end()) first = it->second;
+    if (auto it = wanted_.find(frame); it != wanted_.end()) wanted = it->second;
   }
+  // The view asked for, from the cache's preview picture when it has a fresh one: shown before
+  // the frame's channels are decoded.
+  if (!wanted.empty() && freshPreview(features::featurePreviewPath(folder, wanted, frame), exr)) {
+    try {
+      publish({.frame = frame,
+               .view = std::make_shared<const FeatureView>(
+                   viewFromPreview(features::featurePreviewPath(folder, wanted, frame), wanted))},
+              generation);
+    } catch (const std::exception& e) {
+      log::debug("cached feature view unreadable: {}", e.what());
+    }
+  }
+  ctx.report(0.0, "reading features");
+  const auto t0 = Clock::now();
+  auto f = std::make_shared<const features::FrameFeatures>(features::readFeatureFrame(folder, frame));
+  const double readSeconds = seconds(t0);
+  std::vector<std::string> names = viewNames(*f);
+  std::string first = std::find(names.begin(), names.end(), wanted) != names.end() ? wanted : std::string();
   if (first.empty()) first = names.empty() ? std::string() : names.front();
   if (first.empty()) throw InputError(fmt::format("frame {} has no feature channels", frame), {.frame = frame});
-  publish({.frame = frame,
-           .features = f,
-           .names = names,
-           .view = std::make_shared<const FeatureView>(makeView(*f, first))},
-          generation);
+  auto view = std::make_shared<const FeatureView>(makeView(*f, first));
+  log::info("features of frame {}: read in {:.2f} s, view '{}' made in {:.2f} s", frame, readSeconds, first,
+            view->seconds);
+  publish({.frame = frame, .features = f, .names = names, .view = view}, generation);
+  cachePreview(features::featurePreviewPath(folder, first, frame), exr, *view);
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (names[i] == first) continue;
     ctx.cancel.check();
     if (stale(generation)) return;
     ctx.report(double(i) / double(names.size()), "making feature views");
-    publish({.frame = frame, .view = std::make_shared<const FeatureView>(makeView(*f, names[i]))}, generation);
+    auto made = std::make_shared<const FeatureView>(makeView(*f, names[i]));
+    publish({.frame = frame, .view = made}, generation);
+    cachePreview(features::featurePreviewPath(folder, names[i], frame), exr, *made);
   }
 }
 

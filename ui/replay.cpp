@@ -19,7 +19,7 @@ using json::Json;
 
 const std::vector<std::string> kOps = {"open",  "wait_idle", "tool",   "brush",        "view",   "frame",
                                        "drag",  "click",     "key",    "save",         "save_as", "add_exemplar",
-                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar"};
+                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis"};
 
 glm::vec2 point(const Json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number())
@@ -78,7 +78,7 @@ std::vector<ReplayStep> readReplay(const std::filesystem::path& file) {
       s.button = j.value("button", 0);
       s.count = j.value("steps", j.value("count", j.value("frame", s.op == "frames" ? 1 : 12)));
       s.timeout = j.value("timeout", 300.0);
-      if (s.op == "brush") s.brush = j;
+      if (s.op == "brush" || s.op == "layer") s.brush = j;
       if (s.button != 0 && s.button != 2) throw InputError(where + ".button must be 0 (left) or 2 (middle)");
       if ((s.op == "open" || s.op == "screenshot" || s.op == "save_as") && s.text.empty())
         throw InputError(where + " needs \"path\"");
@@ -193,6 +193,17 @@ bool Replay::stepCommand(ReplayHost& host, const ReplayStep& s) {
       if (c.size() != 3) throw InputError(fmt::format("replay step {}: color must be [r, g, b]", s.line));
       ed.brush.color = {c[0], c[1], c[2]};
     }
+  } else if (s.op == "layer") {
+    LayerDisplay* layer = s.text == "colour"         ? &ed.colorLayer
+                          : s.text == "mask"         ? &ed.maskLayer
+                          : s.text == "strokes"      ? &ed.strokeLayer
+                          : s.text == "feature view" ? &ed.featureLayer
+                                                     : nullptr;
+    if (!layer) throw InputError(fmt::format("replay step {}: unknown layer '{}'", s.line, s.text));
+    layer->visible = s.brush.value("visible", layer->visible);
+    layer->opacity = s.brush.value("opacity", layer->opacity);
+  } else if (s.op == "basis") {
+    ed.basisDisplay = s.text == "arrows" ? BasisDisplay::Arrows : BasisDisplay::Lic;
   } else if (s.op == "view") {
     ed.view = s.text;
     pendingView_ = s.text;
@@ -242,7 +253,9 @@ bool Replay::beforeFrame(ReplayHost& host, ImGuiIO& io) {
     if (!done) break;
     ++next_;
     phase_ = 0;
-    if (s.op == "drag" || s.op == "click" || s.op == "key" || s.op == "open" || s.op == "save") break;
+    // These end the frame's steps: their effect must be drawn (or captured) before what follows.
+    if (s.op == "drag" || s.op == "click" || s.op == "key" || s.op == "open" || s.op == "save" || s.op == "screenshot")
+      break;
   }
   if (next_ >= steps_.size()) finished_ = true;
   applyInput(io);

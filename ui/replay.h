@@ -23,8 +23,8 @@ namespace plume::ui {
 
 /// One step of a replay.
 struct ReplayStep {
-  std::string op;                 ///< open, wait_idle, tool, brush, view, frame, drag, click, key, save, save_as,
-                                  ///< add_exemplar, frames, screenshot, quit, fit
+  std::string op;                 ///< open, wait_idle, tool, brush, view, basis, layer, frame, drag, click, key,
+                                  ///< save, save_as, add_exemplar, remove_exemplar, frames, screenshot, quit, fit
   std::string text;               ///< path, tool or view name, key
   glm::vec2 from{0.0f}, to{0.0f};  ///< drag / click positions
   bool screen = false;            ///< positions in window pixels (default: layer pixels of the canvas)
@@ -32,7 +32,7 @@ struct ReplayStep {
   int button = 0;                 ///< 0 left, 2 middle
   int count = 1;                  ///< drag: intermediate moves; frames: frames to render; frame: the frame
   double timeout = 300.0;         ///< wait_idle: seconds before the replay fails
-  json::Json brush;               ///< brush: size, hardness, opacity, color
+  json::Json brush;               ///< brush: size, hardness, opacity, color; layer: visible, opacity
   int line = 0;                   ///< index in the file, for messages
 };
 

@@ -70,6 +70,7 @@ Session::~Session() { close(); }
 void Session::close() {
   loadJob_.reset();
   sceneJob_.reset();
+  deferredScene_.reset();
   createJob_.reset();
   saveJob_.reset();  // a save in flight finishes first: the job's destructor joins it
   document_.reset();
@@ -144,7 +145,8 @@ bool Session::busy() const { return opening() || creating() || saving() || featu
 std::vector<std::string> Session::activity() const {
   std::vector<std::string> out;
   if (loadJob_) out.push_back(loadJob_->name() + percent(loadJob_->progress()));
-  if (sceneJob_) out.push_back(fmt::format("opening {}{}", sceneSpec_, percent(sceneJob_->progress())));
+  if (sceneJob_ || deferredScene_)
+    out.push_back(fmt::format("opening {}{}", sceneSpec_, sceneJob_ ? percent(sceneJob_->progress()) : ""));
   if (createJob_) out.push_back(createJob_->name() + percent(createJob_->progress()));
   if (saveJob_) out.push_back("saving");
   if (auto f = features_.busyFrame())
@@ -156,6 +158,17 @@ std::vector<std::string> Session::activity() const {
 std::vector<SessionMessage> Session::poll() {
   std::vector<SessionMessage> out;
   pollLoad(out);
+  if (deferredScene_) {
+    const bool firstViewUp = document_ && !document_->project().exemplars.empty() &&
+                             features_.frame(document_->project().exemplars.front().frame);
+    const bool waitingForScene = document_ && !document_->project().exemplars.empty() &&
+                                 !features_.error(document_->project().exemplars.front().frame).empty();
+    if (!document_ || document_->project().exemplars.empty() || firstViewUp || waitingForScene ||
+        std::chrono::steady_clock::now() - deferredSince_ > std::chrono::seconds(3)) {
+      startScene(*deferredScene_);
+      deferredScene_.reset();
+    }
+  }
   pollScene(out);
   pollCreate(out);
   pollSave(out);
@@ -172,7 +185,9 @@ void Session::pollLoad(std::vector<SessionMessage>& out) {
     document_ = std::make_unique<Document>(l.dir, std::move(l.project));
     features_.setProject(document_->dir(), document_->snapshot(), nullptr);
     out.push_back({.text = "opened " + document_->dir().string()});
-    startScene(spec);
+    sceneSpec_ = spec;
+    deferredScene_ = spec;
+    deferredSince_ = std::chrono::steady_clock::now();
   } catch (const Cancelled&) {
     loadJob_.reset();
   } catch (const std::exception& e) {

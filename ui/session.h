@@ -4,6 +4,7 @@
 /// reading the project, opening (or simulating) the scene, making a project with exemplar
 /// selection, saving — runs as a background Job; poll() takes their results on the UI thread.
 /// No window and no GL: tests and replays drive a Session directly.
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -76,7 +77,7 @@ class Session {
   FeatureViewStore& features() { return features_; }
   const FeatureViewStore& features() const { return features_; }
 
-  bool opening() const { return loadJob_ != nullptr || sceneJob_ != nullptr; }
+  bool opening() const { return loadJob_ != nullptr || sceneJob_ != nullptr || deferredScene_.has_value(); }
   bool creating() const { return createJob_ != nullptr; }
   bool saving() const { return saveJob_ != nullptr; }
   /// Any job running (features included).
@@ -105,6 +106,10 @@ class Session {
   std::unique_ptr<Document> document_;
   std::shared_ptr<const scene::Scene> scene_;
   std::string sceneSpec_;
+  /// The project's scene waits until the first exemplar's view is up (or the features need it),
+  /// so opening it does not compete with reading the cached features.
+  std::optional<std::string> deferredScene_;
+  std::chrono::steady_clock::time_point deferredSince_;
   FeatureViewStore features_;
   std::unique_ptr<Job<Loaded>> loadJob_;
   std::unique_ptr<Job<scene::Scene>> sceneJob_;

@@ -57,6 +57,10 @@ std::filesystem::path featureMetadataPath(const std::filesystem::path& dir, int 
   return dir / fmt::format("features_{:04d}.json", frame);
 }
 
+std::filesystem::path featurePreviewPath(const std::filesystem::path& dir, const std::string& view, int frame) {
+  return dir / fmt::format("preview_{}_{:04d}.png", view, frame);
+}
+
 void writeFeatureFrame(const std::filesystem::path& dir, const FrameFeatures& f, const Json& metadata) {
   if (f.channels.empty()) throw InternalError(fmt::format("frame {} has no feature channels", f.frame));
   Image img(f.width, f.height, int(f.channels.size()));
@@ -93,11 +97,18 @@ FrameFeatures readFeatureFrame(const std::filesystem::path& dir, int frame, Json
   f.frame = frame;
   f.width = img.width;
   f.height = img.height;
+  // De-interleaved in one pass over the pixels (a pass per channel would stride through the
+  // whole image once per channel).
+  const std::size_t n = std::size_t(img.width) * img.height;
+  std::vector<float*> out(std::size_t(img.channels));
   for (int c = 0; c < img.channels; ++c) {
     std::vector<float>& v = f.channels[img.channelNames[c]];
-    v.resize(std::size_t(img.width) * img.height);
-    for (std::size_t i = 0; i < v.size(); ++i) v[i] = img.pixels[i * img.channels + c];
+    v.resize(n);
+    out[std::size_t(c)] = v.data();
   }
+  const float* src = img.pixels.data();
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t c = 0; c < out.size(); ++c) out[c][i] = *src++;
   if (meta.value("width", 0) != f.width || meta.value("height", 0) != f.height)
     throw InputError("feature metadata does not match the image size",
                      {.file = featureMetadataPath(dir, frame).string(), .frame = frame});
@@ -234,7 +245,7 @@ Image previewBasis(const FrameFeatures& f, const std::string& basis, int length)
 std::vector<std::filesystem::path> writeFeaturePreviews(const std::filesystem::path& dir, const FrameFeatures& f) {
   std::vector<std::filesystem::path> out;
   if (f.has("intensity_r") && f.has("intensity_g") && f.has("intensity_b")) {
-    out.push_back(dir / fmt::format("preview_intensity_{:04d}.png", f.frame));
+    out.push_back(featurePreviewPath(dir, "intensity", f.frame));
     writeImage(out.back(), previewIntensity(f));
   }
   for (const auto& [name, values] : f.channels) {
@@ -243,11 +254,11 @@ std::vector<std::filesystem::path> writeFeaturePreviews(const std::filesystem::p
       if (name.compare(dot, std::string::npos, ".x") != 0) continue;
       const std::string basis = name.substr(0, dot);
       if (!f.has(basis + ".y")) continue;
-      out.push_back(dir / fmt::format("preview_{}_{:04d}.png", basis, f.frame));
+      out.push_back(featurePreviewPath(dir, basis, f.frame));
       writeImage(out.back(), previewBasis(f, basis));
       continue;
     }
-    out.push_back(dir / fmt::format("preview_{}_{:04d}.png", name, f.frame));
+    out.push_back(featurePreviewPath(dir, name, f.frame));
     writeImage(out.back(), previewChannel(f, name));
   }
   return out;

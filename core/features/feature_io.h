@@ -17,6 +17,9 @@ namespace plume::features {
 /// File names of a frame in a feature folder: features_0042.exr / .json.
 std::filesystem::path featureImagePath(const std::filesystem::path& dir, int frame);
 std::filesystem::path featureMetadataPath(const std::filesystem::path& dir, int frame);
+/// A view's preview picture in a feature folder: preview_<view>_0042.png (view: a channel, a
+/// basis, or "intensity").
+std::filesystem::path featurePreviewPath(const std::filesystem::path& dir, const std::string& view, int frame);
 
 /// Writes the frame's channels (sorted by name) as one EXR and `metadata` plus the frame's
 /// size, channel list and stage timings as the JSON sidecar. Both atomically.

@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# Screenshots of the app for docs/app.md: the bundled rising-smoke example project, copied into a
+# temporary folder (never edited in resources/), opened and painted by a replay under Xvfb.
+# Usage: scripts/app-screenshots.sh [BUILD_DIR] [OUT_DIR]   (defaults build, docs/images/app)
+# The first run computes the exemplar's features (about a minute on 2 cores).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD="${1:-build}"
+OUT="$(realpath -m "${2:-docs/images/app}")"
+mkdir -p "$OUT"
+TMP="$(mktemp -d)"
+trap 'rm -rf "$TMP"' EXIT
+cp -r resources/examples/rising-smoke "$TMP/rising-smoke"
+# Reuse features a previous run of this script or `plume-cli train` left in the example's folder.
+if [ -d resources/examples/rising-smoke/features ]; then cp -r resources/examples/rising-smoke/features "$TMP/rising-smoke/"; fi
+cat > "$TMP/replay.json" <<JSON
+[
+ {"do": "open", "path": "$TMP/rising-smoke"},
+ {"do": "wait_idle", "timeout": 600},
+ {"do": "frame", "frame": 114},
+ {"do": "frames", "count": 5},
+ {"do": "screenshot", "path": "$OUT/gallery.png"},
+ {"do": "view", "name": "silhouette_distance"},
+ {"do": "layer", "name": "colour", "visible": true, "opacity": 0.35},
+ {"do": "tool", "name": "stroke"},
+ {"do": "brush", "size": 14},
+ {"do": "drag", "from": [150, 330], "to": [250, 250], "steps": 20},
+ {"do": "drag", "from": [330, 200], "to": [390, 300], "steps": 20, "shift": true},
+ {"do": "tool", "name": "brush"},
+ {"do": "brush", "size": 40, "hardness": 0.4, "opacity": 0.8, "color": [0.95, 0.6, 0.25]},
+ {"do": "drag", "from": [200, 150], "to": [300, 170], "steps": 20},
+ {"do": "frames", "count": 3},
+ {"do": "screenshot", "path": "$OUT/feature_view_strokes.png"},
+ {"do": "view", "name": "silhouette_guided_para"},
+ {"do": "basis", "name": "arrows"},
+ {"do": "layer", "name": "colour", "visible": false},
+ {"do": "frames", "count": 3},
+ {"do": "screenshot", "path": "$OUT/basis_arrows.png"},
+ {"do": "quit"}
+]
+JSON
+XDG_CONFIG_HOME="$TMP/config" xvfb-run -a -s "-screen 0 1600x1000x24" "$BUILD/app/plume" --replay "$TMP/replay.json" \
+  --size 1500x920
+if [ ! -d resources/examples/rising-smoke/features ]; then cp -r "$TMP/rising-smoke/features" resources/examples/rising-smoke/; fi
+echo "screenshots in $OUT"
