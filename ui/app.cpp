@@ -121,7 +121,7 @@ int runApp(const AppOptions& options) {
     std::size_t errorsSeen = 0;
     try {
       while (!editor.wantsQuit()) {
-        if (replay) {
+        if (replay && !replay->waitingForEvents()) {
           // Paced like a 60 Hz display with vsync, so the replay leaves the cores to the jobs as
           // the interactive app does.
           const double next = previous + 1.0 / 60.0;

@@ -54,11 +54,30 @@ void Editor::update(double dt) {
   const Document* doc = session_.document();
   if (session_.scene() && (!doc || !doc->project().exemplar(state_.frame))) preview_.request(session_.scene(), state_.frame);
   preview_.poll();
+  offerProject();
   if (wasSaving_ && !session_.saving()) {
     wasSaving_ = false;
     if (afterSave_ && doc && !doc->modified()) actions_.push_back(*afterSave_);
     afterSave_.reset();
   }
+}
+
+void Editor::offerProject() {
+  // A bare scene that has opened: offer once to make a project for it, beside the scene.
+  if (!session_.bareScene() || !session_.scene() || offeredFor_ == session_.sceneSpec()) return;
+  offeredFor_ = session_.sceneSpec();
+  const std::string& spec = session_.sceneSpec();
+  std::filesystem::path dir;
+  if (spec.rfind("builtin:", 0) == 0) {
+    std::string name = spec.substr(8, spec.find('?') == std::string::npos ? std::string::npos : spec.find('?') - 8);
+    dir = std::filesystem::current_path() / (name + "-project");
+  } else {
+    const std::filesystem::path p = std::filesystem::absolute(spec);
+    dir = (std::filesystem::is_directory(p) ? p.parent_path() / (p.filename().string() + "-project")
+                                            : p.parent_path() / (p.stem().string() + "-project"));
+  }
+  editor_.pathInput = dir.lexically_normal().string();
+  editor_.dialog = PathDialog::NewProject;
 }
 
 void Editor::requestFeatures() {
@@ -136,10 +155,12 @@ std::string Editor::windowTitle() const {
   return "Plume";
 }
 
-json::Json Editor::featureTimings() const {
-  json::Json j = json::Json::object();
-  for (const auto& [frame, s] : firstViewSeconds_) j[std::to_string(frame)] = s;
-  return j;
+json::Json Editor::timings() const {
+  json::Json views = json::Json::object();
+  for (const auto& [frame, s] : firstViewSeconds_) views[std::to_string(frame)] = s;
+  json::Json latencies = json::Json::array();
+  for (double s : session_.jobLatencies()) latencies.push_back(1000.0 * s);
+  return {{"first_view_seconds", views}, {"job_to_ui_ms", latencies}};
 }
 
 // ---- models for the panels -----------------------------------------------------------------
@@ -200,7 +221,11 @@ CanvasContent Editor::canvasContent() {
   c.frame = state_.frame;
   Document* doc = session_.document();
   if (!doc) {
-    c.message = session_.opening() || session_.creating() ? "opening..." : "Open a project: File > Open (Ctrl+O)";
+    std::string activity;
+    for (const std::string& a : session_.activity()) activity += (activity.empty() ? "" : "\n") + a;
+    c.message = !activity.empty()        ? activity
+                : session_.bareScene()   ? "This scene has no project yet: File > Make a project for this scene"
+                                         : "Open a project: File > Open (Ctrl+O)";
     return c;
   }
   c.exemplar = doc->project().exemplar(state_.frame);

@@ -60,12 +60,13 @@ class Editor final : public ReplayHost {
   AppState& state() override { return state_; }
   void screenshot(const std::filesystem::path& path) override { screenshot_ = path; }
   bool viewShown(const std::string& name) const override { return shownView_ == name; }
-  json::Json featureTimings() const override;
+  json::Json timings() const override;
 
  private:
   void showMessages(const std::vector<SessionMessage>& messages);
   void documentOpened();
   void requestFeatures();
+  void offerProject();
   MenuModel menuModel() const;
   std::vector<GalleryItem> galleryItems();
   CanvasContent canvasContent();
@@ -90,6 +91,7 @@ class Editor final : public ReplayHost {
   std::map<int, double> firstViewSeconds_;
   std::shared_ptr<scene::Scene> placeholderScene_;
   bool wasSaving_ = false;
+  std::string offeredFor_;  ///< the bare scene the new-project dialog was offered for
 };
 
 }  // namespace plume::ui

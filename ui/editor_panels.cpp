@@ -38,7 +38,7 @@ void layerRow(const char* name, LayerDisplay& layer, bool exists, const char* he
   ImGui::Checkbox("##visible", &layer.visible);
   tooltip("show or hide the layer");
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(110);
+  ImGui::SetNextItemWidth(80);
   ImGui::SliderFloat("##opacity", &layer.opacity, 0.0f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
   tooltip("layer opacity on the canvas (display only)");
   ImGui::SameLine();

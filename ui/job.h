@@ -3,6 +3,7 @@
 /// progress it records and whose cancel token the UI trips. The UI thread polls it (never
 /// waits); when the job ends it calls `wake` (the app's glfwPostEmptyEvent), so an app idling in
 /// glfwWaitEvents shows the result at once. Destroying a job cancels it and joins the thread.
+#include <chrono>
 #include <exception>
 #include <functional>
 #include <memory>
@@ -50,6 +51,7 @@ class Job {
         s->value = std::move(value);
         s->error = error;
         s->done = true;
+        s->finishedAt = std::chrono::steady_clock::now();
       }
       if (wake) wake();
     });
@@ -72,6 +74,11 @@ class Job {
     std::lock_guard lock(state_->mutex);
     return state_->progress;
   }
+  /// When the job ended (valid once done()), to measure how soon the UI showed its result.
+  std::chrono::steady_clock::time_point finishedAt() const {
+    std::lock_guard lock(state_->mutex);
+    return state_->finishedAt;
+  }
   /// The result once done(): the value, or the job's exception rethrown. Call once.
   T take() {
     if (thread_.joinable()) thread_.join();
@@ -87,6 +94,7 @@ class Job {
     std::optional<T> value;
     std::exception_ptr error;
     bool done = false;
+    std::chrono::steady_clock::time_point finishedAt;
   };
   std::string name_;
   CancelToken cancel_;

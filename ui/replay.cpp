@@ -6,6 +6,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <sys/resource.h>
+
 #include <fmt/format.h>
 
 #include "ui/canvas.h"
@@ -19,7 +21,7 @@ using json::Json;
 
 const std::vector<std::string> kOps = {"open",  "wait_idle", "tool",   "brush",        "view",   "frame",
                                        "drag",  "click",     "key",    "save",         "save_as", "add_exemplar",
-                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis"};
+                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle"};
 
 glm::vec2 point(const Json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number())
@@ -38,6 +40,13 @@ int keyCode(const std::string& name, const ImGuiIO& io) {
   for (const auto& [n, k] : named)
     if (n == name) return io.KeyMap[k];
   throw InputError(fmt::format("unknown key '{}'", name));
+}
+
+/// CPU time of the whole process (every thread, the GL driver's included), seconds.
+double processCpuSeconds() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 }  // namespace
@@ -78,6 +87,7 @@ std::vector<ReplayStep> readReplay(const std::filesystem::path& file) {
       s.button = j.value("button", 0);
       s.count = j.value("steps", j.value("count", j.value("frame", s.op == "frames" ? 1 : 12)));
       s.timeout = j.value("timeout", 300.0);
+      s.seconds = j.value("seconds", 10.0);
       if (s.op == "brush" || s.op == "layer") s.brush = j;
       if (s.button != 0 && s.button != 2) throw InputError(where + ".button must be 0 (left) or 2 (middle)");
       if ((s.op == "open" || s.op == "screenshot" || s.op == "save_as") && s.text.empty())
@@ -220,6 +230,20 @@ bool Replay::stepCommand(ReplayHost& host, const ReplayStep& s) {
   } else if (s.op == "add_exemplar" || s.op == "remove_exemplar") {
     host.dispatch({.kind = s.op == "add_exemplar" ? ActionKind::AddExemplar : ActionKind::RemoveExemplar,
                    .frame = s.count});
+  } else if (s.op == "idle") {
+    if (!idleStart_) {
+      idleStart_ = std::chrono::steady_clock::now();
+      idleCpuStart_ = processCpuSeconds();
+      idleFrames_ = 0;
+      return false;
+    }
+    ++idleFrames_;
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - *idleStart_).count();
+    if (wall < s.seconds) return false;
+    const double cpu = processCpuSeconds() - idleCpuStart_;
+    idle_.push_back({{"seconds", wall}, {"cpu_seconds", cpu}, {"cpu_fraction_of_a_core", cpu / wall},
+                     {"frames_drawn", idleFrames_}});
+    idleStart_.reset();
   } else if (s.op == "frames") {
     return ++phase_ >= s.count;
   } else if (s.op == "screenshot") {
@@ -240,10 +264,12 @@ bool Replay::beforeFrame(ReplayHost& host, ImGuiIO& io) {
       ++pendingViewFrames_;
     }
   }
+  inputFrame_ = false;
   // Steps that take no frame of their own run back to back.
   for (int guard = 0; guard < 64 && !finished_ && next_ < steps_.size(); ++guard) {
     const ReplayStep& s = steps_[next_];
     bool done;
+    inputFrame_ = inputFrame_ || s.op == "drag" || s.op == "click" || s.op == "key";
     if (s.op == "drag" || s.op == "click")
       done = stepMouse(host, s);
     else if (s.op == "key")
@@ -262,11 +288,16 @@ bool Replay::beforeFrame(ReplayHost& host, ImGuiIO& io) {
   return !finished_;
 }
 
-void Replay::afterFrame(double uiSeconds) { uiSeconds_.push_back(uiSeconds); }
+void Replay::afterFrame(double uiSeconds) {
+  uiSeconds_.push_back(uiSeconds);
+  if (inputFrame_) inputSeconds_.push_back(uiSeconds);
+}
 
 Json Replay::report(const ReplayHost& host) const {
-  Json j = {{"ui_thread", timingSummary(uiSeconds_)}, {"view_switch_frames", viewSwitchFrames_},
-            {"feature_views", host.featureTimings()}, {"steps", steps_.size()}, {"steps_done", next_}};
+  Json j = {{"ui_thread", timingSummary(uiSeconds_)},
+            {"ui_thread_during_edits", timingSummary(inputSeconds_)},
+            {"view_switch_frames", viewSwitchFrames_},
+            {"app", host.timings()},  {"idle", idle_}, {"steps", steps_.size()}, {"steps_done", next_}};
   return j;
 }
 

@@ -24,7 +24,7 @@ namespace plume::ui {
 /// One step of a replay.
 struct ReplayStep {
   std::string op;                 ///< open, wait_idle, tool, brush, view, basis, layer, frame, drag, click, key,
-                                  ///< save, save_as, add_exemplar, remove_exemplar, frames, screenshot, quit, fit
+                                  ///< save, save_as, add_exemplar, remove_exemplar, frames, idle, screenshot, quit, fit
   std::string text;               ///< path, tool or view name, key
   glm::vec2 from{0.0f}, to{0.0f};  ///< drag / click positions
   bool screen = false;            ///< positions in window pixels (default: layer pixels of the canvas)
@@ -32,6 +32,7 @@ struct ReplayStep {
   int button = 0;                 ///< 0 left, 2 middle
   int count = 1;                  ///< drag: intermediate moves; frames: frames to render; frame: the frame
   double timeout = 300.0;         ///< wait_idle: seconds before the replay fails
+  double seconds = 10.0;          ///< idle: seconds the app waits for events as it does interactively
   json::Json brush;               ///< brush: size, hardness, opacity, color; layer: visible, opacity
   int line = 0;                   ///< index in the file, for messages
 };
@@ -53,8 +54,9 @@ class ReplayHost {
   virtual void screenshot(const std::filesystem::path& path) = 0;
   /// The canvas shows the feature view `name` of the current exemplar.
   virtual bool viewShown(const std::string& name) const = 0;
-  /// The first-view load time of each exemplar frame seen so far, seconds.
-  virtual json::Json featureTimings() const = 0;
+  /// The app's own timings: the first-view load time of each exemplar frame seen so far, and
+  /// how soon each finished job was taken up by the UI.
+  virtual json::Json timings() const = 0;
 };
 
 /// Percentiles of frame times (seconds) as a JSON object in milliseconds.
@@ -73,6 +75,8 @@ class Replay {
   /// The report: frames, UI time percentiles, view switches, feature timings.
   json::Json report(const ReplayHost& host) const;
   bool finished() const { return finished_; }
+  /// An `idle` step runs: the app should wait for events as it does interactively.
+  bool waitingForEvents() const { return idleStart_.has_value(); }
 
  private:
   bool stepMouse(ReplayHost& host, const ReplayStep& s);
@@ -90,10 +94,16 @@ class Replay {
   bool shift_ = false, alt_ = false, ctrl_ = false;
   std::vector<int> keysDown_;
   std::vector<double> uiSeconds_;
+  std::vector<double> inputSeconds_;  ///< frames of drags, clicks and keys (the artist's edits)
+  bool inputFrame_ = false;
   std::vector<int> viewSwitchFrames_;
   std::optional<std::string> pendingView_;
   int pendingViewFrames_ = 0;
   bool finished_ = false;
+  std::optional<std::chrono::steady_clock::time_point> idleStart_;
+  double idleCpuStart_ = 0.0;
+  int idleFrames_ = 0;
+  json::Json idle_ = json::Json::array();
 };
 
 }  // namespace plume::ui

@@ -108,8 +108,9 @@ void Session::open(const std::string& path) {
   startScene(path);
 }
 
-void Session::createProject(const std::string& sceneSpec, const std::filesystem::path& dir,
+void Session::createProject(const std::string& spec, const std::filesystem::path& dir,
                             const project::NewProjectOptions& options) {
+  const std::string sceneSpec = spec;  // `spec` may be sceneSpec_, which close() clears
   close();
   createJob_ = std::make_unique<Job<std::filesystem::path>>(
       "making the project (exemplar selection)",
@@ -178,6 +179,7 @@ std::vector<SessionMessage> Session::poll() {
 
 void Session::pollLoad(std::vector<SessionMessage>& out) {
   if (!loadJob_ || !loadJob_->done()) return;
+  noteLatency(*loadJob_);
   try {
     Loaded l = loadJob_->take();
     loadJob_.reset();
@@ -198,6 +200,7 @@ void Session::pollLoad(std::vector<SessionMessage>& out) {
 
 void Session::pollScene(std::vector<SessionMessage>& out) {
   if (!sceneJob_ || !sceneJob_->done()) return;
+  noteLatency(*sceneJob_);
   try {
     scene_ = std::make_shared<const scene::Scene>(sceneJob_->take());
     sceneJob_.reset();
@@ -213,6 +216,7 @@ void Session::pollScene(std::vector<SessionMessage>& out) {
 
 void Session::pollCreate(std::vector<SessionMessage>& out) {
   if (!createJob_ || !createJob_->done()) return;
+  noteLatency(*createJob_);
   try {
     const std::filesystem::path dir = createJob_->take();
     createJob_.reset();
@@ -228,6 +232,7 @@ void Session::pollCreate(std::vector<SessionMessage>& out) {
 
 void Session::pollSave(std::vector<SessionMessage>& out) {
   if (!saveJob_ || !saveJob_->done()) return;
+  noteLatency(*saveJob_);
   try {
     const Saved s = saveJob_->take();
     saveJob_.reset();

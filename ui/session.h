@@ -84,6 +84,9 @@ class Session {
   bool busy() const;
   /// One line per running job: what it does and how far it is.
   std::vector<std::string> activity() const;
+  /// Seconds from the end of each job taken so far to the poll() that took it (how soon the UI
+  /// shows a finished job), oldest first.
+  const std::vector<double>& jobLatencies() const { return latencies_; }
   /// The last successful save's folder and time (seconds since epoch), for the status line.
   std::optional<std::filesystem::path> lastSaved() const { return lastSaved_; }
 
@@ -97,6 +100,10 @@ class Session {
     std::uint64_t state = 0;
   };
   void startScene(const std::string& spec);
+  template <class T>
+  void noteLatency(const Job<T>& job) {
+    latencies_.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - job.finishedAt()).count());
+  }
   void pollLoad(std::vector<SessionMessage>& out);
   void pollScene(std::vector<SessionMessage>& out);
   void pollCreate(std::vector<SessionMessage>& out);
@@ -116,6 +123,7 @@ class Session {
   std::unique_ptr<Job<std::filesystem::path>> createJob_;
   std::unique_ptr<Job<Saved>> saveJob_;
   std::optional<std::filesystem::path> lastSaved_;
+  std::vector<double> latencies_;
 };
 
 }  // namespace plume::ui
