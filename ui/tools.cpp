@@ -141,7 +141,7 @@ void StrokeTool::drag(ToolContext&, const PointerEvent& e) {
   if (points_.empty()) return;
   last_ = e.pos;
   if (e.shift) {
-    points_.resize(1);
+    points_.erase(points_.begin() + 1, points_.end());
     points_.push_back(e.pos);
   } else if (glm::length(e.pos - points_.back()) >= kMinSpacing) {
     points_.push_back(e.pos);
