@@ -61,7 +61,14 @@ double ensureFeatures(const std::filesystem::path& dir, const Project& p, const 
     if (!std::filesystem::exists(features::featureMetadataPath(featureFolder(dir), f))) missing.push_back(f);
   if (missing.empty()) return 0.0;
   const auto t0 = std::chrono::steady_clock::now();
-  features::computeFeatureSequence(scene, projectFeatureOptions(dir, p, missing), ctx);
+  features::FeatureRunOptions o = projectFeatureOptions(dir, p, missing);
+  // Each frame's intensity view goes with it, so the app shows a frame at once, before its
+  // channels are decoded (about 1/40 of the frame's feature time at 512²).
+  o.sink = [folder = o.outDir](const features::FrameFeatures& f) {
+    if (f.has("intensity_r") && f.has("intensity_g") && f.has("intensity_b"))
+      writeImage(features::featurePreviewPath(folder, "intensity", f.frame), features::previewIntensity(f));
+  };
+  features::computeFeatureSequence(scene, o, ctx);
   return secondsSince(t0);
 }
 

@@ -33,7 +33,9 @@ features::FeatureRunOptions projectFeatureOptions(const std::filesystem::path& d
                                                   const std::vector<int>& frames);
 
 /// Computes into the feature folder the frames of `frames` that are not there yet (with the
-/// temporal neighbours their bases need); returns the seconds it took (0 when none was missing).
+/// temporal neighbours their bases need), each with its intensity view
+/// (`preview_intensity_NNNN.png`, features/feature_io.h); returns the seconds it took (0 when
+/// none was missing).
 /// Throws InputError for frames outside the scene, Cancelled when cancelled.
 double ensureFeatures(const std::filesystem::path& dir, const Project& project, const scene::Scene& scene,
                       const std::vector<int>& frames, const RunContext& ctx);
