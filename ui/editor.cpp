@@ -289,7 +289,7 @@ void Editor::showMessages(const std::vector<SessionMessage>& messages) {
       if (editor_.dialog == PathDialog::SaveAs) editor_.dialogMessage = m.text;
     } else {
       state_.status = m.text;
-      if (m.text.rfind("opened ", 0) == 0) documentOpened();
+      if (m.text.rfind("opened ", 0) == 0 && session_.document()) documentOpened();
       if (m.text.rfind("saved ", 0) == 0 && editor_.dialog == PathDialog::SaveAs) {
         editor_.dialog = PathDialog::None;
         addRecent(config_, session_.document()->dir().string());

@@ -205,6 +205,7 @@ void Session::pollScene(std::vector<SessionMessage>& out) {
     scene_ = std::make_shared<const scene::Scene>(sceneJob_->take());
     sceneJob_.reset();
     features_.setScene(scene_);
+    out.push_back({.text = fmt::format("scene {}: frames {}–{}", sceneSpec_, scene_->frameStart, scene_->frameEnd)});
   } catch (const Cancelled&) {
     sceneJob_.reset();
   } catch (const std::exception& e) {

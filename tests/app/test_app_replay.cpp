@@ -45,20 +45,48 @@ std::string replayText(const std::filesystem::path& project, int frame, glm::dve
   return steps;
 }
 
-TEST_CASE("a replay paints, draws strokes, undoes, saves; the saved project trains") {
-  if (!haveXvfb()) {
-    const char* ci = std::getenv("CI");
-    if (ci && std::string(ci) == "true") FAIL("xvfb-run is missing (apt-get install xvfb xauth)");
-    MESSAGE("skipped: xvfb-run is missing (apt-get install xvfb xauth)");
-    std::exit(77);
-  }
-  const test::TempDir tmp("plume-app-replay");
-  const std::filesystem::path proj = tmp / "proj";
-  const std::string quoted = "'" + proj.string() + "'";
+void skipWithoutXvfb() {
+  if (haveXvfb()) return;
+  const char* ci = std::getenv("CI");
+  if (ci && std::string(ci) == "true") FAIL("xvfb-run is missing (apt-get install xvfb xauth)");
+  MESSAGE("skipped: xvfb-run is missing (apt-get install xvfb xauth)");
+  std::exit(77);
+}
+
+/// A small project made by the CLI, its exemplar made from the render.
+void makeProject(const std::filesystem::path& proj) {
+  const std::string quoted = fmt::format("'{}'", proj.string());
   auto made = test::runCli("new 'builtin:rising-smoke?res=32&frames=24' " + quoted + " --width 128 -q");
   REQUIRE_MESSAGE(made.exitCode == 0, made.err);
   made = test::runCli("exemplar-from-render " + quoted + " -q");
   REQUIRE_MESSAGE(made.exitCode == 0, made.err);
+}
+
+/// Runs `plume --replay replay.json` in `dir` under Xvfb; returns its stderr on failure.
+void runReplay(const std::filesystem::path& dir) {
+  const std::string cmd = fmt::format(
+      "cd '{}' && XDG_CONFIG_HOME='{}' timeout 170 xvfb-run -a -s '-screen 0 1600x1000x24' '{}' --replay replay.json "
+      "--size 1400x900 --report report.json >out.txt 2>err.txt",
+      dir.string(), (dir / "config").string(), PLUME_APP_PATH);
+  const int status = std::system(cmd.c_str());
+  std::ifstream err(dir / "err.txt"), report(dir / "report.json");
+  const std::string errText((std::istreambuf_iterator<char>(err)), {});
+  const std::string reportText((std::istreambuf_iterator<char>(report)), {});
+  REQUIRE_MESSAGE(status == 0, errText);
+  MESSAGE("replay report: " << reportText);
+}
+
+std::string readText(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+TEST_CASE("a replay paints, draws strokes, undoes, saves; the saved project trains") {
+  skipWithoutXvfb();
+  const test::TempDir tmp("plume-app-replay");
+  const std::filesystem::path proj = tmp / "proj";
+  const std::string quoted = fmt::format("'{}'", proj.string());
+  makeProject(proj);
   const project::Project before = project::loadProject(proj);
   REQUIRE(!before.exemplars.empty());
   const learn::ExemplarAnnotation& e0 = before.exemplars.front();
@@ -68,16 +96,7 @@ TEST_CASE("a replay paints, draws strokes, undoes, saves; the saved project trai
   const std::vector<Drag> drags = {{{20.0, 90.0}, {100.0, 70.0}}, {{15.0, 110.0}, {110.0, 112.5}},
                                    {{100.0, 20.0}, {60.0, 40.0}}};
   test::writeFile(tmp / "replay.json", replayText(proj, e0.frame, dab, drags));
-  const std::string cmd = fmt::format(
-      "cd '{}' && XDG_CONFIG_HOME='{}' timeout 170 xvfb-run -a -s '-screen 0 1600x1000x24' '{}' --replay replay.json "
-      "--size 1400x900 --report report.json >out.txt 2>err.txt",
-      tmp.path().string(), (tmp / "config").string(), PLUME_APP_PATH);
-  const int status = std::system(cmd.c_str());
-  std::ifstream err(tmp / "err.txt"), report(tmp / "report.json");
-  const std::string errText((std::istreambuf_iterator<char>(err)), {});
-  const std::string reportText((std::istreambuf_iterator<char>(report)), {});
-  REQUIRE_MESSAGE(status == 0, errText);
-  MESSAGE("replay report: " << reportText);
+  runReplay(tmp.path());
 
   const project::Project after = project::loadProject(proj);
   const learn::ExemplarAnnotation* e = after.exemplar(e0.frame);
@@ -110,6 +129,22 @@ TEST_CASE("a replay paints, draws strokes, undoes, saves; the saved project trai
   const auto trained = test::runCli("train " + quoted + " -q");
   CHECK_MESSAGE(trained.exitCode == 0, trained.err);
   CHECK(std::filesystem::exists(proj / "style.json"));
+}
+
+TEST_CASE("a project the app opened and saved unchanged trains to the same style as the CLI's") {
+  skipWithoutXvfb();
+  const test::TempDir tmp("plume-app-same-style");
+  makeProject(tmp / "cli");
+  std::filesystem::copy(tmp / "cli", tmp / "app", std::filesystem::copy_options::recursive);
+  test::writeFile(tmp / "replay.json", fmt::format(R"([{{"do": "open", "path": "{}"}}, {{"do": "wait_idle"}},
+    {{"do": "save"}}, {{"do": "wait_idle"}}, {{"do": "quit"}}])",
+                                                   (tmp / "app").string()));
+  runReplay(tmp.path());
+  for (const char* p : {"cli", "app"}) {
+    const auto r = test::runCli(fmt::format("train '{}' -q", (tmp / p).string()));
+    REQUIRE_MESSAGE(r.exitCode == 0, r.err);
+  }
+  CHECK(readText(tmp / "cli" / "style.json") == readText(tmp / "app" / "style.json"));
 }
 
 }  // namespace
