@@ -54,9 +54,22 @@ bool advancePlayback(const scene::Scene& scene, AppState& state, double seconds)
   return state.frame != before;
 }
 
+std::string displayText(std::string_view text) {
+  // Dear ImGui's built-in font covers Latin-1 only; core messages use a few typographic marks.
+  static const std::pair<std::string_view, std::string_view> kMarks[] = {
+      {"\u2013", "-"},  {"\u2014", " - "}, {"\u2026", "..."}, {"\u2192", "->"}, {"\u2190", "<-"},
+      {"\u2264", "<="}, {"\u2265", ">="},  {"\u2212", "-"},   {"\u2018", "'"},  {"\u2019", "'"},
+      {"\u201c", "\""}, {"\u201d", "\""}, {"\u2248", "~"},   {"\u221e", "inf"}};
+  std::string out(text);
+  for (const auto& [from, to] : kMarks)
+    for (std::size_t at = out.find(from); at != std::string::npos; at = out.find(from, at + to.size()))
+      out.replace(at, from.size(), to);
+  return out;
+}
+
 void reportError(AppState& state, std::string title, std::string message) {
-  state.errorTitle = std::move(title);
-  state.errorMessage = std::move(message);
+  state.errorTitle = displayText(title);
+  state.errorMessage = displayText(message);
 }
 
 }  // namespace plume::ui

@@ -2,7 +2,9 @@
 /// What the user is looking at and doing, as plain data: the current frame, playback, the
 /// selected exemplar, viewport toggles, the pending error message. Panels read and edit it;
 /// nothing in it owns GL objects, threads or scene data, so a test can build one by hand.
+#include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "scene/scene.h"
@@ -16,6 +18,7 @@ struct AppState {
   float playbackSpeed = 1.0f;       ///< multiple of the scene's fps, (0, 8]
   double playbackClock = 0.0;       ///< seconds of playback not yet turned into frames, [0, 1/fps)
   std::vector<int> exemplarFrames;  ///< frames chosen as exemplars, ascending
+  std::optional<int> validationFrame;  ///< the frame exemplar selection kept aside, if any
   int selectedExemplar = -1;        ///< index into exemplarFrames; -1: none
   bool showBounds = true;           ///< viewport: draw the volume's world bounding box
   bool showDensity = true;          ///< viewport: draw the max-density projection
@@ -38,6 +41,10 @@ void jumpToEnd(const scene::Scene& scene, AppState& state);
 /// current frame, the remainder stays in playbackClock. At the end it wraps (loop) or stops.
 /// Returns true when the frame changed. Does nothing while not playing.
 bool advancePlayback(const scene::Scene& scene, AppState& state, double seconds);
+
+/// `text` with the typographic marks Dear ImGui's built-in font lacks (dashes, ellipsis,
+/// arrows, ≤ ≥, curly quotes) replaced by ASCII, for display.
+std::string displayText(std::string_view text);
 
 /// Shows `message` in the error modal under `title`.
 void reportError(AppState& state, std::string title, std::string message);

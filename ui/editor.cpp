@@ -44,6 +44,7 @@ void Editor::update(double dt) {
     textures_.sync(doc->project(), doc->takeChanges());
     state_.exemplarFrames.clear();
     for (const auto& e : doc->project().exemplars) state_.exemplarFrames.push_back(e.frame);
+    state_.validationFrame = doc->project().validationFrame;
     requestFeatures();
   }
   if (session_.scene()) {
@@ -119,6 +120,7 @@ void Editor::draw() {
       tools.strokes = e->strokes.size();
     }
   }
+  tools.values = hoverValues();
   drawToolsPanel(tools, editor_, actions_, layout.tools);
   drawTimelinePanel(timelineScene(), state_, layout.timeline);
   std::string right;
@@ -199,7 +201,7 @@ std::vector<GalleryItem> Editor::galleryItems() {
       if (v == f->views.end()) v = f->views.begin();
       it.view = imguiTexture(*textures_.view(e.frame, *v->second));
     } else if (const std::string err = session_.features().error(e.frame); !err.empty()) {
-      it.note = "features: " + err.substr(0, 60);
+      it.note = displayText("features: " + err.substr(0, 60));
     } else {
       it.note = "loading features";
     }
@@ -248,6 +250,25 @@ CanvasContent Editor::canvasContent() {
   return c;
 }
 
+std::vector<std::pair<std::string, std::string>> Editor::hoverValues() const {
+  std::vector<std::pair<std::string, std::string>> out;
+  const LoadedFrame* f = session_.features().frame(state_.frame);
+  if (!editor_.hoverPixel || !f || !f->features) return out;
+  const features::FrameFeatures& ff = *f->features;
+  const glm::ivec2 p = *editor_.hoverPixel;
+  if (p.x >= ff.width || p.y >= ff.height) return out;
+  const std::size_t i = std::size_t(p.y) * ff.width + p.x;
+  for (const auto& [name, values] : ff.channels) {
+    const auto dot = name.rfind('.');
+    if (dot == std::string::npos)
+      out.emplace_back(name, fmt::format("{:.4g}", values[i]));
+    else if (name.substr(dot) == ".x" && ff.has(name.substr(0, dot) + ".y"))
+      out.emplace_back(name.substr(0, dot),
+                       fmt::format("({:.3f}, {:.3f})", values[i], ff.channel(name.substr(0, dot) + ".y")[i]));
+  }
+  return out;
+}
+
 std::string Editor::hoverText() const {
   if (!editor_.hoverPixel) return {};
   const glm::ivec2 p = *editor_.hoverPixel;
@@ -288,7 +309,7 @@ void Editor::showMessages(const std::vector<SessionMessage>& messages) {
       afterSave_.reset();
       if (editor_.dialog == PathDialog::SaveAs) editor_.dialogMessage = m.text;
     } else {
-      state_.status = m.text;
+      state_.status = displayText(m.text);
       if (m.text.rfind("opened ", 0) == 0 && session_.document()) documentOpened();
       if (m.text.rfind("saved ", 0) == 0 && editor_.dialog == PathDialog::SaveAs) {
         editor_.dialog = PathDialog::None;

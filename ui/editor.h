@@ -72,6 +72,7 @@ class Editor final : public ReplayHost {
   CanvasContent canvasContent();
   const Image* intensityImage(int frame);
   std::string hoverText() const;
+  std::vector<std::pair<std::string, std::string>> hoverValues() const;
   void drawHoverValues();
   void addExemplar(int frame);
   const scene::Scene& timelineScene();

@@ -243,6 +243,19 @@ void drawToolsPanel(const ToolsModel& m, EditorState& ed, std::vector<Action>& a
       ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "%zu oldest step%s dropped (undo memory full)",
                          m.history->droppedSteps(), m.history->droppedSteps() == 1 ? "" : "s");
   }
+  if (ImGui::CollapsingHeader("Under the cursor", ImGuiTreeNodeFlags_DefaultOpen)) {
+    if (m.values.empty()) ImGui::TextDisabled("move over the exemplar");
+    if (!m.values.empty() && ImGui::BeginTable("values", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingStretchProp)) {
+      for (const auto& [name, value] : m.values) {
+        ImGui::TableNextRow();
+        ImGui::TableSetColumnIndex(0);
+        ImGui::TextUnformatted(name.c_str());
+        ImGui::TableSetColumnIndex(1);
+        ImGui::TextUnformatted(value.c_str());
+      }
+      ImGui::EndTable();
+    }
+  }
   ImGui::End();
 }
 

@@ -87,6 +87,8 @@ struct ToolsModel {
   const UndoStack* history = nullptr;
   bool hasColor = false, hasMask = false;
   std::size_t strokes = 0;
+  /// Every feature channel's value under the cursor (name, value); empty when off the exemplar.
+  std::vector<std::pair<std::string, std::string>> values;
 };
 void drawToolsPanel(const ToolsModel& model, EditorState& editor, std::vector<Action>& actions,
                     const PanelRect& rect);

@@ -248,6 +248,12 @@ bool drawTimelinePanel(const scene::Scene& scene, AppState& state, const PanelRe
       draw->AddTriangleFilled(ImVec2(x - 4, hi.y + 6), ImVec2(x + 4, hi.y + 6), ImVec2(x, hi.y + 1),
                               IM_COL32(255, 190, 60, 255));
     }
+    if (state.validationFrame) {  // the validation frame: a hollow cyan marker
+      const float u = float(*state.validationFrame - scene.frameStart) / float(last - scene.frameStart);
+      const float x = lo.x + grab * 0.5f + u * (hi.x - lo.x - grab);
+      draw->AddTriangle(ImVec2(x - 4, hi.y + 6), ImVec2(x + 4, hi.y + 6), ImVec2(x, hi.y + 1),
+                        IM_COL32(90, 210, 230, 255), 1.5f);
+    }
   }
   ImGui::End();
   return state.frame != before || state.playing != wasPlaying;

@@ -276,3 +276,17 @@ TEST_CASE("a project that cannot be read is an error message, and the session st
 
 }  // namespace
 }  // namespace plume
+
+namespace plume {
+namespace {
+
+TEST_CASE("messages shown in the app lose only the marks its font lacks") {
+  CHECK(ui::displayText("frames 1\u2013120, 512\u00d7512 \u2264 1\u2026") == "frames 1-120, 512\u00d7512 <= 1...");
+  ui::AppState state;
+  ui::reportError(state, "A \u2192 B", "range 3\u20135");
+  CHECK(state.errorTitle == "A -> B");
+  CHECK(state.errorMessage == "range 3-5");
+}
+
+}  // namespace
+}  // namespace plume
