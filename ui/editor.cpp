@@ -353,86 +353,91 @@ void Editor::addExemplar(int frame) {
 
 void Editor::dispatch(const Action& action) { actions_.push_back(action); }
 
+bool Editor::askFirst(const Action& a, PendingAction pending) {
+  const Document* doc = session_.document();
+  if (!doc || !doc->modified() || a.confirmed) return false;
+  editor_.pending = pending;
+  editor_.pendingPath = a.kind == ActionKind::Open ? a.path : std::string();
+  return true;
+}
+
+void Editor::openPath(const std::string& path) {
+  editor_.dialog = PathDialog::None;
+  session_.open(path);
+  textures_.clear();
+  state_.status = "opening " + path;
+  if (!isProjectFolder(path)) addRecent(config_, path);
+}
+
+void Editor::startSave(std::optional<std::filesystem::path> dir) {
+  if (!session_.document()) return;
+  if (dir) {
+    if (const std::string why = saveAsRefusal(*dir); !why.empty()) {
+      editor_.dialogMessage = why;
+      return;
+    }
+  }
+  session_.save(std::move(dir));
+  wasSaving_ = true;
+}
+
+void Editor::makeProject(const std::string& dir) {
+  project::NewProjectOptions o;
+  o.width = editor_.newProjectWidth;
+  o.featureQuality = std::array{"draft", "standard", "reference"}[std::clamp(editor_.newProjectQuality, 0, 2)];
+  editor_.dialog = PathDialog::None;
+  session_.createProject(session_.sceneSpec(), dir, o);
+}
+
+void Editor::closeProject() {
+  session_.close();
+  textures_.clear();
+  state_ = AppState{};
+}
+
+void Editor::perform(const Action& a) {
+  Document* doc = session_.document();
+  const bool dragging = editor_.tools.currentTool().active();
+  switch (a.kind) {
+    case ActionKind::Open:
+      if (!askFirst(a, PendingAction::Open)) openPath(a.path);
+      break;
+    case ActionKind::Save: startSave(std::nullopt); break;
+    case ActionKind::SaveAs: startSave(std::filesystem::path(a.path)); break;
+    case ActionKind::NewProject: makeProject(a.path); break;
+    case ActionKind::Close:
+      if (!askFirst(a, PendingAction::Open)) closeProject();
+      break;
+    case ActionKind::Quit:
+      if (!askFirst(a, PendingAction::Quit)) editor_.quit = true;
+      break;
+    case ActionKind::Undo:
+      if (doc && !dragging) doc->undo();
+      break;
+    case ActionKind::Redo:
+      if (doc && !dragging) doc->redo();
+      break;
+    case ActionKind::DeleteStroke:
+      if (doc) deleteStroke(*doc, state_.frame, &editor_.selectedStroke);
+      break;
+    case ActionKind::AddExemplar: addExemplar(a.frame); break;
+    case ActionKind::RemoveExemplar:
+      if (doc && doc->project().exemplar(a.frame)) doc->execute(ExemplarEdit::remove(doc->project(), a.frame));
+      break;
+    case ActionKind::CancelJobs: session_.cancelOpening(); break;
+  }
+}
+
 void Editor::act() {
   std::vector<Action> todo;
   todo.swap(actions_);
-  Document* doc = session_.document();
   for (std::size_t i = 0; i < todo.size(); ++i) {
-    const Action& a = todo[i];
     try {
-      switch (a.kind) {
-        case ActionKind::Open:
-          if (doc && doc->modified() && !a.confirmed) {
-            editor_.pending = PendingAction::Open;
-            editor_.pendingPath = a.path;
-            break;
-          }
-          editor_.dialog = PathDialog::None;
-          session_.open(a.path);
-          textures_.clear();
-          doc = nullptr;
-          state_.status = "opening " + a.path;
-          if (!isProjectFolder(a.path)) addRecent(config_, a.path);
-          break;
-        case ActionKind::Save:
-          if (doc) {
-            session_.save();
-            wasSaving_ = true;
-            // Save chosen in the unsaved-changes prompt: what was pending follows once the save
-            // has succeeded (update()), and not at all when it failed.
-            if (i + 1 < todo.size() && todo[i + 1].confirmed) afterSave_ = todo[++i];
-          }
-          break;
-        case ActionKind::SaveAs:
-          if (doc) {
-            if (const std::string why = saveAsRefusal(a.path); !why.empty()) {
-              editor_.dialogMessage = why;
-              break;
-            }
-            session_.save(std::filesystem::path(a.path));
-            wasSaving_ = true;
-          }
-          break;
-        case ActionKind::NewProject: {
-          project::NewProjectOptions o;
-          o.width = editor_.newProjectWidth;
-          o.featureQuality = std::array{"draft", "standard", "reference"}[std::clamp(editor_.newProjectQuality, 0, 2)];
-          editor_.dialog = PathDialog::None;
-          session_.createProject(session_.sceneSpec(), a.path, o);
-          break;
-        }
-        case ActionKind::Close:
-          if (doc && doc->modified() && !a.confirmed) {
-            editor_.pending = PendingAction::Open;
-            editor_.pendingPath.clear();
-            break;
-          }
-          session_.close();
-          textures_.clear();
-          doc = nullptr;
-          state_ = AppState{};
-          break;
-        case ActionKind::Quit:
-          if (doc && doc->modified() && !a.confirmed)
-            editor_.pending = PendingAction::Quit;
-          else
-            editor_.quit = true;
-          break;
-        case ActionKind::Undo:
-          if (doc && !editor_.tools.currentTool().active()) doc->undo();
-          break;
-        case ActionKind::Redo:
-          if (doc && !editor_.tools.currentTool().active()) doc->redo();
-          break;
-        case ActionKind::DeleteStroke:
-          if (doc) deleteStroke(*doc, state_.frame, &editor_.selectedStroke);
-          break;
-        case ActionKind::AddExemplar: addExemplar(a.frame); break;
-        case ActionKind::RemoveExemplar:
-          if (doc && doc->project().exemplar(a.frame)) doc->execute(ExemplarEdit::remove(doc->project(), a.frame));
-          break;
-        case ActionKind::CancelJobs: session_.cancelOpening(); break;
-      }
+      perform(todo[i]);
+      // Save chosen in the unsaved-changes prompt: what was pending follows once the save has
+      // succeeded (update()), and not at all when it failed.
+      if (todo[i].kind == ActionKind::Save && wasSaving_ && i + 1 < todo.size() && todo[i + 1].confirmed)
+        afterSave_ = todo[++i];
     } catch (const std::exception& e) {
       log::error("{}", e.what());
       reportError(state_, "That did not work", e.what());

@@ -75,6 +75,14 @@ class Editor final : public ReplayHost {
   std::vector<std::pair<std::string, std::string>> hoverValues() const;
   void drawHoverValues();
   void addExemplar(int frame);
+  /// Carries out one action.
+  void perform(const Action& action);
+  /// An action that would lose unsaved changes asks first (sets editor_.pending); true if so.
+  bool askFirst(const Action& action, PendingAction pending);
+  void openPath(const std::string& path);
+  void startSave(std::optional<std::filesystem::path> dir);
+  void makeProject(const std::string& dir);
+  void closeProject();
   const scene::Scene& timelineScene();
 
   std::function<void()> wake_;

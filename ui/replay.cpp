@@ -21,7 +21,7 @@ using json::Json;
 
 const std::vector<std::string> kOps = {"open",  "wait_idle", "tool",   "brush",        "view",   "frame",
                                        "drag",  "click",     "key",    "save",         "save_as", "add_exemplar",
-                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle"};
+                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window"};
 
 glm::vec2 point(const Json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number())
@@ -248,6 +248,8 @@ bool Replay::stepCommand(ReplayHost& host, const ReplayStep& s) {
     return ++phase_ >= s.count;
   } else if (s.op == "screenshot") {
     host.screenshot(s.text);
+  } else if (s.op == "close_window") {
+    host.dispatch({ActionKind::Quit});  // as the window's close button: asks when there are unsaved changes
   } else if (s.op == "quit") {
     host.dispatch({.kind = ActionKind::Quit, .confirmed = true});
     finished_ = true;
