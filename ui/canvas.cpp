@@ -10,9 +10,8 @@ namespace plume::ui {
 namespace {
 
 constexpr float kMinZoom = 1.0f / 32.0f, kMaxZoom = 64.0f;
-constexpr ImGuiWindowFlags kCanvasFlags = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
-                                          ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoBringToFrontOnFocus |
-                                          ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse;
+constexpr ImGuiWindowFlags kCanvasFlags =
+    kTiledWindow | ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse;
 
 ImVec2 im(glm::vec2 v) { return {v.x, v.y}; }
 glm::vec2 gv(ImVec2 v) { return {v.x, v.y}; }
@@ -207,8 +206,7 @@ void zoomCanvas(CanvasView& v, float factor, glm::vec2 about, int w, int h) {
 }
 
 bool drawCanvasPanel(const CanvasContent& c, EditorState& ed, Document* doc, const PanelRect& rect) {
-  ImGui::SetNextWindowPos(rect.pos, ImGuiCond_Always);
-  ImGui::SetNextWindowSize(rect.size, ImGuiCond_Always);
+  placeWindow(rect);
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(0, 0));
   const bool open = ImGui::Begin("Canvas", nullptr, kCanvasFlags);
   ImGui::PopStyleVar();

@@ -9,12 +9,6 @@
 namespace plume::ui {
 namespace {
 
-learn::ExemplarAnnotation& exemplarOf(project::Project& project, int frame) {
-  learn::ExemplarAnnotation* e = project.exemplar(frame);
-  if (!e) throw InternalError(fmt::format("an edit refers to frame {}, which is not an exemplar", frame));
-  return *e;
-}
-
 std::size_t strokeBytes(const std::optional<learn::StrokeAnnotation>& s) {
   return s ? sizeof(*s) + s->points.size() * sizeof(glm::dvec2) : 0;
 }
@@ -22,6 +16,12 @@ std::size_t strokeBytes(const std::optional<learn::StrokeAnnotation>& s) {
 std::size_t imageBytes(const Image& img) { return img.pixels.size() * sizeof(float); }
 
 }  // namespace
+
+learn::ExemplarAnnotation& exemplarFor(project::Project& project, int frame) {
+  learn::ExemplarAnnotation* e = project.exemplar(frame);
+  if (!e) throw InternalError(fmt::format("an edit refers to frame {}, which is not an exemplar", frame));
+  return *e;
+}
 
 const char* layerName(LayerKind kind) {
   switch (kind) {
@@ -90,7 +90,7 @@ std::unique_ptr<LayerPatch> LayerPatch::fromImages(int frame, LayerKind kind, co
 }
 
 void LayerPatch::write(project::Project& project, const std::vector<float>& pixels) const {
-  learn::ExemplarAnnotation& e = exemplarOf(project, frame_);
+  learn::ExemplarAnnotation& e = exemplarFor(project, frame_);
   Image& img = layerImage(e, kind_);
   if (img.empty()) img = Image(e.width, e.height, channels_, 0.0f);
   if (img.channels != channels_ || rect_.x1 > img.width || rect_.y1 > img.height)
@@ -105,7 +105,7 @@ void LayerPatch::apply(project::Project& project) { write(project, after_); }
 
 void LayerPatch::revert(project::Project& project) {
   if (created_) {
-    layerImage(exemplarOf(project, frame_), kind_) = Image();
+    layerImage(exemplarFor(project, frame_), kind_) = Image();
     return;
   }
   write(project, before_);
@@ -135,7 +135,7 @@ std::unique_ptr<StrokeEdit> StrokeEdit::erase(const project::Project& project, i
 void StrokeEdit::set(project::Project& project, int frame, std::size_t index,
                      const std::optional<learn::StrokeAnnotation>& from,
                      const std::optional<learn::StrokeAnnotation>& to) {
-  auto& strokes = exemplarOf(project, frame).strokes;
+  auto& strokes = exemplarFor(project, frame).strokes;
   const std::size_t limit = strokes.size() + (from ? 0 : 1);
   if (index >= limit) throw InternalError(fmt::format("stroke {} of frame {} is out of range", index, frame));
   const auto at = strokes.begin() + std::ptrdiff_t(index);
@@ -175,7 +175,7 @@ void ExemplarEdit::insert(project::Project& project) const {
 }
 
 void ExemplarEdit::erase(project::Project& project) const {
-  exemplarOf(project, exemplar_.frame);
+  exemplarFor(project, exemplar_.frame);
   std::erase_if(project.exemplars, [&](const learn::ExemplarAnnotation& e) { return e.frame == exemplar_.frame; });
 }
 

@@ -29,6 +29,10 @@ int layerChannels(LayerKind kind);
 Image& layerImage(learn::ExemplarAnnotation& exemplar, LayerKind kind);
 const Image& layerImage(const learn::ExemplarAnnotation& exemplar, LayerKind kind);
 
+/// The exemplar of `frame`; throws InternalError when the frame is no exemplar (an edit or tool
+/// that refers to one is a bug, not bad input).
+learn::ExemplarAnnotation& exemplarFor(project::Project& project, int frame);
+
 /// A half-open pixel rectangle [x0, x1) × [y0, y1).
 struct PixelRect {
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;

@@ -9,13 +9,6 @@
 namespace plume::ui {
 namespace {
 
-constexpr ImGuiWindowFlags kTiled = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
-                                    ImGuiWindowFlags_NoBringToFrontOnFocus;
-
-void placeWindow(const PanelRect& rect) {
-  ImGui::SetNextWindowPos(rect.pos, ImGuiCond_Always);
-  ImGui::SetNextWindowSize(rect.size, ImGuiCond_Always);
-}
 
 void tooltip(const char* text) {
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
@@ -122,7 +115,7 @@ bool drawGalleryPanel(const std::vector<GalleryItem>& items, const MenuModel& m,
                       AppState& state, std::vector<Action>& actions, const PanelRect& rect) {
   placeWindow(rect);
   const int before = state.frame;
-  if (!ImGui::Begin("Exemplars", nullptr, kTiled)) {
+  if (!ImGui::Begin("Exemplars", nullptr, kTiledWindow)) {
     ImGui::End();
     return false;
   }
@@ -186,7 +179,7 @@ bool drawGalleryPanel(const std::vector<GalleryItem>& items, const MenuModel& m,
 
 void drawToolsPanel(const ToolsModel& m, EditorState& ed, std::vector<Action>& actions, const PanelRect& rect) {
   placeWindow(rect);
-  if (!ImGui::Begin("Tools", nullptr, kTiled)) {
+  if (!ImGui::Begin("Tools", nullptr, kTiledWindow)) {
     ImGui::End();
     return;
   }
@@ -262,7 +255,7 @@ void drawToolsPanel(const ToolsModel& m, EditorState& ed, std::vector<Action>& a
 void drawStatusBar(const std::string& left, const std::string& right, const PanelRect& rect) {
   placeWindow(rect);
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(6, 4));
-  ImGui::Begin("##status", nullptr, kTiled | ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar);
+  ImGui::Begin("##status", nullptr, kTiledWindow | ImGuiWindowFlags_NoTitleBar | ImGuiWindowFlags_NoScrollbar);
   ImGui::PopStyleVar();
   const float rw = ImGui::CalcTextSize(right.c_str()).x;
   ImGui::PushClipRect(ImGui::GetCursorScreenPos(),

@@ -9,13 +9,6 @@
 namespace plume::ui {
 namespace {
 
-constexpr ImGuiWindowFlags kTiled = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize | ImGuiWindowFlags_NoCollapse |
-                                    ImGuiWindowFlags_NoBringToFrontOnFocus;
-
-void placeWindow(const PanelRect& rect) {
-  ImGui::SetNextWindowPos(rect.pos, ImGuiCond_Always);
-  ImGui::SetNextWindowSize(rect.size, ImGuiCond_Always);
-}
 
 void text(const std::string& s) {
   ImGui::TextUnformatted(s.c_str());
@@ -82,7 +75,7 @@ Layout computeLayout(ImVec2 displaySize) {
 bool drawScenePanel(const scene::Scene& scene, AppState& state, const FrameSummary* summary, const PanelRect& rect) {
   bool changed = false;
   placeWindow(rect);
-  if (!ImGui::Begin("Scene", nullptr, kTiled)) {
+  if (!ImGui::Begin("Scene", nullptr, kTiledWindow)) {
     ImGui::End();
     return false;
   }
@@ -201,7 +194,7 @@ bool drawTimelinePanel(const scene::Scene& scene, AppState& state, const PanelRe
   const int before = state.frame;
   const bool wasPlaying = state.playing;
   placeWindow(rect);
-  if (!ImGui::Begin("Timeline", nullptr, kTiled)) {
+  if (!ImGui::Begin("Timeline", nullptr, kTiledWindow)) {
     ImGui::End();
     return false;
   }
@@ -288,7 +281,7 @@ std::vector<Segment2> projectBoxEdges(const scene::Box3& box, const scene::Camer
 bool drawViewportPanel(const scene::Scene& scene, AppState& state, const ViewportView& view, const PanelRect& rect) {
   bool changed = false;
   placeWindow(rect);
-  if (!ImGui::Begin("Viewport", nullptr, kTiled)) {
+  if (!ImGui::Begin("Viewport", nullptr, kTiledWindow)) {
     ImGui::End();
     return false;
   }

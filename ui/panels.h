@@ -21,6 +21,15 @@ struct PanelRect {
   ImVec2 size{400, 300};
 };
 
+/// Flags of the app's tiled windows (placed by the layout, never moved by the user).
+inline constexpr ImGuiWindowFlags kTiledWindow = ImGuiWindowFlags_NoMove | ImGuiWindowFlags_NoResize |
+                                                 ImGuiWindowFlags_NoCollapse | ImGuiWindowFlags_NoBringToFrontOnFocus;
+/// Places the next window at `rect`.
+inline void placeWindow(const PanelRect& rect) {
+  ImGui::SetNextWindowPos(rect.pos, ImGuiCond_Always);
+  ImGui::SetNextWindowSize(rect.size, ImGuiCond_Always);
+}
+
 /// The tiled layout of the main window: scene panel left, viewport right of it, timeline below.
 struct Layout {
   PanelRect scene, viewport, timeline;

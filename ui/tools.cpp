@@ -11,12 +11,6 @@
 namespace plume::ui {
 namespace {
 
-learn::ExemplarAnnotation& exemplarOf(project::Project& p, int frame) {
-  learn::ExemplarAnnotation* e = p.exemplar(frame);
-  if (!e) throw InternalError(fmt::format("the canvas shows frame {}, which is not an exemplar", frame));
-  return *e;
-}
-
 /// Distance from p to the segment ab.
 float segmentDistance(glm::vec2 p, glm::vec2 a, glm::vec2 b) {
   const glm::vec2 d = b - a;
@@ -81,7 +75,7 @@ int strokeAt(const learn::ExemplarAnnotation& e, glm::vec2 p, float slack) {
 // ---- BrushTool -----------------------------------------------------------------------------
 
 void BrushTool::press(ToolContext& ctx, const PointerEvent& e) {
-  learn::ExemplarAnnotation& ex = exemplarOf(ctx.document.editLive(), ctx.frame);
+  learn::ExemplarAnnotation& ex = exemplarFor(ctx.document.editLive(), ctx.frame);
   if (e.alt) {
     picking_ = true;
     if (auto c = pickColor(ex, ctx.pickFallback, e.pos)) ctx.brush.color = *c;
@@ -98,7 +92,7 @@ void BrushTool::drag(ToolContext& ctx, const PointerEvent& e) {
     return;
   }
   if (!stroke_) return;
-  const PixelRect changed = stroke_->dabTo(exemplarOf(ctx.document.editLive(), ctx.frame), e.pos);
+  const PixelRect changed = stroke_->dabTo(exemplarFor(ctx.document.editLive(), ctx.frame), e.pos);
   if (!changed.empty()) ctx.document.touch({.frame = ctx.frame, .layer = layer_, .rect = changed});
 }
 
@@ -109,7 +103,7 @@ void BrushTool::release(ToolContext& ctx, const PointerEvent& e) {
   }
   if (!stroke_) return;
   drag(ctx, e);
-  learn::ExemplarAnnotation& ex = exemplarOf(ctx.document.editLive(), ctx.frame);
+  learn::ExemplarAnnotation& ex = exemplarFor(ctx.document.editLive(), ctx.frame);
   std::unique_ptr<LayerPatch> patch = stroke_->finish(ex);
   stroke_.reset();
   if (patch)
@@ -121,7 +115,7 @@ void BrushTool::release(ToolContext& ctx, const PointerEvent& e) {
 void BrushTool::cancel(ToolContext& ctx) {
   picking_ = false;
   if (!stroke_) return;
-  learn::ExemplarAnnotation& ex = exemplarOf(ctx.document.editLive(), ctx.frame);
+  learn::ExemplarAnnotation& ex = exemplarFor(ctx.document.editLive(), ctx.frame);
   if (std::unique_ptr<LayerPatch> patch = stroke_->finish(ex)) {
     patch->revert(ctx.document.editLive());
     ctx.document.touch(patch->change());

@@ -4,6 +4,7 @@
 // must; feature views are made from a hand-made frame.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <thread>
 
@@ -33,6 +34,17 @@ project::Project smallProject() {
   p.exemplars = {e};
   p.validationFrame = 9;
   return p;
+}
+
+/// Polls the session until `done` says so (at most 5 s); returns the messages seen.
+template <class Done>
+std::vector<ui::SessionMessage> pollUntil(ui::Session& session, Done done) {
+  std::vector<ui::SessionMessage> seen;
+  for (int i = 0; i < 500 && !done(seen); ++i) {
+    for (auto& m : session.poll()) seen.push_back(std::move(m));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return seen;
 }
 
 features::FrameFeatures smallFeatures() {
@@ -216,10 +228,7 @@ TEST_CASE("the session opens a project in the background, saves it, and refuses 
   project::saveProject(tmp / "proj", smallProject());
   ui::Session session;
   session.open((tmp / "proj").string());
-  for (int i = 0; i < 500 && !session.document(); ++i) {
-    session.poll();
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  pollUntil(session, [&](auto&) { return session.document() != nullptr; });
   REQUIRE(session.document());
   CHECK(session.document()->project().exemplars.size() == 1);
   CHECK(session.document()->project().exemplar(5)->color.channels == 4);
@@ -227,11 +236,7 @@ TEST_CASE("the session opens a project in the background, saves it, and refuses 
       ui::StrokeEdit::insert(5, 1, {.points = {{0.2, 0.2}, {0.3, 0.3}}, .width = 0.01}));
   CHECK(session.document()->modified());
   session.save(tmp / "copy");
-  for (int i = 0; i < 500 && session.saving(); ++i) {
-    session.poll();
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  session.poll();
+  pollUntil(session, [&](auto&) { return !session.saving(); });
   CHECK_FALSE(session.document()->modified());
   CHECK(session.document()->dir() == std::filesystem::absolute(tmp / "copy"));
   CHECK(project::loadProject(tmp / "copy").exemplar(5)->strokes.size() == 2);
@@ -242,13 +247,11 @@ TEST_CASE("the session opens a project in the background, saves it, and refuses 
   CHECK(ui::saveAsRefusal(tmp / "copy").empty());
   CHECK(ui::saveAsRefusal(tmp / "new").empty());
   session.save(tmp / "other");
-  std::vector<ui::SessionMessage> messages;
-  for (int i = 0; i < 500 && messages.empty(); ++i) {
-    messages = session.poll();
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  REQUIRE(messages.size() == 1);
-  CHECK(messages[0].error);
+  const auto isError = [](const ui::SessionMessage& m) { return m.error; };
+  const auto messages =
+      pollUntil(session, [&](auto& seen) { return std::any_of(seen.begin(), seen.end(), isError); });
+  // Other messages (the scene having opened) may come in between; exactly one error does.
+  CHECK(std::count_if(messages.begin(), messages.end(), isError) == 1);
   CHECK(std::filesystem::exists(tmp / "other" / "notes.txt"));
   CHECK_FALSE(std::filesystem::exists(tmp / "other" / "project.json"));
 
@@ -262,11 +265,7 @@ TEST_CASE("a project that cannot be read is an error message, and the session st
   test::writeFile(tmp / "proj" / "project.json", "{\"plume_project\": 99}");
   ui::Session session;
   session.open((tmp / "proj").string());
-  std::vector<ui::SessionMessage> messages;
-  for (int i = 0; i < 500 && messages.empty(); ++i) {
-    messages = session.poll();
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  const auto messages = pollUntil(session, [](auto& seen) { return !seen.empty(); });
   REQUIRE(messages.size() == 1);
   CHECK(messages[0].error);
   CHECK(messages[0].text.find("project.json") != std::string::npos);
