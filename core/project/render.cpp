@@ -9,6 +9,7 @@
 #include "features/image_ops.h"
 #include "paint/brush_textures.h"
 #include "paint/painter.h"
+#include "project/frame_render.h"
 #include "project/project.h"
 #include "project/train.h"
 #include "scene/scene.h"
@@ -25,9 +26,6 @@ using json::Json;
 using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-/// CIE L*/100 of a relative luminance.
-float lightnessOf(float y) { return y > 0.008856f ? 1.16f * std::cbrt(y) - 0.16f : 9.033f * y; }
 
 std::string valueText(const Json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
 
@@ -72,92 +70,41 @@ std::filesystem::path statePath(const std::filesystem::path& out, int frame) {
   return out / "strokes" / fmt::format("state_{:04d}.bin", frame);
 }
 
-/// The stroke stage's inputs of one frame: the transferred attributes plus the feature stage's
-/// medium mask and apparent relative velocity (raw, fit-axis units per second = canvas units per
-/// second for a canvas of the frame's aspect).
-struct FrameInputs {
-  strokes::StrokeFields fields;
-  Image undercoat;  ///< the transferred colour, sRGB straight RGBA
-  std::vector<float> intensity;  ///< L*/100 of the frame's intensity, L* clamped to [0, 100], for the flicker measure
-  std::vector<float> colorLightness;  ///< L*/100 of the transferred colour over white, likewise
-};
-
+/// A frame's transferred attributes as render wrote them (`attributes/attributes_NNNN.exr`) and
+/// its raw features, as the stroke stage's inputs.
 FrameInputs readFrameInputs(const std::filesystem::path& projectDir, const std::filesystem::path& out, int frame) {
   const std::filesystem::path file = attributesPath(out, frame);
   const Image attributes = readImage(file);
-  FrameInputs in;
-  strokes::StrokeFields& f = in.fields;
-  f.width = attributes.width;
-  f.height = attributes.height;
-  const std::size_t n = std::size_t(f.width) * f.height;
-  const char* rgba[4] = {"color.R", "color.G", "color.B", "color.A"};
-  in.undercoat = Image(f.width, f.height, 4);
-  for (int c = 0; c < 4; ++c) {
-    std::vector<float> ch = channelOf(attributes, rgba[c]);
-    if (ch.empty()) throw InputError(fmt::format("attribute file lacks channel {}", rgba[c]), {.file = file.string(), .frame = frame});
-    for (std::size_t i = 0; i < n; ++i) in.undercoat.pixels[i * 4 + c] = ch[i];
-  }
-  f.color = in.undercoat.pixels;
-  in.colorLightness.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const float* c = in.undercoat.pixels.data() + i * 4;
-    const float a = c[3];
-    const float y = 0.2126f * (a * srgbToLinear(c[0]) + 1 - a) + 0.7152f * (a * srgbToLinear(c[1]) + 1 - a) +
-                    0.0722f * (a * srgbToLinear(c[2]) + 1 - a);
-    in.colorLightness[i] = lightnessOf(y);
-  }
+  const ErrorContext where{.file = file.string(), .frame = frame};
+  learn::TransferredFields t;
+  t.width = attributes.width;
+  t.height = attributes.height;
+  const std::size_t n = std::size_t(t.width) * t.height;
   auto need = [&](const char* name) {
     std::vector<float> ch = channelOf(attributes, name);
-    if (ch.empty()) throw InputError(fmt::format("attribute file lacks channel {}", name), {.file = file.string(), .frame = frame});
+    if (ch.empty()) throw InputError(fmt::format("attribute file lacks channel {}", name), where);
     return ch;
   };
-  f.strokeWidth = need("width");
-  f.strokeLength = need("length");
-  f.orientationX = need("orientation.x");
-  f.orientationY = need("orientation.y");
+  const char* rgba[4] = {"color.R", "color.G", "color.B", "color.A"};
+  t.color.resize(n * 4);
+  for (int c = 0; c < 4; ++c) {
+    const std::vector<float> ch = need(rgba[c]);
+    for (std::size_t i = 0; i < n; ++i) t.color[i * 4 + std::size_t(c)] = ch[i];
+  }
+  t.strokeWidth = need("width");
+  t.strokeLength = need("length");
+  t.orientationX = need("orientation.x");
+  t.orientationY = need("orientation.y");
   if (std::vector<float> labels = channelOf(attributes, "label"); !labels.empty()) {
-    f.labels.resize(n);
-    for (std::size_t i = 0; i < n; ++i) f.labels[i] = int(std::lround(labels[i]));
+    t.labels.resize(n);
+    for (std::size_t i = 0; i < n; ++i) t.labels[i] = int(std::lround(labels[i]));
   }
   const features::FrameFeatures raw = features::readFeatureFrame(projectDir / "features", frame);
-  if (raw.width != f.width || raw.height != f.height)
-    throw InputError(fmt::format("features are {}×{}, the transferred attributes {}×{}", raw.width, raw.height, f.width,
-                                 f.height),
+  if (raw.width != t.width || raw.height != t.height)
+    throw InputError(fmt::format("features are {}×{}, the transferred attributes {}×{}", raw.width, raw.height, t.width,
+                                 t.height),
                      {.file = features::featureImagePath(projectDir / "features", frame).string(), .frame = frame});
-  if (raw.has("mask")) f.mask = raw.channel("mask");
-  if (raw.has("apparent_relative_velocity_u") && raw.has("apparent_relative_velocity_v")) {
-    f.velocityU = raw.channel("apparent_relative_velocity_u");
-    f.velocityV = raw.channel("apparent_relative_velocity_v");
-  }
-  if (raw.has("intensity_l")) {
-    // Display-referred: emission takes L* far above 100 (fire), which no painted frame can show.
-    in.intensity = raw.channel("intensity_l");
-    for (float& v : in.intensity) v = std::clamp(v, 0.0f, 100.0f) / 100.0f;
-  }
-  f.validate({.file = file.string(), .frame = frame});
-  return in;
-}
-
-/// The two footprints of the stroke stage for the painting style: the style's brush (full) and
-/// the oil brush's shrunk occupancy footprint, which sets how densely strokes are packed
-/// (spec §6.3) — one packing rule for every style, so the void ratio means the same in each.
-strokes::StrokeBrushes strokeBrushes(const paint::PaintSettings& paint, const strokes::StrokeSettings& s) {
-  using paint::BuiltinTexture;
-  Image full;
-  if (!paint.brushFile.empty()) {
-    full = paint::loadTextureFile(paint.brushFile);
-  } else {
-    switch (paint.style) {
-      case paint::PaintStyle::Pencil: full = paint::loadBuiltinTexture(BuiltinTexture::PencilBrush); break;
-      case paint::PaintStyle::Charcoal: full = paint::loadBuiltinTexture(BuiltinTexture::CharcoalBrush); break;
-      default: full = paint::loadBuiltinTexture(BuiltinTexture::OilColor); break;
-    }
-  }
-  strokes::StrokeBrushes b;
-  b.full = strokes::BrushAtlas::fromImage(full, s.numTextures, s.textureLengthMipmapLevel);
-  b.shrunk = strokes::BrushAtlas::fromImage(paint::loadBuiltinTexture(BuiltinTexture::OilOccupancy), 1, 1);
-  if (s.numTextures != 1 || s.textureLengthMipmapLevel != 1) b.shrunk = b.full;
-  return b;
+  return frameInputs(std::move(t), raw, where);
 }
 
 /// L*/100 of a painted frame flattened over white, at the field resolution.
@@ -168,7 +115,7 @@ std::vector<float> paintedLightness(const Image& premultiplied, int width, int h
     const float* p = premultiplied.pixels.data() + i * 4;
     const float a = p[3];
     const float y = 0.2126f * (p[0] + 1 - a) + 0.7152f * (p[1] + 1 - a) + 0.0722f * (p[2] + 1 - a);
-    l[i] = lightnessOf(y);
+    l[i] = cieLightness(y);
   }
   return features::resizeBilinear(l, premultiplied.width, premultiplied.height, width, height);
 }
@@ -291,10 +238,9 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
 
   // The canvas takes the attribute fields' aspect: canvas_width pixels across.
   std::optional<FrameInputs> first = readFrameInputs(projectDir, out, all.front());
+  const strokes::Canvas canvas = renderCanvas(settings.paint, first->fields.width, first->fields.height);
   paint::PaintSettings paintSettings = settings.paint;
-  paintSettings.canvasHeight =
-      std::max(1, int(std::lround(double(paintSettings.canvasWidth) * first->fields.height / first->fields.width)));
-  const strokes::Canvas canvas{paintSettings.canvasWidth, paintSettings.canvasHeight};
+  paintSettings.canvasHeight = canvas.height;
   gl.makeCurrent();
   paint::Painter painter(paintSettings);
   const strokes::StrokeBrushes brushes = strokeBrushes(settings.paint, settings.strokes);
@@ -337,23 +283,11 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
                {"deleted_degenerate", made.stats.deletedDegenerate},
                {"void_ratio", made.stats.voidRatio},
                {"stroke_seconds", made.stats.secondsTotal}};
-    if (settings.paint.style == paint::PaintStyle::Transparent && settings.paint.optimizeColors) {
-      auto to = Clock::now();
-      paint::ColorOptimizationSettings co = settings.colorOptimization;
-      co.opacity = settings.paint.opacity;
-      const glm::vec3 bg(srgbToLinear(float(settings.paint.backgroundR)), srgbToLinear(float(settings.paint.backgroundG)),
-                         srgbToLinear(float(settings.paint.backgroundB)));
-      Image mask;
-      if (!in.fields.mask.empty()) {
-        mask = Image(in.fields.width, in.fields.height, 1);
-        mask.pixels = in.fields.mask;
-      }
-      const paint::ColorOptimizationReport r = paint::optimizeStrokeColors(
-          made.strokes, brushes.full, canvas.width, canvas.height, in.undercoat, bg, co, quiet,
-          {.underlay = settings.paint.undercoatOpacity > 0.0 ? &in.undercoat : nullptr,
-           .underlayOpacity = settings.paint.undercoatOpacity,
-           .mask = mask.empty() ? nullptr : &mask});
-      optimizeSeconds += secondsSince(to);
+    const PaintedFrame pf = paintFrame(made.strokes, in, settings, brushes, canvas, painter, quiet);
+    const Image& painted = pf.painted;
+    optimizeSeconds += pf.optimizeSeconds;
+    if (pf.optimization) {
+      const paint::ColorOptimizationReport& r = *pf.optimization;
       fj["color_optimization"] = {{"mean_delta_e_before", r.meanDeltaEBefore},
                                   {"mean_delta_e_after", r.meanDeltaEAfter},
                                   {"iterations", r.iterations},
@@ -363,12 +297,11 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
       optimization.push_back(fj["color_optimization"]);
     }
     auto tp = Clock::now();
-    const Image painted = painter.paint(made.strokes, &in.undercoat, quiet);
     const std::filesystem::path png = out / "frames" / fmt::format("frame_{:04d}.png", frame);
     writeImage(png, paint::unpremultiply(painted), /*encodeSrgb=*/true);
     if (settings.writeExr) writeImage(out / "frames" / fmt::format("frame_{:04d}.exr", frame), painted);
-    paintSeconds += secondsSince(tp);
-    fj["paint_seconds"] = secondsSince(tp);
+    paintSeconds += pf.paintSeconds + secondsSince(tp);
+    fj["paint_seconds"] = pf.paintSeconds + secondsSince(tp);
     pngs.push_back(png);
 
     // Flicker: mean |ΔL*| of consecutive painted frames over that of the intensity feature (the

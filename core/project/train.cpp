@@ -72,19 +72,68 @@ double ensureFeatures(const std::filesystem::path& dir, const Project& p, const 
   return secondsSince(t0);
 }
 
+learn::FeatureStack exemplarStack(const std::filesystem::path& dir, int frame) { return stackOf(dir, frame); }
+
+std::vector<const learn::ExemplarAnnotation*> usableExemplars(const Project& p, std::vector<std::string>* reasons) {
+  std::vector<const learn::ExemplarAnnotation*> usable;
+  for (const auto& e : p.exemplars) {
+    std::string why;
+    if (e.color.empty())
+      why = fmt::format("frame {} has no painted colour layer", e.frame);
+    else if (e.strokes.empty())
+      why = fmt::format("frame {} has no strokes", e.frame);
+    else
+      usable.push_back(&e);
+    if (!why.empty() && reasons) reasons->push_back(why);
+  }
+  return usable;
+}
+
+learn::TrainingFrame trainingFrame(const learn::ExemplarAnnotation& e, learn::FeatureStack stack,
+                                   const ErrorContext& where, std::vector<std::string>& warnings,
+                                   const RunContext& ctx) {
+  learn::TrainingFrame t;
+  t.frame = e.frame;
+  t.features = std::move(stack);
+  if (e.color.width != t.features.width || e.color.height != t.features.height)
+    throw InputError(fmt::format("the painted layer is {}×{} but the features are {}×{} (the project's width "
+                                 "changed?)",
+                                 e.color.width, e.color.height, t.features.width, t.features.height),
+                     where);
+  std::vector<float> rgba(std::size_t(e.color.width) * e.color.height * 4, 1.0f);
+  for (std::size_t i = 0; i < rgba.size() / 4; ++i)
+    for (int c = 0; c < std::min(4, e.color.channels); ++c)
+      rgba[i * 4 + std::size_t(c)] = e.color.pixels[i * std::size_t(e.color.channels) + std::size_t(c)];
+  learn::DenseAnnotation dense = learn::densifyAnnotations(e.strokes, t.features.width, t.features.height, {}, ctx);
+  for (const std::string& w : dense.warnings) warnings.push_back(fmt::format("frame {}: {}", e.frame, w));
+  std::vector<float> alpha = e.mask.empty() ? std::vector<float>{} : channel0(e.mask);
+  std::vector<int> labels;
+  if (!e.regions.empty()) {
+    std::map<std::vector<float>, int> ids;
+    labels.resize(std::size_t(e.regions.width) * e.regions.height);
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+      std::vector<float> key(e.regions.pixels.begin() + std::ptrdiff_t(i * std::size_t(e.regions.channels)),
+                             e.regions.pixels.begin() + std::ptrdiff_t((i + 1) * std::size_t(e.regions.channels)));
+      auto [it, inserted] = ids.try_emplace(key, int(ids.size()));
+      labels[i] = it->second;
+    }
+  }
+  t.targets = learn::makeTargets(std::move(rgba), dense, std::move(alpha), std::move(labels));
+  t.targets.validate(where);
+  return t;
+}
+
+features::StandardizationStats shotStatistics(const std::filesystem::path& dir, int frame) {
+  Json meta;
+  features::readFeatureFrame(featureFolder(dir), frame, &meta);
+  return meta.at("standardization").get<features::StandardizationStats>();
+}
+
 TrainReport trainProject(const std::filesystem::path& dir, const learn::StyleSettings& settings,
                          const RunContext& ctx) {
   const Project p = loadProject(dir);
-  std::vector<const learn::ExemplarAnnotation*> usable;
   std::vector<std::string> reasons;
-  for (const auto& e : p.exemplars) {
-    if (e.color.empty())
-      reasons.push_back(fmt::format("frame {} has no painted colour layer", e.frame));
-    else if (e.strokes.empty())
-      reasons.push_back(fmt::format("frame {} has no strokes", e.frame));
-    else
-      usable.push_back(&e);
-  }
+  const std::vector<const learn::ExemplarAnnotation*> usable = usableExemplars(p, &reasons);
   if (usable.empty())
     throw InputError(
         fmt::format("no exemplar is painted yet ({})", reasons.empty() ? "no exemplar frames" : reasons.front()),
@@ -97,14 +146,10 @@ TrainReport trainProject(const std::filesystem::path& dir, const learn::StyleSet
   r.featureSeconds = ensureFeatures(dir, p, scene, frames, ctx);
 
   std::vector<learn::TrainingFrame> training;
-  features::StandardizationStats stats;
   for (const auto* e : usable) {
-    learn::TrainingFrame t;
-    t.frame = e->frame;
-    t.features = stackOf(dir, e->frame);
     if (!e->madeFrom.empty()) {
       Json meta;
-      features::readFeatureFrame(dir / "features", e->frame, &meta);
+      features::readFeatureFrame(featureFolder(dir), e->frame, &meta);
       if (meta.value("input_hash", std::string()) != e->madeFrom)
         r.warnings.push_back(fmt::format(
             "frame {}: the exemplar was made from features {} but the scene now gives {} (solver or settings "
@@ -112,37 +157,9 @@ TrainReport trainProject(const std::filesystem::path& dir, const learn::StyleSet
             e->frame, e->madeFrom, meta.value("input_hash", std::string("?"))));
     }
     const ErrorContext where{.file = manifestPath(dir).string(), .frame = e->frame};
-    if (e->color.width != t.features.width || e->color.height != t.features.height)
-      throw InputError(fmt::format("the painted layer is {}×{} but the features are {}×{} (the project's width "
-                                   "changed?)",
-                                   e->color.width, e->color.height, t.features.width, t.features.height),
-                       where);
-    std::vector<float> rgba(std::size_t(e->color.width) * e->color.height * 4, 1.0f);
-    for (std::size_t i = 0; i < rgba.size() / 4; ++i)
-      for (int c = 0; c < std::min(4, e->color.channels); ++c)
-        rgba[i * 4 + std::size_t(c)] = e->color.pixels[i * std::size_t(e->color.channels) + std::size_t(c)];
-    learn::DenseAnnotation dense = learn::densifyAnnotations(e->strokes, t.features.width, t.features.height, {}, ctx);
-    for (const std::string& w : dense.warnings) r.warnings.push_back(fmt::format("frame {}: {}", e->frame, w));
-    std::vector<float> alpha = e->mask.empty() ? std::vector<float>{} : channel0(e->mask);
-    std::vector<int> labels;
-    if (!e->regions.empty()) {
-      std::map<std::vector<float>, int> ids;
-      labels.resize(std::size_t(e->regions.width) * e->regions.height);
-      for (std::size_t i = 0; i < labels.size(); ++i) {
-        std::vector<float> key(e->regions.pixels.begin() + std::ptrdiff_t(i * std::size_t(e->regions.channels)),
-                               e->regions.pixels.begin() + std::ptrdiff_t((i + 1) * std::size_t(e->regions.channels)));
-        auto [it, inserted] = ids.try_emplace(key, int(ids.size()));
-        labels[i] = it->second;
-      }
-    }
-    t.targets = learn::makeTargets(std::move(rgba), dense, std::move(alpha), std::move(labels));
-    t.targets.validate(where);
-    training.push_back(std::move(t));
+    training.push_back(trainingFrame(*e, stackOf(dir, e->frame), where, r.warnings, ctx));
   }
-  Json meta;
-  features::readFeatureFrame(dir / "features", frames.front(), &meta);
-  stats = meta.at("standardization").get<features::StandardizationStats>();
-  r.style = learn::trainStyle(training, settings, stats, ctx, nullptr, &r.timings);
+  r.style = learn::trainStyle(training, settings, shotStatistics(dir, frames.front()), ctx, nullptr, &r.timings);
   r.stylePath = dir / "style.json";
   learn::saveStyle(r.style, r.stylePath);
   return r;

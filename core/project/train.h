@@ -40,6 +40,25 @@ features::FeatureRunOptions projectFeatureOptions(const std::filesystem::path& d
 double ensureFeatures(const std::filesystem::path& dir, const Project& project, const scene::Scene& scene,
                       const std::vector<int>& frames, const RunContext& ctx);
 
+/// The standardised feature stack of a frame of the project's feature folder (it must be there).
+learn::FeatureStack exemplarStack(const std::filesystem::path& dir, int frame);
+
+/// The exemplars training can use — those with a colour layer and strokes — in frame order;
+/// `reasons`, when given, gets one line per exemplar left out.
+std::vector<const learn::ExemplarAnnotation*> usableExemplars(const Project& project,
+                                                              std::vector<std::string>* reasons = nullptr);
+
+/// One exemplar's training frame: its feature stack and targets — the painted colour layer
+/// (RGBA; RGB gets alpha 1), the strokes densified at the feature size (densification warnings
+/// appended to `warnings`), the mask as the orientation alpha, the region layer as labels.
+/// Throws InputError (context `where`) when the layers do not match the features' size.
+learn::TrainingFrame trainingFrame(const learn::ExemplarAnnotation& exemplar, learn::FeatureStack stack,
+                                   const ErrorContext& where, std::vector<std::string>& warnings,
+                                   const RunContext& ctx);
+
+/// The shot's standardisation statistics, from the sidecar of a frame in the feature folder.
+features::StandardizationStats shotStatistics(const std::filesystem::path& dir, int frame);
+
 struct TrainReport {
   learn::Style style;
   learn::StyleTimings timings;

@@ -7,6 +7,10 @@
 
 #include "gl/gl_fixture.h"
 #include "project/new_project.h"
+#include "features/feature_io.h"
+#include "learn/style.h"
+#include "paint/painter.h"
+#include "project/frame_render.h"
 #include "project/project.h"
 #include "project/render.h"
 #include "project/train.h"
@@ -149,4 +153,51 @@ TEST_CASE("render settings: project style object, overrides and style defaults; 
   } catch (const plume::InputError& e) {
     CHECK(std::string(e.what()).find("/style/strokes/width_factor") != std::string::npos);
   }
+}
+
+TEST_CASE("previewFrame: one frame alone equals a render's first frame without fluctuations or smoothing") {
+  auto& gl = plume::test::glContext();
+  TempDir dir;
+  const std::filesystem::path project = dir / "project";
+  makeProject(project);
+  pp::RenderSettings settings = smallSettings(project);
+  settings.relocation.enabled = false;
+  settings.smoothing.enabled = false;
+  const plume::json::Json rendered = pp::renderProject(project, {1}, dir / "out", {}, settings, gl, {});
+
+  const plume::learn::Style style = plume::learn::loadStyle(project / "style.json");
+  const plume::learn::FeatureStack stack = pp::exemplarStack(project, 1);
+  const plume::features::FrameFeatures raw = plume::features::readFeatureFrame(pp::featureFolder(project), 1);
+  plume::paint::PaintSettings ps = settings.paint;
+  ps.canvasHeight = pp::renderCanvas(ps, raw.width, raw.height).height;
+  gl.makeCurrent();
+  plume::paint::Painter painter(ps);
+  const pp::FramePreview a = pp::previewFrame(style, stack, raw, settings, painter, {});
+  CHECK(a.painted.width == 96);
+  CHECK(a.painted.height == 96);
+  CHECK(a.strokes.stats.strokes == rendered["per_frame"][0]["strokes"].get<int>());
+  CHECK(a.strokes.stats.strokes > 20);
+  // The same pixels as the render's PNG (sRGB, straight alpha, 8 bits).
+  const plume::Image png = plume::readImage(dir / "out" / "frames" / "frame_0001.png");
+  const plume::Image straight = plume::paint::unpremultiply(a.painted);
+  REQUIRE(png.pixels.size() == straight.pixels.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < png.pixels.size(); ++i) {
+    const bool alpha = i % 4 == 3;
+    const float v = alpha ? straight.pixels[i] : plume::linearToSrgb(std::clamp(straight.pixels[i], 0.0f, 1.0f));
+    worst = std::max(worst, double(std::abs(std::clamp(v, 0.0f, 1.0f) - png.pixels[i])));
+  }
+  CHECK(worst <= 0.5 / 255.0 + 1e-6);
+  // Repeatable, and a cancelled preview throws instead of returning a partial picture.
+  const pp::FramePreview b = pp::previewFrame(style, stack, raw, settings, painter, {});
+  CHECK(b.painted.pixels == a.painted.pixels);
+  plume::RunContext cancelled;
+  cancelled.cancel.cancel();
+  CHECK_THROWS_AS(pp::previewFrame(style, stack, raw, settings, painter, cancelled), plume::Cancelled);
+  // A painter of another canvas is refused, naming the setting.
+  plume::paint::PaintSettings other = ps;
+  other.canvasWidth = 64;
+  other.canvasHeight = 64;
+  plume::paint::Painter small(other);
+  CHECK_THROWS_AS(pp::previewFrame(style, stack, raw, settings, small, {}), plume::InputError);
 }

@@ -1,0 +1,139 @@
+#include "project/frame_render.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "paint/brush_textures.h"
+#include "util/error.h"
+
+namespace plume::project {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+float cieLightness(float y) { return y > 0.008856f ? 1.16f * std::cbrt(y) - 0.16f : 9.033f * y; }
+
+FrameInputs frameInputs(learn::TransferredFields t, const features::FrameFeatures& raw, const ErrorContext& where) {
+  if (raw.width != t.width || raw.height != t.height)
+    throw InputError(fmt::format("features are {}×{}, the transferred attributes {}×{}", raw.width, raw.height, t.width,
+                                 t.height),
+                     where);
+  FrameInputs in;
+  strokes::StrokeFields& f = in.fields;
+  f.width = t.width;
+  f.height = t.height;
+  const std::size_t n = std::size_t(f.width) * f.height;
+  in.undercoat = Image(f.width, f.height, 4);
+  in.undercoat.pixels = t.color;
+  f.color = std::move(t.color);
+  in.colorLightness.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* c = in.undercoat.pixels.data() + i * 4;
+    const float a = c[3];
+    const float y = 0.2126f * (a * srgbToLinear(c[0]) + 1 - a) + 0.7152f * (a * srgbToLinear(c[1]) + 1 - a) +
+                    0.0722f * (a * srgbToLinear(c[2]) + 1 - a);
+    in.colorLightness[i] = cieLightness(y);
+  }
+  f.strokeWidth = std::move(t.strokeWidth);
+  f.strokeLength = std::move(t.strokeLength);
+  f.orientationX = std::move(t.orientationX);
+  f.orientationY = std::move(t.orientationY);
+  f.labels = std::move(t.labels);
+  if (raw.has("mask")) f.mask = raw.channel("mask");
+  if (raw.has("apparent_relative_velocity_u") && raw.has("apparent_relative_velocity_v")) {
+    f.velocityU = raw.channel("apparent_relative_velocity_u");
+    f.velocityV = raw.channel("apparent_relative_velocity_v");
+  }
+  if (raw.has("intensity_l")) {
+    // Display-referred: emission takes L* far above 100 (fire), which no painted frame can show.
+    in.intensity = raw.channel("intensity_l");
+    for (float& v : in.intensity) v = std::clamp(v, 0.0f, 100.0f) / 100.0f;
+  }
+  f.validate(where);
+  return in;
+}
+
+strokes::StrokeBrushes strokeBrushes(const paint::PaintSettings& paint, const strokes::StrokeSettings& s) {
+  using paint::BuiltinTexture;
+  Image full;
+  if (!paint.brushFile.empty()) {
+    full = paint::loadTextureFile(paint.brushFile);
+  } else {
+    switch (paint.style) {
+      case paint::PaintStyle::Pencil: full = paint::loadBuiltinTexture(BuiltinTexture::PencilBrush); break;
+      case paint::PaintStyle::Charcoal: full = paint::loadBuiltinTexture(BuiltinTexture::CharcoalBrush); break;
+      default: full = paint::loadBuiltinTexture(BuiltinTexture::OilColor); break;
+    }
+  }
+  strokes::StrokeBrushes b;
+  b.full = strokes::BrushAtlas::fromImage(full, s.numTextures, s.textureLengthMipmapLevel);
+  b.shrunk = strokes::BrushAtlas::fromImage(paint::loadBuiltinTexture(BuiltinTexture::OilOccupancy), 1, 1);
+  if (s.numTextures != 1 || s.textureLengthMipmapLevel != 1) b.shrunk = b.full;
+  return b;
+}
+
+strokes::Canvas renderCanvas(const paint::PaintSettings& paint, int fieldWidth, int fieldHeight) {
+  return {paint.canvasWidth, std::max(1, int(std::lround(double(paint.canvasWidth) * fieldHeight / fieldWidth)))};
+}
+
+PaintedFrame paintFrame(std::vector<strokes::Stroke>& strokes, const FrameInputs& in, const RenderSettings& settings,
+                        const strokes::StrokeBrushes& brushes, const strokes::Canvas& canvas, paint::Painter& painter,
+                        const RunContext& ctx) {
+  PaintedFrame out;
+  if (settings.paint.style == paint::PaintStyle::Transparent && settings.paint.optimizeColors) {
+    const auto t0 = Clock::now();
+    paint::ColorOptimizationSettings co = settings.colorOptimization;
+    co.opacity = settings.paint.opacity;
+    const glm::vec3 bg(srgbToLinear(float(settings.paint.backgroundR)), srgbToLinear(float(settings.paint.backgroundG)),
+                       srgbToLinear(float(settings.paint.backgroundB)));
+    Image mask;
+    if (!in.fields.mask.empty()) {
+      mask = Image(in.fields.width, in.fields.height, 1);
+      mask.pixels = in.fields.mask;
+    }
+    out.optimization = paint::optimizeStrokeColors(
+        strokes, brushes.full, canvas.width, canvas.height, in.undercoat, bg, co, ctx,
+        {.underlay = settings.paint.undercoatOpacity > 0.0 ? &in.undercoat : nullptr,
+         .underlayOpacity = settings.paint.undercoatOpacity,
+         .mask = mask.empty() ? nullptr : &mask});
+    out.optimizeSeconds = secondsSince(t0);
+  }
+  const auto t1 = Clock::now();
+  out.painted = painter.paint(strokes, &in.undercoat, ctx);
+  out.paintSeconds = secondsSince(t1);
+  return out;
+}
+
+FramePreview previewFrame(const learn::Style& style, const learn::FeatureStack& stack,
+                          const features::FrameFeatures& raw, const RenderSettings& settings, paint::Painter& painter,
+                          const RunContext& ctx) {
+  const ErrorContext where{.frame = raw.frame};
+  FramePreview p;
+  auto t0 = Clock::now();
+  learn::TransferredFields t = learn::transferFrame(style, stack, ctx, where);
+  p.transferSeconds = secondsSince(t0);
+  const FrameInputs in = frameInputs(std::move(t), raw, where);
+  const strokes::Canvas canvas = renderCanvas(settings.paint, in.fields.width, in.fields.height);
+  const paint::PaintSettings& ps = painter.settings();
+  if (ps.canvasWidth != canvas.width || ps.canvasHeight != canvas.height)
+    throw InputError(fmt::format("the painter's canvas is {}×{}, the frame needs {}×{}", ps.canvasWidth,
+                                 ps.canvasHeight, canvas.width, canvas.height),
+                     {.frame = raw.frame, .key = "paint.canvas_width"});
+  t0 = Clock::now();
+  const strokes::StrokeBrushes brushes = strokeBrushes(settings.paint, settings.strokes);
+  strokes::StrokeState state;  // no history: the frame fills an empty canvas
+  p.strokes = strokes::generateStrokes(state, raw.frame, in.fields, brushes, canvas, settings.strokes, ctx);
+  p.strokeSeconds = secondsSince(t0);
+  PaintedFrame pf = paintFrame(p.strokes.strokes, in, settings, brushes, canvas, painter, ctx);
+  p.painted = std::move(pf.painted);
+  p.optimizeSeconds = pf.optimizeSeconds;
+  p.paintSeconds = pf.paintSeconds;
+  return p;
+}
+
+}  // namespace plume::project

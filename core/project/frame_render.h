@@ -1,0 +1,75 @@
+#pragma once
+/// The per-frame steps of a render (paper §9) as library calls: the stroke stage's inputs of a
+/// frame from its transferred attributes and raw features, the style's stroke brushes, and the
+/// colour optimisation + painting of a frame's strokes. `renderProject` chains them over a shot
+/// with stroke history; `previewFrame` runs them on one frame alone — transfer, strokes filling
+/// an empty canvas (no history), painting — for the app's quick preview and tests.
+#include <optional>
+#include <vector>
+
+#include "features/frame_features.h"
+#include "learn/style.h"
+#include "learn/training_data.h"
+#include "learn/transfer.h"
+#include "paint/color_optimization.h"
+#include "paint/painter.h"
+#include "project/render.h"
+#include "strokes/generator.h"
+#include "util/image.h"
+
+namespace plume::project {
+
+/// CIE L*/100 of a relative luminance y.
+float cieLightness(float y);
+
+/// The stroke stage's inputs of one frame: the transferred attributes plus the feature stage's
+/// medium mask and apparent relative velocity, and the lightness fields of the flicker measure.
+struct FrameInputs {
+  strokes::StrokeFields fields;
+  Image undercoat;                    ///< the transferred colour, sRGB straight RGBA
+  std::vector<float> intensity;       ///< L*/100 of the frame's intensity, L* clamped to [0, 100]
+  std::vector<float> colorLightness;  ///< L*/100 of the transferred colour over white
+};
+
+/// The inputs from a frame's transferred attributes (orientation as it is to be used: smoothed
+/// for a render, raw for a preview) and its raw features (same size). Throws InputError (context
+/// `where`) for mismatched sizes or invalid fields.
+FrameInputs frameInputs(learn::TransferredFields attributes, const features::FrameFeatures& raw,
+                        const ErrorContext& where);
+
+/// The two footprints of the stroke stage for the painting style: the style's brush (full) and
+/// the oil brush's shrunk occupancy footprint, which sets how densely strokes are packed (spec
+/// §6.3) — one packing rule for every style, so the void ratio means the same in each.
+strokes::StrokeBrushes strokeBrushes(const paint::PaintSettings& paint, const strokes::StrokeSettings& settings);
+
+/// The canvas of a render: `paint.canvasWidth` across, the fields' aspect.
+strokes::Canvas renderCanvas(const paint::PaintSettings& paint, int fieldWidth, int fieldHeight);
+
+struct PaintedFrame {
+  Image painted;  ///< canvas W × H × 4, linear premultiplied RGBA, row 0 at the top
+  std::optional<paint::ColorOptimizationReport> optimization;  ///< transparent style with optimize_colors
+  double optimizeSeconds = 0.0, paintSeconds = 0.0;
+};
+
+/// Optimises the strokes' colours (transparent style, when the settings ask: paper Fig. 10) and
+/// paints them over the undercoat with `painter` (its GL context current).
+PaintedFrame paintFrame(std::vector<strokes::Stroke>& strokes, const FrameInputs& in, const RenderSettings& settings,
+                        const strokes::StrokeBrushes& brushes, const strokes::Canvas& canvas, paint::Painter& painter,
+                        const RunContext& ctx);
+
+struct FramePreview {
+  Image painted;  ///< as PaintedFrame::painted
+  strokes::FrameStrokes strokes;
+  double transferSeconds = 0.0, strokeSeconds = 0.0, optimizeSeconds = 0.0, paintSeconds = 0.0;
+};
+
+/// One frame painted alone with `style`: transfer of `stack` (its orientation unsmoothed, no
+/// relocation), strokes filling an empty canvas, painting with `painter`, whose settings give
+/// the canvas (its width; the height follows the frame's aspect and must match
+/// renderCanvas). `raw` are the frame's raw features (mask, velocity). Throws InputError for
+/// inputs that do not fit, Cancelled when cancelled.
+FramePreview previewFrame(const learn::Style& style, const learn::FeatureStack& stack,
+                          const features::FrameFeatures& raw, const RenderSettings& settings, paint::Painter& painter,
+                          const RunContext& ctx);
+
+}  // namespace plume::project
