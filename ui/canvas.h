@@ -26,6 +26,12 @@ struct CanvasContent {
   ImTextureID maskTexture = nullptr;
   const Image* pickFallback = nullptr;  ///< the intensity view, for the eyedropper
   std::string message;                  ///< shown when there is nothing to paint on
+  ImTextureID previewTexture = nullptr;  ///< the painted preview of the frame (null: none yet)
+  int previewWidth = 0, previewHeight = 0;
+  bool previewStale = false;  ///< painted with an older style than the current one
+  std::string previewNote;    ///< under the preview: strokes, timings, or why there is none
+  /// The frame's size when there is no exemplar (a preview of another frame); 0: none.
+  int frameWidth = 0, frameHeight = 0;
 };
 
 /// Screen position of layer pixel centre p, and back.

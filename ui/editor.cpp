@@ -9,6 +9,7 @@
 #include "features/feature_settings.h"
 #include "project/train.h"
 #include "ui/canvas.h"
+#include "ui/style_panels.h"
 #include "util/error.h"
 #include "util/log.h"
 
@@ -32,7 +33,7 @@ std::string fileName(const std::filesystem::path& p) {
 }  // namespace
 
 Editor::Editor(GpuWorker* worker, std::function<void()> wake, AppConfig config)
-    : wake_(wake), config_(std::move(config)), session_(wake), preview_(worker) {}
+    : wake_(wake), config_(std::move(config)), session_(wake), loop_(worker, wake), preview_(worker) {}
 
 Editor::~Editor() = default;
 
@@ -42,6 +43,7 @@ void Editor::update(double dt) {
   showMessages(session_.poll());
   if (Document* doc = session_.document()) {
     textures_.sync(doc->project(), doc->takeChanges());
+    loop_.update(*doc, session_.features(), state_.frame, editor_.preview != PreviewMode::Off);
     state_.exemplarFrames.clear();
     for (const auto& e : doc->project().exemplars) state_.exemplarFrames.push_back(e.frame);
     state_.validationFrame = doc->project().validationFrame;
@@ -86,6 +88,8 @@ void Editor::requestFeatures() {
   // The current exemplar first (its view first of all), then the others.
   if (doc->project().exemplar(state_.frame)) session_.features().request(state_.frame, editor_.view);
   for (const auto& e : doc->project().exemplars) session_.features().request(e.frame);
+  // Another frame painted needs its features too (computed in the background when missing).
+  if (editor_.preview != PreviewMode::Off && session_.scene()) session_.features().request(state_.frame);
 }
 
 void Editor::draw() {
@@ -99,7 +103,8 @@ void Editor::draw() {
 
   CanvasContent content = canvasContent();
   const bool exemplarShown = content.exemplar != nullptr;
-  if (!exemplarShown && session_.scene() && doc) {
+  const bool previewShown = editor_.preview != PreviewMode::Off && content.frameWidth > 0;
+  if (!exemplarShown && !previewShown && session_.scene() && doc) {
     const ViewportView view{.densityTexture = preview_.texture() ? imguiTexture(*preview_.texture()) : nullptr,
                             .summary = preview_.summary(),
                             .busy = preview_.busy(),
@@ -122,6 +127,12 @@ void Editor::draw() {
   }
   tools.values = hoverValues();
   drawToolsPanel(tools, editor_, actions_, layout.tools);
+  drawStylePanel({.state = loop_.state(),
+                  .error = displayText(loop_.error()),
+                  .trained = loop_.trained(),
+                  .timings = &loop_.timings(),
+                  .projectOpen = doc != nullptr},
+                 editor_, actions_, layout.style);
   drawTimelinePanel(timelineScene(), state_, layout.timeline);
   std::string right;
   for (const std::string& a : session_.activity()) right += (right.empty() ? "" : "  |  ") + a;
@@ -139,10 +150,13 @@ void Editor::draw() {
 
 bool Editor::animating() const {
   return state_.playing || session_.busy() || preview_.busy() || editor_.tools.currentTool().active() ||
-         editor_.canvas.panning;
+         editor_.canvas.panning || (loop_.state() != LoopState::Idle && loop_.state() != LoopState::Failed);
 }
 
-bool Editor::idle() const { return !session_.busy() && !preview_.busy() && actions_.empty() && !afterSave_; }
+bool Editor::idle() const {
+  const bool loopIdle = loop_.state() == LoopState::Idle || loop_.state() == LoopState::Failed;
+  return !session_.busy() && !preview_.busy() && actions_.empty() && !afterSave_ && loopIdle;
+}
 
 std::optional<std::filesystem::path> Editor::takeScreenshotRequest() {
   auto s = screenshot_;
@@ -162,7 +176,10 @@ json::Json Editor::timings() const {
   for (const auto& [frame, s] : firstViewSeconds_) views[std::to_string(frame)] = s;
   json::Json latencies = json::Json::array();
   for (double s : session_.jobLatencies()) latencies.push_back(1000.0 * s);
-  return {{"first_view_seconds", views}, {"job_to_ui_ms", latencies}};
+  return {{"first_view_seconds", views},
+          {"job_to_ui_ms", latencies},
+          {"retrain_seconds", loop_.timings().retrainSeconds},
+          {"edit_to_preview_seconds", loop_.timings().editToPreview}};
 }
 
 // ---- models for the panels -----------------------------------------------------------------
@@ -231,6 +248,7 @@ CanvasContent Editor::canvasContent() {
     return c;
   }
   c.exemplar = doc->project().exemplar(state_.frame);
+  previewContent(c);
   if (!c.exemplar) {
     c.message = fmt::format("Frame {} is not an exemplar. Pick one in the gallery, or add this frame.", state_.frame);
     return c;
@@ -267,6 +285,30 @@ std::vector<std::pair<std::string, std::string>> Editor::hoverValues() const {
                        fmt::format("({:.3f}, {:.3f})", values[i], ff.channel(name.substr(0, dot) + ".y")[i]));
   }
   return out;
+}
+
+void Editor::previewContent(CanvasContent& c) {
+  if (editor_.preview == PreviewMode::Off) return;
+  if (const LoadedFrame* f = session_.features().frame(state_.frame); f && f->features) {
+    c.frameWidth = f->features->width;
+    c.frameHeight = f->features->height;
+  }
+  const PaintedPreview* p = loop_.preview(state_.frame);
+  const TrainedStyle* t = loop_.trained();
+  if (p) {
+    c.previewTexture = imguiTexture(p->texture);
+    c.previewStale = !t || p->revision != t->revision;
+    c.previewNote = fmt::format("painted: {} strokes, {:.2f} s (transfer {:.2f}, strokes {:.2f}, paint {:.2f})",
+                                p->strokes, p->transferSeconds + p->strokeSeconds + p->paintSeconds,
+                                p->transferSeconds, p->strokeSeconds, p->paintSeconds);
+  } else if (loop_.state() == LoopState::Failed) {
+    c.previewNote = displayText(loop_.error().substr(0, 120));
+  } else if (!t) {
+    c.previewNote = loop_.state() == LoopState::Idle ? "paint a colour layer and strokes to see the style"
+                                                     : "training the style...";
+  } else {
+    c.previewNote = c.frameWidth > 0 ? "painting..." : "loading the frame's features...";
+  }
 }
 
 std::string Editor::hoverText() const {
@@ -321,6 +363,7 @@ void Editor::showMessages(const std::vector<SessionMessage>& messages) {
 
 void Editor::documentOpened() {
   textures_.clear();
+  loop_.reset(session_.document()->dir());
   intensityImages_.clear();
   firstViewSeconds_.clear();
   const Document* doc = session_.document();
@@ -363,6 +406,7 @@ bool Editor::askFirst(const Action& a, PendingAction pending) {
 
 void Editor::openPath(const std::string& path) {
   editor_.dialog = PathDialog::None;
+  loop_.reset();
   session_.open(path);
   textures_.clear();
   state_.status = "opening " + path;
@@ -390,6 +434,7 @@ void Editor::makeProject(const std::string& dir) {
 }
 
 void Editor::closeProject() {
+  loop_.reset();
   session_.close();
   textures_.clear();
   state_ = AppState{};
@@ -425,6 +470,7 @@ void Editor::perform(const Action& a) {
       if (doc && doc->project().exemplar(a.frame)) doc->execute(ExemplarEdit::remove(doc->project(), a.frame));
       break;
     case ActionKind::CancelJobs: session_.cancelOpening(); break;
+    case ActionKind::SelectFeatures: loop_.requestSelection(); break;
   }
 }
 

@@ -20,6 +20,7 @@
 #include "ui/editor_state.h"
 #include "ui/replay.h"
 #include "ui/session.h"
+#include "ui/style_loop.h"
 
 namespace plume::ui {
 
@@ -67,6 +68,7 @@ class Editor final : public ReplayHost {
   void documentOpened();
   void requestFeatures();
   void offerProject();
+  void previewContent(CanvasContent& content);
   MenuModel menuModel() const;
   std::vector<GalleryItem> galleryItems();
   CanvasContent canvasContent();
@@ -88,6 +90,7 @@ class Editor final : public ReplayHost {
   std::function<void()> wake_;
   AppConfig config_;
   Session session_;
+  StyleLoop loop_;
   CanvasTextures textures_;
   DensityPreview preview_;
   AppState state_;

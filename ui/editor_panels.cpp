@@ -61,7 +61,9 @@ EditorLayout computeEditorLayout(ImVec2 displaySize, float menuHeight) {
   l.menuHeight = menuHeight;
   l.gallery = {{0, top}, {gallery, bottom - top}};
   l.canvas = {{gallery, top}, {w - gallery - tools, bottom - top}};
-  l.tools = {{w - tools, top}, {tools, bottom - top}};
+  const float toolsHeight = std::floor(0.58f * (bottom - top));
+  l.tools = {{w - tools, top}, {tools, toolsHeight}};
+  l.style = {{w - tools, top + toolsHeight}, {tools, bottom - top - toolsHeight}};
   l.timeline = {{0, bottom}, {w, timeline}};
   l.status = {{0, h - status}, {w, status}};
   return l;
@@ -372,6 +374,7 @@ void handleShortcuts(const MenuModel& m, EditorState& ed, std::vector<Action>& a
   if (pressed(']', true)) ed.brush.size = std::min(1024.0f, ed.brush.size * 1.15f);
   if (pressed('X')) std::swap(ed.brush.color, ed.brush.secondary);
   if (pressed('F')) ed.canvas.fitRequested = true;
+  if (pressed('P')) ed.preview = PreviewMode((int(ed.preview) + 1) % 3);
   if (pressed('1')) ed.canvas.oneToOneRequested = true;
   if (ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Delete), false) ||
       ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Backspace), false))
@@ -393,6 +396,7 @@ std::vector<std::pair<std::string, std::string>> shortcutList() {
           {"Mouse wheel", "zoom about the cursor"},
           {"Middle drag, Space + drag", "pan"},
           {"F", "fit the exemplar to the canvas"},
+          {"P", "painted preview: off, painted, side by side"},
           {"1", "1:1 (one exemplar pixel per screen pixel)"},
           {"Left / Right arrows", "previous / next frame"},
           {"Ctrl+O", "open a project or scene"},

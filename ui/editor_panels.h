@@ -30,6 +30,7 @@ enum class ActionKind {
   AddExemplar,     ///< frame
   RemoveExemplar,  ///< frame
   CancelJobs,
+  SelectFeatures,  ///< retrain choosing the features anew
 };
 
 struct Action {
@@ -57,7 +58,7 @@ struct MenuModel {
 /// The app's windows on screen: menu bar on top, gallery left, tools right, canvas in the
 /// middle, timeline and status bar at the bottom.
 struct EditorLayout {
-  PanelRect gallery, canvas, tools, timeline, status;
+  PanelRect gallery, canvas, tools, style, timeline, status;
   float menuHeight = 0.0f;
 };
 EditorLayout computeEditorLayout(ImVec2 displaySize, float menuHeight);

@@ -32,6 +32,11 @@ struct LayerDisplay {
 
 enum class BasisDisplay { Lic, Arrows };
 
+/// What the canvas shows of the painted preview (issue 13): nothing, the painted frame in place of
+/// the exemplar's layers, or the two side by side.
+enum class PreviewMode { Off, Painted, SideBySide };
+const char* previewModeName(PreviewMode mode);
+
 /// A modal dialog asking for a path.
 enum class PathDialog { None, Open, SaveAs, NewProject };
 
@@ -43,6 +48,7 @@ struct EditorState {
   BrushSettings brush;
   std::string view = "intensity";  ///< the feature view under the layers
   BasisDisplay basisDisplay = BasisDisplay::Lic;
+  PreviewMode preview = PreviewMode::SideBySide;
   LayerDisplay featureLayer{true, 1.0f};
   LayerDisplay colorLayer{true, 0.85f};
   LayerDisplay maskLayer{false, 1.0f};

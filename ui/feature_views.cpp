@@ -217,6 +217,7 @@ bool FeatureViewStore::poll() {
     LoadedFrame& f = frames_[p.frame];
     f.frame = p.frame;
     if (p.features) f.features = std::move(p.features);
+    if (p.stats) f.stats = std::move(p.stats);
     if (!p.names.empty()) f.names = std::move(p.names);
     if (p.view) {
       if (f.views.empty() && requestedAt_.count(p.frame))
@@ -346,7 +347,12 @@ void FeatureViewStore::loadFrame(int frame, const std::filesystem::path& dir,
   }
   ctx.report(0.0, "reading features");
   const auto t0 = Clock::now();
-  auto f = std::make_shared<const features::FrameFeatures>(features::readFeatureFrame(folder, frame));
+  json::Json meta;
+  auto f = std::make_shared<const features::FrameFeatures>(features::readFeatureFrame(folder, frame, &meta));
+  std::shared_ptr<const features::StandardizationStats> stats;
+  if (meta.contains("standardization"))
+    stats = std::make_shared<const features::StandardizationStats>(
+        meta.at("standardization").get<features::StandardizationStats>());
   const double readSeconds = seconds(t0);
   std::vector<std::string> names = viewNames(*f);
   std::string first = std::find(names.begin(), names.end(), wanted) != names.end() ? wanted : std::string();
@@ -355,7 +361,7 @@ void FeatureViewStore::loadFrame(int frame, const std::filesystem::path& dir,
   auto view = std::make_shared<const FeatureView>(makeView(*f, first));
   log::info("features of frame {}: read in {:.2f} s, view '{}' made in {:.2f} s", frame, readSeconds, first,
             view->seconds);
-  publish({.frame = frame, .features = f, .names = names, .view = view}, generation);
+  publish({.frame = frame, .features = f, .stats = stats, .names = names, .view = view}, generation);
   cachePreview(features::featurePreviewPath(folder, first, frame), exr, *view);
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (names[i] == first) continue;

@@ -24,6 +24,7 @@
 
 #include "features/feature_io.h"
 #include "features/frame_features.h"
+#include "features/standardize.h"
 #include "project/project.h"
 #include "scene/scene.h"
 #include "ui/job.h"
@@ -57,6 +58,8 @@ void labToSrgb(double L, double a, double b, float rgb[3]);
 struct LoadedFrame {
   int frame = 0;
   std::shared_ptr<const features::FrameFeatures> features;
+  /// The shot's standardisation statistics from the frame's sidecar (for transfer and training).
+  std::shared_ptr<const features::StandardizationStats> stats;
   std::vector<std::string> names;  ///< every view of the frame, viewNames()
   std::map<std::string, std::shared_ptr<const FeatureView>> views;  ///< those made so far
   double loadSeconds = 0.0;  ///< request → first view published
@@ -99,6 +102,7 @@ class FeatureViewStore {
   struct Published {
     int frame = 0;
     std::shared_ptr<const features::FrameFeatures> features;
+    std::shared_ptr<const features::StandardizationStats> stats;
     std::vector<std::string> names;
     std::shared_ptr<const FeatureView> view;
     std::string error;

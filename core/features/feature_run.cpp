@@ -160,11 +160,15 @@ std::map<std::string, std::vector<float>> readStandardizedFrame(const std::files
     throw InputError(e.message(),
                      {.file = featureMetadataPath(dir, frame).string(), .frame = frame, .key = e.context().key});
   }
-  std::map<std::string, std::vector<float>> out = standardizeChannels(f.channels, stats);
-  for (auto& [name, values] : f.channels)
-    if (name == "mask" || name.find('.') != std::string::npos) out[name] = std::move(values);
   if (width) *width = f.width;
   if (height) *height = f.height;
+  return standardizedFrame(f, stats);
+}
+
+std::map<std::string, std::vector<float>> standardizedFrame(const FrameFeatures& raw, const StandardizationStats& stats) {
+  std::map<std::string, std::vector<float>> out = standardizeChannels(raw.channels, stats);
+  for (const auto& [name, values] : raw.channels)
+    if (name == "mask" || name.find('.') != std::string::npos) out[name] = values;
   return out;
 }
 

@@ -72,6 +72,10 @@ std::vector<std::string> basisNames(const FrameFeatures& features);
 std::map<std::string, std::vector<float>> readStandardizedFrame(const std::filesystem::path& dir, int frame,
                                                                 int* width = nullptr, int* height = nullptr);
 
+/// The standardised channels of a frame already read (raw channels and the statistics of its
+/// sidecar), plus its bases and mask unchanged: readStandardizedFrame without the file.
+std::map<std::string, std::vector<float>> standardizedFrame(const FrameFeatures& raw, const StandardizationStats& stats);
+
 /// The statistics of a shot_stats.json. Throws InputError naming the file and key.
 StandardizationStats readShotStats(const std::filesystem::path& file, std::string* key = nullptr);
 

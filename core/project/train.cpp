@@ -91,7 +91,7 @@ std::vector<const learn::ExemplarAnnotation*> usableExemplars(const Project& p, 
 
 learn::TrainingFrame trainingFrame(const learn::ExemplarAnnotation& e, learn::FeatureStack stack,
                                    const ErrorContext& where, std::vector<std::string>& warnings,
-                                   const RunContext& ctx) {
+                                   const RunContext& ctx, const learn::DenseAnnotation* given) {
   learn::TrainingFrame t;
   t.frame = e.frame;
   t.features = std::move(stack);
@@ -104,7 +104,10 @@ learn::TrainingFrame trainingFrame(const learn::ExemplarAnnotation& e, learn::Fe
   for (std::size_t i = 0; i < rgba.size() / 4; ++i)
     for (int c = 0; c < std::min(4, e.color.channels); ++c)
       rgba[i * 4 + std::size_t(c)] = e.color.pixels[i * std::size_t(e.color.channels) + std::size_t(c)];
-  learn::DenseAnnotation dense = learn::densifyAnnotations(e.strokes, t.features.width, t.features.height, {}, ctx);
+  if (given && (given->width != t.features.width || given->height != t.features.height))
+    throw InternalError("a densified annotation of another size was given");
+  const learn::DenseAnnotation dense =
+      given ? *given : learn::densifyAnnotations(e.strokes, t.features.width, t.features.height, {}, ctx);
   for (const std::string& w : dense.warnings) warnings.push_back(fmt::format("frame {}: {}", e.frame, w));
   std::vector<float> alpha = e.mask.empty() ? std::vector<float>{} : channel0(e.mask);
   std::vector<int> labels;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "features/feature_run.h"
+#include "learn/densify.h"
 #include "learn/exemplar_from_render.h"
 #include "learn/orientation_smoothing.h"
 #include "learn/style.h"
@@ -51,10 +52,12 @@ std::vector<const learn::ExemplarAnnotation*> usableExemplars(const Project& pro
 /// One exemplar's training frame: its feature stack and targets — the painted colour layer
 /// (RGBA; RGB gets alpha 1), the strokes densified at the feature size (densification warnings
 /// appended to `warnings`), the mask as the orientation alpha, the region layer as labels.
-/// Throws InputError (context `where`) when the layers do not match the features' size.
+/// `dense`, when given, is the strokes' densification already made (the app keeps it while only
+/// the colour layer changes). Throws InputError (context `where`) when the layers do not match
+/// the features' size.
 learn::TrainingFrame trainingFrame(const learn::ExemplarAnnotation& exemplar, learn::FeatureStack stack,
                                    const ErrorContext& where, std::vector<std::string>& warnings,
-                                   const RunContext& ctx);
+                                   const RunContext& ctx, const learn::DenseAnnotation* dense = nullptr);
 
 /// The shot's standardisation statistics, from the sidecar of a frame in the feature folder.
 features::StandardizationStats shotStatistics(const std::filesystem::path& dir, int frame);

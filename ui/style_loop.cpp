@@ -1,0 +1,359 @@
+#include "ui/style_loop.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "features/feature_run.h"
+#include "paint/painter.h"
+#include "project/frame_render.h"
+#include "project/train.h"
+#include "ui/gpu_worker.h"
+#include "util/error.h"
+#include "util/hash.h"
+#include "util/log.h"
+
+namespace plume::ui {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::uint8_t toByte(float v) { return std::uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); }
+
+/// A painted frame (linear premultiplied) as RGBA8: sRGB-encoded straight colour and alpha.
+std::vector<std::uint8_t> displayTexels(const Image& premultiplied) {
+  const Image straight = paint::unpremultiply(premultiplied);
+  std::vector<std::uint8_t> out(straight.pixels.size());
+  for (std::size_t i = 0; i < out.size(); ++i)
+    out[i] = toByte(i % 4 == 3 ? straight.pixels[i] : linearToSrgb(std::clamp(straight.pixels[i], 0.0f, 1.0f)));
+  return out;
+}
+
+std::shared_ptr<const learn::FeatureStack> stackFrom(const features::FrameFeatures& raw,
+                                                     const features::StandardizationStats& stats) {
+  return std::make_shared<const learn::FeatureStack>(learn::featureStackFromChannels(
+      features::standardizedFrame(raw, stats), raw.width, raw.height, {.frame = raw.frame}));
+}
+
+/// A hash of a frame's strokes (points and widths), to know when its densification is stale.
+std::uint64_t strokesHash(const std::vector<learn::StrokeAnnotation>& strokes) {
+  std::uint64_t h = hashValues({strokes.size()});
+  for (const auto& s : strokes) {
+    h = hashBytes(s.points.data(), s.points.size() * sizeof(glm::dvec2), h);
+    h = hashBytes(&s.width, sizeof(s.width), h);
+  }
+  return h;
+}
+
+/// The frame's features as the store loaded them, with their statistics; null while loading.
+const LoadedFrame* readyFrame(const FeatureViewStore& features, int frame) {
+  const LoadedFrame* f = features.frame(frame);
+  return f && f->features && f->stats ? f : nullptr;
+}
+
+}  // namespace
+
+const char* loopStateName(LoopState state) {
+  switch (state) {
+    case LoopState::Idle: return "idle";
+    case LoopState::Waiting: return "waiting";
+    case LoopState::Training: return "training";
+    case LoopState::Painting: return "painting the preview";
+    case LoopState::Failed: return "failed";
+  }
+  return "?";
+}
+
+/// What the GL worker's preview jobs share with the UI thread.
+struct StyleLoop::PaintResult {
+  gpu::Texture2D texture;
+  gpu::Fence fence;
+  int frame = 0;
+  std::uint64_t revision = 0;
+  int strokes = 0;
+  double transferSeconds = 0.0, strokeSeconds = 0.0, paintSeconds = 0.0;
+  std::string error;
+};
+
+struct StyleLoop::GlSide {
+  // Worker thread only: the painter and the settings it was made for.
+  std::unique_ptr<paint::Painter> painter;
+  int painterWidth = 0, painterHeight = 0;
+  paint::PaintStyle painterStyle = paint::PaintStyle::Oil;
+  // Shared, under the mutex.
+  std::mutex mutex;
+  std::optional<PaintResult> ready;
+  CancelToken cancel;
+};
+
+/// What a retrain job takes: a snapshot and the exemplars' features, all immutable.
+struct StyleLoop::TrainInputs {
+  std::shared_ptr<const project::Project> project;
+  std::map<int, std::shared_ptr<const features::FrameFeatures>> raw;
+  std::map<int, std::shared_ptr<const learn::FeatureStack>> stacks;  ///< cached ones
+  std::map<int, std::pair<std::uint64_t, std::shared_ptr<const learn::DenseAnnotation>>> dense;  ///< likewise
+  std::shared_ptr<const features::StandardizationStats> stats;
+  std::optional<learn::FeatureSelection> reuse;
+  std::uint64_t revision = 0;
+  std::filesystem::path dir;
+};
+
+StyleLoop::StyleLoop(GpuWorker* worker, std::function<void()> wake)
+    : worker_(worker), wake_(std::move(wake)), gl_(std::make_shared<GlSide>()) {}
+
+StyleLoop::~StyleLoop() {
+  reset();
+  // The painter's GL objects belong to the worker's context: let them go there.
+  if (worker_) worker_->post([gl = std::move(gl_)] { gl->painter.reset(); });
+}
+
+void StyleLoop::reset(std::filesystem::path projectDir) {
+  if (trainJob_) trainJob_->cancel();
+  trainJob_.reset();
+  retired_.clear();
+  settingsJob_.reset();
+  settings_.reset();
+  gl_->cancel.cancel();
+  {
+    std::lock_guard lock(gl_->mutex);
+    gl_->ready.reset();
+    gl_->cancel = CancelToken();
+  }
+  dir_ = std::move(projectDir);
+  trained_.reset();
+  stacks_.clear();
+  dense_.clear();
+  previews_.clear();
+  previewInFlight_.reset();
+  seenRevision_ = ~std::uint64_t(0);
+  dirty_ = false;
+  selectNext_ = true;
+  failed_ = false;
+  error_.clear();
+  if (!dir_.empty())
+    settingsJob_ = std::make_unique<Job<project::RenderSettings>>(
+        "render settings",
+        [dir = dir_, width = previewWidth_](const RunContext&) {
+          return project::renderSettingsFor(dir, {fmt::format("paint.canvas_width={}", width)});
+        },
+        wake_);
+}
+
+void StyleLoop::setPreviewWidth(int width) {
+  if (width == previewWidth_) return;
+  previewWidth_ = width;
+  if (settings_) settings_->paint.canvasWidth = width;
+  previews_.clear();
+}
+
+LoopState StyleLoop::state() const {
+  if (failed_) return LoopState::Failed;
+  if (trainJob_) return LoopState::Training;
+  if (previewInFlight_) return LoopState::Painting;
+  if (dirty_) return LoopState::Waiting;
+  return LoopState::Idle;
+}
+
+const PaintedPreview* StyleLoop::preview(int frame) const {
+  auto it = previews_.find(frame);
+  return it == previews_.end() ? nullptr : &it->second;
+}
+
+void StyleLoop::update(Document& doc, const FeatureViewStore& features, int frame, bool previewWanted) {
+  if (settingsJob_ && settingsJob_->done()) {
+    try {
+      settings_ = settingsJob_->take();
+    } catch (const std::exception& e) {
+      failed_ = true;
+      error_ = e.what();
+    }
+    settingsJob_.reset();
+  }
+  std::erase_if(retired_, [](const auto& j) { return j->done(); });
+  pollRetrain();
+  pollPreview();
+  noteEdit(doc);
+  if (dirty_ && !trainJob_ && secondsSince(lastEdit_) >= debounce && startRetrain(doc, features)) dirty_ = false;
+  if (!previewWanted || !trained_ || !settings_ || previewInFlight_ || !worker_) return;
+  const PaintedPreview* shown = preview(frame);
+  if (!shown || shown->revision != trained_->revision) startPreview(frame, features);
+}
+
+void StyleLoop::noteEdit(const Document& doc) {
+  if (doc.revision() == seenRevision_) return;
+  seenRevision_ = doc.revision();
+  lastEdit_ = Clock::now();
+  dirty_ = true;
+  if (trainJob_) {  // a newer edit cancels the run in progress; it ends on its own thread
+    trainJob_->cancel();
+    retired_.push_back(std::move(trainJob_));
+  }
+}
+
+bool StyleLoop::startRetrain(Document& doc, const FeatureViewStore& features) {
+  auto in = std::make_shared<TrainInputs>();
+  in->project = doc.snapshot();
+  in->revision = doc.revision();
+  in->dir = dir_;
+  const auto usable = project::usableExemplars(*in->project);
+  if (usable.empty()) {
+    trained_.reset();
+    return true;  // nothing to train: not an error, nothing to wait for
+  }
+  std::vector<int> frames;
+  for (const auto* e : usable) {
+    const LoadedFrame* f = readyFrame(features, e->frame);
+    if (!f) return false;  // its features are still loading: retrain once they are
+    in->raw[e->frame] = f->features;
+    in->stats = f->stats;
+    if (auto s = stacks_.find(e->frame); s != stacks_.end()) in->stacks[e->frame] = s->second;
+    if (auto d = dense_.find(e->frame); d != dense_.end()) in->dense[e->frame] = d->second;
+    frames.push_back(e->frame);
+  }
+  if (trained_ && trained_->frames == frames && !selectNext_) in->reuse = trained_->style->selection;
+  selectNext_ = false;
+  trainRevision_ = in->revision;
+  const auto editedAt = lastEdit_;
+  trainJob_ = std::make_unique<Job<TrainedStyle>>(
+      "retraining",
+      [in, editedAt](const RunContext& ctx) {
+        const auto t0 = Clock::now();
+        TrainedStyle t;
+        std::vector<learn::TrainingFrame> training;
+        for (const auto* e : project::usableExemplars(*in->project)) {
+          std::shared_ptr<const learn::FeatureStack>& stack = in->stacks[e->frame];
+          if (!stack) stack = stackFrom(*in->raw.at(e->frame), *in->stats);
+          const ErrorContext where{.file = project::manifestPath(in->dir).string(), .frame = e->frame};
+          // The strokes' densification is kept while only the colour layer changes.
+          auto& [hash, dense] = in->dense[e->frame];
+          if (!dense || hash != strokesHash(e->strokes)) {
+            dense = std::make_shared<const learn::DenseAnnotation>(
+                learn::densifyAnnotations(e->strokes, stack->width, stack->height, {}, ctx));
+            hash = strokesHash(e->strokes);
+          }
+          training.push_back(project::trainingFrame(*e, *stack, where, t.warnings, ctx, dense.get()));
+          t.frames.push_back(e->frame);
+        }
+        t.style = std::make_shared<const learn::Style>(learn::trainStyle(
+            training, {}, *in->stats, ctx, in->reuse ? &*in->reuse : nullptr, &t.timings));
+        t.revision = in->revision;
+        t.selected = !in->reuse;
+        t.editedAt = editedAt;
+        t.seconds = secondsSince(t0);
+        return t;
+      },
+      wake_);
+  stacksPending_ = in;
+  return true;
+}
+
+void StyleLoop::pollRetrain() {
+  if (!trainJob_ || !trainJob_->done()) return;
+  try {
+    trained_ = trainJob_->take();
+    timings_.retrainSeconds.push_back(trained_->seconds);
+    for (const auto& [frame, stack] : stacksPending_->stacks) stacks_[frame] = stack;
+    for (const auto& [frame, dense] : stacksPending_->dense) dense_[frame] = dense;
+    failed_ = false;
+    error_.clear();
+    log::info("retrained on frame(s) {} in {:.2f} s ({}; training {:.2f} s: sums {:.2f}, selection {:.2f}, fits {:.2f}, "
+              "colour {:.2f})",
+              fmt::join(trained_->frames, ", "), trained_->seconds,
+              trained_->selected ? "features selected" : "selection reused", trained_->timings.total,
+              trained_->timings.sums, trained_->timings.selection, trained_->timings.fits, trained_->timings.color);
+  } catch (const Cancelled&) {
+  } catch (const std::exception& e) {
+    failed_ = true;
+    error_ = e.what();
+    log::warn("retraining failed: {}", e.what());
+  }
+  trainJob_.reset();
+  stacksPending_.reset();
+}
+
+void StyleLoop::startPreview(int frame, const FeatureViewStore& features) {
+  const LoadedFrame* f = readyFrame(features, frame);
+  if (!f) return;
+  std::shared_ptr<const learn::FeatureStack> stack;
+  if (auto s = stacks_.find(frame); s != stacks_.end()) stack = s->second;
+  previewInFlight_ = frame;
+  CancelToken cancel;
+  {
+    std::lock_guard lock(gl_->mutex);
+    cancel = gl_->cancel;
+  }
+  worker_->post([gl = gl_, style = trained_->style, stack, raw = f->features, stats = f->stats,
+                 settings = *settings_, frame, revision = trained_->revision, cancel, wake = wake_] {
+    PaintResult r{.frame = frame, .revision = revision};
+    try {
+      RunContext ctx;
+      ctx.cancel = cancel;
+      const auto s = stack ? stack : stackFrom(*raw, *stats);
+      const strokes::Canvas canvas = project::renderCanvas(settings.paint, raw->width, raw->height);
+      if (!gl->painter || gl->painterWidth != canvas.width || gl->painterHeight != canvas.height ||
+          gl->painterStyle != settings.paint.style) {
+        paint::PaintSettings ps = settings.paint;
+        ps.canvasHeight = canvas.height;
+        gl->painter = std::make_unique<paint::Painter>(ps);
+        gl->painterWidth = canvas.width;
+        gl->painterHeight = canvas.height;
+        gl->painterStyle = ps.style;
+      }
+      const project::FramePreview p = project::previewFrame(*style, *s, *raw, settings, *gl->painter, ctx);
+      const std::vector<std::uint8_t> texels = displayTexels(p.painted);
+      r.texture = gpu::Texture2D::create(p.painted.width, p.painted.height, gpu::TextureFormat::Rgba8);
+      r.texture.uploadRgba8(texels.data(), 0, 0, p.painted.width, p.painted.height);
+      r.fence = gpu::Fence::insert();
+      r.strokes = p.strokes.stats.strokes;
+      r.transferSeconds = p.transferSeconds;
+      r.strokeSeconds = p.strokeSeconds;
+      r.paintSeconds = p.optimizeSeconds + p.paintSeconds;
+    } catch (const Cancelled&) {
+      r.error = "cancelled";
+    } catch (const std::exception& e) {
+      r.error = e.what();
+    }
+    {
+      std::lock_guard lock(gl->mutex);
+      gl->ready = std::move(r);
+    }
+    if (wake) wake();
+  });
+}
+
+void StyleLoop::pollPreview() {
+  std::optional<PaintResult> r;
+  {
+    std::lock_guard lock(gl_->mutex);
+    if (!gl_->ready || (gl_->ready->error.empty() && !gl_->ready->fence.signalled())) return;
+    r = std::move(gl_->ready);
+    gl_->ready.reset();
+  }
+  previewInFlight_.reset();
+  if (!r->error.empty()) {
+    if (r->error != "cancelled") {
+      failed_ = true;
+      error_ = "preview of frame " + std::to_string(r->frame) + ": " + r->error;
+      log::warn("{}", error_);
+    }
+    return;
+  }
+  PaintedPreview& p = previews_[r->frame];
+  p = PaintedPreview{.texture = std::move(r->texture),
+                     .frame = r->frame,
+                     .revision = r->revision,
+                     .strokes = r->strokes,
+                     .transferSeconds = r->transferSeconds,
+                     .strokeSeconds = r->strokeSeconds,
+                     .paintSeconds = r->paintSeconds};
+  if (trained_ && r->revision == trained_->revision && !trained_->previewTimed && !dirty_ && !trainJob_) {
+    timings_.editToPreview.push_back(secondsSince(trained_->editedAt));
+    trained_->previewTimed = true;
+  }
+}
+
+}  // namespace plume::ui

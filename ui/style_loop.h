@@ -1,0 +1,144 @@
+#pragma once
+/// The live loop of painting (issue 13): every edit retrains the style in the background and
+/// repaints the current frame with it.
+///
+/// - Retraining: an edit starts a retrain once the document has been quiet for `debounce`
+///   seconds (a newer edit cancels a run in progress). It trains on the exemplars' features as
+///   the feature store loaded them (standardised once per frame and kept), with the previous
+///   feature selection reused while the set of painted exemplars stays the same; the first
+///   training, a changed set, or a request selects again (project::trainingFrame +
+///   learn::trainStyle, as `plume-cli train`).
+/// - Quick preview: the current frame, transferred, filled with fresh strokes (no history) and
+///   painted (project::previewFrame) at the preview canvas, on the GL worker's context; the
+///   texture is published with a fence and adopted by the UI thread once it has signalled.
+///
+/// Everything runs off the UI thread; update() and the accessors are for the UI thread only.
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "gpu/gl_objects.h"
+#include "learn/densify.h"
+#include "learn/style.h"
+#include "project/render.h"
+#include "ui/document.h"
+#include "ui/feature_views.h"
+#include "ui/job.h"
+
+namespace plume::ui {
+
+class GpuWorker;
+
+enum class LoopState {
+  Idle,       ///< the style and the preview are up to date (or there is nothing to train)
+  Waiting,    ///< an edit is waiting for the debounce, or for exemplar features
+  Training,
+  Painting,
+  Failed,     ///< the last retrain or preview failed: error() says why
+};
+const char* loopStateName(LoopState state);
+
+/// A retrained style and what it took.
+struct TrainedStyle {
+  std::shared_ptr<const learn::Style> style;
+  learn::StyleTimings timings;
+  std::vector<std::string> warnings;
+  std::vector<int> frames;  ///< the exemplar frames it was trained on
+  std::uint64_t revision = 0;  ///< the document revision it was trained from
+  bool selected = false;       ///< features were selected (not reused)
+  double seconds = 0.0;        ///< the whole job: stacks, densification, training
+  std::chrono::steady_clock::time_point editedAt;  ///< the last edit it includes
+  bool previewTimed = false;   ///< its edit → preview time was recorded
+};
+
+/// The painted preview of one frame, as the UI thread holds it.
+struct PaintedPreview {
+  gpu::Texture2D texture;  ///< RGBA8, sRGB straight alpha over the paper, row 0 at the top
+  int frame = 0;
+  std::uint64_t revision = 0;  ///< of the style it was painted with
+  int strokes = 0;
+  double transferSeconds = 0.0, strokeSeconds = 0.0, paintSeconds = 0.0;
+};
+
+struct LoopTimings {
+  std::vector<double> retrainSeconds;   ///< each finished retrain job
+  /// The last edit of a burst (a drag's release, a key) → the preview retrained and repainted
+  /// with it adopted by the UI, s (the debounce included).
+  std::vector<double> editToPreview;
+};
+
+class StyleLoop {
+ public:
+  /// Previews need the GL worker (null: retraining only). `wake` is called when a job ends.
+  StyleLoop(GpuWorker* worker, std::function<void()> wake);
+  ~StyleLoop();
+  StyleLoop(const StyleLoop&) = delete;
+  StyleLoop& operator=(const StyleLoop&) = delete;
+
+  /// Forgets everything (another project, or none).
+  void reset(std::filesystem::path projectDir = {});
+
+  /// Call once per UI frame: notes edits, starts retrains and previews, adopts finished ones.
+  /// `frame` is the frame to preview when `previewWanted`.
+  void update(Document& document, const FeatureViewStore& features, int frame, bool previewWanted);
+
+  /// The next retrain selects features again (the model inspector's button; before export).
+  void requestSelection() { selectNext_ = true; dirty_ = true; }
+
+  LoopState state() const;
+  const std::string& error() const { return error_; }
+  const TrainedStyle* trained() const { return trained_ ? &*trained_ : nullptr; }
+  /// The latest preview of `frame`, or null (it may be of an older style: see revision).
+  const PaintedPreview* preview(int frame) const;
+  /// The preview of the current style is being painted for some frame.
+  bool painting() const { return previewInFlight_.has_value(); }
+  const LoopTimings& timings() const { return timings_; }
+  /// The preview canvas width in pixels (default 512).
+  void setPreviewWidth(int width);
+
+  double debounce = 0.15;  ///< seconds of quiet after an edit before retraining
+
+ private:
+  struct GlSide;
+  struct PaintResult;
+  struct TrainInputs;
+  void noteEdit(const Document& document);
+  bool startRetrain(Document& document, const FeatureViewStore& features);
+  void pollRetrain();
+  void startPreview(int frame, const FeatureViewStore& features);
+  void pollPreview();
+
+  GpuWorker* worker_;
+  std::function<void()> wake_;
+  std::filesystem::path dir_;
+  std::shared_ptr<GlSide> gl_;
+  std::optional<project::RenderSettings> settings_;
+  std::unique_ptr<Job<project::RenderSettings>> settingsJob_;
+  std::unique_ptr<Job<TrainedStyle>> trainJob_;
+  std::vector<std::unique_ptr<Job<TrainedStyle>>> retired_;  ///< cancelled, waiting to end
+  std::uint64_t trainRevision_ = 0;                          ///< revision of the running retrain
+  std::shared_ptr<TrainInputs> stacksPending_;  ///< the running retrain's inputs (its new stacks)
+  std::optional<TrainedStyle> trained_;
+  std::map<int, std::shared_ptr<const learn::FeatureStack>> stacks_;
+  /// Densified strokes per exemplar frame, with the hash of the strokes they were made from.
+  std::map<int, std::pair<std::uint64_t, std::shared_ptr<const learn::DenseAnnotation>>> dense_;
+  std::uint64_t seenRevision_ = ~std::uint64_t(0);
+  std::chrono::steady_clock::time_point lastEdit_;
+  bool dirty_ = false;
+  bool selectNext_ = true;
+  std::string error_;
+  bool failed_ = false;
+  std::optional<int> previewInFlight_;
+  std::map<int, PaintedPreview> previews_;
+  int previewWidth_ = 512;
+  LoopTimings timings_;
+};
+
+}  // namespace plume::ui
