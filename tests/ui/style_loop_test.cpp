@@ -1,0 +1,130 @@
+// The live loop without a window or GL: on a small project made by the core (exemplars from its
+// own render), the loop's background retrain gives the style `plume-cli train` gives; an edit
+// retrains reusing the feature selection; a newer edit supersedes a run in progress and only
+// the newest revision's style is kept.
+#include <doctest/doctest.h>
+
+#include <chrono>
+#include <thread>
+
+#include "learn/style.h"
+#include "project/new_project.h"
+#include "project/project.h"
+#include "project/train.h"
+#include "support/test_support.h"
+#include "ui/document.h"
+#include "ui/feature_views.h"
+#include "ui/style_loop.h"
+#include "ui/tools.h"
+
+namespace plume {
+namespace {
+
+namespace pp = project;
+
+std::filesystem::path makeProject(const std::filesystem::path& dir) {
+  pp::NewProjectOptions np;
+  np.width = 48;
+  np.select = false;
+  pp::Project p = pp::createProject("builtin:rising-smoke?res=16&frames=6", dir, np, {}).project;
+  learn::ExemplarAnnotation e;
+  e.frame = 3;
+  e.width = e.height = 48;
+  p.exemplars.push_back(e);
+  pp::saveProject(dir, p);
+  pp::exemplarsFromRender(dir, {}, {});
+  return dir;
+}
+
+/// Runs the loop (and the feature store) until `done`, at most 60 s.
+template <class Done>
+bool runUntil(ui::StyleLoop& loop, ui::Document& doc, ui::FeatureViewStore& store, Done done) {
+  for (int i = 0; i < 6000; ++i) {
+    store.poll();
+    loop.update(doc, store, 3, false);
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+TEST_CASE("the live loop retrains in the background: the style plume-cli train gives, then edits reuse the selection") {
+  const test::TempDir tmp("plume-style-loop");
+  const auto dir = makeProject(tmp / "proj");
+  const learn::Style cli = pp::trainProject(dir, {}, {}).style;
+
+  ui::Document doc(dir, pp::loadProject(dir));
+  ui::FeatureViewStore store;
+  store.setProject(dir, doc.snapshot(), nullptr);
+  store.request(3);
+  ui::StyleLoop loop(nullptr, {});
+  loop.debounce = 0.0;
+  loop.reset(dir);
+  REQUIRE(runUntil(loop, doc, store, [&] { return loop.trained() != nullptr; }));
+  CHECK(loop.trained()->selected);
+  CHECK(loop.trained()->frames == std::vector<int>{3});
+  CHECK(learn::styleToJson(*loop.trained()->style).dump() == learn::styleToJson(cli).dump());
+  CHECK(loop.state() == ui::LoopState::Idle);
+
+  // An edit: the colour layer changes, the selection is reused and the style follows.
+  const std::uint64_t before = loop.trained()->revision;
+  ui::BrushSettings brush{.size = 12.0f, .hardness = 1.0f, .opacity = 1.0f, .color = {1.0f, 0.0f, 0.0f}};
+  ui::ToolBox tools;
+  ui::ToolContext ctx{.document = doc, .frame = 3, .brush = brush};
+  tools.brush.press(ctx, {.pos = {20, 20}});
+  tools.brush.release(ctx, {.pos = {30, 24}});
+  REQUIRE(runUntil(loop, doc, store, [&] {
+    return loop.trained()->revision == doc.revision() && loop.state() == ui::LoopState::Idle;
+  }));
+  CHECK(loop.trained()->revision != before);
+  CHECK_FALSE(loop.trained()->selected);
+  CHECK(loop.timings().retrainSeconds.size() >= 2);
+
+  // Two edits in a row: the first run is superseded; the kept style is the newest revision's.
+  doc.execute(ui::StrokeEdit::insert(3, 0, {.points = {{0.2, 0.2}, {0.4, 0.3}}, .width = 0.05}));
+  store.poll();
+  loop.update(doc, store, 3, false);  // starts a retrain of this revision
+  doc.execute(ui::StrokeEdit::insert(3, 0, {.points = {{0.3, 0.5}, {0.6, 0.5}}, .width = 0.04}));
+  REQUIRE(runUntil(loop, doc, store, [&] {
+    return loop.trained()->revision == doc.revision() && loop.state() == ui::LoopState::Idle;
+  }));
+  // Undoing everything back to what plume-cli trained and selecting again gives its style again.
+  while (doc.undo()) {
+  }
+  loop.requestSelection();
+  REQUIRE(runUntil(loop, doc, store, [&] {
+    return loop.trained()->revision == doc.revision() && loop.trained()->selected &&
+           loop.state() == ui::LoopState::Idle;
+  }));
+  CHECK(learn::styleToJson(*loop.trained()->style).dump() == learn::styleToJson(cli).dump());
+}
+
+TEST_CASE("a retrain that fails says why, keeps the work, and the loop goes on") {
+  const test::TempDir tmp("plume-style-loop-bad");
+  const auto dir = makeProject(tmp / "proj");
+  ui::Document doc(dir, pp::loadProject(dir));
+  ui::FeatureViewStore store;
+  store.setProject(dir, doc.snapshot(), nullptr);
+  store.request(3);
+  ui::StyleLoop loop(nullptr, {});
+  loop.debounce = 0.0;
+  loop.reset(dir);
+  REQUIRE(runUntil(loop, doc, store, [&] { return loop.trained() != nullptr; }));
+  // A stroke with a zero width is skipped with a warning; with no usable stroke left, training fails.
+  const auto strokes = doc.project().exemplar(3)->strokes;
+  for (std::size_t i = 0; i < strokes.size(); ++i) doc.execute(ui::StrokeEdit::erase(doc.project(), 3, 0));
+  doc.execute(ui::StrokeEdit::insert(3, 0, {.points = {{0.2, 0.2}, {0.2, 0.2}}, .width = 0.05}));
+  REQUIRE(runUntil(loop, doc, store, [&] { return loop.state() == ui::LoopState::Failed; }));
+  CHECK_FALSE(loop.error().empty());
+  MESSAGE("the loop says: " << loop.error());
+  CHECK(doc.project().exemplar(3)->strokes.size() == 1);  // the artist's work is untouched
+  doc.undo();
+  for (int i = 0; i < 3; ++i) doc.undo();
+  REQUIRE(runUntil(loop, doc, store, [&] {
+    return loop.state() == ui::LoopState::Idle && loop.trained()->revision == doc.revision();
+  }));
+  CHECK(loop.error().empty());
+}
+
+}  // namespace
+}  // namespace plume
