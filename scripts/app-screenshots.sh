@@ -18,6 +18,7 @@ cat > "$TMP/replay.json" <<JSON
  {"do": "open", "path": "$TMP/rising-smoke"},
  {"do": "wait_idle", "timeout": 600},
  {"do": "frame", "frame": 114},
+ {"do": "preview", "name": "off"},
  {"do": "frames", "count": 5},
  {"do": "screenshot", "path": "$OUT/gallery.png"},
  {"do": "view", "name": "silhouette_distance"},
@@ -36,6 +37,14 @@ cat > "$TMP/replay.json" <<JSON
  {"do": "layer", "name": "colour", "visible": false},
  {"do": "frames", "count": 3},
  {"do": "screenshot", "path": "$OUT/basis_arrows.png"},
+ {"do": "view", "name": "intensity"},
+ {"do": "basis", "name": "lic"},
+ {"do": "layer", "name": "colour", "visible": true, "opacity": 0.85},
+ {"do": "preview", "name": "side_by_side"},
+ {"do": "fit"},
+ {"do": "wait_idle", "timeout": 300},
+ {"do": "frames", "count": 3},
+ {"do": "screenshot", "path": "$OUT/live_preview.png"},
  {"do": "quit"}
 ]
 JSON

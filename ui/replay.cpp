@@ -21,7 +21,7 @@ using json::Json;
 
 const std::vector<std::string> kOps = {"open",  "wait_idle", "tool",   "brush",        "view",   "frame",
                                        "drag",  "click",     "key",    "save",         "save_as", "add_exemplar",
-                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window"};
+                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview"};
 
 glm::vec2 point(const Json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number())
@@ -212,6 +212,11 @@ bool Replay::stepCommand(ReplayHost& host, const ReplayStep& s) {
     if (!layer) throw InputError(fmt::format("replay step {}: unknown layer '{}'", s.line, s.text));
     layer->visible = s.brush.value("visible", layer->visible);
     layer->opacity = s.brush.value("opacity", layer->opacity);
+  } else if (s.op == "preview") {
+    if (s.text == "off") ed.preview = PreviewMode::Off;
+    else if (s.text == "painted") ed.preview = PreviewMode::Painted;
+    else if (s.text == "side_by_side") ed.preview = PreviewMode::SideBySide;
+    else throw InputError(fmt::format("replay step {}: preview is off, painted or side_by_side", s.line));
   } else if (s.op == "basis") {
     ed.basisDisplay = s.text == "arrows" ? BasisDisplay::Arrows : BasisDisplay::Lic;
   } else if (s.op == "view") {

@@ -23,7 +23,7 @@ namespace plume::ui {
 
 /// One step of a replay.
 struct ReplayStep {
-  std::string op;                 ///< open, wait_idle, tool, brush, view, basis, layer, frame, drag, click, key,
+  std::string op;                 ///< open, wait_idle, tool, brush, view, basis, layer, preview, frame, drag, click, key,
                                   ///< save, save_as, add_exemplar, remove_exemplar, frames, idle, screenshot, close_window, quit, fit
   std::string text;               ///< path, tool or view name, key
   glm::vec2 from{0.0f}, to{0.0f};  ///< drag / click positions

@@ -1,6 +1,7 @@
 #include "ui/style_panels.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include <fmt/format.h>
 #include <imgui.h>
@@ -20,9 +21,10 @@ ImVec4 stateColor(LoopState s) {
 void attributeRow(const char* name, const learn::AttributeSelection& a) {
   const double gain = a.baselineError > 0.0 ? 1.0 - a.error / a.baselineError : 0.0;
   const std::string header =
-      fmt::format("{}: error {:.4g} ({:+.0f}% vs constant), {} feature{}###{}", name, a.error, -100.0 * gain,
-                  a.chosen.size(), a.chosen.size() == 1 ? "" : "s", name);
+      fmt::format("{}: {} feature{}###{}", name, a.chosen.size(), a.chosen.size() == 1 ? "" : "s", name);
   if (!ImGui::TreeNode(header.c_str())) return;
+  ImGui::TextWrapped("held-out error %.4g, %.0f%% %s the constant model's (%.4g)", a.error, 100.0 * std::abs(gain),
+                     gain >= 0.0 ? "below" : "above", a.baselineError);
   if (!a.note.empty()) ImGui::TextWrapped("%s", a.note.c_str());
   if (a.chosen.empty()) ImGui::TextDisabled("no feature: the constant model is best");
   for (const std::string& c : a.chosen) {
