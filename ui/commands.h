@@ -53,6 +53,7 @@ struct Change {
   PixelRect rect;
   bool strokes = false;    ///< the frame's stroke list changed
   bool exemplars = false;  ///< the set of exemplar frames changed
+  bool style = false;      ///< the project's render settings (Project::style) changed
 };
 
 class Command {
@@ -139,6 +140,23 @@ class ExemplarEdit final : public Command {
   void erase(project::Project& project) const;
   learn::ExemplarAnnotation exemplar_;
   bool add_;
+};
+
+/// The project's render settings (Project::style: `{"strokes": {…}, "paint": {…},
+/// "color_optimization": {…}}`, what `plume-cli render` reads) before and after an edit.
+class StyleEdit final : public Command {
+ public:
+  StyleEdit(json::Json before, json::Json after, std::string label)
+      : before_(std::move(before)), after_(std::move(after)), label_(std::move(label)) {}
+  void apply(project::Project& project) override { project.style = after_; }
+  void revert(project::Project& project) override { project.style = before_; }
+  std::size_t bytes() const override { return sizeof(*this) + before_.dump().size() + after_.dump().size(); }
+  std::string label() const override { return label_; }
+  Change change() const override { return {.style = true}; }
+
+ private:
+  json::Json before_, after_;
+  std::string label_;
 };
 
 }  // namespace plume::ui

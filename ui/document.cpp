@@ -61,7 +61,9 @@ Document::Document(std::filesystem::path dir, project::Project project, std::siz
 
 void Document::changed(const Command& command) {
   ++revision_;
-  changes_.push_back(command.change());
+  const Change c = command.change();
+  if (!c.style) ++annotationRevision_;
+  changes_.push_back(c);
 }
 
 void Document::execute(std::unique_ptr<Command> command) {

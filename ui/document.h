@@ -77,6 +77,7 @@ class Document {
   /// changed with touch() and finishes with pushApplied().
   project::Project& editLive() {
     ++revision_;
+    ++annotationRevision_;
     return project_;
   }
   void touch(const Change& change) { changes_.push_back(change); }
@@ -88,6 +89,9 @@ class Document {
   std::shared_ptr<const project::Project> snapshot();
   /// Increases with every edit, undo and redo.
   std::uint64_t revision() const { return revision_; }
+  /// Increases with the edits of what training reads (exemplars, layers, strokes), not with
+  /// edits of the render settings alone.
+  std::uint64_t annotationRevision() const { return annotationRevision_; }
 
   /// Modified since the last save (or since opening).
   bool modified() const { return history_.stateId() != savedState_ || liveDirty_; }
@@ -106,6 +110,7 @@ class Document {
   UndoStack history_;
   std::vector<Change> changes_;
   std::uint64_t revision_ = 0;
+  std::uint64_t annotationRevision_ = 0;
   std::uint64_t savedState_ = 0;
   bool liveDirty_ = false;
   std::shared_ptr<const project::Project> snapshot_;

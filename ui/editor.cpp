@@ -43,7 +43,8 @@ void Editor::update(double dt) {
   showMessages(session_.poll());
   if (Document* doc = session_.document()) {
     textures_.sync(doc->project(), doc->takeChanges());
-    loop_.update(*doc, session_.features(), state_.frame, editor_.preview != PreviewMode::Off);
+    loop_.update(*doc, session_.features(), state_.frame, editor_.preview != PreviewMode::Off,
+                 session_.scene() ? session_.scene()->fps : 24.0);
     state_.exemplarFrames.clear();
     for (const auto& e : doc->project().exemplars) state_.exemplarFrames.push_back(e.frame);
     state_.validationFrame = doc->project().validationFrame;
@@ -127,12 +128,20 @@ void Editor::draw() {
   }
   tools.values = hoverValues();
   drawToolsPanel(tools, editor_, actions_, layout.tools);
-  drawStylePanel({.state = loop_.state(),
-                  .error = displayText(loop_.error()),
-                  .trained = loop_.trained(),
-                  .timings = &loop_.timings(),
-                  .projectOpen = doc != nullptr},
-                 editor_, actions_, layout.style);
+  StylePanelModel styleModel{.state = loop_.state(),
+                             .error = displayText(loop_.error()),
+                             .trained = loop_.trained(),
+                             .timings = &loop_.timings(),
+                             .projectOpen = doc != nullptr};
+  if (doc) {
+    styleModel.style = &doc->project().style;
+    styleModel.settings = projectRenderSettings();
+    styleModel.fps = session_.scene() ? session_.scene()->fps : 24.0;
+    const scene::Scene& ts = timelineScene();
+    styleModel.command = fmt::format("plume-cli render '{}' --frames {}:{} --out '{}'", doc->dir().string(),
+                                     ts.frameStart, ts.frameEnd, (doc->dir() / "render").string());
+  }
+  drawStylePanel(styleModel, editor_, actions_, layout.style);
   drawTimelinePanel(timelineScene(), state_, layout.timeline);
   std::string right;
   for (const std::string& a : session_.activity()) right += (right.empty() ? "" : "  |  ") + a;
@@ -287,6 +296,21 @@ std::vector<std::pair<std::string, std::string>> Editor::hoverValues() const {
   return out;
 }
 
+const project::RenderSettings* Editor::projectRenderSettings() {
+  const Document* doc = session_.document();
+  if (!doc) return nullptr;
+  const std::string key = doc->project().style.dump();
+  if (key != renderSettingsOf_) {
+    renderSettingsOf_ = key;
+    try {
+      renderSettings_ = project::renderSettingsFor(doc->project(), session_.scene() ? session_.scene()->fps : 24.0, {});
+    } catch (const std::exception&) {
+      renderSettings_.reset();  // the Style window shows the loop's error
+    }
+  }
+  return renderSettings_ ? &*renderSettings_ : nullptr;
+}
+
 void Editor::previewContent(CanvasContent& c) {
   if (editor_.preview == PreviewMode::Off) return;
   if (const LoadedFrame* f = session_.features().frame(state_.frame); f && f->features) {
@@ -297,7 +321,7 @@ void Editor::previewContent(CanvasContent& c) {
   const TrainedStyle* t = loop_.trained();
   if (p) {
     c.previewTexture = imguiTexture(p->texture);
-    c.previewStale = !t || p->revision != t->revision;
+    c.previewStale = !t || p->revision != t->revision;  // (new render settings repaint it too)
     c.previewNote = fmt::format("painted: {} strokes, {:.2f} s (transfer {:.2f}, strokes {:.2f}, paint {:.2f})",
                                 p->strokes, p->transferSeconds + p->strokeSeconds + p->paintSeconds,
                                 p->transferSeconds, p->strokeSeconds, p->paintSeconds);
@@ -471,6 +495,9 @@ void Editor::perform(const Action& a) {
       break;
     case ActionKind::CancelJobs: session_.cancelOpening(); break;
     case ActionKind::SelectFeatures: loop_.requestSelection(); break;
+    case ActionKind::SetStyle:
+      if (doc) doc->execute(std::make_unique<StyleEdit>(doc->project().style, a.value, a.path));
+      break;
   }
 }
 

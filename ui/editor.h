@@ -62,6 +62,9 @@ class Editor final : public ReplayHost {
   void screenshot(const std::filesystem::path& path) override { screenshot_ = path; }
   bool viewShown(const std::string& name) const override { return shownView_ == name; }
   json::Json timings() const override;
+  json::Json projectStyle() const override {
+    return session_.document() ? session_.document()->project().style : json::Json();
+  }
 
  private:
   void showMessages(const std::vector<SessionMessage>& messages);
@@ -69,6 +72,7 @@ class Editor final : public ReplayHost {
   void requestFeatures();
   void offerProject();
   void previewContent(CanvasContent& content);
+  const project::RenderSettings* projectRenderSettings();
   MenuModel menuModel() const;
   std::vector<GalleryItem> galleryItems();
   CanvasContent canvasContent();
@@ -103,7 +107,10 @@ class Editor final : public ReplayHost {
   std::map<int, double> firstViewSeconds_;
   std::shared_ptr<scene::Scene> placeholderScene_;
   bool wasSaving_ = false;
-  std::string offeredFor_;  ///< the bare scene the new-project dialog was offered for
+  std::string offeredFor_;
+  /// The project's render settings as plume-cli render takes them, and the style text they are of.
+  std::optional<project::RenderSettings> renderSettings_;
+  std::string renderSettingsOf_ = "\x01";  ///< the bare scene the new-project dialog was offered for
 };
 
 }  // namespace plume::ui

@@ -14,6 +14,7 @@
 #include "ui/document.h"
 #include "ui/editor_state.h"
 #include "ui/panels.h"
+#include "util/json_reader.h"
 
 namespace plume::ui {
 
@@ -31,6 +32,7 @@ enum class ActionKind {
   RemoveExemplar,  ///< frame
   CancelJobs,
   SelectFeatures,  ///< retrain choosing the features anew
+  SetStyle,        ///< value: the project's new render settings (Project::style); path: the label
 };
 
 struct Action {
@@ -38,6 +40,7 @@ struct Action {
   std::string path;
   int frame = 0;
   bool confirmed = false;  ///< Open / Quit / Close: the unsaved-changes prompt was answered
+  json::Json value;        ///< SetStyle: the new settings
   bool operator==(const Action&) const = default;
 };
 

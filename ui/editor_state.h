@@ -66,6 +66,7 @@ struct EditorState {
   std::string pendingPath;
   bool confirmOverwrite = false;  ///< Save As onto an existing project asks first
   bool quit = false;              ///< the app may close now
+  std::string styleError;         ///< why the last render-settings edit was refused
 };
 
 }  // namespace plume::ui

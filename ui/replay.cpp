@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "ui/canvas.h"
+#include "ui/style_panels.h"
 #include "util/error.h"
 #include "util/log.h"
 
@@ -21,7 +22,7 @@ using json::Json;
 
 const std::vector<std::string> kOps = {"open",  "wait_idle", "tool",   "brush",        "view",   "frame",
                                        "drag",  "click",     "key",    "save",         "save_as", "add_exemplar",
-                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview"};
+                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview", "set"};
 
 glm::vec2 point(const Json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number())
@@ -88,7 +89,9 @@ std::vector<ReplayStep> readReplay(const std::filesystem::path& file) {
       s.count = j.value("steps", j.value("count", j.value("frame", s.op == "frames" ? 1 : 12)));
       s.timeout = j.value("timeout", 300.0);
       s.seconds = j.value("seconds", 10.0);
-      if (s.op == "brush" || s.op == "layer") s.brush = j;
+      if (s.op == "brush" || s.op == "layer" || s.op == "set") s.brush = j;
+      if (s.op == "set" && (!j.contains("key") || !j.contains("value") || s.text.find('.') == std::string::npos))
+        throw InputError(where + " needs \"key\": GROUP.KEY and \"value\"");
       if (s.button != 0 && s.button != 2) throw InputError(where + ".button must be 0 (left) or 2 (middle)");
       if ((s.op == "open" || s.op == "screenshot" || s.op == "save_as") && s.text.empty())
         throw InputError(where + " needs \"path\"");
@@ -212,6 +215,14 @@ bool Replay::stepCommand(ReplayHost& host, const ReplayStep& s) {
     if (!layer) throw InputError(fmt::format("replay step {}: unknown layer '{}'", s.line, s.text));
     layer->visible = s.brush.value("visible", layer->visible);
     layer->opacity = s.brush.value("opacity", layer->opacity);
+  } else if (s.op == "set") {
+    // A render setting, as the Style window sets it (validated, one undoable edit).
+    const std::size_t dot = s.text.find('.');
+    const json::Json style =
+        styleWith(host.projectStyle(), s.text.substr(0, dot), s.text.substr(dot + 1), s.brush["value"]);
+    if (const std::string why = styleProblem(style, 24.0); !why.empty())
+      throw InputError(fmt::format("replay step {}: {}", s.line, why));
+    host.dispatch({.kind = ActionKind::SetStyle, .path = "set " + s.text, .value = style});
   } else if (s.op == "preview") {
     if (s.text == "off") ed.preview = PreviewMode::Off;
     else if (s.text == "painted") ed.preview = PreviewMode::Painted;

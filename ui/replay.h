@@ -23,7 +23,7 @@ namespace plume::ui {
 
 /// One step of a replay.
 struct ReplayStep {
-  std::string op;                 ///< open, wait_idle, tool, brush, view, basis, layer, preview, frame, drag, click, key,
+  std::string op;                 ///< open, wait_idle, tool, brush, view, basis, layer, preview, set, frame, drag, click, key,
                                   ///< save, save_as, add_exemplar, remove_exemplar, frames, idle, screenshot, close_window, quit, fit
   std::string text;               ///< path, tool or view name, key
   glm::vec2 from{0.0f}, to{0.0f};  ///< drag / click positions
@@ -54,6 +54,8 @@ class ReplayHost {
   virtual void screenshot(const std::filesystem::path& path) = 0;
   /// The canvas shows the feature view `name` of the current exemplar.
   virtual bool viewShown(const std::string& name) const = 0;
+  /// The open project's render settings (Project::style; null when none is open).
+  virtual json::Json projectStyle() const = 0;
   /// The app's own timings: the first-view load time of each exemplar frame seen so far, and
   /// how soon each finished job was taken up by the UI.
   virtual json::Json timings() const = 0;

@@ -74,6 +74,7 @@ struct StyleLoop::PaintResult {
   gpu::Fence fence;
   int frame = 0;
   std::uint64_t revision = 0;
+  std::uint64_t settings = 0;
   int strokes = 0;
   double transferSeconds = 0.0, strokeSeconds = 0.0, paintSeconds = 0.0;
   std::string error;
@@ -83,7 +84,7 @@ struct StyleLoop::GlSide {
   // Worker thread only: the painter and the settings it was made for.
   std::unique_ptr<paint::Painter> painter;
   int painterWidth = 0, painterHeight = 0;
-  paint::PaintStyle painterStyle = paint::PaintStyle::Oil;
+  std::uint64_t painterSerial = 0;  ///< the render settings it was made with
   // Shared, under the mutex.
   std::mutex mutex;
   std::optional<PaintResult> ready;
@@ -115,8 +116,8 @@ void StyleLoop::reset(std::filesystem::path projectDir) {
   if (trainJob_) trainJob_->cancel();
   trainJob_.reset();
   retired_.clear();
-  settingsJob_.reset();
   settings_.reset();
+  settingsStyle_ = "\x01";
   gl_->cancel.cancel();
   {
     std::lock_guard lock(gl_->mutex);
@@ -134,19 +135,31 @@ void StyleLoop::reset(std::filesystem::path projectDir) {
   selectNext_ = true;
   failed_ = false;
   error_.clear();
-  if (!dir_.empty())
-    settingsJob_ = std::make_unique<Job<project::RenderSettings>>(
-        "render settings",
-        [dir = dir_, width = previewWidth_](const RunContext&) {
-          return project::renderSettingsFor(dir, {fmt::format("paint.canvas_width={}", width)});
-        },
-        wake_);
+}
+
+void StyleLoop::updateSettings(const Document& doc, double fps) {
+  const std::string style = doc.project().style.dump();
+  if (style == settingsStyle_) return;
+  settingsStyle_ = style;
+  try {
+    settings_ = project::renderSettingsFor(doc.project(), fps, {fmt::format("paint.canvas_width={}", previewWidth_)},
+                                           project::manifestPath(dir_).string());
+    ++settingsSerial_;
+    if (failed_ && error_.rfind("render settings", 0) == 0) {
+      failed_ = false;
+      error_.clear();
+    }
+  } catch (const std::exception& e) {
+    settings_.reset();
+    failed_ = true;
+    error_ = std::string("render settings: ") + e.what();
+  }
 }
 
 void StyleLoop::setPreviewWidth(int width) {
   if (width == previewWidth_) return;
   previewWidth_ = width;
-  if (settings_) settings_->paint.canvasWidth = width;
+  settingsStyle_ = "\x01";  // remade at the next update
   previews_.clear();
 }
 
@@ -163,16 +176,8 @@ const PaintedPreview* StyleLoop::preview(int frame) const {
   return it == previews_.end() ? nullptr : &it->second;
 }
 
-void StyleLoop::update(Document& doc, const FeatureViewStore& features, int frame, bool previewWanted) {
-  if (settingsJob_ && settingsJob_->done()) {
-    try {
-      settings_ = settingsJob_->take();
-    } catch (const std::exception& e) {
-      failed_ = true;
-      error_ = e.what();
-    }
-    settingsJob_.reset();
-  }
+void StyleLoop::update(Document& doc, const FeatureViewStore& features, int frame, bool previewWanted, double fps) {
+  updateSettings(doc, fps);
   std::erase_if(retired_, [](const auto& j) { return j->done(); });
   pollRetrain();
   pollPreview();
@@ -180,12 +185,13 @@ void StyleLoop::update(Document& doc, const FeatureViewStore& features, int fram
   if (dirty_ && !trainJob_ && secondsSince(lastEdit_) >= debounce && startRetrain(doc, features)) dirty_ = false;
   if (!previewWanted || !trained_ || !settings_ || previewInFlight_ || !worker_) return;
   const PaintedPreview* shown = preview(frame);
-  if (!shown || shown->revision != trained_->revision) startPreview(frame, features);
+  if (!shown || shown->revision != trained_->revision || shown->settings != settingsSerial_)
+    startPreview(frame, features);
 }
 
 void StyleLoop::noteEdit(const Document& doc) {
-  if (doc.revision() == seenRevision_) return;
-  seenRevision_ = doc.revision();
+  if (doc.annotationRevision() == seenRevision_) return;  // render settings repaint, not retrain
+  seenRevision_ = doc.annotationRevision();
   lastEdit_ = Clock::now();
   dirty_ = true;
   if (trainJob_) {  // a newer edit cancels the run in progress; it ends on its own thread
@@ -197,7 +203,7 @@ void StyleLoop::noteEdit(const Document& doc) {
 bool StyleLoop::startRetrain(Document& doc, const FeatureViewStore& features) {
   auto in = std::make_shared<TrainInputs>();
   in->project = doc.snapshot();
-  in->revision = doc.revision();
+  in->revision = doc.annotationRevision();
   in->dir = dir_;
   const auto usable = project::usableExemplars(*in->project);
   if (usable.empty()) {
@@ -287,21 +293,22 @@ void StyleLoop::startPreview(int frame, const FeatureViewStore& features) {
     cancel = gl_->cancel;
   }
   worker_->post([gl = gl_, style = trained_->style, stack, raw = f->features, stats = f->stats,
-                 settings = *settings_, frame, revision = trained_->revision, cancel, wake = wake_] {
-    PaintResult r{.frame = frame, .revision = revision};
+                 settings = *settings_, serial = settingsSerial_, frame, revision = trained_->revision, cancel,
+                 wake = wake_] {
+    PaintResult r{.frame = frame, .revision = revision, .settings = serial};
     try {
       RunContext ctx;
       ctx.cancel = cancel;
       const auto s = stack ? stack : stackFrom(*raw, *stats);
       const strokes::Canvas canvas = project::renderCanvas(settings.paint, raw->width, raw->height);
       if (!gl->painter || gl->painterWidth != canvas.width || gl->painterHeight != canvas.height ||
-          gl->painterStyle != settings.paint.style) {
+          gl->painterSerial != serial) {
         paint::PaintSettings ps = settings.paint;
         ps.canvasHeight = canvas.height;
         gl->painter = std::make_unique<paint::Painter>(ps);
         gl->painterWidth = canvas.width;
         gl->painterHeight = canvas.height;
-        gl->painterStyle = ps.style;
+        gl->painterSerial = serial;
       }
       const project::FramePreview p = project::previewFrame(*style, *s, *raw, settings, *gl->painter, ctx);
       const std::vector<std::uint8_t> texels = displayTexels(p.painted);
@@ -346,6 +353,7 @@ void StyleLoop::pollPreview() {
   p = PaintedPreview{.texture = std::move(r->texture),
                      .frame = r->frame,
                      .revision = r->revision,
+                     .settings = r->settings,
                      .strokes = r->strokes,
                      .transferSeconds = r->transferSeconds,
                      .strokeSeconds = r->strokeSeconds,

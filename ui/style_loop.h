@@ -51,7 +51,7 @@ struct TrainedStyle {
   learn::StyleTimings timings;
   std::vector<std::string> warnings;
   std::vector<int> frames;  ///< the exemplar frames it was trained on
-  std::uint64_t revision = 0;  ///< the document revision it was trained from
+  std::uint64_t revision = 0;  ///< the document's annotation revision it was trained from
   bool selected = false;       ///< features were selected (not reused)
   double seconds = 0.0;        ///< the whole job: stacks, densification, training
   std::chrono::steady_clock::time_point editedAt;  ///< the last edit it includes
@@ -63,6 +63,7 @@ struct PaintedPreview {
   gpu::Texture2D texture;  ///< RGBA8, sRGB straight alpha over the paper, row 0 at the top
   int frame = 0;
   std::uint64_t revision = 0;  ///< of the style it was painted with
+  std::uint64_t settings = 0;  ///< serial of the render settings it was painted with
   int strokes = 0;
   double transferSeconds = 0.0, strokeSeconds = 0.0, paintSeconds = 0.0;
 };
@@ -86,8 +87,12 @@ class StyleLoop {
   void reset(std::filesystem::path projectDir = {});
 
   /// Call once per UI frame: notes edits, starts retrains and previews, adopts finished ones.
-  /// `frame` is the frame to preview when `previewWanted`.
-  void update(Document& document, const FeatureViewStore& features, int frame, bool previewWanted);
+  /// `frame` is the frame to preview when `previewWanted`; `fps` the scene's frame rate.
+  void update(Document& document, const FeatureViewStore& features, int frame, bool previewWanted, double fps = 24.0);
+
+  /// The render settings the previews use: the project's (its `style`), the preview canvas width
+  /// (null until the first update, or when the project's settings are invalid: see error()).
+  const project::RenderSettings* settings() const { return settings_ ? &*settings_ : nullptr; }
 
   /// The next retrain selects features again (the model inspector's button; before export).
   void requestSelection() { selectNext_ = true; dirty_ = true; }
@@ -114,13 +119,15 @@ class StyleLoop {
   void pollRetrain();
   void startPreview(int frame, const FeatureViewStore& features);
   void pollPreview();
+  void updateSettings(const Document& document, double fps);
 
   GpuWorker* worker_;
   std::function<void()> wake_;
   std::filesystem::path dir_;
   std::shared_ptr<GlSide> gl_;
   std::optional<project::RenderSettings> settings_;
-  std::unique_ptr<Job<project::RenderSettings>> settingsJob_;
+  std::string settingsStyle_ = "\x01";  ///< the Project::style text the settings were made from
+  std::uint64_t settingsSerial_ = 0;      ///< grows when the settings change (previews repaint)
   std::unique_ptr<Job<TrainedStyle>> trainJob_;
   std::vector<std::unique_ptr<Job<TrainedStyle>>> retired_;  ///< cancelled, waiting to end
   std::uint64_t trainRevision_ = 0;                          ///< revision of the running retrain

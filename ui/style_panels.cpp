@@ -2,9 +2,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include <fmt/format.h>
 #include <imgui.h>
+
+#include "paint/color_optimization.h"
+#include "paint/paint_settings.h"
+#include "project/project.h"
+#include "project/render.h"
+#include "strokes/stroke_settings.h"
+#include "ui/app_state.h"
 
 namespace plume::ui {
 namespace {
@@ -38,7 +46,90 @@ void attributeRow(const char* name, const learn::AttributeSelection& a) {
   ImGui::TreePop();
 }
 
+/// One group of settings as editable fields: the value in effect, "set" when the project gives it
+/// (with a reset to the default), an edit committed on Enter (or a click, for switches).
+template <class S>
+std::optional<json::Json> settingsGroup(const char* group, const S& current, const std::vector<SettingsField<S>>& fields,
+                                        const json::Json& style) {
+  std::optional<json::Json> edited;
+  const json::Json* given = style.is_object() && style.contains(group) ? &style[group] : nullptr;
+  for (const SettingsField<S>& f : fields) {
+    ImGui::PushID(f.key);
+    const bool explicitly = given && given->contains(f.key);
+    std::visit(
+        [&](auto m) {
+          using T = std::remove_cvref_t<decltype(current.*m)>;
+          T v = current.*m;
+          ImGui::SetNextItemWidth(110);
+          bool changed = false;
+          if constexpr (std::is_same_v<T, bool>)
+            changed = ImGui::Checkbox("##v", &v);
+          else if constexpr (std::is_same_v<T, int>)
+            changed = ImGui::InputInt("##v", &v, 0, 0, ImGuiInputTextFlags_EnterReturnsTrue);
+          else
+            changed = ImGui::InputDouble("##v", &v, 0.0, 0.0, "%.6g", ImGuiInputTextFlags_EnterReturnsTrue);
+          if (changed) edited = styleWith(style, group, f.key, json::Json(v));
+        },
+        f.member);
+    ImGui::SameLine();
+    if (explicitly)
+      ImGui::TextUnformatted(f.key);
+    else
+      ImGui::TextDisabled("%s", f.key);
+    if (explicitly) {
+      ImGui::SameLine();
+      if (ImGui::SmallButton("reset")) edited = styleWith(style, group, f.key, json::Json());
+    }
+    ImGui::PopID();
+  }
+  return edited;
+}
+
+const char* kPaintStyles[] = {"oil", "pencil", "charcoal", "transparent"};
+
+/// The render settings: painting style, every key of the strokes, paint and colour optimisation
+/// tables. Returns the edited settings (not yet validated).
+std::optional<json::Json> drawSettings(const StylePanelModel& m) {
+  std::optional<json::Json> edited;
+  const json::Json style = m.style ? *m.style : json::Json::object();
+  int current = int(m.settings->paint.style);
+  ImGui::SetNextItemWidth(140);
+  if (ImGui::Combo("painting style", &current, kPaintStyles, 4))
+    edited = styleWith(style, "paint", "style", std::string(kPaintStyles[current]));
+  auto group = [&](const char* name, const auto& values, const auto& fields) {
+    if (!ImGui::TreeNode(name)) return;
+    if (auto e = settingsGroup(name, values, fields, style)) edited = e;
+    ImGui::TreePop();
+  };
+  group("strokes", m.settings->strokes, strokes::strokeSettingsFields());
+  group("paint", m.settings->paint, paint::paintSettingsFields());
+  group("color_optimization", m.settings->colorOptimization, paint::colorOptimizationSettingsTable());
+  return edited;
+}
+
 }  // namespace
+
+json::Json styleWith(json::Json style, const std::string& group, const std::string& key, const json::Json& value) {
+  if (!style.is_object()) style = json::Json::object();
+  if (!style.contains(group) || !style[group].is_object()) style[group] = json::Json::object();
+  if (value.is_null())
+    style[group].erase(key);
+  else
+    style[group][key] = value;
+  if (style[group].empty()) style.erase(group);
+  return style;
+}
+
+std::string styleProblem(const json::Json& style, double fps) {
+  project::Project probe;
+  probe.style = style;
+  try {
+    project::renderSettingsFor(probe, fps, {});
+  } catch (const std::exception& e) {
+    return displayText(e.what());
+  }
+  return {};
+}
 
 const char* previewModeName(PreviewMode mode) {
   switch (mode) {
@@ -94,6 +185,22 @@ void drawStylePanel(const StylePanelModel& m, EditorState& ed, std::vector<Actio
     for (const std::string& w : m.trained->warnings) ImGui::TextColored(stateColor(LoopState::Waiting), "%s", w.c_str());
   } else if (m.state == LoopState::Idle) {
     ImGui::TextWrapped("Paint a colour layer and draw strokes on an exemplar: the style trains as you paint.");
+  }
+  if (m.settings && ImGui::CollapsingHeader("Render settings")) {
+    ImGui::TextDisabled("grey: the default; Enter commits a value (undoable)");
+    if (auto e = drawSettings(m)) {
+      ed.styleError = styleProblem(*e, m.fps);
+      if (ed.styleError.empty()) actions.push_back({.kind = ActionKind::SetStyle, .path = "render settings", .value = *e});
+    }
+    if (!ed.styleError.empty()) {
+      ImGui::PushStyleColor(ImGuiCol_Text, stateColor(LoopState::Failed));
+      ImGui::TextWrapped("%s", ed.styleError.c_str());
+      ImGui::PopStyleColor();
+    }
+    if (!m.command.empty()) {
+      ImGui::TextDisabled("the same on the command line:");
+      ImGui::TextWrapped("%s", m.command.c_str());
+    }
   }
   ImGui::End();
 }

@@ -16,7 +16,17 @@ struct StylePanelModel {
   const TrainedStyle* trained = nullptr;
   const LoopTimings* timings = nullptr;
   bool projectOpen = false;
+  const json::Json* style = nullptr;                  ///< the project's render settings as saved (Project::style)
+  const project::RenderSettings* settings = nullptr;  ///< in effect (defaults filled in)
+  double fps = 24.0;                                  ///< the scene's, to validate edits
+  std::string command;                                ///< the equivalent `plume-cli render` line
 };
+
+/// `style` (Project::style) with `group.key` set to `value`, or removed when `value` is null.
+json::Json styleWith(json::Json style, const std::string& group, const std::string& key, const json::Json& value);
+
+/// Validates `style` as a project's render settings; "" when valid, else the reason.
+std::string styleProblem(const json::Json& style, double fps);
 
 void drawStylePanel(const StylePanelModel& model, EditorState& editor, std::vector<Action>& actions,
                     const PanelRect& rect);

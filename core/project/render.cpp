@@ -158,10 +158,15 @@ void applyStyleDefaults(RenderSettings& s) {
 RenderSettings renderSettingsFor(const std::filesystem::path& projectDir, const std::vector<std::string>& overrides) {
   const Project p = loadProject(projectDir);
   const scene::Scene scene = scene::openScene(resolvedScene(projectDir, p), {});
+  return renderSettingsFor(p, scene.fps, overrides, manifestPath(projectDir).string());
+}
+
+RenderSettings renderSettingsFor(const Project& p, double fps, const std::vector<std::string>& overrides,
+                                 const std::string& manifest) {
   auto build = [&](const paint::PaintStyle* style) {
     RenderSettings s;
-    s.strokes.fps = scene.fps;
-    s.video.fps = scene.fps;
+    s.strokes.fps = fps;
+    s.video.fps = fps;
     s.paint.optimizeColors = true;  // the transparent style matches the transferred colours unless told not to
     if (style) {
       s.paint.style = *style;
@@ -174,8 +179,7 @@ RenderSettings renderSettingsFor(const std::filesystem::path& projectDir, const 
           try {
             if (!applyGrouped(s, group.key(), it.key(), valueText(it.value()))) break;
           } catch (const InputError& e) {
-            throw InputError(e.message(), {.file = manifestPath(projectDir).string(),
-                                           .key = "/style/" + group.key() + "/" + it.key()});
+            throw InputError(e.message(), {.file = manifest, .key = "/style/" + group.key() + "/" + it.key()});
           }
         }
       }

@@ -56,6 +56,12 @@ struct RenderSettings {
 /// (`strokes.KEY=VALUE`, `paint.KEY=VALUE`, `color_optimization.KEY=VALUE`).
 RenderSettings renderSettingsFor(const std::filesystem::path& projectDir, const std::vector<std::string>& overrides);
 
+/// The same for a project in memory (the app's snapshot) whose scene runs at `fps`; errors name
+/// `manifest` (the manifest's path, for messages) and the key path.
+struct Project;
+RenderSettings renderSettingsFor(const Project& project, double fps, const std::vector<std::string>& overrides,
+                                 const std::string& manifest = "project.json");
+
 /// Applies one `group.KEY=VALUE` override. Throws InputError naming the key when unknown.
 void applyRenderSetting(RenderSettings& settings, const std::string& assignment);
 

@@ -74,7 +74,7 @@ TEST_CASE("the live loop retrains in the background: the style plume-cli train g
   tools.brush.press(ctx, {.pos = {20, 20}});
   tools.brush.release(ctx, {.pos = {30, 24}});
   REQUIRE(runUntil(loop, doc, store, [&] {
-    return loop.trained()->revision == doc.revision() && loop.state() == ui::LoopState::Idle;
+    return loop.trained()->revision == doc.annotationRevision() && loop.state() == ui::LoopState::Idle;
   }));
   CHECK(loop.trained()->revision != before);
   CHECK_FALSE(loop.trained()->selected);
@@ -86,14 +86,14 @@ TEST_CASE("the live loop retrains in the background: the style plume-cli train g
   loop.update(doc, store, 3, false);  // starts a retrain of this revision
   doc.execute(ui::StrokeEdit::insert(3, 0, {.points = {{0.3, 0.5}, {0.6, 0.5}}, .width = 0.04}));
   REQUIRE(runUntil(loop, doc, store, [&] {
-    return loop.trained()->revision == doc.revision() && loop.state() == ui::LoopState::Idle;
+    return loop.trained()->revision == doc.annotationRevision() && loop.state() == ui::LoopState::Idle;
   }));
   // Undoing everything back to what plume-cli trained and selecting again gives its style again.
   while (doc.undo()) {
   }
   loop.requestSelection();
   REQUIRE(runUntil(loop, doc, store, [&] {
-    return loop.trained()->revision == doc.revision() && loop.trained()->selected &&
+    return loop.trained()->revision == doc.annotationRevision() && loop.trained()->selected &&
            loop.state() == ui::LoopState::Idle;
   }));
   CHECK(learn::styleToJson(*loop.trained()->style).dump() == learn::styleToJson(cli).dump());
@@ -121,7 +121,7 @@ TEST_CASE("a retrain that fails says why, keeps the work, and the loop goes on")
   doc.undo();
   for (int i = 0; i < 3; ++i) doc.undo();
   REQUIRE(runUntil(loop, doc, store, [&] {
-    return loop.state() == ui::LoopState::Idle && loop.trained()->revision == doc.revision();
+    return loop.state() == ui::LoopState::Idle && loop.trained()->revision == doc.annotationRevision();
   }));
   CHECK(loop.error().empty());
 }
