@@ -59,11 +59,25 @@ void Editor::update(double dt) {
   if (session_.scene() && (!doc || !doc->project().exemplar(state_.frame))) preview_.request(session_.scene(), state_.frame);
   preview_.poll();
   offerProject();
+  fillExportDefaults();
+  updateExport();
   if (wasSaving_ && !session_.saving()) {
     wasSaving_ = false;
     if (afterSave_ && doc && !doc->modified()) actions_.push_back(*afterSave_);
     afterSave_.reset();
   }
+}
+
+void Editor::fillExportDefaults() {
+  const Document* doc = session_.document();
+  if (!doc || editor_.exportSettingsFor || !session_.scene()) return;
+  editor_.exportSettingsFor = true;
+  ExportSettings& x = editor_.exportSettings;
+  x.first = session_.scene()->frameStart;
+  x.last = session_.scene()->frameEnd;
+  x.out = doc->dir() / "render";
+  x.mp4 = haveFfmpeg();
+  if (const project::RenderSettings* r = projectRenderSettings()) x.canvasWidth = r->paint.canvasWidth;
 }
 
 void Editor::offerProject() {
@@ -145,6 +159,14 @@ void Editor::draw() {
   drawTimelinePanel(timelineScene(), state_, layout.timeline);
   std::string right;
   for (const std::string& a : session_.activity()) right += (right.empty() ? "" : "  |  ") + a;
+  if (export_) {
+    const JobProgress p = export_->progress();
+    right += fmt::format("{}exporting frames {}-{}: {} {:.0f}%, {:.0f} s left", right.empty() ? "" : "  |  ",
+                         export_->settings().first, export_->settings().last, p.stage, 100.0 * p.fraction,
+                         export_->remaining());
+  } else if (exportPending_) {
+    right += std::string(right.empty() ? "" : "  |  ") + "export: training the style first";
+  }
   if (right.empty()) right = doc ? (doc->modified() ? "modified" : "saved") : "";
   drawStatusBar(hoverText().empty() ? state_.status : hoverText(), right, layout.status);
   drawPathDialog(model, editor_, actions_);
@@ -158,13 +180,14 @@ void Editor::draw() {
 }
 
 bool Editor::animating() const {
-  return state_.playing || session_.busy() || preview_.busy() || editor_.tools.currentTool().active() ||
+  return export_ != nullptr || exportPending_.has_value() || state_.playing || session_.busy() || preview_.busy() || editor_.tools.currentTool().active() ||
          editor_.canvas.panning || (loop_.state() != LoopState::Idle && loop_.state() != LoopState::Failed);
 }
 
 bool Editor::idle() const {
   const bool loopIdle = loop_.state() == LoopState::Idle || loop_.state() == LoopState::Failed;
-  return !session_.busy() && !preview_.busy() && actions_.empty() && !afterSave_ && loopIdle;
+  return !session_.busy() && !preview_.busy() && actions_.empty() && !afterSave_ && loopIdle && !export_ &&
+         !exportPending_;
 }
 
 std::optional<std::filesystem::path> Editor::takeScreenshotRequest() {
@@ -188,7 +211,8 @@ json::Json Editor::timings() const {
   return {{"first_view_seconds", views},
           {"job_to_ui_ms", latencies},
           {"retrain_seconds", loop_.timings().retrainSeconds},
-          {"edit_to_preview_seconds", loop_.timings().editToPreview}};
+          {"edit_to_preview_seconds", loop_.timings().editToPreview},
+          {"export_seconds", lastExportSeconds_}};
 }
 
 // ---- models for the panels -----------------------------------------------------------------
@@ -202,9 +226,11 @@ MenuModel Editor::menuModel() const {
   m.recent = config_.recent;
   m.frame = state_.frame;
   m.canAddExemplar = doc && session_.scene();
+  m.exporting = export_ != nullptr || exportPending_.has_value();
   if (doc) {
     m.modified = doc->modified();
     m.projectName = fileName(doc->dir());
+    m.projectDir = doc->dir().string();
     if (const Command* c = doc->history().undoTop()) m.undoLabel = c->label();
     if (const Command* c = doc->history().redoTop()) m.redoLabel = c->label();
     m.frameIsExemplar = doc->project().exemplar(state_.frame) != nullptr;
@@ -396,6 +422,7 @@ void Editor::documentOpened() {
   if (!doc->project().exemplars.empty()) state_.frame = doc->project().exemplars.front().frame;
   editor_.canvas.fitRequested = true;
   editor_.selectedStroke = -1;
+  editor_.exportSettingsFor = false;
   addRecent(config_, doc->dir().string());
 }
 
@@ -422,7 +449,8 @@ void Editor::dispatch(const Action& action) { actions_.push_back(action); }
 
 bool Editor::askFirst(const Action& a, PendingAction pending) {
   const Document* doc = session_.document();
-  if (!doc || !doc->modified() || a.confirmed) return false;
+  const bool exporting = export_ && !export_->done();
+  if (a.confirmed || !((doc && doc->modified()) || (exporting && pending == PendingAction::Quit))) return false;
   editor_.pending = pending;
   editor_.pendingPath = a.kind == ActionKind::Open ? a.path : std::string();
   return true;
@@ -464,6 +492,50 @@ void Editor::closeProject() {
   state_ = AppState{};
 }
 
+void Editor::requestExport() {
+  Document* doc = session_.document();
+  if (!doc) return;
+  if (doc->modified()) {  // the export renders the saved project: save first, then go on
+    startSave(std::nullopt);
+    if (wasSaving_) afterSave_ = Action{.kind = ActionKind::Export, .confirmed = true};
+    return;
+  }
+  exportPending_ = editor_.exportSettings;
+  const TrainedStyle* t = loop_.trained();
+  if (!t || !t->selected || t->revision != doc->annotationRevision()) loop_.requestSelection();
+  state_.status = "export: training the style with feature selection first";
+}
+
+void Editor::updateExport() {
+  const Document* doc = session_.document();
+  if (exportPending_ && doc) {
+    const TrainedStyle* t = loop_.trained();
+    if (loop_.state() == LoopState::Failed) {
+      reportError(state_, "Cannot export", "the style does not train: " + loop_.error());
+      exportPending_.reset();
+    } else if (loop_.state() == LoopState::Idle && !t) {
+      reportError(state_, "Cannot export", "nothing is painted yet: paint a colour layer and strokes on an exemplar");
+      exportPending_.reset();
+    } else if (t && t->selected && t->revision == doc->annotationRevision() && loop_.state() == LoopState::Idle) {
+      export_ = std::make_unique<ExportJob>(doc->dir(), t->style, *exportPending_, wake_);
+      exportPending_.reset();
+    }
+  }
+  if (export_ && export_->done()) {
+    const int code = export_->exitCode();
+    if (code == 0)
+      state_.status = "exported to " + export_->settings().out.string();
+    else if (export_->cancelled())
+      state_.status = "export cancelled";
+    else
+      reportError(state_, "The export failed",
+                  fmt::format("plume-cli render exited with {}:\n{}", code, export_->error()));
+    log::info("export finished ({}) in {:.1f} s", code, export_->elapsed());
+    lastExportSeconds_ = export_->elapsed();
+    export_.reset();
+  }
+}
+
 void Editor::perform(const Action& a) {
   Document* doc = session_.document();
   const bool dragging = editor_.tools.currentTool().active();
@@ -495,6 +567,11 @@ void Editor::perform(const Action& a) {
       break;
     case ActionKind::CancelJobs: session_.cancelOpening(); break;
     case ActionKind::SelectFeatures: loop_.requestSelection(); break;
+    case ActionKind::Export: requestExport(); break;
+    case ActionKind::CancelExport:
+      exportPending_.reset();
+      if (export_) export_->cancel();
+      break;
     case ActionKind::SetStyle:
       if (doc) doc->execute(std::make_unique<StyleEdit>(doc->project().style, a.value, a.path));
       break;

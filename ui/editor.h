@@ -89,6 +89,9 @@ class Editor final : public ReplayHost {
   void startSave(std::optional<std::filesystem::path> dir);
   void makeProject(const std::string& dir);
   void closeProject();
+  void requestExport();
+  void fillExportDefaults();
+  void updateExport();
   const scene::Scene& timelineScene();
 
   std::function<void()> wake_;
@@ -110,6 +113,9 @@ class Editor final : public ReplayHost {
   std::string offeredFor_;
   /// The project's render settings as plume-cli render takes them, and the style text they are of.
   std::optional<project::RenderSettings> renderSettings_;
+  std::unique_ptr<ExportJob> export_;
+  std::optional<ExportSettings> exportPending_;  ///< waits for the save and the full retrain
+  double lastExportSeconds_ = 0.0;
   std::string renderSettingsOf_ = "\x01";  ///< the bare scene the new-project dialog was offered for
 };
 

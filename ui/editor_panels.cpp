@@ -83,6 +83,8 @@ void drawMainMenu(const MenuModel& m, EditorState& ed, std::vector<Action>& acti
     ImGui::Separator();
     if (ImGui::MenuItem("Save", "Ctrl+S", false, m.projectOpen)) actions.push_back({ActionKind::Save});
     if (ImGui::MenuItem("Save as...", "Ctrl+Shift+S", false, m.projectOpen)) ed.dialog = PathDialog::SaveAs;
+    if (ImGui::MenuItem("Export...", "Ctrl+E", false, m.projectOpen && !m.exporting)) ed.dialog = PathDialog::Export;
+    if (ImGui::MenuItem("Cancel the export", nullptr, false, m.exporting)) actions.push_back({ActionKind::CancelExport});
     if (ImGui::MenuItem("Close", nullptr, false, m.projectOpen || m.bareScene)) actions.push_back({ActionKind::Close});
     ImGui::Separator();
     if (ImGui::MenuItem("Quit", "Ctrl+Q")) actions.push_back({ActionKind::Quit});
@@ -269,8 +271,55 @@ void drawStatusBar(const std::string& left, const std::string& right, const Pane
   ImGui::End();
 }
 
+namespace {
+
+/// The Export dialog: frames, canvas, formats, the output folder, and the command line it runs.
+void drawExportDialog(const MenuModel& m, EditorState& ed, std::vector<Action>& actions) {
+  constexpr const char* kId = "Export the shot###export_dialog";
+  if (!ImGui::IsPopupOpen(kId)) ImGui::OpenPopup(kId);
+  ImGui::SetNextWindowPos(ImVec2(ImGui::GetIO().DisplaySize.x * 0.5f, ImGui::GetIO().DisplaySize.y * 0.4f),
+                          ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
+  ImGui::SetNextWindowSize(ImVec2(660, 0), ImGuiCond_Appearing);
+  if (!ImGui::BeginPopupModal(kId, nullptr)) return;
+  ExportSettings& x = ed.exportSettings;
+  ImGui::TextWrapped("Saves the project and its trained style, then paints the frames with `plume-cli render` in "
+                     "the background.");
+  ImGui::SetNextItemWidth(200);
+  ImGui::InputInt2("frames (first, last)", &x.first);
+  x.last = std::max(x.first, x.last);
+  ImGui::SetNextItemWidth(200);
+  ImGui::InputInt("canvas width", &x.canvasWidth, 64, 256);
+  x.canvasWidth = std::clamp(x.canvasWidth, 16, 16384);
+  ImGui::Checkbox("EXR frames", &x.exr);
+  ImGui::SameLine();
+  ImGui::Checkbox("GIF", &x.gif);
+  ImGui::SameLine();
+  ImGui::Checkbox("MP4 (needs ffmpeg)", &x.mp4);
+  ImGui::TextDisabled("PNG frames, the stroke files and the attribute EXRs are always written");
+  std::string out = x.out.string();
+  ImGui::SetNextItemWidth(-1);
+  inputPath("##out", out);
+  x.out = out;
+  ImGui::TextDisabled("%s", exportCommandLine(m.projectDir, x).c_str());
+  if (!ed.dialogMessage.empty()) ImGui::TextColored(ImVec4(1.0f, 0.5f, 0.4f, 1.0f), "%s", ed.dialogMessage.c_str());
+  if (ImGui::Button("Export", ImVec2(120, 0)) && !x.out.empty()) {
+    actions.push_back({ActionKind::Export});
+    ed.dialog = PathDialog::None;
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Cancel", ImVec2(120, 0)) || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape))) {
+    ed.dialog = PathDialog::None;
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::EndPopup();
+}
+
+}  // namespace
+
 void drawPathDialog(const MenuModel& m, EditorState& ed, std::vector<Action>& actions) {
   if (ed.dialog == PathDialog::None) return;
+  if (ed.dialog == PathDialog::Export) return drawExportDialog(m, ed, actions);
   const char* title = ed.dialog == PathDialog::Open     ? "Open###path_dialog"
                       : ed.dialog == PathDialog::SaveAs ? "Save project as###path_dialog"
                                                         : "Make a project###path_dialog";
@@ -323,6 +372,9 @@ void drawUnsavedPrompt(const MenuModel& m, EditorState& ed, std::vector<Action>&
   ImGui::SetNextWindowPos(ImVec2(ImGui::GetIO().DisplaySize.x * 0.5f, ImGui::GetIO().DisplaySize.y * 0.4f),
                           ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
   if (!ImGui::BeginPopupModal(kId, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  if (m.exporting && ed.pending == PendingAction::Quit)
+    ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "An export is running: quitting stops it.");
+  if (m.modified)
   ImGui::Text("Save the changes to %s before %s?", m.projectName.c_str(),
               ed.pending == PendingAction::Quit ? "quitting"
               : ed.pendingPath.empty()          ? "closing it"
@@ -335,13 +387,13 @@ void drawUnsavedPrompt(const MenuModel& m, EditorState& ed, std::vector<Action>&
     ed.pending = PendingAction::None;
     ImGui::CloseCurrentPopup();
   };
-  if (ImGui::Button("Save", ImVec2(110, 0))) {
+  if (m.modified && ImGui::Button("Save", ImVec2(110, 0))) {
     actions.push_back({ActionKind::Save});
     actions.push_back(next);
     close();
   }
-  ImGui::SameLine();
-  if (ImGui::Button("Discard", ImVec2(110, 0))) {
+  if (m.modified) ImGui::SameLine();
+  if (ImGui::Button(m.modified ? "Discard" : "Quit", ImVec2(110, 0))) {
     actions.push_back(next);
     close();
   }
@@ -364,6 +416,7 @@ void handleShortcuts(const MenuModel& m, EditorState& ed, std::vector<Action>& a
         actions.push_back({ActionKind::Save});
     }
     if (pressed('O')) ed.dialog = PathDialog::Open;
+    if (pressed('E') && m.projectOpen && !m.exporting) ed.dialog = PathDialog::Export;
     if (pressed('Q')) actions.push_back({ActionKind::Quit});
     return;
   }
@@ -402,6 +455,7 @@ std::vector<std::pair<std::string, std::string>> shortcutList() {
           {"Ctrl+O", "open a project or scene"},
           {"Ctrl+S", "save"},
           {"Ctrl+Shift+S", "save as"},
+          {"Ctrl+E", "export the shot"},
           {"Ctrl+Q", "quit"}};
 }
 

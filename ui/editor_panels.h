@@ -33,6 +33,8 @@ enum class ActionKind {
   CancelJobs,
   SelectFeatures,  ///< retrain choosing the features anew
   SetStyle,        ///< value: the project's new render settings (Project::style); path: the label
+  Export,          ///< EditorState::exportSettings
+  CancelExport,
 };
 
 struct Action {
@@ -56,6 +58,8 @@ struct MenuModel {
   int frame = 0;                     ///< the current frame
   bool frameIsExemplar = false;
   bool canAddExemplar = false;  ///< the scene is open (exemplar size known)
+  bool exporting = false;       ///< an export runs (quitting stops it)
+  std::string projectDir;       ///< for the export's command line
 };
 
 /// The app's windows on screen: menu bar on top, gallery left, tools right, canvas in the

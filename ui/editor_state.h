@@ -8,6 +8,7 @@
 
 #include <glm/vec2.hpp>
 
+#include "ui/export_job.h"
 #include "ui/tools.h"
 
 namespace plume::ui {
@@ -38,7 +39,7 @@ enum class PreviewMode { Off, Painted, SideBySide };
 const char* previewModeName(PreviewMode mode);
 
 /// A modal dialog asking for a path.
-enum class PathDialog { None, Open, SaveAs, NewProject };
+enum class PathDialog { None, Open, SaveAs, NewProject, Export };
 
 /// What to do once the unsaved-changes prompt is answered.
 enum class PendingAction { None, Open, Quit };
@@ -67,6 +68,8 @@ struct EditorState {
   bool confirmOverwrite = false;  ///< Save As onto an existing project asks first
   bool quit = false;              ///< the app may close now
   std::string styleError;         ///< why the last render-settings edit was refused
+  ExportSettings exportSettings;  ///< the Export dialog's choices
+  bool exportSettingsFor = false; ///< exportSettings were filled in for the open project
 };
 
 }  // namespace plume::ui

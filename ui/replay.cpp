@@ -22,7 +22,7 @@ using json::Json;
 
 const std::vector<std::string> kOps = {"open",  "wait_idle", "tool",   "brush",        "view",   "frame",
                                        "drag",  "click",     "key",    "save",         "save_as", "add_exemplar",
-                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview", "set"};
+                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview", "set", "export"};
 
 glm::vec2 point(const Json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number())
@@ -89,7 +89,7 @@ std::vector<ReplayStep> readReplay(const std::filesystem::path& file) {
       s.count = j.value("steps", j.value("count", j.value("frame", s.op == "frames" ? 1 : 12)));
       s.timeout = j.value("timeout", 300.0);
       s.seconds = j.value("seconds", 10.0);
-      if (s.op == "brush" || s.op == "layer" || s.op == "set") s.brush = j;
+      if (s.op == "brush" || s.op == "layer" || s.op == "set" || s.op == "export") s.brush = j;
       if (s.op == "set" && (!j.contains("key") || !j.contains("value") || s.text.find('.') == std::string::npos))
         throw InputError(where + " needs \"key\": GROUP.KEY and \"value\"");
       if (s.button != 0 && s.button != 2) throw InputError(where + ".button must be 0 (left) or 2 (middle)");
@@ -223,6 +223,17 @@ bool Replay::stepCommand(ReplayHost& host, const ReplayStep& s) {
     if (const std::string why = styleProblem(style, 24.0); !why.empty())
       throw InputError(fmt::format("replay step {}: {}", s.line, why));
     host.dispatch({.kind = ActionKind::SetStyle, .path = "set " + s.text, .value = style});
+  } else if (s.op == "export") {
+    ExportSettings& x = ed.exportSettings;
+    x.first = s.brush.value("first", x.first);
+    x.last = s.brush.value("last", x.last);
+    x.canvasWidth = s.brush.value("canvas", x.canvasWidth);
+    x.exr = s.brush.value("exr", x.exr);
+    x.gif = s.brush.value("gif", x.gif);
+    x.mp4 = s.brush.value("mp4", false);
+    if (!s.text.empty()) x.out = s.text;
+    ed.exportSettingsFor = true;
+    host.dispatch({ActionKind::Export});
   } else if (s.op == "preview") {
     if (s.text == "off") ed.preview = PreviewMode::Off;
     else if (s.text == "painted") ed.preview = PreviewMode::Painted;

@@ -14,19 +14,30 @@ void addCommand(CLI::App* sub, Globals& g, Action& selected, Action action) {
   sub->add_option("--seed", g.seed, "random seed");
   sub->add_flag("--json", g.json, "print one JSON summary on stdout");
   sub->add_flag("-q,--quiet", g.quiet, "no progress on stderr");
+  sub->add_flag("--progress-lines", g.progressLines, "progress as 'progress FRACTION STAGE' lines on stderr");
   sub->callback([&selected, action = std::move(action)] { selected = action; });
 }
 
-ProgressPrinter::ProgressPrinter(bool enabled) : enabled_(enabled), tty_(isatty(fileno(stderr)) != 0) {}
+ProgressPrinter::ProgressPrinter(const Globals& g)
+    : enabled_(!g.quiet || g.progressLines), tty_(isatty(fileno(stderr)) != 0), lines_(g.progressLines) {}
 
 ProgressPrinter::~ProgressPrinter() {
-  if (enabled_ && tty_ && !stage_.empty()) std::fprintf(stderr, "\n");
+  if (enabled_ && tty_ && !lines_ && !stage_.empty()) std::fprintf(stderr, "\n");
 }
 
 void ProgressPrinter::operator()(double fraction, std::string_view stage) {
   if (!enabled_) return;
   std::lock_guard lock(mutex_);
   auto now = std::chrono::steady_clock::now();
+  if (lines_) {
+    const bool next = stage != stage_ || fraction >= 1.0 || now - last_ >= std::chrono::milliseconds(200);
+    if (!next) return;
+    stage_ = std::string(stage);
+    last_ = now;
+    std::fprintf(stderr, "progress %.4f %s\n", fraction, stage_.c_str());
+    std::fflush(stderr);
+    return;
+  }
   if (stage != stage_) {
     if (!stage_.empty() && tty_) std::fprintf(stderr, "\n");
     stage_ = std::string(stage);

@@ -20,6 +20,8 @@ struct Globals {
   std::uint64_t seed = 0;
   bool json = false;
   bool quiet = false;
+  /// Machine-readable progress: `progress FRACTION STAGE` lines on stderr (the app's exports).
+  bool progressLines = false;
 };
 
 /// The command main runs after a successful parse (so its errors reach main's handler).
@@ -30,16 +32,19 @@ using Action = std::function<int()>;
 void addCommand(CLI::App* sub, Globals& g, Action& selected, Action action);
 
 /// Progress on stderr: one line per stage with an ETA, updated in place at most 5 times a
-/// second on a terminal; elsewhere (logs, CI) only each stage's completion line.
+/// second on a terminal; elsewhere (logs, CI) only each stage's completion line. With
+/// --progress-lines instead `progress FRACTION STAGE` lines, at most 5 a second and at each
+/// stage's end, for a program reading them.
 class ProgressPrinter {
  public:
-  explicit ProgressPrinter(bool enabled);
+  explicit ProgressPrinter(const Globals& g);
   ~ProgressPrinter();
   void operator()(double fraction, std::string_view stage);
 
  private:
   bool enabled_;
   bool tty_;
+  bool lines_;
   bool done_ = false;
   std::mutex mutex_;
   std::string stage_;

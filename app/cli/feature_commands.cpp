@@ -34,7 +34,7 @@ struct FeatureCli {
 int cmdFeatures(const Globals& g, const std::string& spec, const std::string& frames, const std::string& out,
                 const FeatureCli& fc) {
   const std::string& quality = fc.quality;
-  ProgressPrinter progress(!g.quiet);
+  ProgressPrinter progress(g);
   plume::RunContext ctx = makeContext(g, progress);
   plume::scene::Scene scene = plume::scene::openScene(spec, ctx);
   if (fc.list) {
@@ -87,7 +87,7 @@ int cmdFeatures(const Globals& g, const std::string& spec, const std::string& fr
 
 int cmdSelect(const Globals& g, const std::string& spec, const plume::learn::SelectionSettings& settings,
               const std::string& plot) {
-  ProgressPrinter progress(!g.quiet);
+  ProgressPrinter progress(g);
   plume::RunContext ctx = makeContext(g, progress);
   plume::scene::Scene scene = plume::scene::openScene(spec, ctx);
   auto t0 = std::chrono::steady_clock::now();

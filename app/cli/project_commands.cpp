@@ -20,7 +20,7 @@ using json::Json;
 
 int cmdNew(const Globals& g, const std::string& spec, const std::string& dir,
            const plume::project::NewProjectOptions& options) {
-  ProgressPrinter progress(!g.quiet);
+  ProgressPrinter progress(g);
   plume::RunContext ctx = makeContext(g, progress);
   const plume::project::NewProjectResult r = plume::project::createProject(spec, dir, options, ctx);
   Json summary = {{"project", dir}, {"scene", r.project.scene}, {"exemplars", Json::array()}};
@@ -40,7 +40,7 @@ int cmdNew(const Globals& g, const std::string& spec, const std::string& dir,
 }
 
 int cmdTrain(const Globals& g, const std::string& dir) {
-  ProgressPrinter progress(!g.quiet);
+  ProgressPrinter progress(g);
   plume::RunContext ctx = makeContext(g, progress);
   const plume::project::TrainReport r = plume::project::trainProject(dir, {}, ctx);
   Json summary = {{"project", dir},
@@ -88,7 +88,7 @@ int cmdTrain(const Globals& g, const std::string& dir) {
 
 int cmdTransfer(const Globals& g, const std::string& dir, const std::string& frames, const std::string& out,
                 const std::string& style, const learn::OrientationSmoothingSettings& smoothing) {
-  ProgressPrinter progress(!g.quiet);
+  ProgressPrinter progress(g);
   plume::RunContext ctx = makeContext(g, progress);
   const plume::project::Project p = plume::project::loadProject(dir);
   const plume::scene::Scene scene = plume::scene::openScene(plume::project::resolvedScene(dir, p), ctx);
@@ -105,7 +105,7 @@ int cmdTransfer(const Globals& g, const std::string& dir, const std::string& fra
 }
 
 int cmdExemplarFromRender(const Globals& g, const std::string& dir, const plume::learn::RenderExemplarSettings& s) {
-  ProgressPrinter progress(!g.quiet);
+  ProgressPrinter progress(g);
   plume::RunContext ctx = makeContext(g, progress);
   const auto made = plume::project::exemplarsFromRender(dir, s, ctx);
   Json summary = {{"project", dir}, {"exemplars", Json::array()}};
@@ -120,7 +120,7 @@ int cmdExemplarFromRender(const Globals& g, const std::string& dir, const plume:
 }
 
 int cmdImportExemplars(const Globals& g, const std::string& dir, const std::string& release) {
-  ProgressPrinter progress(!g.quiet);
+  ProgressPrinter progress(g);
   plume::RunContext ctx = makeContext(g, progress);
   const std::vector<int> frames = plume::project::importReleaseExemplars(dir, release, ctx);
   std::string text = fmt::format("imported {} exemplar(s) from {} into {}:", frames.size(), release, dir);

@@ -66,7 +66,7 @@ std::string renderText(const Json& r) {
 }
 
 int cmdRender(const Globals& g, const RenderCli& o) {
-  ProgressPrinter progress(!g.quiet);
+  ProgressPrinter progress(g);
   RunContext ctx = makeContext(g, progress);
   std::filesystem::path projectDir = o.target;
   if (!std::filesystem::exists(project::manifestPath(projectDir))) {
@@ -99,7 +99,7 @@ int cmdRender(const Globals& g, const RenderCli& o) {
 }
 
 int cmdRun(const Globals& g, const RenderCli& o) {
-  ProgressPrinter progress(!g.quiet);
+  ProgressPrinter progress(g);
   RunContext ctx = makeContext(g, progress);
   project::RunOptions ro;
   ro.outDir = o.out;

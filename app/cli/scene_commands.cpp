@@ -20,7 +20,7 @@ namespace {
 using json::Json;
 
 int cmdInfo(const Globals& g, const std::string& spec, const std::vector<std::string>& frameArgs) {
-  ProgressPrinter progress(!g.quiet);
+  ProgressPrinter progress(g);
   plume::RunContext ctx = makeContext(g, progress);
   plume::scene::Scene scene = plume::scene::openScene(spec, ctx);
   std::vector<int> frames;
@@ -32,7 +32,7 @@ int cmdInfo(const Globals& g, const std::string& spec, const std::vector<std::st
 }
 
 int cmdExport(const Globals& g, const std::string& spec, const std::string& dir, const std::string& frames, bool half) {
-  ProgressPrinter progress(!g.quiet);
+  ProgressPrinter progress(g);
   plume::RunContext ctx = makeContext(g, progress);
   plume::scene::Scene scene = plume::scene::openScene(spec, ctx);
   plume::scene::ExportOptions o;
