@@ -212,7 +212,13 @@ json::Json Editor::timings() const {
           {"job_to_ui_ms", latencies},
           {"retrain_seconds", loop_.timings().retrainSeconds},
           {"edit_to_preview_seconds", loop_.timings().editToPreview},
-          {"export_seconds", lastExportSeconds_}};
+          {"export_seconds", lastExportSeconds_},
+          {"previews", [&] {
+             json::Json list = json::Json::array();
+             for (const auto& [frame, hash] : loop_.timings().previews)
+               list.push_back({{"frame", frame}, {"checksum", fmt::format("{:016x}", hash)}});
+             return list;
+           }()}};
 }
 
 // ---- models for the panels -----------------------------------------------------------------

@@ -76,6 +76,7 @@ struct StyleLoop::PaintResult {
   std::uint64_t revision = 0;
   std::uint64_t settings = 0;
   int strokes = 0;
+  std::uint64_t checksum = 0;
   double transferSeconds = 0.0, strokeSeconds = 0.0, paintSeconds = 0.0;
   std::string error;
 };
@@ -315,6 +316,7 @@ void StyleLoop::startPreview(int frame, const FeatureViewStore& features) {
       r.texture = gpu::Texture2D::create(p.painted.width, p.painted.height, gpu::TextureFormat::Rgba8);
       r.texture.uploadRgba8(texels.data(), 0, 0, p.painted.width, p.painted.height);
       r.fence = gpu::Fence::insert();
+      r.checksum = hashBytes(texels.data(), texels.size());
       r.strokes = p.strokes.stats.strokes;
       r.transferSeconds = p.transferSeconds;
       r.strokeSeconds = p.strokeSeconds;
@@ -355,9 +357,11 @@ void StyleLoop::pollPreview() {
                      .revision = r->revision,
                      .settings = r->settings,
                      .strokes = r->strokes,
+                     .checksum = r->checksum,
                      .transferSeconds = r->transferSeconds,
                      .strokeSeconds = r->strokeSeconds,
                      .paintSeconds = r->paintSeconds};
+  timings_.previews.emplace_back(p.frame, p.checksum);
   if (trained_ && r->revision == trained_->revision && !trained_->previewTimed && !dirty_ && !trainJob_) {
     timings_.editToPreview.push_back(secondsSince(trained_->editedAt));
     trained_->previewTimed = true;

@@ -65,6 +65,7 @@ struct PaintedPreview {
   std::uint64_t revision = 0;  ///< of the style it was painted with
   std::uint64_t settings = 0;  ///< serial of the render settings it was painted with
   int strokes = 0;
+  std::uint64_t checksum = 0;  ///< hash of the RGBA8 pixels
   double transferSeconds = 0.0, strokeSeconds = 0.0, paintSeconds = 0.0;
 };
 
@@ -73,6 +74,8 @@ struct LoopTimings {
   /// The last edit of a burst (a drag's release, a key) → the preview retrained and repainted
   /// with it adopted by the UI, s (the debounce included).
   std::vector<double> editToPreview;
+  /// Every preview adopted, in order: its frame and a hash of its pixels (tests compare them).
+  std::vector<std::pair<int, std::uint64_t>> previews;
 };
 
 class StyleLoop {

@@ -13,6 +13,7 @@
 #include <glm/geometric.hpp>
 
 #include "project/project.h"
+#include "util/json_reader.h"
 #include "support/test_support.h"
 
 namespace plume {
@@ -145,6 +146,51 @@ TEST_CASE("a project the app opened and saved unchanged trains to the same style
     REQUIRE_MESSAGE(r.exitCode == 0, r.err);
   }
   CHECK(readText(tmp / "cli" / "style.json") == readText(tmp / "app" / "style.json"));
+}
+
+TEST_CASE("the live loop: strokes retrain and repaint the preview, another frame previews, pencil, export = render") {
+  skipWithoutXvfb();
+  const test::TempDir tmp("plume-app-loop");
+  const std::filesystem::path proj = tmp / "proj";
+  makeProject(proj);
+  const project::Project before = project::loadProject(proj);
+  const int frame = before.exemplars.front().frame;
+  test::writeFile(tmp / "replay.json",
+                  fmt::format(R"([{{"do": "open", "path": "{0}"}}, {{"do": "frame", "frame": {1}}},
+    {{"do": "wait_idle", "timeout": 240}}, {{"do": "tool", "name": "stroke"}}, {{"do": "brush", "size": 6}},
+    {{"do": "drag", "from": [20, 40], "to": [60, 30]}}, {{"do": "drag", "from": [30, 100], "to": [90, 80]}},
+    {{"do": "drag", "from": [50, 20], "to": [70, 60]}}, {{"do": "wait_idle", "timeout": 120}},
+    {{"do": "frame", "frame": 3}}, {{"do": "wait_idle", "timeout": 240}},
+    {{"do": "set", "key": "paint.style", "value": "pencil"}}, {{"do": "wait_idle", "timeout": 120}},
+    {{"do": "export", "path": "{2}", "first": 1, "last": 6, "canvas": 128, "exr": false, "gif": false}},
+    {{"do": "wait_idle", "timeout": 240}}, {{"do": "quit"}}])",
+                              proj.string(), frame, (tmp / "app_out").string()));
+  runReplay(tmp.path());
+  const json::Json report = json::Json::parse(readText(tmp / "report.json"));
+  // The exemplar was previewed before the strokes and again after them, with other pixels; frame 3
+  // (no exemplar) was previewed too.
+  std::vector<std::string> exemplarPreviews;
+  bool frame3 = false;
+  for (const json::Json& p : report["app"]["previews"]) {
+    if (p["frame"] == frame) exemplarPreviews.push_back(p["checksum"].get<std::string>());
+    if (p["frame"] == 3) frame3 = true;
+  }
+  REQUIRE(exemplarPreviews.size() >= 2);
+  CHECK(exemplarPreviews.front() != exemplarPreviews.back());
+  CHECK(frame3);
+  CHECK(report["app"]["retrain_seconds"].size() >= 2);
+  // The saved project asks for pencil; plume-cli render of it gives the app's exported frames.
+  const project::Project after = project::loadProject(proj);
+  CHECK(after.style["paint"]["style"] == "pencil");
+  CHECK(after.exemplar(frame)->strokes.size() == before.exemplars.front().strokes.size() + 3);
+  const auto r = test::runCli(fmt::format("render '{}' --frames 1:6 --out '{}' --canvas 128 --no-exr --no-gif -q",
+                                          proj.string(), (tmp / "cli_out").string()));
+  REQUIRE_MESSAGE(r.exitCode == 0, r.err);
+  for (int f = 1; f <= 6; ++f) {
+    const std::string name = fmt::format("frames/frame_{:04d}.png", f);
+    REQUIRE(std::filesystem::exists(tmp / "app_out" / name));
+    CHECK_MESSAGE(readText(tmp / "app_out" / name) == readText(tmp / "cli_out" / name), name);
+  }
 }
 
 }  // namespace
