@@ -289,3 +289,45 @@ TEST_CASE("messages shown in the app lose only the marks its font lacks") {
 
 }  // namespace
 }  // namespace plume
+
+#include "project/render.h"
+#include "ui/style_panels.h"
+
+namespace plume {
+namespace {
+
+TEST_CASE("the Style window builds; render-setting edits are validated and name the key") {
+  test::NullImGui imgui;
+  ui::EditorState ed;
+  std::vector<ui::Action> actions;
+  const json::Json style = {{"paint", {{"style", "pencil"}}}};
+  project::Project p;
+  p.style = style;
+  const project::RenderSettings settings = project::renderSettingsFor(p, 24.0, {});
+  CHECK(settings.paint.style == paint::PaintStyle::Pencil);
+  const ui::LoopTimings timings;
+  for (int i = 0; i < 3; ++i)
+    imgui.frame([&] {
+      ImGui::SetNextItemOpen(true);
+      ui::drawStylePanel({.state = ui::LoopState::Failed,
+                          .error = "no usable stroke",
+                          .timings = &timings,
+                          .projectOpen = true,
+                          .style = &style,
+                          .settings = &settings,
+                          .command = "plume-cli render p"},
+                         ed, actions, {{0, 0}, {320, 600}});
+    });
+  CHECK(actions.empty());
+  const json::Json wider = ui::styleWith(style, "strokes", "width_factor", 0.5);
+  CHECK(wider["strokes"]["width_factor"] == 0.5);
+  CHECK(wider["paint"]["style"] == "pencil");
+  CHECK(ui::styleProblem(wider, 24.0).empty());
+  CHECK(ui::styleWith(wider, "strokes", "width_factor", json::Json()) == style);
+  const std::string bad = ui::styleProblem(ui::styleWith(style, "paint", "canvas_width", -3), 24.0);
+  CHECK(bad.find("canvas_width") != std::string::npos);
+  CHECK_FALSE(ui::styleProblem(ui::styleWith(style, "paint", "no_such_key", 1), 24.0).empty());
+}
+
+}  // namespace
+}  // namespace plume
