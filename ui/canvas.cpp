@@ -207,8 +207,8 @@ void zoomCanvas(CanvasView& v, float factor, glm::vec2 about, int w, int h) {
 
 namespace {
 
-/// The painted preview in [p0, p1], with a frame and its note; a hatched placeholder while it is
-/// not painted yet.
+/// The painted preview in [p0, p1], with a frame and its note; hatched while it is not painted
+/// yet.
 void drawPreview(ImDrawList* draw, const CanvasContent& c, ImVec2 p0, ImVec2 p1) {
   draw->AddRectFilled(p0, p1, IM_COL32(250, 248, 242, 255));  // the paper
   if (c.previewTexture) draw->AddImage(c.previewTexture, p0, p1);

@@ -391,10 +391,10 @@ std::string Editor::hoverText() const {
 
 const scene::Scene& Editor::timelineScene() {
   if (session_.scene()) return *session_.scene();
-  if (!placeholderScene_) placeholderScene_ = std::make_shared<scene::Scene>();
-  placeholderScene_->frameStart = state_.exemplarFrames.empty() ? 1 : state_.exemplarFrames.front();
-  placeholderScene_->frameEnd = state_.exemplarFrames.empty() ? 1 : state_.exemplarFrames.back();
-  return *placeholderScene_;
+  if (!rangeScene_) rangeScene_ = std::make_shared<scene::Scene>();
+  rangeScene_->frameStart = state_.exemplarFrames.empty() ? 1 : state_.exemplarFrames.front();
+  rangeScene_->frameEnd = state_.exemplarFrames.empty() ? 1 : state_.exemplarFrames.back();
+  return *rangeScene_;
 }
 
 // ---- actions -------------------------------------------------------------------------------

@@ -108,7 +108,7 @@ class Editor final : public ReplayHost {
   std::string shownView_;
   std::map<int, Image> intensityImages_;
   std::map<int, double> firstViewSeconds_;
-  std::shared_ptr<scene::Scene> placeholderScene_;
+  std::shared_ptr<scene::Scene> rangeScene_;  ///< the exemplars' frame range until the scene opens
   bool wasSaving_ = false;
   std::string offeredFor_;
   /// The project's render settings as plume-cli render takes them, and the style text they are of.

@@ -36,6 +36,19 @@ std::filesystem::path makeProject(const std::filesystem::path& dir) {
   return dir;
 }
 
+/// A project open in a document, its exemplar's features loading, the loop started (no debounce).
+struct OpenLoop {
+  ui::Document doc;
+  ui::FeatureViewStore store;
+  ui::StyleLoop loop{nullptr, {}};
+  explicit OpenLoop(const std::filesystem::path& dir) : doc(dir, pp::loadProject(dir)) {
+    store.setProject(dir, doc.snapshot(), nullptr);
+    store.request(3);
+    loop.debounce = 0.0;
+    loop.reset(dir);
+  }
+};
+
 /// Runs the loop (and the feature store) until `done`, at most 60 s.
 template <class Done>
 bool runUntil(ui::StyleLoop& loop, ui::Document& doc, ui::FeatureViewStore& store, Done done) {
@@ -53,13 +66,8 @@ TEST_CASE("the live loop retrains in the background: the style plume-cli train g
   const auto dir = makeProject(tmp / "proj");
   const learn::Style cli = pp::trainProject(dir, {}, {}).style;
 
-  ui::Document doc(dir, pp::loadProject(dir));
-  ui::FeatureViewStore store;
-  store.setProject(dir, doc.snapshot(), nullptr);
-  store.request(3);
-  ui::StyleLoop loop(nullptr, {});
-  loop.debounce = 0.0;
-  loop.reset(dir);
+  OpenLoop open(dir);
+  auto& [doc, store, loop] = open;
   REQUIRE(runUntil(loop, doc, store, [&] { return loop.trained() != nullptr; }));
   CHECK(loop.trained()->selected);
   CHECK(loop.trained()->frames == std::vector<int>{3});
@@ -102,13 +110,8 @@ TEST_CASE("the live loop retrains in the background: the style plume-cli train g
 TEST_CASE("a retrain that fails says why, keeps the work, and the loop goes on") {
   const test::TempDir tmp("plume-style-loop-bad");
   const auto dir = makeProject(tmp / "proj");
-  ui::Document doc(dir, pp::loadProject(dir));
-  ui::FeatureViewStore store;
-  store.setProject(dir, doc.snapshot(), nullptr);
-  store.request(3);
-  ui::StyleLoop loop(nullptr, {});
-  loop.debounce = 0.0;
-  loop.reset(dir);
+  OpenLoop open(dir);
+  auto& [doc, store, loop] = open;
   REQUIRE(runUntil(loop, doc, store, [&] { return loop.trained() != nullptr; }));
   // A stroke with a zero width is skipped with a warning; with no usable stroke left, training fails.
   const auto strokes = doc.project().exemplar(3)->strokes;
