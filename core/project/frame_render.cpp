@@ -136,4 +136,44 @@ FramePreview previewFrame(const learn::Style& style, const learn::FeatureStack& 
   return p;
 }
 
+ShotPainter::ShotPainter(std::shared_ptr<const learn::Style> style, RenderSettings settings, int step)
+    : style_(std::move(style)), settings_(std::move(settings)),
+      brushes_(strokeBrushes(settings_.paint, settings_.strokes)), step_(step) {
+  if (step_ < 1) throw InputError(fmt::format("frame step {} must be at least 1", step_));
+}
+
+void ShotPainter::restart() {
+  state_ = strokes::StrokeState{};
+  last_.reset();
+}
+
+FramePreview ShotPainter::paintNext(int frame, const learn::FeatureStack& stack, const features::FrameFeatures& raw,
+                                    paint::Painter& painter, const RunContext& ctx) {
+  const ErrorContext where{.frame = frame};
+  if (last_ && frame - *last_ != step_)
+    throw InputError(fmt::format("frame {} does not follow frame {} on the shot's step", frame, *last_), where);
+  FramePreview p;
+  auto t0 = Clock::now();
+  const FrameInputs in = frameInputs(learn::transferFrame(*style_, stack, ctx, where), raw, where);
+  p.transferSeconds = secondsSince(t0);
+  const strokes::Canvas canvas = renderCanvas(settings_.paint, in.fields.width, in.fields.height);
+  const paint::PaintSettings& ps = painter.settings();
+  if (ps.canvasWidth != canvas.width || ps.canvasHeight != canvas.height)
+    throw InputError(fmt::format("the painter's canvas is {}×{}, the frame needs {}×{}", ps.canvasWidth,
+                                 ps.canvasHeight, canvas.width, canvas.height),
+                     {.frame = frame, .key = "paint.canvas_width"});
+  if (!state_.anchors.empty() && state_.frame != frame)  // the previous frame's anchors, moved to this one
+    throw InternalError(fmt::format("anchor state is for frame {}, not {}", state_.frame, frame));
+  t0 = Clock::now();
+  p.strokes = strokes::generateStrokes(state_, frame, in.fields, brushes_, canvas, settings_.strokes, ctx);
+  strokes::advectAnchors(state_, in.fields, frame + step_, settings_.strokes, ctx);
+  last_ = frame;
+  p.strokeSeconds = secondsSince(t0);
+  PaintedFrame pf = paintFrame(p.strokes.strokes, in, settings_, brushes_, canvas, painter, ctx);
+  p.painted = std::move(pf.painted);
+  p.optimizeSeconds = pf.optimizeSeconds;
+  p.paintSeconds = pf.paintSeconds;
+  return p;
+}
+
 }  // namespace plume::project

@@ -4,6 +4,7 @@
 /// colour optimisation + painting of a frame's strokes. `renderProject` chains them over a shot
 /// with stroke history; `previewFrame` runs them on one frame alone — transfer, strokes filling
 /// an empty canvas (no history), painting — for the app's quick preview and tests.
+#include <memory>
 #include <optional>
 #include <vector>
 
@@ -71,5 +72,37 @@ struct FramePreview {
 FramePreview previewFrame(const learn::Style& style, const learn::FeatureStack& stack,
                           const features::FrameFeatures& raw, const RenderSettings& settings, paint::Painter& painter,
                           const RunContext& ctx);
+
+/// A shot painted frame after frame in memory, with the stroke history `renderProject` keeps
+/// (anchors advected from frame to frame, so strokes persist) — the app's painted timeline. Each
+/// frame is transferred with its raw orientation (no space–time smoothing: it would need the
+/// frames ahead) and without relocation; otherwise it is render's frame: with those two off, the
+/// frames equal `renderProject`'s (tested). Frames must come in order on one step.
+class ShotPainter {
+ public:
+  /// Frames `step` apart (≥ 1). The painter given to paintNext (its GL context current) must
+  /// have the canvas of renderCanvas for the shot's frames.
+  ShotPainter(std::shared_ptr<const learn::Style> style, RenderSettings settings, int step = 1);
+
+  /// Paints `frame` (the previous one + step, or any frame first), carrying
+  /// the strokes over from the previous frame. Throws InputError for a frame out of order or
+  /// inputs that do not fit; Cancelled when cancelled, after which the painter must be restarted
+  /// (restart()) since its stroke state is then that of the frame before.
+  FramePreview paintNext(int frame, const learn::FeatureStack& stack, const features::FrameFeatures& raw,
+                         paint::Painter& painter, const RunContext& ctx);
+
+  /// Starts the shot over (the next frame painted starts fresh strokes).
+  void restart();
+  /// The last frame painted (nullopt before the first).
+  std::optional<int> lastFrame() const { return last_; }
+
+ private:
+  std::shared_ptr<const learn::Style> style_;
+  RenderSettings settings_;
+  strokes::StrokeBrushes brushes_;
+  strokes::StrokeState state_;
+  std::optional<int> last_;
+  int step_;
+};
 
 }  // namespace plume::project

@@ -4,6 +4,9 @@
 #include <doctest/doctest.h>
 
 #include <filesystem>
+#include <optional>
+
+#include <fmt/format.h>
 
 #include "gl/gl_fixture.h"
 #include "project/new_project.h"
@@ -200,4 +203,47 @@ TEST_CASE("previewFrame: one frame alone equals a render's first frame without f
   other.canvasHeight = 64;
   plume::paint::Painter small(other);
   CHECK_THROWS_AS(pp::previewFrame(style, stack, raw, settings, small, {}), plume::InputError);
+}
+
+TEST_CASE("ShotPainter: a shot painted frame by frame in memory equals render without fluctuations or smoothing") {
+  auto& gl = plume::test::glContext();
+  TempDir dir;
+  const std::filesystem::path project = dir / "project";
+  makeProject(project);
+  pp::RenderSettings settings = smallSettings(project);
+  settings.relocation.enabled = false;
+  settings.smoothing.enabled = false;
+  pp::renderProject(project, {1, 2, 3, 4}, dir / "out", {}, settings, gl, {});
+
+  auto style = std::make_shared<const plume::learn::Style>(plume::learn::loadStyle(project / "style.json"));
+  pp::ShotPainter shot(style, settings);
+  std::optional<plume::paint::Painter> painter;
+  for (int f = 1; f <= 4; ++f) {
+    const plume::features::FrameFeatures raw = plume::features::readFeatureFrame(pp::featureFolder(project), f);
+    if (!painter) {
+      plume::paint::PaintSettings ps = settings.paint;
+      ps.canvasHeight = pp::renderCanvas(ps, raw.width, raw.height).height;
+      gl.makeCurrent();
+      painter.emplace(ps);
+    }
+    const pp::FramePreview p = shot.paintNext(f, pp::exemplarStack(project, f), raw, *painter, {});
+    // Strokes carried over: after the first frame only some of a frame's strokes are new.
+    if (f > 1) CHECK(p.strokes.stats.inserted < p.strokes.stats.strokes);
+    const plume::Image png = plume::readImage(dir / "out" / "frames" / fmt::format("frame_{:04d}.png", f));
+    const plume::Image straight = plume::paint::unpremultiply(p.painted);
+    REQUIRE(png.pixels.size() == straight.pixels.size());
+    double worst = 0.0;
+    for (std::size_t i = 0; i < png.pixels.size(); ++i) {
+      const float v = i % 4 == 3 ? straight.pixels[i] : plume::linearToSrgb(std::clamp(straight.pixels[i], 0.0f, 1.0f));
+      worst = std::max(worst, double(std::abs(std::clamp(v, 0.0f, 1.0f) - png.pixels[i])));
+    }
+    CHECK_MESSAGE(worst <= 0.5 / 255.0 + 1e-6, "frame " << f);
+  }
+  CHECK(shot.lastFrame() == 4);
+  CHECK_THROWS_AS(shot.paintNext(6, pp::exemplarStack(project, 5), plume::features::readFeatureFrame(
+                                                                       pp::featureFolder(project), 5),
+                                 *painter, {}),
+                  plume::InputError);
+  shot.restart();
+  CHECK_FALSE(shot.lastFrame());
 }
