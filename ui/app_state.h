@@ -2,6 +2,7 @@
 /// What the user is looking at and doing, as plain data: the current frame, playback, the
 /// selected exemplar, viewport toggles, the pending error message. Panels read and edit it;
 /// nothing in it owns GL objects, threads or scene data, so a test can build one by hand.
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -19,6 +20,9 @@ struct AppState {
   double playbackClock = 0.0;       ///< seconds of playback not yet turned into frames, [0, 1/fps)
   std::vector<int> exemplarFrames;  ///< frames chosen as exemplars, ascending
   std::optional<int> validationFrame;  ///< the frame exemplar selection kept aside, if any
+  /// Per frame of the shot (from its first): what the painted timeline holds — 0 nothing, 1 a
+  /// quick preview, 2 painted in the coherent sequence, 3 stale (an older style).
+  std::vector<std::uint8_t> frameStates;
   int selectedExemplar = -1;        ///< index into exemplarFrames; -1: none
   bool showBounds = true;           ///< viewport: draw the volume's world bounding box
   bool showDensity = true;          ///< viewport: draw the max-density projection

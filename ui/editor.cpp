@@ -33,7 +33,7 @@ std::string fileName(const std::filesystem::path& p) {
 }  // namespace
 
 Editor::Editor(GpuWorker* worker, std::function<void()> wake, AppConfig config)
-    : wake_(wake), config_(std::move(config)), session_(wake), loop_(worker, wake), preview_(worker) {}
+    : wake_(wake), config_(std::move(config)), session_(wake), loop_(worker, wake), sequence_(worker, wake), preview_(worker) {}
 
 Editor::~Editor() = default;
 
@@ -41,10 +41,17 @@ Editor::~Editor() = default;
 
 void Editor::update(double dt) {
   showMessages(session_.poll());
+  if (editor_.preview != shownMode_) {  // side by side lays out twice the width: fit again
+    shownMode_ = editor_.preview;
+    editor_.canvas.fitRequested = true;
+  }
   if (Document* doc = session_.document()) {
     textures_.sync(doc->project(), doc->takeChanges());
     loop_.update(*doc, session_.features(), state_.frame, editor_.preview != PreviewMode::Off,
                  session_.scene() ? session_.scene()->fps : 24.0);
+    sequence_.update(*doc, session_.scene(), loop_.trained() ? loop_.trained()->style : nullptr, loop_.settings(),
+                     loop_.styleSerial(), editor_.preview != PreviewMode::Off);
+    updateFrameStates();
     state_.exemplarFrames.clear();
     for (const auto& e : doc->project().exemplars) state_.exemplarFrames.push_back(e.frame);
     state_.validationFrame = doc->project().validationFrame;
@@ -159,6 +166,7 @@ void Editor::draw() {
   drawTimelinePanel(timelineScene(), state_, layout.timeline);
   std::string right;
   for (const std::string& a : session_.activity()) right += (right.empty() ? "" : "  |  ") + a;
+  if (const std::string a = sequence_.activity(); !a.empty()) right += (right.empty() ? "" : "  |  ") + a;
   if (export_) {
     const JobProgress p = export_->progress();
     right += fmt::format("{}exporting frames {}-{}: {} {:.0f}%, {:.0f} s left", right.empty() ? "" : "  |  ",
@@ -213,6 +221,7 @@ json::Json Editor::timings() const {
           {"retrain_seconds", loop_.timings().retrainSeconds},
           {"edit_to_preview_seconds", loop_.timings().editToPreview},
           {"export_seconds", lastExportSeconds_},
+          {"sequence_frames_per_second", sequence_.framesPerSecond()},
           {"previews", [&] {
              json::Json list = json::Json::array();
              for (const auto& [frame, hash] : loop_.timings().previews)
@@ -343,6 +352,20 @@ const project::RenderSettings* Editor::projectRenderSettings() {
   return renderSettings_ ? &*renderSettings_ : nullptr;
 }
 
+void Editor::updateFrameStates() {
+  const scene::Scene& s = timelineScene();
+  state_.frameStates.assign(std::size_t(std::max(0, s.frameEnd - s.frameStart + 1)), std::uint8_t(FrameState::None));
+  for (int f = s.frameStart; f <= s.frameEnd; ++f) {
+    FrameState st = sequence_.state(f);
+    const PaintedPreview* q = loop_.preview(f);
+    if (st != FrameState::Coherent && q && loop_.trained() && q->revision == loop_.trained()->revision)
+      st = FrameState::Quick;
+    else if (st == FrameState::None && q)
+      st = FrameState::Stale;
+    state_.frameStates[std::size_t(f - s.frameStart)] = std::uint8_t(st);
+  }
+}
+
 void Editor::previewContent(CanvasContent& c) {
   if (editor_.preview == PreviewMode::Off) return;
   if (const LoadedFrame* f = session_.features().frame(state_.frame); f && f->features) {
@@ -351,6 +374,19 @@ void Editor::previewContent(CanvasContent& c) {
   }
   const PaintedPreview* p = loop_.preview(state_.frame);
   const TrainedStyle* t = loop_.trained();
+  const bool quickCurrent = p && t && p->revision == t->revision;
+  // The coherent frame replaces the quick preview once it is painted with the current style.
+  if (const gpu::Texture2D* seq = sequence_.frame(state_.frame); seq && (sequence_.current(state_.frame) || !p)) {
+    c.previewTexture = imguiTexture(*seq);
+    c.previewStale = !sequence_.current(state_.frame);
+    c.previewNote = fmt::format("timeline: painted in sequence{}", c.previewStale ? " (older style)" : "");
+    if (c.frameWidth == 0) {
+      c.frameWidth = seq->width();
+      c.frameHeight = seq->height();
+    }
+    return;
+  }
+  (void)quickCurrent;
   if (p) {
     c.previewTexture = imguiTexture(p->texture);
     c.previewStale = !t || p->revision != t->revision;  // (new render settings repaint it too)
@@ -420,6 +456,7 @@ void Editor::showMessages(const std::vector<SessionMessage>& messages) {
 void Editor::documentOpened() {
   textures_.clear();
   loop_.reset(session_.document()->dir());
+  sequence_.reset();
   intensityImages_.clear();
   firstViewSeconds_.clear();
   const Document* doc = session_.document();
@@ -465,6 +502,7 @@ bool Editor::askFirst(const Action& a, PendingAction pending) {
 void Editor::openPath(const std::string& path) {
   editor_.dialog = PathDialog::None;
   loop_.reset();
+  sequence_.reset();
   session_.open(path);
   textures_.clear();
   state_.status = "opening " + path;
@@ -493,6 +531,7 @@ void Editor::makeProject(const std::string& dir) {
 
 void Editor::closeProject() {
   loop_.reset();
+  sequence_.reset();
   session_.close();
   textures_.clear();
   state_ = AppState{};

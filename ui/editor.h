@@ -20,6 +20,7 @@
 #include "ui/editor_state.h"
 #include "ui/replay.h"
 #include "ui/session.h"
+#include "ui/sequence_painter.h"
 #include "ui/style_loop.h"
 
 namespace plume::ui {
@@ -72,6 +73,7 @@ class Editor final : public ReplayHost {
   void requestFeatures();
   void offerProject();
   void previewContent(CanvasContent& content);
+  void updateFrameStates();
   const project::RenderSettings* projectRenderSettings();
   MenuModel menuModel() const;
   std::vector<GalleryItem> galleryItems();
@@ -98,6 +100,7 @@ class Editor final : public ReplayHost {
   AppConfig config_;
   Session session_;
   StyleLoop loop_;
+  SequencePainter sequence_;
   CanvasTextures textures_;
   DensityPreview preview_;
   AppState state_;
@@ -111,6 +114,7 @@ class Editor final : public ReplayHost {
   std::shared_ptr<scene::Scene> rangeScene_;  ///< the exemplars' frame range until the scene opens
   bool wasSaving_ = false;
   std::string offeredFor_;
+  PreviewMode shownMode_ = PreviewMode::SideBySide;  ///< to fit the canvas when the mode changes
   /// The project's render settings as plume-cli render takes them, and the style text they are of.
   std::optional<project::RenderSettings> renderSettings_;
   std::unique_ptr<ExportJob> export_;

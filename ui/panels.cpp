@@ -241,6 +241,17 @@ bool drawTimelinePanel(const scene::Scene& scene, AppState& state, const PanelRe
       draw->AddTriangleFilled(ImVec2(x - 4, hi.y + 6), ImVec2(x + 4, hi.y + 6), ImVec2(x, hi.y + 1),
                               IM_COL32(255, 190, 60, 255));
     }
+    if (!state.frameStates.empty()) {  // the painted timeline: a cell per frame under the slider
+      const float cell = (hi.x - lo.x - grab) / float(std::max(1, last - scene.frameStart));
+      static const ImU32 kColors[] = {0, IM_COL32(70, 130, 210, 255), IM_COL32(90, 190, 110, 255),
+                                      IM_COL32(220, 150, 60, 255)};
+      for (std::size_t i = 0; i < state.frameStates.size(); ++i) {
+        const std::uint8_t st = state.frameStates[i];
+        if (st == 0 || st > 3) continue;
+        const float x = lo.x + grab * 0.5f + float(i) * cell;
+        draw->AddRectFilled(ImVec2(x - 0.5f * cell, hi.y + 8), ImVec2(x + 0.5f * cell, hi.y + 12), kColors[st]);
+      }
+    }
     if (state.validationFrame) {  // the validation frame: a hollow cyan marker
       const float u = float(*state.validationFrame - scene.frameStart) / float(last - scene.frameStart);
       const float x = lo.x + grab * 0.5f + u * (hi.x - lo.x - grab);

@@ -108,6 +108,10 @@ class StyleLoop {
   /// The preview of the current style is being painted for some frame.
   bool painting() const { return previewInFlight_.has_value(); }
   const LoopTimings& timings() const { return timings_; }
+  /// Changes whenever the trained style or the preview's render settings do (0: no style yet).
+  std::uint64_t styleSerial() const {
+    return trained_ ? (trained_->revision << 20) ^ settingsSerial_ ^ (trained_->selected ? 1u << 19 : 0u) : 0;
+  }
   /// The preview canvas width in pixels (default 512).
   void setPreviewWidth(int width);
 

@@ -1,0 +1,264 @@
+#include "ui/sequence_painter.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <fmt/format.h>
+
+#include "features/feature_io.h"
+#include "features/feature_run.h"
+#include "paint/painter.h"
+#include "project/frame_render.h"
+#include "project/train.h"
+#include "ui/gpu_worker.h"
+#include "util/log.h"
+
+namespace plume::ui {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::uint8_t toByte(float v) { return std::uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); }
+
+}  // namespace
+
+struct SequencePainter::Shared {
+  // Worker thread only.
+  std::unique_ptr<paint::Painter> painter;
+  std::uint64_t painterSerial = ~std::uint64_t(0);
+  std::unique_ptr<project::ShotPainter> shot;
+  std::uint64_t shotSerial = ~std::uint64_t(0);
+  // Under the mutex.
+  struct Result {
+    int frame = 0;
+    std::uint64_t serial = 0;
+    gpu::Texture2D texture;
+    gpu::Fence fence;
+    std::string error;
+    double seconds = 0.0;
+  };
+  std::mutex mutex;
+  std::optional<Result> ready;
+  CancelToken cancel;
+};
+
+SequencePainter::SequencePainter(GpuWorker* worker, std::function<void()> wake)
+    : worker_(worker), wake_(std::move(wake)), shared_(std::make_shared<Shared>()) {}
+
+SequencePainter::~SequencePainter() {
+  reset();
+  // The painter and its GL objects belong to the worker's context.
+  if (worker_) worker_->post([s = std::move(shared_)] {
+    s->shot.reset();
+    s->painter.reset();
+  });
+}
+
+void SequencePainter::reset() {
+  featureJob_.reset();
+  featuresTaken_ = false;
+  shared_->cancel.cancel();
+  {
+    std::lock_guard lock(shared_->mutex);
+    shared_->ready.reset();
+    shared_->cancel = CancelToken();
+  }
+  // A frame in flight still ends on the worker; its result is ignored (serial 0 matches nothing).
+  serial_ = 0;
+  next_.reset();
+  inFlight_ = false;
+  painted_.clear();
+  recent_.clear();
+  bytes_ = 0;
+  frameSeconds_.clear();
+  error_.clear();
+}
+
+void SequencePainter::update(Document& doc, const std::shared_ptr<const scene::Scene>& scene,
+                             std::shared_ptr<const learn::Style> style, const project::RenderSettings* settings,
+                             std::uint64_t styleSerial, bool enabled) {
+  const std::filesystem::path& dir = doc.dir();
+  adopt();
+  if (featureJob_ && featureJob_->done() && !featuresTaken_) {
+    featuresTaken_ = true;
+    try {
+      featureJob_->take();
+    } catch (const std::exception& e) {
+      error_ = std::string("features of the shot: ") + e.what();
+      log::warn("painted timeline: {}", error_);
+    }
+  }
+  if (!enabled || !style || !settings || !scene || !worker_) return;
+  first_ = scene->frameStart;
+  last_ = scene->frameEnd;
+  if (!featureJob_) startFeatures(dir, doc.snapshot(), scene);
+  if (styleSerial != serial_) {  // a new style or settings: everything painted is stale; start over
+    serial_ = styleSerial;
+    next_ = first_;
+    frameSeconds_.clear();
+  }
+  if (inFlight_ || !next_ || *next_ > last_) return;
+  if (!std::filesystem::exists(features::featureMetadataPath(project::featureFolder(dir), *next_))) return;
+  postFrame(*next_, dir, std::move(style), *settings);
+}
+
+void SequencePainter::startFeatures(const std::filesystem::path& dir,
+                                    const std::shared_ptr<const project::Project>& project,
+                                    const std::shared_ptr<const scene::Scene>& scene) {
+  featureJob_ = std::make_unique<Job<bool>>(
+      "features of the shot",
+      [dir, project, scene](const RunContext& ctx) {
+        // Behind everything the artist waits for: one thread, lowered priority.
+        setpriority(PRIO_PROCESS, pid_t(syscall(SYS_gettid)), 10);
+        RunContext one = ctx;
+        one.threads = 1;
+        std::vector<int> frames;
+        for (int f = scene->frameStart; f <= scene->frameEnd; ++f) frames.push_back(f);
+        project::ensureFeatures(dir, *project, *scene, frames, one);
+        return true;
+      },
+      wake_);
+}
+
+void SequencePainter::postFrame(int frame, const std::filesystem::path& dir, std::shared_ptr<const learn::Style> style,
+                                const project::RenderSettings& settings) {
+  inFlight_ = true;
+  CancelToken cancel;
+  {
+    std::lock_guard lock(shared_->mutex);
+    cancel = shared_->cancel;
+  }
+  worker_->post([s = shared_, frame, dir, style = std::move(style), settings, serial = serial_, cancel,
+                 wake = wake_] {
+    Shared::Result r{.frame = frame, .serial = serial};
+    const auto t0 = Clock::now();
+    try {
+      RunContext ctx;
+      ctx.cancel = cancel;
+      ctx.cancel.check();
+      json::Json meta;
+      const features::FrameFeatures raw = features::readFeatureFrame(project::featureFolder(dir), frame, &meta);
+      const auto stats = meta.at("standardization").get<features::StandardizationStats>();
+      const learn::FeatureStack stack = learn::featureStackFromChannels(features::standardizedFrame(raw, stats),
+                                                                        raw.width, raw.height, {.frame = frame});
+      if (!s->shot || s->shotSerial != serial || (s->shot->lastFrame() && *s->shot->lastFrame() != frame - 1)) {
+        s->shot = std::make_unique<project::ShotPainter>(style, settings);
+        s->shotSerial = serial;
+      }
+      const strokes::Canvas canvas = project::renderCanvas(settings.paint, raw.width, raw.height);
+      if (!s->painter || s->painterSerial != serial) {
+        paint::PaintSettings ps = settings.paint;
+        ps.canvasHeight = canvas.height;
+        s->painter = std::make_unique<paint::Painter>(ps);
+        s->painterSerial = serial;
+      }
+      const project::FramePreview p = s->shot->paintNext(frame, stack, raw, *s->painter, ctx);
+      const Image straight = paint::unpremultiply(p.painted);
+      std::vector<std::uint8_t> texels(straight.pixels.size());
+      for (std::size_t i = 0; i < texels.size(); ++i)
+        texels[i] = toByte(i % 4 == 3 ? straight.pixels[i] : linearToSrgb(std::clamp(straight.pixels[i], 0.0f, 1.0f)));
+      r.texture = gpu::Texture2D::create(p.painted.width, p.painted.height, gpu::TextureFormat::Rgba8);
+      r.texture.uploadRgba8(texels.data(), 0, 0, p.painted.width, p.painted.height);
+      r.fence = gpu::Fence::insert();
+    } catch (const Cancelled&) {
+      r.error = "cancelled";
+      s->shot.reset();
+    } catch (const std::exception& e) {
+      r.error = e.what();
+      s->shot.reset();
+    }
+    r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    {
+      std::lock_guard lock(s->mutex);
+      s->ready = std::move(r);
+    }
+    if (wake) wake();
+  });
+}
+
+void SequencePainter::adopt() {
+  std::optional<Shared::Result> r;
+  {
+    std::lock_guard lock(shared_->mutex);
+    if (!shared_->ready || (shared_->ready->error.empty() && !shared_->ready->fence.signalled())) return;
+    r = std::move(shared_->ready);
+    shared_->ready.reset();
+  }
+  inFlight_ = false;
+  if (r->serial != serial_) return;  // painted with a style since replaced
+  if (!r->error.empty()) {
+    if (r->error != "cancelled") {
+      error_ = fmt::format("frame {}: {}", r->frame, r->error);
+      log::warn("painted timeline: {}", error_);
+      next_.reset();  // stops until the style or settings change
+    }
+    return;
+  }
+  error_.clear();
+  auto it = painted_.find(r->frame);
+  if (it != painted_.end()) bytes_ -= std::size_t(it->second.texture.width()) * it->second.texture.height() * 4;
+  bytes_ += std::size_t(r->texture.width()) * r->texture.height() * 4;
+  painted_[r->frame] = Painted{std::move(r->texture), r->serial};
+  recent_.remove(r->frame);
+  recent_.push_front(r->frame);
+  frameSeconds_.push_back(r->seconds);
+  next_ = r->frame + 1;
+  trim();
+}
+
+void SequencePainter::trim() {
+  while (bytes_ > budgetBytes && recent_.size() > 1) {  // least recently painted or shown first
+    const int victim = recent_.back();
+    recent_.pop_back();
+    auto it = painted_.find(victim);
+    if (it == painted_.end()) continue;
+    bytes_ -= std::size_t(it->second.texture.width()) * it->second.texture.height() * 4;
+    painted_.erase(it);
+  }
+}
+
+const gpu::Texture2D* SequencePainter::frame(int f) {
+  auto it = painted_.find(f);
+  if (it == painted_.end()) return nullptr;
+  recent_.remove(f);
+  recent_.push_front(f);
+  return &it->second.texture;
+}
+
+bool SequencePainter::current(int f) const {
+  auto it = painted_.find(f);
+  return it != painted_.end() && it->second.serial == serial_;
+}
+
+FrameState SequencePainter::state(int f) const {
+  auto it = painted_.find(f);
+  if (it == painted_.end()) return FrameState::None;
+  return it->second.serial == serial_ ? FrameState::Coherent : FrameState::Stale;
+}
+
+double SequencePainter::framesPerSecond() const {
+  if (frameSeconds_.size() < 2) return 0.0;
+  double s = 0.0;
+  for (std::size_t i = 1; i < frameSeconds_.size(); ++i) s += frameSeconds_[i];  // the first sets the painter up
+  return double(frameSeconds_.size() - 1) / s;
+}
+
+std::string SequencePainter::activity() const {
+  std::string out;
+  if (featureJob_ && !featureJob_->done()) {
+    const JobProgress p = featureJob_->progress();
+    out = fmt::format("features of the shot {:.0f}%", 100.0 * p.fraction);
+  }
+  if (inFlight_ && next_) out += fmt::format("{}painting frame {} of the timeline", out.empty() ? "" : ", ", *next_);
+  if (!error_.empty()) out += (out.empty() ? "" : ", ") + std::string("timeline stopped: ") + error_;
+  return out;
+}
+
+bool SequencePainter::busy() const { return inFlight_ || (featureJob_ && !featureJob_->done()); }
+
+}  // namespace plume::ui
