@@ -211,6 +211,14 @@ std::string Editor::windowTitle() const {
   return "Plume";
 }
 
+bool Editor::sequenceDone() const {
+  const auto& scene = session_.scene();
+  if (!scene || !loop_.trained()) return false;
+  for (int f = scene->frameStart; f <= scene->frameEnd; ++f)
+    if (sequence_.state(f) != FrameState::Coherent) return false;
+  return true;
+}
+
 json::Json Editor::timings() const {
   json::Json views = json::Json::object();
   for (const auto& [frame, s] : firstViewSeconds_) views[std::to_string(frame)] = s;

@@ -22,7 +22,7 @@ using json::Json;
 
 const std::vector<std::string> kOps = {"open",  "wait_idle", "tool",   "brush",        "view",   "frame",
                                        "drag",  "click",     "key",    "save",         "save_as", "add_exemplar",
-                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview", "set", "export"};
+                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview", "set", "export", "scrub", "wait_sequence"};
 
 glm::vec2 point(const Json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number())
@@ -92,6 +92,11 @@ std::vector<ReplayStep> readReplay(const std::filesystem::path& file) {
       if (s.op == "brush" || s.op == "layer" || s.op == "set" || s.op == "export") s.brush = j;
       if (s.op == "set" && (!j.contains("key") || !j.contains("value") || s.text.find('.') == std::string::npos))
         throw InputError(where + " needs \"key\": GROUP.KEY and \"value\"");
+      if (s.op == "scrub") {
+        if (!j.contains("first") || !j.contains("last")) throw InputError(where + " needs \"first\" and \"last\"");
+        s.from = {float(j["first"].get<int>()), 0.0f};
+        s.to = {float(j["last"].get<int>()), 0.0f};
+      }
       if (s.button != 0 && s.button != 2) throw InputError(where + ".button must be 0 (left) or 2 (middle)");
       if ((s.op == "open" || s.op == "screenshot" || s.op == "save_as") && s.text.empty())
         throw InputError(where + " needs \"path\"");
@@ -271,6 +276,22 @@ bool Replay::stepCommand(ReplayHost& host, const ReplayStep& s) {
     idle_.push_back({{"seconds", wall}, {"cpu_seconds", cpu}, {"cpu_fraction_of_a_core", cpu / wall},
                      {"frames_drawn", idleFrames_}});
     idleStart_.reset();
+  } else if (s.op == "wait_sequence") {
+    if (phase_ == 0) waitStart_ = std::chrono::steady_clock::now();
+    phase_ = 1;
+    if (host.sequenceDone()) return true;
+    if (std::chrono::steady_clock::now() - waitStart_ > std::chrono::duration<double>(s.timeout))
+      throw InputError(fmt::format("replay step {}: the painted timeline was not done within {} s", s.line, s.timeout));
+    return false;
+  } else if (s.op == "scrub") {
+    // One frame further per drawn frame, from `first` to `last`, as a drag on the timeline does.
+    const int a = int(s.from.x), b = int(s.to.x);
+    const int f = a + (b >= a ? phase_ : -phase_);
+    host.state().frame = f;
+    host.state().playing = false;
+    scrubFrame_ = true;
+    ++phase_;
+    return f == b;
   } else if (s.op == "frames") {
     return ++phase_ >= s.count;
   } else if (s.op == "screenshot") {
@@ -294,6 +315,7 @@ bool Replay::beforeFrame(ReplayHost& host, ImGuiIO& io) {
     }
   }
   inputFrame_ = false;
+  scrubFrame_ = false;
   // Steps that take no frame of their own run back to back.
   for (int guard = 0; guard < 64 && !finished_ && next_ < steps_.size(); ++guard) {
     const ReplayStep& s = steps_[next_];
@@ -309,7 +331,8 @@ bool Replay::beforeFrame(ReplayHost& host, ImGuiIO& io) {
     ++next_;
     phase_ = 0;
     // These end the frame's steps: their effect must be drawn (or captured) before what follows.
-    if (s.op == "drag" || s.op == "click" || s.op == "key" || s.op == "open" || s.op == "save" || s.op == "screenshot")
+    if (s.op == "drag" || s.op == "click" || s.op == "key" || s.op == "open" || s.op == "save" ||
+        s.op == "screenshot" || s.op == "scrub")
       break;
   }
   if (next_ >= steps_.size()) finished_ = true;
@@ -320,11 +343,13 @@ bool Replay::beforeFrame(ReplayHost& host, ImGuiIO& io) {
 void Replay::afterFrame(double uiSeconds) {
   uiSeconds_.push_back(uiSeconds);
   if (inputFrame_) inputSeconds_.push_back(uiSeconds);
+  if (scrubFrame_) scrubSeconds_.push_back(uiSeconds);
 }
 
 Json Replay::report(const ReplayHost& host) const {
   Json j = {{"ui_thread", timingSummary(uiSeconds_)},
             {"ui_thread_during_edits", timingSummary(inputSeconds_)},
+            {"ui_thread_during_scrub", timingSummary(scrubSeconds_)},
             {"view_switch_frames", viewSwitchFrames_},
             {"app", host.timings()},  {"idle", idle_}, {"steps", steps_.size()}, {"steps_done", next_}};
   return j;

@@ -24,7 +24,7 @@ namespace plume::ui {
 /// One step of a replay.
 struct ReplayStep {
   std::string op;                 ///< open, wait_idle, tool, brush, view, basis, layer, preview, set, frame, drag, click, key,
-                                  ///< save, save_as, add_exemplar, remove_exemplar, frames, idle, screenshot, close_window, quit, fit
+                                  ///< save, save_as, add_exemplar, remove_exemplar, frames, idle, scrub, wait_sequence, screenshot, close_window, quit, fit
   std::string text;               ///< path, tool or view name, key
   glm::vec2 from{0.0f}, to{0.0f};  ///< drag / click positions
   bool screen = false;            ///< positions in window pixels (default: layer pixels of the canvas)
@@ -54,6 +54,8 @@ class ReplayHost {
   virtual void screenshot(const std::filesystem::path& path) = 0;
   /// The canvas shows the feature view `name` of the current exemplar.
   virtual bool viewShown(const std::string& name) const = 0;
+  /// The painted timeline holds every frame of the shot, painted with the current style.
+  virtual bool sequenceDone() const = 0;
   /// The open project's render settings (Project::style; null when none is open).
   virtual json::Json projectStyle() const = 0;
   /// The app's own timings: the first-view load time of each exemplar frame seen so far, and
@@ -97,7 +99,8 @@ class Replay {
   std::vector<int> keysDown_;
   std::vector<double> uiSeconds_;
   std::vector<double> inputSeconds_;  ///< frames of drags, clicks and keys (the artist's edits)
-  bool inputFrame_ = false;
+  std::vector<double> scrubSeconds_;  ///< frames of scrub steps
+  bool inputFrame_ = false, scrubFrame_ = false;
   std::vector<int> viewSwitchFrames_;
   std::optional<std::string> pendingView_;
   int pendingViewFrames_ = 0;

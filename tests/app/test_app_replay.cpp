@@ -163,7 +163,8 @@ TEST_CASE("the live loop: strokes retrain and repaint the preview, another frame
     {{"do": "frame", "frame": 3}}, {{"do": "wait_idle", "timeout": 240}},
     {{"do": "set", "key": "paint.style", "value": "pencil"}}, {{"do": "wait_idle", "timeout": 120}},
     {{"do": "export", "path": "{2}", "first": 1, "last": 6, "canvas": 128, "exr": false, "gif": false}},
-    {{"do": "wait_idle", "timeout": 240}}, {{"do": "quit"}}])",
+    {{"do": "wait_idle", "timeout": 240}}, {{"do": "preview", "name": "painted"}},
+    {{"do": "wait_sequence", "timeout": 240}}, {{"do": "scrub", "first": 1, "last": 24}}, {{"do": "quit"}}])",
                               proj.string(), frame, (tmp / "app_out").string()));
   runReplay(tmp.path());
   const json::Json report = json::Json::parse(readText(tmp / "report.json"));
@@ -179,6 +180,9 @@ TEST_CASE("the live loop: strokes retrain and repaint the preview, another frame
   CHECK(exemplarPreviews.front() != exemplarPreviews.back());
   CHECK(frame3);
   CHECK(report["app"]["retrain_seconds"].size() >= 2);
+  // The painted timeline filled the shot, and scrubbing it showed every frame.
+  CHECK(report["app"]["sequence_frames_per_second"].get<double>() > 0.0);
+  CHECK(report["ui_thread_during_scrub"]["frames"].get<int>() >= 24);
   // The saved project asks for pencil; plume-cli render of it gives the app's exported frames.
   const project::Project after = project::loadProject(proj);
   CHECK(after.style["paint"]["style"] == "pencil");
