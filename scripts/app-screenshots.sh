@@ -45,6 +45,10 @@ cat > "$TMP/replay.json" <<JSON
  {"do": "wait_idle", "timeout": 300},
  {"do": "frames", "count": 3},
  {"do": "screenshot", "path": "$OUT/live_preview.png"},
+ {"do": "wait_sequence", "timeout": 3000},
+ {"do": "frame", "frame": 60},
+ {"do": "frames", "count": 3},
+ {"do": "screenshot", "path": "$OUT/painted_timeline.png"},
  {"do": "quit"}
 ]
 JSON

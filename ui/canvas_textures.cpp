@@ -76,14 +76,15 @@ const gpu::Texture2D* CanvasTextures::layer(const project::Project& project, int
   return &it->second;
 }
 
-const gpu::Texture2D* CanvasTextures::view(int frame, const FeatureView& v) {
+const gpu::Texture2D* CanvasTextures::view(int frame, const FeatureView& v, std::uint64_t version) {
   auto it = views_.find({frame, v.name});
-  if (it == views_.end()) {
+  if (it == views_.end() || it->second.version != version || it->second.texture.width() != v.width ||
+      it->second.texture.height() != v.height) {
     gpu::Texture2D t = gpu::Texture2D::create(v.width, v.height, gpu::TextureFormat::Rgba8);
     t.uploadRgba8(v.rgba.data(), 0, 0, v.width, v.height);
-    it = views_.emplace(std::make_pair(frame, v.name), std::move(t)).first;
+    it = views_.insert_or_assign(std::make_pair(frame, v.name), ViewTexture{std::move(t), version}).first;
   }
-  return &it->second;
+  return &it->second.texture;
 }
 
 }  // namespace plume::ui

@@ -33,12 +33,16 @@ class CanvasTextures {
 
   /// The texture of a layer, made and uploaded whole on first use; null when the layer is empty.
   const gpu::Texture2D* layer(const project::Project& project, int frame, LayerKind kind);
-  /// The texture of a feature view, uploaded on first use.
-  const gpu::Texture2D* view(int frame, const FeatureView& view);
+  /// The texture of a feature view, uploaded on first use (and again when `version` changes).
+  const gpu::Texture2D* view(int frame, const FeatureView& view, std::uint64_t version = 0);
 
  private:
   std::map<std::pair<int, LayerKind>, gpu::Texture2D> layers_;
-  std::map<std::pair<int, std::string>, gpu::Texture2D> views_;
+  struct ViewTexture {
+    gpu::Texture2D texture;
+    std::uint64_t version = 0;
+  };
+  std::map<std::pair<int, std::string>, ViewTexture> views_;
 };
 
 }  // namespace plume::ui

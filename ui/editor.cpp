@@ -49,9 +49,11 @@ void Editor::update(double dt) {
     textures_.sync(doc->project(), doc->takeChanges());
     loop_.update(*doc, session_.features(), state_.frame, editor_.preview != PreviewMode::Off,
                  session_.scene() ? session_.scene()->fps : 24.0);
+    // The timeline pauses while an export runs: the export is what the artist waits for.
     sequence_.update(*doc, session_.scene(), loop_.trained() ? loop_.trained()->style : nullptr, loop_.settings(),
-                     loop_.styleSerial(), editor_.preview != PreviewMode::Off);
+                     loop_.styleSerial(), editor_.preview != PreviewMode::Off && !export_ && !exportPending_);
     updateFrameStates();
+    updateModelViews();
     state_.exemplarFrames.clear();
     for (const auto& e : doc->project().exemplars) state_.exemplarFrames.push_back(e.frame);
     state_.validationFrame = doc->project().validationFrame;
@@ -139,6 +141,8 @@ void Editor::draw() {
 
   ToolsModel tools;
   if (const LoadedFrame* f = session_.features().frame(state_.frame)) tools.views = f->names;
+  if (modelViews_ && modelViews_->frame == state_.frame)
+    tools.views.insert(tools.views.end(), modelViewNames().begin(), modelViewNames().end());
   if (doc) {
     tools.history = &doc->history();
     if (const auto* e = doc->project().exemplar(state_.frame)) {
@@ -320,6 +324,14 @@ CanvasContent Editor::canvasContent() {
       c.viewTexture = imguiTexture(*textures_.view(state_.frame, *c.view));
     }
     c.features = f->features.get();
+    if (isModelView(editor_.view) && modelViews_ && modelViews_->frame == state_.frame) {
+      const auto mv = modelViews_->views.find(editor_.view);
+      if (mv != modelViews_->views.end()) {
+        c.view = mv->second.get();
+        c.viewTexture = imguiTexture(*textures_.view(state_.frame, *c.view, modelViews_->version));
+        c.features = modelViews_->fields.get();
+      }
+    }
     c.pickFallback = intensityImage(state_.frame);
     if (!firstViewSeconds_.count(state_.frame)) firstViewSeconds_[state_.frame] = f->loadSeconds;
   }
@@ -358,6 +370,28 @@ const project::RenderSettings* Editor::projectRenderSettings() {
     }
   }
   return renderSettings_ ? &*renderSettings_ : nullptr;
+}
+
+void Editor::updateModelViews() {
+  if (modelJob_ && modelJob_->done()) {
+    try {
+      modelViews_ = modelJob_->take();
+    } catch (const std::exception& e) {
+      log::warn("model views: {}", e.what());
+    }
+    modelJob_.reset();
+  }
+  const PaintedPreview* p = loop_.preview(state_.frame);
+  if (modelJob_ || !p || !p->attributes) return;
+  if (modelViews_ && modelViews_->frame == state_.frame && modelViews_->version == p->checksum) return;
+  std::vector<float> mask;
+  if (const LoadedFrame* f = session_.features().frame(state_.frame); f && f->features && f->features->has("mask"))
+    mask = f->features->channel("mask");
+  modelJob_ = std::make_unique<Job<ModelViews>>(
+      "model views",
+      [frame = state_.frame, version = p->checksum, attributes = p->attributes, mask = std::move(mask)](
+          const RunContext&) { return makeModelViews(frame, version, *attributes, mask); },
+      wake_);
 }
 
 void Editor::updateFrameStates() {

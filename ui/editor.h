@@ -18,6 +18,7 @@
 #include "ui/density_preview.h"
 #include "ui/editor_panels.h"
 #include "ui/editor_state.h"
+#include "ui/model_views.h"
 #include "ui/replay.h"
 #include "ui/session.h"
 #include "ui/sequence_painter.h"
@@ -75,6 +76,7 @@ class Editor final : public ReplayHost {
   void offerProject();
   void previewContent(CanvasContent& content);
   void updateFrameStates();
+  void updateModelViews();
   const project::RenderSettings* projectRenderSettings();
   MenuModel menuModel() const;
   std::vector<GalleryItem> galleryItems();
@@ -119,6 +121,8 @@ class Editor final : public ReplayHost {
   /// The project's render settings as plume-cli render takes them, and the style text they are of.
   std::optional<project::RenderSettings> renderSettings_;
   std::unique_ptr<ExportJob> export_;
+  std::optional<ModelViews> modelViews_;  ///< of the current exemplar's latest preview
+  std::unique_ptr<Job<ModelViews>> modelJob_;
   std::optional<ExportSettings> exportPending_;  ///< waits for the save and the full retrain
   double lastExportSeconds_ = 0.0;
   std::string renderSettingsOf_ = "\x01";  ///< the bare scene the new-project dialog was offered for

@@ -46,6 +46,10 @@ void layerRow(const char* name, LayerDisplay& layer, bool exists, const char* he
 const char* viewLabel(const std::string& name) {
   if (name == "intensity") return "intensity (colour)";
   if (name == "lab") return "L*a*b* (colour)";
+  if (name == "model_colour") return "model: transferred colour";
+  if (name == "model_width") return "model: stroke width";
+  if (name == "model_length") return "model: stroke length";
+  if (name == "model_orientation") return "model: orientation";
   return name.c_str();
 }
 

@@ -77,6 +77,7 @@ struct StyleLoop::PaintResult {
   std::uint64_t settings = 0;
   int strokes = 0;
   std::uint64_t checksum = 0;
+  std::shared_ptr<const learn::TransferredFields> attributes;
   double transferSeconds = 0.0, strokeSeconds = 0.0, paintSeconds = 0.0;
   std::string error;
 };
@@ -311,7 +312,8 @@ void StyleLoop::startPreview(int frame, const FeatureViewStore& features) {
         gl->painterHeight = canvas.height;
         gl->painterSerial = serial;
       }
-      const project::FramePreview p = project::previewFrame(*style, *s, *raw, settings, *gl->painter, ctx);
+      project::FramePreview p = project::previewFrame(*style, *s, *raw, settings, *gl->painter, ctx);
+      r.attributes = std::make_shared<const learn::TransferredFields>(std::move(p.attributes));
       const std::vector<std::uint8_t> texels = displayTexels(p.painted);
       r.texture = gpu::Texture2D::create(p.painted.width, p.painted.height, gpu::TextureFormat::Rgba8);
       r.texture.uploadRgba8(texels.data(), 0, 0, p.painted.width, p.painted.height);
@@ -358,6 +360,7 @@ void StyleLoop::pollPreview() {
                      .settings = r->settings,
                      .strokes = r->strokes,
                      .checksum = r->checksum,
+                     .attributes = std::move(r->attributes),
                      .transferSeconds = r->transferSeconds,
                      .strokeSeconds = r->strokeSeconds,
                      .paintSeconds = r->paintSeconds};

@@ -27,6 +27,7 @@
 #include "gpu/gl_objects.h"
 #include "learn/densify.h"
 #include "learn/style.h"
+#include "learn/transfer.h"
 #include "project/render.h"
 #include "ui/document.h"
 #include "ui/feature_views.h"
@@ -66,6 +67,8 @@ struct PaintedPreview {
   std::uint64_t settings = 0;  ///< serial of the render settings it was painted with
   int strokes = 0;
   std::uint64_t checksum = 0;  ///< hash of the RGBA8 pixels
+  /// The frame's transferred attributes under that style (for the model views).
+  std::shared_ptr<const learn::TransferredFields> attributes;
   double transferSeconds = 0.0, strokeSeconds = 0.0, paintSeconds = 0.0;
 };
 

@@ -30,7 +30,7 @@ void attributeRow(const char* name, const learn::AttributeSelection& a) {
   const double gain = a.baselineError > 0.0 ? 1.0 - a.error / a.baselineError : 0.0;
   const std::string header =
       fmt::format("{}: {} feature{}###{}", name, a.chosen.size(), a.chosen.size() == 1 ? "" : "s", name);
-  if (!ImGui::TreeNode(header.c_str())) return;
+  if (!ImGui::TreeNodeEx(header.c_str(), ImGuiTreeNodeFlags_DefaultOpen)) return;
   ImGui::TextWrapped("held-out error %.4g, %.0f%% %s the constant model's (%.4g)", a.error, 100.0 * std::abs(gain),
                      gain >= 0.0 ? "below" : "above", a.baselineError);
   if (!a.note.empty()) ImGui::TextWrapped("%s", a.note.c_str());

@@ -115,9 +115,9 @@ FramePreview previewFrame(const learn::Style& style, const learn::FeatureStack& 
   const ErrorContext where{.frame = raw.frame};
   FramePreview p;
   auto t0 = Clock::now();
-  learn::TransferredFields t = learn::transferFrame(style, stack, ctx, where);
+  p.attributes = learn::transferFrame(style, stack, ctx, where);
   p.transferSeconds = secondsSince(t0);
-  const FrameInputs in = frameInputs(std::move(t), raw, where);
+  const FrameInputs in = frameInputs(p.attributes, raw, where);
   const strokes::Canvas canvas = renderCanvas(settings.paint, in.fields.width, in.fields.height);
   const paint::PaintSettings& ps = painter.settings();
   if (ps.canvasWidth != canvas.width || ps.canvasHeight != canvas.height)

@@ -61,6 +61,7 @@ PaintedFrame paintFrame(std::vector<strokes::Stroke>& strokes, const FrameInputs
 struct FramePreview {
   Image painted;  ///< as PaintedFrame::painted
   strokes::FrameStrokes strokes;
+  learn::TransferredFields attributes;  ///< the frame's transferred attributes (what the strokes follow)
   double transferSeconds = 0.0, strokeSeconds = 0.0, optimizeSeconds = 0.0, paintSeconds = 0.0;
 };
 
