@@ -3,31 +3,31 @@
 # its coherent sequence painted at preview quality (512², the project's style) once the shot's
 # features are in the cache, then scrubbed over all 120 frames. Prints frames per second of the
 # sequence and the UI thread's time per frame while scrubbing, under Xvfb and llvmpipe.
-# Usage: bench/app_timeline.sh [BUILD_DIR]. Needs the example's features for the whole shot in
-# resources/examples/rising-smoke/features to measure the painting alone (the first run computes
-# them, on one thread, behind the painting: minutes).
+# Usage: bench/app_timeline.sh [BUILD_DIR] [FRAMES]: the sequence's first FRAMES frames (default
+# 20) are painted and scrubbed. Their features should be in resources/examples/rising-smoke/features
+# to measure the painting alone (`plume-cli transfer resources/examples/rising-smoke --frames
+# 1:FRAMES --out /tmp/t` puts them there; else the app computes them, on one thread, first).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD="$(realpath "${1:-build}")"
+FRAMES="${2:-20}"
 TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT
 cp -r resources/examples/rising-smoke "$TMP/proj"
 if [ -d resources/examples/rising-smoke/features ]; then cp -r resources/examples/rising-smoke/features "$TMP/proj/"; fi
 cat > "$TMP/replay.json" <<JSON
 [{"do": "open", "path": "$TMP/proj"}, {"do": "frame", "frame": 114}, {"do": "preview", "name": "painted"},
- {"do": "wait_idle", "timeout": 600}, {"do": "wait_sequence", "timeout": 3000},
- {"do": "scrub", "first": 1, "last": 120}, {"do": "scrub", "first": 120, "last": 1}, {"do": "quit"}]
+ {"do": "wait_idle", "timeout": 600}, {"do": "wait_sequence", "count": $FRAMES, "timeout": 3000},
+ {"do": "scrub", "first": 1, "last": $FRAMES}, {"do": "scrub", "first": $FRAMES, "last": 1}, {"do": "quit"}]
 JSON
 XDG_CONFIG_HOME="$TMP/config" xvfb-run -a -s "-screen 0 1600x1000x24" "$BUILD/app/plume" --replay "$TMP/replay.json" \
   --size 1500x920 --report "$TMP/report.json" >/dev/null 2>"$TMP/err.txt" || { tail -20 "$TMP/err.txt"; exit 1; }
-if [ ! -d resources/examples/rising-smoke/features/../features ] || \
-   [ "$(ls resources/examples/rising-smoke/features | wc -l)" -lt "$(ls "$TMP/proj/features" | wc -l)" ]; then
-  cp -r "$TMP/proj/features/." resources/examples/rising-smoke/features/
-fi
+mkdir -p resources/examples/rising-smoke/features
+cp -n "$TMP/proj/features/"* resources/examples/rising-smoke/features/ 2>/dev/null || true
 /usr/bin/python3 - "$TMP/report.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
 s = r["ui_thread_during_scrub"]
-print(f"coherent sequence: {r['app']['sequence_frames_per_second']:.2f} frames per second (512², after the first)")
+print(f"coherent sequence: {r['app']['sequence_frames_per_second']:.2f} frames per second (512² canvas; the first frame, which sets the painter up, left out)")
 print(f"scrubbing {s['frames']} frames: UI thread p50 {s['p50_ms']:.1f} ms, p99 {s['p99_ms']:.1f} ms, max {s['max_ms']:.1f} ms")
 PY

@@ -215,10 +215,11 @@ std::string Editor::windowTitle() const {
   return "Plume";
 }
 
-bool Editor::sequenceDone() const {
+bool Editor::sequenceDone(int frames) const {
   const auto& scene = session_.scene();
   if (!scene || !loop_.trained()) return false;
-  for (int f = scene->frameStart; f <= scene->frameEnd; ++f)
+  const int last = frames > 0 ? std::min(scene->frameEnd, scene->frameStart + frames - 1) : scene->frameEnd;
+  for (int f = scene->frameStart; f <= last; ++f)
     if (sequence_.state(f) != FrameState::Coherent) return false;
   return true;
 }

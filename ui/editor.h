@@ -64,7 +64,7 @@ class Editor final : public ReplayHost {
   void screenshot(const std::filesystem::path& path) override { screenshot_ = path; }
   bool viewShown(const std::string& name) const override { return shownView_ == name; }
   json::Json timings() const override;
-  bool sequenceDone() const override;
+  bool sequenceDone(int frames) const override;
   json::Json projectStyle() const override {
     return session_.document() ? session_.document()->project().style : json::Json();
   }

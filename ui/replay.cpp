@@ -86,7 +86,7 @@ std::vector<ReplayStep> readReplay(const std::filesystem::path& file) {
       s.shift = j.value("shift", false);
       s.alt = j.value("alt", false);
       s.button = j.value("button", 0);
-      s.count = j.value("steps", j.value("count", j.value("frame", s.op == "frames" ? 1 : 12)));
+      s.count = j.value("steps", j.value("count", j.value("frame", s.op == "frames" ? 1 : s.op == "wait_sequence" ? 0 : 12)));
       s.timeout = j.value("timeout", 300.0);
       s.seconds = j.value("seconds", 10.0);
       if (s.op == "brush" || s.op == "layer" || s.op == "set" || s.op == "export") s.brush = j;
@@ -279,7 +279,7 @@ bool Replay::stepCommand(ReplayHost& host, const ReplayStep& s) {
   } else if (s.op == "wait_sequence") {
     if (phase_ == 0) waitStart_ = std::chrono::steady_clock::now();
     phase_ = 1;
-    if (host.sequenceDone()) return true;
+    if (host.sequenceDone(s.count)) return true;
     if (std::chrono::steady_clock::now() - waitStart_ > std::chrono::duration<double>(s.timeout))
       throw InputError(fmt::format("replay step {}: the painted timeline was not done within {} s", s.line, s.timeout));
     return false;

@@ -54,8 +54,9 @@ class ReplayHost {
   virtual void screenshot(const std::filesystem::path& path) = 0;
   /// The canvas shows the feature view `name` of the current exemplar.
   virtual bool viewShown(const std::string& name) const = 0;
-  /// The painted timeline holds every frame of the shot, painted with the current style.
-  virtual bool sequenceDone() const = 0;
+  /// The painted timeline holds the shot's first `frames` frames (0: all), painted with the
+  /// current style.
+  virtual bool sequenceDone(int frames) const = 0;
   /// The open project's render settings (Project::style; null when none is open).
   virtual json::Json projectStyle() const = 0;
   /// The app's own timings: the first-view load time of each exemplar frame seen so far, and
