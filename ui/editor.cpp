@@ -49,9 +49,14 @@ void Editor::update(double dt) {
     textures_.sync(doc->project(), doc->takeChanges());
     loop_.update(*doc, session_.features(), state_.frame, editor_.preview != PreviewMode::Off,
                  session_.scene() ? session_.scene()->fps : 24.0);
-    // The timeline pauses while an export runs: the export is what the artist waits for.
+    // The timeline waits while the artist waits: for an edit's retrain and preview (the frame in
+    // flight is cancelled), and for an export.
+    const LoopState ls = loop_.state();
+    const bool loopBusy = ls == LoopState::Waiting || ls == LoopState::Training || ls == LoopState::Painting;
+    if (loopBusy) sequence_.interrupt();
     sequence_.update(*doc, session_.scene(), loop_.trained() ? loop_.trained()->style : nullptr, loop_.settings(),
-                     loop_.styleSerial(), editor_.preview != PreviewMode::Off && !export_ && !exportPending_);
+                     loop_.styleSerial(),
+                     editor_.preview != PreviewMode::Off && !export_ && !exportPending_ && !loopBusy);
     updateFrameStates();
     updateModelViews();
     state_.exemplarFrames.clear();

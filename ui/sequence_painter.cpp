@@ -114,7 +114,7 @@ void SequencePainter::startFeatures(const std::filesystem::path& dir,
       "features of the shot",
       [dir, project, scene](const RunContext& ctx) {
         // Behind everything the artist waits for: one thread, lowered priority.
-        setpriority(PRIO_PROCESS, pid_t(syscall(SYS_gettid)), 10);
+        setpriority(PRIO_PROCESS, pid_t(syscall(SYS_gettid)), 19);
         RunContext one = ctx;
         one.threads = 1;
         std::vector<int> frames;
@@ -123,6 +123,13 @@ void SequencePainter::startFeatures(const std::filesystem::path& dir,
         return true;
       },
       wake_);
+}
+
+void SequencePainter::interrupt() {
+  if (!inFlight_) return;
+  std::lock_guard lock(shared_->mutex);
+  shared_->cancel.cancel();
+  shared_->cancel = CancelToken();
 }
 
 void SequencePainter::postFrame(int frame, const std::filesystem::path& dir, std::shared_ptr<const learn::Style> style,

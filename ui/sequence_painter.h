@@ -3,7 +3,7 @@
 /// shot is painted from its first frame on at preview quality — strokes carried over from frame to
 /// frame as `plume-cli render` does (project::ShotPainter) — while the artist keeps working.
 ///
-/// - Features: a low-priority job (one thread, nice 10) computes the shot's missing features into
+/// - Features: a low-priority job (one thread, nice 19) computes the shot's missing features into
 ///   the project's cache in frame order, so the sequence can follow right behind it.
 /// - Painting: one frame per job on the GL worker. A quick preview posted meanwhile runs before
 ///   the next sequence frame, so the edit's preview always comes first.
@@ -57,6 +57,10 @@ class SequencePainter {
   void update(Document& document, const std::shared_ptr<const scene::Scene>& scene,
               std::shared_ptr<const learn::Style> style, const project::RenderSettings* settings,
               std::uint64_t styleSerial, bool enabled);
+
+  /// Cancels the frame being painted (an edit's preview comes first; its new style restarts the
+  /// sequence anyway).
+  void interrupt();
 
   /// The painted texture of `frame` (coherent or stale), or null; marks it recently shown.
   const gpu::Texture2D* frame(int frame);
