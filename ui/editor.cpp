@@ -620,9 +620,11 @@ void Editor::updateExport() {
       state_.status = "exported to " + export_->settings().out.string();
     else if (export_->cancelled())
       state_.status = "export cancelled";
-    else
+    else {
       reportError(state_, "The export failed",
                   fmt::format("plume-cli render exited with {}:\n{}", code, export_->error()));
+      log::error("export failed ({}): {}", code, export_->error());
+    }
     log::info("export finished ({}) in {:.1f} s", code, export_->elapsed());
     lastExportSeconds_ = export_->elapsed();
     export_.reset();

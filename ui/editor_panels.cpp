@@ -460,7 +460,8 @@ std::vector<std::pair<std::string, std::string>> shortcutList() {
           {"Ctrl+S", "save"},
           {"Ctrl+Shift+S", "save as"},
           {"Ctrl+E", "export the shot"},
-          {"Ctrl+Q", "quit"}};
+          {"Ctrl+Q", "quit"},
+          {"Esc / Enter", "dismiss an error message; Esc closes a dialog"}};
 }
 
 }  // namespace plume::ui

@@ -362,7 +362,8 @@ bool drawErrorModal(AppState& state) {
     ImGui::TextUnformatted(state.errorMessage.c_str());
     ImGui::PopTextWrapPos();
     ImGui::Separator();
-    if (ImGui::Button("OK", ImVec2(120, 0))) {
+    if (ImGui::Button("OK", ImVec2(120, 0)) || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape)) ||
+        ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Enter))) {
       state.errorMessage.clear();
       state.errorTitle.clear();
       ImGui::CloseCurrentPopup();

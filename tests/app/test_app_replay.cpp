@@ -9,6 +9,8 @@
 #include <cstdlib>
 #include <fstream>
 
+#include <sys/wait.h>
+
 #include <fmt/format.h>
 #include <glm/geometric.hpp>
 
@@ -63,7 +65,17 @@ void makeProject(const std::filesystem::path& proj) {
   REQUIRE_MESSAGE(made.exitCode == 0, made.err);
 }
 
-/// Runs `plume --replay replay.json` in `dir` under Xvfb; returns its stderr on failure.
+/// Runs `plume --replay replay.json` in `dir` under Xvfb; returns its exit status.
+int replayStatus(const std::filesystem::path& dir) {
+  const std::string cmd = fmt::format(
+      "cd '{}' && XDG_CONFIG_HOME='{}' timeout 170 xvfb-run -a -s '-screen 0 1600x1000x24' '{}' --replay replay.json "
+      "--size 1400x900 --report report.json >out.txt 2>err.txt",
+      dir.string(), (dir / "config").string(), PLUME_APP_PATH);
+  const int status = std::system(cmd.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+/// Runs `plume --replay replay.json` in `dir` under Xvfb; fails with its stderr unless it succeeds.
 void runReplay(const std::filesystem::path& dir) {
   const std::string cmd = fmt::format(
       "cd '{}' && XDG_CONFIG_HOME='{}' timeout 170 xvfb-run -a -s '-screen 0 1600x1000x24' '{}' --replay replay.json "
@@ -195,6 +207,32 @@ TEST_CASE("the live loop: strokes retrain and repaint the preview, another frame
     REQUIRE(std::filesystem::exists(tmp / "app_out" / name));
     CHECK_MESSAGE(readText(tmp / "app_out" / name) == readText(tmp / "cli_out" / name), name);
   }
+}
+
+TEST_CASE("an export that fails shows its error, keeps the work, and the app goes on") {
+  skipWithoutXvfb();
+  const test::TempDir tmp("plume-app-export-fails");
+  const std::filesystem::path proj = tmp / "proj";
+  makeProject(proj);
+  const project::Project before = project::loadProject(proj);
+  // A folder that cannot be made: the render fails at once.
+  test::writeFile(tmp / "replay.json",
+                  fmt::format(R"([{{"do": "open", "path": "{}"}}, {{"do": "wait_idle", "timeout": 240}},
+    {{"do": "tool", "name": "stroke"}}, {{"do": "drag", "from": [20, 40], "to": [60, 30]}}, {{"do": "wait_idle"}},
+    {{"do": "export", "path": "/proc/plume-cannot-write-here", "first": 1, "last": 2, "canvas": 64}},
+    {{"do": "wait_idle", "timeout": 240}}, {{"do": "frames", "count": 3}}, {{"do": "key", "key": "escape"}},
+    {{"do": "tool", "name": "stroke"}}, {{"do": "drag", "from": [30, 100], "to": [90, 80]}}, {{"do": "save"}}, {{"do": "wait_idle"}}, {{"do": "quit"}}])",
+                              proj.string()));
+  // The replay ends with 3: the app showed an error (the export's) and went on.
+  CHECK(replayStatus(tmp.path()) == 3);
+  const std::string err = readText(tmp / "err.txt");
+  CHECK(err.find("export failed") != std::string::npos);
+  // Both strokes are in the saved project: the one before the export (saved by it) and the one
+  // drawn after the failure.
+  const project::Project after = project::loadProject(proj);
+  CHECK(after.exemplars.front().strokes.size() == before.exemplars.front().strokes.size() + 2);
+  CHECK(std::filesystem::exists(proj / "style.json"));
+  CHECK_FALSE(std::filesystem::exists("/proc/plume-cannot-write-here"));
 }
 
 }  // namespace
