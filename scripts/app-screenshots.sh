@@ -2,7 +2,8 @@
 # Screenshots of the app for docs/app.md: the bundled rising-smoke example project, copied into a
 # temporary folder (never edited in resources/), opened and painted by a replay under Xvfb.
 # Usage: scripts/app-screenshots.sh [BUILD_DIR] [OUT_DIR]   (defaults build, docs/images/app)
-# The first run computes the exemplar's features (about a minute on 2 cores).
+# The first run computes the exemplar's features (about a minute on 2 cores), and the painted
+# timeline those of frames 1-20 (minutes, on one thread).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD="${1:-build}"
@@ -45,8 +46,8 @@ cat > "$TMP/replay.json" <<JSON
  {"do": "wait_idle", "timeout": 300},
  {"do": "frames", "count": 3},
  {"do": "screenshot", "path": "$OUT/live_preview.png"},
- {"do": "wait_sequence", "timeout": 3000},
- {"do": "frame", "frame": 60},
+ {"do": "wait_sequence", "count": 20, "timeout": 3000},
+ {"do": "frame", "frame": 12},
  {"do": "frames", "count": 3},
  {"do": "screenshot", "path": "$OUT/painted_timeline.png"},
  {"do": "quit"}
