@@ -14,6 +14,15 @@ using Clock = std::chrono::steady_clock;
 
 double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
+/// The painter must have been made for the frame's canvas.
+void checkCanvas(const paint::Painter& painter, const strokes::Canvas& canvas, int frame) {
+  const paint::PaintSettings& ps = painter.settings();
+  if (ps.canvasWidth != canvas.width || ps.canvasHeight != canvas.height)
+    throw InputError(fmt::format("the painter's canvas is {}×{}, the frame needs {}×{}", ps.canvasWidth,
+                                 ps.canvasHeight, canvas.width, canvas.height),
+                     {.frame = frame, .key = "paint.canvas_width"});
+}
+
 }  // namespace
 
 float cieLightness(float y) { return y > 0.008856f ? 1.16f * std::cbrt(y) - 0.16f : 9.033f * y; }
@@ -119,11 +128,7 @@ FramePreview previewFrame(const learn::Style& style, const learn::FeatureStack& 
   p.transferSeconds = secondsSince(t0);
   const FrameInputs in = frameInputs(p.attributes, raw, where);
   const strokes::Canvas canvas = renderCanvas(settings.paint, in.fields.width, in.fields.height);
-  const paint::PaintSettings& ps = painter.settings();
-  if (ps.canvasWidth != canvas.width || ps.canvasHeight != canvas.height)
-    throw InputError(fmt::format("the painter's canvas is {}×{}, the frame needs {}×{}", ps.canvasWidth,
-                                 ps.canvasHeight, canvas.width, canvas.height),
-                     {.frame = raw.frame, .key = "paint.canvas_width"});
+  checkCanvas(painter, canvas, raw.frame);
   t0 = Clock::now();
   const strokes::StrokeBrushes brushes = strokeBrushes(settings.paint, settings.strokes);
   strokes::StrokeState state;  // no history: the frame fills an empty canvas
@@ -157,11 +162,7 @@ FramePreview ShotPainter::paintNext(int frame, const learn::FeatureStack& stack,
   const FrameInputs in = frameInputs(learn::transferFrame(*style_, stack, ctx, where), raw, where);
   p.transferSeconds = secondsSince(t0);
   const strokes::Canvas canvas = renderCanvas(settings_.paint, in.fields.width, in.fields.height);
-  const paint::PaintSettings& ps = painter.settings();
-  if (ps.canvasWidth != canvas.width || ps.canvasHeight != canvas.height)
-    throw InputError(fmt::format("the painter's canvas is {}×{}, the frame needs {}×{}", ps.canvasWidth,
-                                 ps.canvasHeight, canvas.width, canvas.height),
-                     {.frame = frame, .key = "paint.canvas_width"});
+  checkCanvas(painter, canvas, frame);
   if (!state_.anchors.empty() && state_.frame != frame)  // the previous frame's anchors, moved to this one
     throw InternalError(fmt::format("anchor state is for frame {}, not {}", state_.frame, frame));
   t0 = Clock::now();

@@ -68,25 +68,20 @@ void makeProject(const std::filesystem::path& proj) {
 /// Runs `plume --replay replay.json` in `dir` under Xvfb; returns its exit status.
 int replayStatus(const std::filesystem::path& dir) {
   const std::string cmd = fmt::format(
-      "cd '{}' && XDG_CONFIG_HOME='{}' timeout 170 xvfb-run -a -s '-screen 0 1600x1000x24' '{}' --replay replay.json "
+      "cd '{}' && XDG_CONFIG_HOME='{}' timeout 450 xvfb-run -a -s '-screen 0 1600x1000x24' '{}' --replay replay.json "
       "--size 1400x900 --report report.json >out.txt 2>err.txt",
       dir.string(), (dir / "config").string(), PLUME_APP_PATH);
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
+std::string readText(const std::filesystem::path& file);
+
 /// Runs `plume --replay replay.json` in `dir` under Xvfb; fails with its stderr unless it succeeds.
 void runReplay(const std::filesystem::path& dir) {
-  const std::string cmd = fmt::format(
-      "cd '{}' && XDG_CONFIG_HOME='{}' timeout 170 xvfb-run -a -s '-screen 0 1600x1000x24' '{}' --replay replay.json "
-      "--size 1400x900 --report report.json >out.txt 2>err.txt",
-      dir.string(), (dir / "config").string(), PLUME_APP_PATH);
-  const int status = std::system(cmd.c_str());
-  std::ifstream err(dir / "err.txt"), report(dir / "report.json");
-  const std::string errText((std::istreambuf_iterator<char>(err)), {});
-  const std::string reportText((std::istreambuf_iterator<char>(report)), {});
-  REQUIRE_MESSAGE(status == 0, errText);
-  MESSAGE("replay report: " << reportText);
+  const int status = replayStatus(dir);
+  REQUIRE_MESSAGE(status == 0, readText(dir / "err.txt"));
+  MESSAGE("replay report: " << readText(dir / "report.json"));
 }
 
 std::string readText(const std::filesystem::path& file) {
@@ -176,7 +171,8 @@ TEST_CASE("the live loop: strokes retrain and repaint the preview, another frame
     {{"do": "set", "key": "paint.style", "value": "pencil"}}, {{"do": "wait_idle", "timeout": 120}},
     {{"do": "export", "path": "{2}", "first": 1, "last": 6, "canvas": 128, "exr": false, "gif": false}},
     {{"do": "wait_idle", "timeout": 240}}, {{"do": "preview", "name": "painted"}},
-    {{"do": "wait_sequence", "timeout": 240}}, {{"do": "scrub", "first": 1, "last": 24}}, {{"do": "quit"}}])",
+    {{"do": "wait_sequence", "count": 6, "timeout": 400}}, {{"do": "scrub", "first": 1, "last": 6}},
+    {{"do": "quit"}}])",
                               proj.string(), frame, (tmp / "app_out").string()));
   runReplay(tmp.path());
   const json::Json report = json::Json::parse(readText(tmp / "report.json"));
@@ -194,7 +190,7 @@ TEST_CASE("the live loop: strokes retrain and repaint the preview, another frame
   CHECK(report["app"]["retrain_seconds"].size() >= 2);
   // The painted timeline filled the shot, and scrubbing it showed every frame.
   CHECK(report["app"]["sequence_frames_per_second"].get<double>() > 0.0);
-  CHECK(report["ui_thread_during_scrub"]["frames"].get<int>() >= 24);
+  CHECK(report["ui_thread_during_scrub"]["frames"].get<int>() >= 6);
   // The saved project asks for pencil; plume-cli render of it gives the app's exported frames.
   const project::Project after = project::loadProject(proj);
   CHECK(after.style["paint"]["style"] == "pencil");

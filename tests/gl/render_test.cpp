@@ -3,17 +3,18 @@
 // saved anchor state gives exactly the frames of one render of the whole range.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <optional>
 
 #include <fmt/format.h>
 
-#include "gl/gl_fixture.h"
-#include "project/new_project.h"
 #include "features/feature_io.h"
+#include "gl/gl_fixture.h"
 #include "learn/style.h"
 #include "paint/painter.h"
 #include "project/frame_render.h"
+#include "project/new_project.h"
 #include "project/project.h"
 #include "project/render.h"
 #include "project/train.h"
@@ -55,6 +56,20 @@ double maxDifference(const std::filesystem::path& a, const std::filesystem::path
   double m = 0.0;
   for (std::size_t i = 0; i < x.pixels.size(); ++i) m = std::max(m, double(std::abs(x.pixels[i] - y.pixels[i])));
   return m;
+}
+
+/// The largest difference between a render's PNG (8-bit sRGB, straight alpha) and a painted
+/// frame (linear premultiplied), in [0, 1].
+double pngDifference(const std::filesystem::path& png, const plume::Image& painted) {
+  const plume::Image a = plume::readImage(png);
+  const plume::Image straight = plume::paint::unpremultiply(painted);
+  REQUIRE(a.pixels.size() == straight.pixels.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.pixels.size(); ++i) {
+    const float v = i % 4 == 3 ? straight.pixels[i] : plume::linearToSrgb(std::clamp(straight.pixels[i], 0.0f, 1.0f));
+    worst = std::max(worst, double(std::abs(std::clamp(v, 0.0f, 1.0f) - a.pixels[i])));
+  }
+  return worst;
 }
 
 }  // namespace
@@ -181,16 +196,7 @@ TEST_CASE("previewFrame: one frame alone equals a render's first frame without f
   CHECK(a.strokes.stats.strokes == rendered["per_frame"][0]["strokes"].get<int>());
   CHECK(a.strokes.stats.strokes > 20);
   // The same pixels as the render's PNG (sRGB, straight alpha, 8 bits).
-  const plume::Image png = plume::readImage(dir / "out" / "frames" / "frame_0001.png");
-  const plume::Image straight = plume::paint::unpremultiply(a.painted);
-  REQUIRE(png.pixels.size() == straight.pixels.size());
-  double worst = 0.0;
-  for (std::size_t i = 0; i < png.pixels.size(); ++i) {
-    const bool alpha = i % 4 == 3;
-    const float v = alpha ? straight.pixels[i] : plume::linearToSrgb(std::clamp(straight.pixels[i], 0.0f, 1.0f));
-    worst = std::max(worst, double(std::abs(std::clamp(v, 0.0f, 1.0f) - png.pixels[i])));
-  }
-  CHECK(worst <= 0.5 / 255.0 + 1e-6);
+  CHECK(pngDifference(dir / "out" / "frames" / "frame_0001.png", a.painted) <= 0.5 / 255.0 + 1e-6);
   // Repeatable, and a cancelled preview throws instead of returning a partial picture.
   const pp::FramePreview b = pp::previewFrame(style, stack, raw, settings, painter, {});
   CHECK(b.painted.pixels == a.painted.pixels);
@@ -229,15 +235,9 @@ TEST_CASE("ShotPainter: a shot painted frame by frame in memory equals render wi
     const pp::FramePreview p = shot.paintNext(f, pp::exemplarStack(project, f), raw, *painter, {});
     // Strokes carried over: after the first frame only some of a frame's strokes are new.
     if (f > 1) CHECK(p.strokes.stats.inserted < p.strokes.stats.strokes);
-    const plume::Image png = plume::readImage(dir / "out" / "frames" / fmt::format("frame_{:04d}.png", f));
-    const plume::Image straight = plume::paint::unpremultiply(p.painted);
-    REQUIRE(png.pixels.size() == straight.pixels.size());
-    double worst = 0.0;
-    for (std::size_t i = 0; i < png.pixels.size(); ++i) {
-      const float v = i % 4 == 3 ? straight.pixels[i] : plume::linearToSrgb(std::clamp(straight.pixels[i], 0.0f, 1.0f));
-      worst = std::max(worst, double(std::abs(std::clamp(v, 0.0f, 1.0f) - png.pixels[i])));
-    }
-    CHECK_MESSAGE(worst <= 0.5 / 255.0 + 1e-6, "frame " << f);
+    CHECK_MESSAGE(pngDifference(dir / "out" / "frames" / fmt::format("frame_{:04d}.png", f), p.painted) <=
+                      0.5 / 255.0 + 1e-6,
+                  "frame " << f);
   }
   CHECK(shot.lastFrame() == 4);
   CHECK_THROWS_AS(shot.paintNext(6, pp::exemplarStack(project, 5), plume::features::readFeatureFrame(
