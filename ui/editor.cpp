@@ -674,15 +674,15 @@ void Editor::perform(const Action& a) {
 }
 
 void Editor::act() {
-  std::vector<Action> todo;
-  todo.swap(actions_);
-  for (std::size_t i = 0; i < todo.size(); ++i) {
+  std::vector<Action> queued;
+  queued.swap(actions_);
+  for (std::size_t i = 0; i < queued.size(); ++i) {
     try {
-      perform(todo[i]);
+      perform(queued[i]);
       // Save chosen in the unsaved-changes prompt: what was pending follows once the save has
       // succeeded (update()), and not at all when it failed.
-      if (todo[i].kind == ActionKind::Save && wasSaving_ && i + 1 < todo.size() && todo[i + 1].confirmed)
-        afterSave_ = todo[++i];
+      if (queued[i].kind == ActionKind::Save && wasSaving_ && i + 1 < queued.size() && queued[i + 1].confirmed)
+        afterSave_ = queued[++i];
     } catch (const std::exception& e) {
       log::error("{}", e.what());
       reportError(state_, "That did not work", e.what());
