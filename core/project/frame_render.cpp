@@ -152,29 +152,48 @@ void ShotPainter::restart() {
   last_.reset();
 }
 
-FramePreview ShotPainter::paintNext(int frame, const learn::FeatureStack& stack, const features::FrameFeatures& raw,
-                                    paint::Painter& painter, const RunContext& ctx) {
+ShotPainter::Prepared ShotPainter::prepareNext(int frame, const learn::FeatureStack& stack,
+                                              const features::FrameFeatures& raw, const RunContext& ctx) {
   const ErrorContext where{.frame = frame};
   if (last_ && frame - *last_ != step_)
     throw InputError(fmt::format("frame {} does not follow frame {} on the shot's step", frame, *last_), where);
-  FramePreview p;
+  Prepared p;
+  p.frame = frame;
   auto t0 = Clock::now();
-  const FrameInputs in = frameInputs(learn::transferFrame(*style_, stack, ctx, where), raw, where);
-  p.transferSeconds = secondsSince(t0);
-  const strokes::Canvas canvas = renderCanvas(settings_.paint, in.fields.width, in.fields.height);
-  checkCanvas(painter, canvas, frame);
+  p.preview.attributes = learn::transferFrame(*style_, stack, ctx, where);
+  p.preview.transferSeconds = secondsSince(t0);
+  p.inputs = frameInputs(p.preview.attributes, raw, where);
+  p.canvas = renderCanvas(settings_.paint, p.inputs.fields.width, p.inputs.fields.height);
   if (!state_.anchors.empty() && state_.frame != frame)  // the previous frame's anchors, moved to this one
     throw InternalError(fmt::format("anchor state is for frame {}, not {}", state_.frame, frame));
   t0 = Clock::now();
-  p.strokes = strokes::generateStrokes(state_, frame, in.fields, brushes_, canvas, settings_.strokes, ctx);
-  strokes::advectAnchors(state_, in.fields, frame + step_, settings_.strokes, ctx);
+  try {
+    p.preview.strokes =
+        strokes::generateStrokes(state_, frame, p.inputs.fields, brushes_, p.canvas, settings_.strokes, ctx);
+    strokes::advectAnchors(state_, p.inputs.fields, frame + step_, settings_.strokes, ctx);
+  } catch (...) {
+    restart();  // the state is half way through this frame: only a fresh start is coherent
+    throw;
+  }
   last_ = frame;
-  p.strokeSeconds = secondsSince(t0);
-  PaintedFrame pf = paintFrame(p.strokes.strokes, in, settings_, brushes_, canvas, painter, ctx);
+  p.preview.strokeSeconds = secondsSince(t0);
+  return p;
+}
+
+FramePreview ShotPainter::paint(Prepared prepared, paint::Painter& painter, const RunContext& ctx) const {
+  checkCanvas(painter, prepared.canvas, prepared.frame);
+  FramePreview p = std::move(prepared.preview);
+  PaintedFrame pf =
+      paintFrame(p.strokes.strokes, prepared.inputs, settings_, brushes_, prepared.canvas, painter, ctx);
   p.painted = std::move(pf.painted);
   p.optimizeSeconds = pf.optimizeSeconds;
   p.paintSeconds = pf.paintSeconds;
   return p;
+}
+
+FramePreview ShotPainter::paintNext(int frame, const learn::FeatureStack& stack, const features::FrameFeatures& raw,
+                                    paint::Painter& painter, const RunContext& ctx) {
+  return paint(prepareNext(frame, stack, raw, ctx), painter, ctx);
 }
 
 }  // namespace plume::project

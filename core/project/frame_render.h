@@ -86,11 +86,25 @@ class ShotPainter {
   ShotPainter(std::shared_ptr<const learn::Style> style, RenderSettings settings, int step = 1);
 
   /// Paints `frame` (the previous one + step, or any frame first), carrying
-  /// the strokes over from the previous frame. Throws InputError for a frame out of order or
-  /// inputs that do not fit; Cancelled when cancelled, after which the painter must be restarted
-  /// (restart()) since its stroke state is then that of the frame before.
+  /// the strokes over from the previous frame: prepareNext, then paint. Throws InputError for a
+  /// frame out of order or inputs that do not fit; Cancelled when cancelled, after which the
+  /// painter must be restarted (restart()).
   FramePreview paintNext(int frame, const learn::FeatureStack& stack, const features::FrameFeatures& raw,
                          paint::Painter& painter, const RunContext& ctx);
+
+  /// The CPU half of paintNext — transfer, strokes, the anchors moved on to the next frame — which
+  /// needs no GL. Its result is painted by paint(), which reads only it and the brushes, so the
+  /// next frame may be prepared (on another thread) while this one paints.
+  struct Prepared {
+    int frame = 0;
+    FrameInputs inputs;
+    FramePreview preview;  ///< strokes, attributes and the CPU timings so far
+    strokes::Canvas canvas;
+  };
+  Prepared prepareNext(int frame, const learn::FeatureStack& stack, const features::FrameFeatures& raw,
+                       const RunContext& ctx);
+  /// The GL half: paints a prepared frame with `painter` (made for `prepared.canvas`).
+  FramePreview paint(Prepared prepared, paint::Painter& painter, const RunContext& ctx) const;
 
   /// Starts the shot over (the next frame painted starts fresh strokes).
   void restart();
