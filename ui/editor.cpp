@@ -53,7 +53,7 @@ void Editor::update(double dt) {
     // flight is cancelled), and for an export.
     const LoopState ls = loop_.state();
     const bool loopBusy = ls == LoopState::Waiting || ls == LoopState::Training || ls == LoopState::Painting;
-    if (loopBusy) sequence_.interrupt();
+    if (ls == LoopState::Waiting || ls == LoopState::Training) sequence_.interrupt();  // an edit: a new style comes
     sequence_.update(*doc, session_.scene(), loop_.trained() ? loop_.trained()->style : nullptr, loop_.settings(),
                      loop_.styleSerial(),
                      editor_.preview != PreviewMode::Off && !export_ && !exportPending_ && !loopBusy);

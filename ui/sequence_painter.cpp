@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 
 #include <sys/resource.h>
 #include <sys/syscall.h>
@@ -27,23 +28,22 @@ std::uint8_t toByte(float v) { return std::uint8_t(std::lround(std::clamp(v, 0.0
 
 }  // namespace
 
+struct SequencePainter::PaintResult {
+  int frame = 0;
+  std::uint64_t serial = 0;
+  gpu::Texture2D texture;
+  gpu::Fence fence;
+  std::string error;
+  double seconds = 0.0;
+};
+
 struct SequencePainter::Shared {
   // Worker thread only.
   std::unique_ptr<paint::Painter> painter;
   std::uint64_t painterSerial = ~std::uint64_t(0);
-  std::unique_ptr<project::ShotPainter> shot;
-  std::uint64_t shotSerial = ~std::uint64_t(0);
   // Under the mutex.
-  struct Result {
-    int frame = 0;
-    std::uint64_t serial = 0;
-    gpu::Texture2D texture;
-    gpu::Fence fence;
-    std::string error;
-    double seconds = 0.0;
-  };
   std::mutex mutex;
-  std::optional<Result> ready;
+  std::deque<PaintResult> ready;
   CancelToken cancel;
 };
 
@@ -53,10 +53,7 @@ SequencePainter::SequencePainter(GpuWorker* worker, std::function<void()> wake)
 SequencePainter::~SequencePainter() {
   reset();
   // The painter and its GL objects belong to the worker's context.
-  if (worker_) worker_->post([s = std::move(shared_)] {
-    s->shot.reset();
-    s->painter.reset();
-  });
+  if (worker_) worker_->post([s = std::move(shared_)] { s->painter.reset(); });
 }
 
 void SequencePainter::reset() {
@@ -65,17 +62,23 @@ void SequencePainter::reset() {
   shared_->cancel.cancel();
   {
     std::lock_guard lock(shared_->mutex);
-    shared_->ready.reset();
+    shared_->ready.clear();
     shared_->cancel = CancelToken();
   }
-  // A frame in flight still ends on the worker; its result is ignored (serial 0 matches nothing).
+  // A frame in flight still ends; its result is ignored (serial 0 matches nothing).
+  if (prepareJob_) {
+    prepareJob_->cancel();
+    retired_.push_back(std::move(prepareJob_));
+  }
   serial_ = 0;
+  shot_.reset();
   next_.reset();
+  paintsInFlight_ = 0;
   inFlight_ = false;
   painted_.clear();
   recent_.clear();
   bytes_ = 0;
-  frameSeconds_.clear();
+  adoptedAt_.clear();
   error_.clear();
 }
 
@@ -100,11 +103,60 @@ void SequencePainter::update(Document& doc, const std::shared_ptr<const scene::S
   if (styleSerial != serial_) {  // a new style or settings: everything painted is stale; start over
     serial_ = styleSerial;
     next_ = first_;
-    frameSeconds_.clear();
+    adoptedAt_.clear();
+    if (prepareJob_) {
+      prepareJob_->cancel();
+      retired_.push_back(std::move(prepareJob_));
+    }
+    shot_.reset();
   }
-  if (inFlight_ || !next_ || *next_ > last_) return;
+  pollPrepare();
+  if (!shot_) {
+    shot_ = std::make_shared<project::ShotPainter>(style, *settings);
+    if (next_ && *next_ != first_) next_ = first_;  // stroke history starts at the shot's first frame
+  }
+  settings_ = *settings;
+  inFlight_ = prepareJob_ != nullptr || paintsInFlight_ > 0;
+  if (prepareJob_ || paintsInFlight_ >= 2 || !next_ || *next_ > last_) return;
   if (!std::filesystem::exists(features::featureMetadataPath(project::featureFolder(dir), *next_))) return;
-  postFrame(*next_, dir, std::move(style), *settings);
+  startPrepare(*next_, dir);
+  inFlight_ = true;
+}
+
+void SequencePainter::startPrepare(int frame, const std::filesystem::path& dir) {
+  prepareJob_ = std::make_unique<Job<Prepared>>(
+      "timeline frame",
+      [shot = shot_, frame, dir](const RunContext& ctx) {
+        ctx.cancel.check();
+        json::Json meta;
+        const features::FrameFeatures raw = features::readFeatureFrame(project::featureFolder(dir), frame, &meta);
+        ctx.cancel.check();
+        const auto stats = meta.at("standardization").get<features::StandardizationStats>();
+        const learn::FeatureStack stack = learn::featureStackFromChannels(features::standardizedFrame(raw, stats),
+                                                                          raw.width, raw.height, {.frame = frame});
+        return std::make_shared<project::ShotPainter::Prepared>(shot->prepareNext(frame, stack, raw, ctx));
+      },
+      wake_);
+  prepareStarted_ = Clock::now();
+}
+
+void SequencePainter::pollPrepare() {
+  std::erase_if(retired_, [](const auto& j) { return j->done(); });
+  if (!prepareJob_ || !prepareJob_->done()) return;
+  Prepared prepared;
+  try {
+    prepared = prepareJob_->take();
+  } catch (const Cancelled&) {
+  } catch (const std::exception& e) {
+    error_ = e.what();
+    log::warn("painted timeline: {}", error_);
+    next_.reset();  // stops until the style or settings change
+    shot_.reset();
+  }
+  prepareJob_.reset();
+  if (!prepared) return;
+  next_ = prepared->frame + 1;
+  postFrame(std::move(prepared), shot_);
 }
 
 void SequencePainter::startFeatures(const std::filesystem::path& dir,
@@ -126,45 +178,36 @@ void SequencePainter::startFeatures(const std::filesystem::path& dir,
 }
 
 void SequencePainter::interrupt() {
-  if (!inFlight_) return;
-  std::lock_guard lock(shared_->mutex);
-  shared_->cancel.cancel();
-  shared_->cancel = CancelToken();
+  if (!prepareJob_) return;
+  // The frame being prepared is dropped; the edit's new style restarts the sequence anyway.
+  prepareJob_->cancel();
+  retired_.push_back(std::move(prepareJob_));
+  shot_.reset();
 }
 
-void SequencePainter::postFrame(int frame, const std::filesystem::path& dir, std::shared_ptr<const learn::Style> style,
-                                const project::RenderSettings& settings) {
-  inFlight_ = true;
+void SequencePainter::postFrame(Prepared prepared, std::shared_ptr<const project::ShotPainter> shot) {
+  ++paintsInFlight_;
   CancelToken cancel;
   {
     std::lock_guard lock(shared_->mutex);
     cancel = shared_->cancel;
   }
-  worker_->post([s = shared_, frame, dir, style = std::move(style), settings, serial = serial_, cancel,
-                 wake = wake_] {
-    Shared::Result r{.frame = frame, .serial = serial};
+  const double prepareSeconds = std::chrono::duration<double>(Clock::now() - prepareStarted_).count();
+  worker_->post([s = shared_, prepared = std::move(prepared), shot = std::move(shot), settings = *settings_,
+                 serial = serial_, cancel, prepareSeconds, wake = wake_] {
+    PaintResult r{.frame = prepared->frame, .serial = serial};
     const auto t0 = Clock::now();
     try {
       RunContext ctx;
       ctx.cancel = cancel;
       ctx.cancel.check();
-      json::Json meta;
-      const features::FrameFeatures raw = features::readFeatureFrame(project::featureFolder(dir), frame, &meta);
-      const auto stats = meta.at("standardization").get<features::StandardizationStats>();
-      const learn::FeatureStack stack = learn::featureStackFromChannels(features::standardizedFrame(raw, stats),
-                                                                        raw.width, raw.height, {.frame = frame});
-      if (!s->shot || s->shotSerial != serial || (s->shot->lastFrame() && *s->shot->lastFrame() != frame - 1)) {
-        s->shot = std::make_unique<project::ShotPainter>(style, settings);
-        s->shotSerial = serial;
-      }
-      const strokes::Canvas canvas = project::renderCanvas(settings.paint, raw.width, raw.height);
       if (!s->painter || s->painterSerial != serial) {
         paint::PaintSettings ps = settings.paint;
-        ps.canvasHeight = canvas.height;
+        ps.canvasHeight = prepared->canvas.height;
         s->painter = std::make_unique<paint::Painter>(ps);
         s->painterSerial = serial;
       }
-      const project::FramePreview p = s->shot->paintNext(frame, stack, raw, *s->painter, ctx);
+      const project::FramePreview p = shot->paint(std::move(*prepared), *s->painter, ctx);
       const Image straight = paint::unpremultiply(p.painted);
       std::vector<std::uint8_t> texels(straight.pixels.size());
       for (std::size_t i = 0; i < texels.size(); ++i)
@@ -174,35 +217,42 @@ void SequencePainter::postFrame(int frame, const std::filesystem::path& dir, std
       r.fence = gpu::Fence::insert();
     } catch (const Cancelled&) {
       r.error = "cancelled";
-      s->shot.reset();
     } catch (const std::exception& e) {
       r.error = e.what();
-      s->shot.reset();
     }
-    r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    r.seconds = prepareSeconds + std::chrono::duration<double>(Clock::now() - t0).count();
     {
       std::lock_guard lock(s->mutex);
-      s->ready = std::move(r);
+      s->ready.push_back(std::move(r));
     }
     if (wake) wake();
   });
 }
 
 void SequencePainter::adopt() {
-  std::optional<Shared::Result> r;
-  {
-    std::lock_guard lock(shared_->mutex);
-    if (!shared_->ready || (shared_->ready->error.empty() && !shared_->ready->fence.signalled())) return;
-    r = std::move(shared_->ready);
-    shared_->ready.reset();
+  for (;;) {
+    std::optional<PaintResult> r;
+    {
+      std::lock_guard lock(shared_->mutex);
+      if (shared_->ready.empty() || (shared_->ready.front().error.empty() && !shared_->ready.front().fence.signalled()))
+        return;
+      r = std::move(shared_->ready.front());
+      shared_->ready.pop_front();
+    }
+    paintsInFlight_ = std::max(0, paintsInFlight_ - 1);
+    adoptOne(*r);
   }
-  inFlight_ = false;
+}
+
+void SequencePainter::adoptOne(PaintResult& result) {
+  PaintResult* r = &result;
   if (r->serial != serial_) return;  // painted with a style since replaced
   if (!r->error.empty()) {
     if (r->error != "cancelled") {
       error_ = fmt::format("frame {}: {}", r->frame, r->error);
       log::warn("painted timeline: {}", error_);
       next_.reset();  // stops until the style or settings change
+      shot_.reset();
     }
     return;
   }
@@ -213,8 +263,7 @@ void SequencePainter::adopt() {
   painted_[r->frame] = Painted{std::move(r->texture), r->serial};
   recent_.remove(r->frame);
   recent_.push_front(r->frame);
-  frameSeconds_.push_back(r->seconds);
-  next_ = r->frame + 1;
+  adoptedAt_.push_back(Clock::now());
   trim();
 }
 
@@ -249,10 +298,10 @@ FrameState SequencePainter::state(int f) const {
 }
 
 double SequencePainter::framesPerSecond() const {
-  if (frameSeconds_.size() < 2) return 0.0;
-  double s = 0.0;
-  for (std::size_t i = 1; i < frameSeconds_.size(); ++i) s += frameSeconds_[i];  // the first sets the painter up
-  return double(frameSeconds_.size() - 1) / s;
+  // Throughput between the first frame adopted (which also made the painter) and the last.
+  if (adoptedAt_.size() < 2) return 0.0;
+  const double s = std::chrono::duration<double>(adoptedAt_.back() - adoptedAt_.front()).count();
+  return s > 0.0 ? double(adoptedAt_.size() - 1) / s : 0.0;
 }
 
 std::string SequencePainter::activity() const {
@@ -266,6 +315,8 @@ std::string SequencePainter::activity() const {
   return out;
 }
 
-bool SequencePainter::busy() const { return inFlight_ || (featureJob_ && !featureJob_->done()); }
+bool SequencePainter::busy() const {
+  return prepareJob_ || paintsInFlight_ > 0 || (featureJob_ && !featureJob_->done());
+}
 
 }  // namespace plume::ui

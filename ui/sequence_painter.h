@@ -5,13 +5,16 @@
 ///
 /// - Features: a low-priority job (one thread, nice 19) computes the shot's missing features into
 ///   the project's cache in frame order, so the sequence can follow right behind it.
-/// - Painting: one frame per job on the GL worker. A quick preview posted meanwhile runs before
-///   the next sequence frame, so the edit's preview always comes first.
+/// - Painting: a frame's features are read, transferred and given strokes on a CPU job (cancelled
+///   when the artist edits), then painted on the GL worker — one frame per job, so a quick
+///   preview posted meanwhile runs before the next sequence frame — while the CPU job prepares the
+///   next frame.
 /// - A new style (a retrain) or new render settings make every painted frame stale (still shown,
 ///   marked) and restart the sequence from the first frame.
 /// - Painted frames are kept as textures under a memory budget (least recently shown dropped
 ///   first), so scrubbing shows them at once.
 /// UI thread only, except what the jobs share under the mutex.
+#include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <list>
@@ -24,6 +27,7 @@
 #include "gpu/gl_objects.h"
 #include "learn/style.h"
 #include "project/project.h"
+#include "project/frame_render.h"
 #include "project/render.h"
 #include "scene/scene.h"
 #include "ui/document.h"
@@ -66,7 +70,8 @@ class SequencePainter {
   const gpu::Texture2D* frame(int frame);
   bool current(int frame) const;  ///< painted with the current style
   FrameState state(int frame) const;
-  /// Frames painted per second over the sequence so far (0 before two frames).
+  /// Frames painted per second over the current style's sequence so far, from the first frame
+  /// adopted to the last (0 before two frames).
   double framesPerSecond() const;
   /// What runs: "features 40/120", "painting frame 12"; "" when idle.
   std::string activity() const;
@@ -82,24 +87,36 @@ class SequencePainter {
   };
   void startFeatures(const std::filesystem::path& dir, const std::shared_ptr<const project::Project>& project,
                      const std::shared_ptr<const scene::Scene>& scene);
-  void postFrame(int frame, const std::filesystem::path& dir, std::shared_ptr<const learn::Style> style,
-                 const project::RenderSettings& settings);
+  void postFrame(std::shared_ptr<project::ShotPainter::Prepared> prepared,
+                 std::shared_ptr<const project::ShotPainter> shot);
   void adopt();
+  struct PaintResult;
+  void adoptOne(PaintResult& result);
   void trim();
 
   GpuWorker* worker_;
   std::function<void()> wake_;
   std::shared_ptr<Shared> shared_;
+  using Prepared = std::shared_ptr<project::ShotPainter::Prepared>;
+  void startPrepare(int frame, const std::filesystem::path& dir);
+  void pollPrepare();
+
   std::unique_ptr<Job<bool>> featureJob_;
   bool featuresTaken_ = false;
   std::uint64_t serial_ = 0;       ///< the style the sequence paints with
-  std::optional<int> next_;        ///< the next frame to paint
-  bool inFlight_ = false;
+  std::shared_ptr<project::ShotPainter> shot_;  ///< its stroke history (prepare jobs only touch it)
+  std::optional<int> next_;        ///< the next frame to prepare
+  std::unique_ptr<Job<Prepared>> prepareJob_;
+  std::vector<std::unique_ptr<Job<Prepared>>> retired_;  ///< cancelled prepare jobs ending
+  int paintsInFlight_ = 0;         ///< frames posted to the GL worker, not adopted yet
+  std::optional<project::RenderSettings> settings_;  ///< the preview's, for the painter
+  std::chrono::steady_clock::time_point prepareStarted_;
+  bool inFlight_ = false;          ///< a prepare or paint is under way
   int first_ = 1, last_ = 1;
   std::map<int, Painted> painted_;
   std::list<int> recent_;          ///< most recently shown first
   std::size_t bytes_ = 0;
-  std::vector<double> frameSeconds_;
+  std::vector<std::chrono::steady_clock::time_point> adoptedAt_;  ///< of the current style's frames
   std::string error_;
 };
 
