@@ -31,6 +31,7 @@ std::uint8_t toByte(float v) { return std::uint8_t(std::lround(std::clamp(v, 0.0
 struct SequencePainter::PaintResult {
   int frame = 0;
   std::uint64_t serial = 0;
+  std::uint64_t generation = 0;  ///< of the shot it was painted for (reset() starts a new one)
   gpu::Texture2D texture;
   gpu::Fence fence;
   std::string error;
@@ -71,6 +72,7 @@ void SequencePainter::reset() {
     retired_.push_back(std::move(prepareJob_));
   }
   serial_ = 0;
+  ++generation_;
   shot_.reset();
   next_.reset();
   paintsInFlight_ = 0;
@@ -194,8 +196,8 @@ void SequencePainter::postFrame(Prepared prepared, std::shared_ptr<const project
   }
   const double prepareSeconds = std::chrono::duration<double>(Clock::now() - prepareStarted_).count();
   worker_->post([s = shared_, prepared = std::move(prepared), shot = std::move(shot), settings = *settings_,
-                 serial = serial_, cancel, prepareSeconds, wake = wake_] {
-    PaintResult r{.frame = prepared->frame, .serial = serial};
+                 serial = serial_, generation = generation_, cancel, prepareSeconds, wake = wake_] {
+    PaintResult r{.frame = prepared->frame, .serial = serial, .generation = generation};
     const auto t0 = Clock::now();
     try {
       RunContext ctx;
@@ -239,6 +241,7 @@ void SequencePainter::adopt() {
       r = std::move(shared_->ready.front());
       shared_->ready.pop_front();
     }
+    if (r->generation != generation_) continue;  // painted for the shot before reset()
     paintsInFlight_ = std::max(0, paintsInFlight_ - 1);
     adoptOne(*r);
   }

@@ -104,6 +104,7 @@ class SequencePainter {
   std::unique_ptr<Job<bool>> featureJob_;
   bool featuresTaken_ = false;
   std::uint64_t serial_ = 0;       ///< the style the sequence paints with
+  std::uint64_t generation_ = 0;   ///< grows with reset(): results of an earlier shot are ignored
   std::shared_ptr<project::ShotPainter> shot_;  ///< its stroke history (prepare jobs only touch it)
   std::optional<int> next_;        ///< the next frame to prepare
   std::unique_ptr<Job<Prepared>> prepareJob_;

@@ -72,6 +72,7 @@ const char* loopStateName(LoopState state) {
 struct StyleLoop::PaintResult {
   gpu::Texture2D texture;
   gpu::Fence fence;
+  std::uint64_t generation = 0;  ///< of the project it was painted for (reset() starts a new one)
   int frame = 0;
   std::uint64_t revision = 0;
   std::uint64_t settings = 0;
@@ -127,6 +128,7 @@ void StyleLoop::reset(std::filesystem::path projectDir) {
     gl_->cancel = CancelToken();
   }
   dir_ = std::move(projectDir);
+  ++generation_;
   trained_.reset();
   stacks_.clear();
   dense_.clear();
@@ -296,8 +298,8 @@ void StyleLoop::startPreview(int frame, const FeatureViewStore& features) {
   }
   worker_->post([gl = gl_, style = trained_->style, stack, raw = f->features, stats = f->stats,
                  settings = *settings_, serial = settingsSerial_, frame, revision = trained_->revision, cancel,
-                 wake = wake_] {
-    PaintResult r{.frame = frame, .revision = revision, .settings = serial};
+                 generation = generation_, wake = wake_] {
+    PaintResult r{.generation = generation, .frame = frame, .revision = revision, .settings = serial};
     try {
       RunContext ctx;
       ctx.cancel = cancel;
@@ -344,6 +346,7 @@ void StyleLoop::pollPreview() {
     r = std::move(gl_->ready);
     gl_->ready.reset();
   }
+  if (r->generation != generation_) return;  // painted for the project before reset()
   previewInFlight_.reset();
   if (!r->error.empty()) {
     if (r->error != "cancelled") {

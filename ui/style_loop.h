@@ -141,6 +141,7 @@ class StyleLoop {
   std::unique_ptr<Job<TrainedStyle>> trainJob_;
   std::vector<std::unique_ptr<Job<TrainedStyle>>> retired_;  ///< cancelled, waiting to end
   std::uint64_t trainRevision_ = 0;                          ///< revision of the running retrain
+  std::uint64_t generation_ = 0;  ///< grows with reset(): previews of an earlier project are ignored
   std::shared_ptr<TrainInputs> stacksPending_;  ///< the running retrain's inputs (its new stacks)
   std::optional<TrainedStyle> trained_;
   std::map<int, std::shared_ptr<const learn::FeatureStack>> stacks_;
