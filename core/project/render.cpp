@@ -212,7 +212,7 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
     throw InputError(fmt::format("frames {}–{} are outside the scene's range {}–{}", frames.front(), frames.back(),
                                  scene.frameStart, scene.frameEnd),
                      {.file = projectDir.string()});
-  for (const char* sub : {"attributes", "frames", "strokes"}) std::filesystem::create_directories(out / sub);
+  for (const char* sub : {"attributes", "frames", "strokes"}) fs::createFolder(out / sub);
 
   // Where the stroke stage starts: the latest saved state on this step grid at or before the
   // first frame, else the scene's first frame of the grid (replayed without painting).

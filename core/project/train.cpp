@@ -13,6 +13,7 @@
 #include "project/project.h"
 #include "scene/scene.h"
 #include "util/error.h"
+#include "util/fs.h"
 #include "util/image.h"
 #include "util/log.h"
 
@@ -212,7 +213,7 @@ Json transferProject(const std::filesystem::path& dir, const std::vector<int>& r
     if (f < scene.frameStart || f > scene.frameEnd)
       throw InputError(fmt::format("frame {} is outside the scene's range {}–{}", f, scene.frameStart, scene.frameEnd),
                        {.frame = f});
-  std::filesystem::create_directories(out);
+  fs::createFolder(out);
   if (frames.empty())
     return {{"project", dir.string()},
             {"style", sp.string()},

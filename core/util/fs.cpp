@@ -59,6 +59,14 @@ std::string readText(const std::filesystem::path& path) {
   return ss.str();
 }
 
+void createFolder(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec || !std::filesystem::is_directory(dir))
+    throw InputError(fmt::format("cannot create the folder: {}", ec ? ec.message() : "a file is in the way"),
+                     {.file = dir.string()});
+}
+
 std::filesystem::path cacheDir() {
   if (const char* p = std::getenv("PLUME_CACHE_DIR"); p && *p) return p;
   if (const char* p = std::getenv("XDG_CACHE_HOME"); p && *p) return std::filesystem::path(p) / "plume";

@@ -18,6 +18,10 @@ void writeTextAtomically(const std::filesystem::path& target, std::string_view t
 /// Reads a whole file; throws InputError naming it when it cannot be read.
 std::string readText(const std::filesystem::path& path);
 
+/// Creates `dir` and its parents when missing; throws InputError naming the folder and the
+/// reason (permissions, a file in the way, a read-only file system) when it cannot.
+void createFolder(const std::filesystem::path& dir);
+
 /// Per-user cache folder for Plume ($PLUME_CACHE_DIR, else $XDG_CACHE_HOME/plume, else ~/.cache/plume).
 std::filesystem::path cacheDir();
 

@@ -65,11 +65,13 @@ void makeProject(const std::filesystem::path& proj) {
   REQUIRE_MESSAGE(made.exitCode == 0, made.err);
 }
 
-/// Runs `plume --replay replay.json` in `dir` under Xvfb; returns its exit status.
+/// Runs `plume --replay replay.json` in `dir` under Xvfb; returns its exit status. The X
+/// authority file lives in `dir`: xvfb-run's own temporary folder can fail to be removed when
+/// several run at once, which it reports as exit status 5.
 int replayStatus(const std::filesystem::path& dir) {
   const std::string cmd = fmt::format(
-      "cd '{}' && XDG_CONFIG_HOME='{}' timeout 450 xvfb-run -a -s '-screen 0 1600x1000x24' '{}' --replay replay.json "
-      "--size 1400x900 --report report.json >out.txt 2>err.txt",
+      "cd '{0}' && touch Xauthority && XDG_CONFIG_HOME='{1}' timeout 450 xvfb-run -a -f '{0}/Xauthority' "
+      "-s '-screen 0 1600x1000x24' '{2}' --replay replay.json --size 1400x900 --report report.json >out.txt 2>err.txt",
       dir.string(), (dir / "config").string(), PLUME_APP_PATH);
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
