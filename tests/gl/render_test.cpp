@@ -58,6 +58,15 @@ double maxDifference(const std::filesystem::path& a, const std::filesystem::path
   return m;
 }
 
+/// smallSettings without the controlled fluctuations and the orientation's space–time smoothing:
+/// what a frame painted from its own features alone (previews, the app's timeline) can match.
+pp::RenderSettings steadySettings(const std::filesystem::path& project) {
+  pp::RenderSettings s = smallSettings(project);
+  s.relocation.enabled = false;
+  s.smoothing.enabled = false;
+  return s;
+}
+
 /// The largest difference between a render's PNG (8-bit sRGB, straight alpha) and a painted
 /// frame (linear premultiplied), in [0, 1].
 double pngDifference(const std::filesystem::path& png, const plume::Image& painted) {
@@ -178,9 +187,7 @@ TEST_CASE("previewFrame: one frame alone equals a render's first frame without f
   TempDir dir;
   const std::filesystem::path project = dir / "project";
   makeProject(project);
-  pp::RenderSettings settings = smallSettings(project);
-  settings.relocation.enabled = false;
-  settings.smoothing.enabled = false;
+  const pp::RenderSettings settings = steadySettings(project);
   const plume::json::Json rendered = pp::renderProject(project, {1}, dir / "out", {}, settings, gl, {});
 
   const plume::learn::Style style = plume::learn::loadStyle(project / "style.json");
@@ -216,9 +223,7 @@ TEST_CASE("ShotPainter: a shot painted frame by frame in memory equals render wi
   TempDir dir;
   const std::filesystem::path project = dir / "project";
   makeProject(project);
-  pp::RenderSettings settings = smallSettings(project);
-  settings.relocation.enabled = false;
-  settings.smoothing.enabled = false;
+  const pp::RenderSettings settings = steadySettings(project);
   pp::renderProject(project, {1, 2, 3, 4}, dir / "out", {}, settings, gl, {});
 
   auto style = std::make_shared<const plume::learn::Style>(plume::learn::loadStyle(project / "style.json"));
