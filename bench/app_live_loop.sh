@@ -5,6 +5,7 @@
 # retrain and edit → preview times (median, p90) and the UI thread's frame times.
 # Usage: bench/app_live_loop.sh [BUILD_DIR]. Uses resources/examples/rising-smoke/features when
 # present (scripts/app-screenshots.sh or `plume-cli train` leave them), else computes them.
+# KEEP=DIR keeps the report and the log there.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUILD="$(realpath "${1:-build}")"
@@ -28,6 +29,7 @@ if [ -d resources/examples/rising-smoke/features ]; then cp -r resources/example
 } > "$TMP/replay.json"
 XDG_CONFIG_HOME="$TMP/config" xvfb-run -a -s "-screen 0 1600x1000x24" "$BUILD/app/plume" --replay "$TMP/replay.json" \
   --size 1500x920 --report "$TMP/report.json" >/dev/null 2>"$TMP/err.txt" || { cat "$TMP/err.txt"; exit 1; }
+if [ -n "${KEEP:-}" ]; then mkdir -p "$KEEP" && cp "$TMP/report.json" "$TMP/err.txt" "$KEEP/"; fi
 /usr/bin/python3 - "$TMP/report.json" <<'PY'
 import json, statistics, sys
 r = json.load(open(sys.argv[1]))
@@ -40,6 +42,10 @@ print("| figure | median | p90 | n |\n|---|---|---|---|")
 print(f"| retrain (selection reused) | {q(retrain, .5):.2f} s | {q(retrain, .9):.2f} s | {len(retrain)} |")
 print(f"| edit -> retrained, repainted preview on screen | {q(edit, .5):.2f} s | {q(edit, .9):.2f} s | {len(edit)} |")
 print(f"| first retrain at opening (features selected) | {app['retrain_seconds'][0]:.2f} s | | 1 |")
+parts = app.get("edit_to_preview_parts", [])[1:]
+if parts:
+    keys = ["to_retrain", "retrain", "to_preview", "queued", "transfer", "strokes", "paint", "to_screen"]
+    print("edit -> preview, median of each part: " + ", ".join(f"{k} {q([p[k] for p in parts], .5):.3f} s" for k in keys))
 u = r["ui_thread"]
 print(f"UI thread per frame: p50 {u['p50_ms']:.1f} ms, p99 {u['p99_ms']:.1f} ms, max {u['max_ms']:.1f} ms over {u['frames']} frames")
 PY

@@ -29,6 +29,9 @@ foreach(module ${PLUME_CORE_MODULES})
 endforeach()
 
 add_library(plume_core STATIC ${PLUME_CORE_SOURCES})
+# The densification's RBF evaluation is a loop of square roots: without errno they vectorise
+# (values are unchanged; nothing reads errno).
+set_source_files_properties("${CMAKE_CURRENT_SOURCE_DIR}/learn/densify.cpp" PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
 target_include_directories(plume_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(plume_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json fmt::fmt TBB::tbb Eigen3::Eigen Threads::Threads

@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <thread>
+#include <utility>
 
 #define GLFW_INCLUDE_NONE
 #include <GLFW/glfw3.h>
@@ -22,6 +23,7 @@
 #include "ui/glfw_context.h"
 #include "ui/gpu_worker.h"
 #include "ui/editor.h"
+#include "ui/frame_skip.h"
 #include "ui/panels.h"
 #include "ui/replay.h"
 #include "util/error.h"
@@ -86,6 +88,9 @@ void writeReport(const json::Json& report, const std::filesystem::path& file) {
 
 double now() { return glfwGetTime(); }
 
+/// Set by GLFW when the window's contents must be drawn again (exposed after being covered).
+bool gRefresh = false;
+
 }  // namespace
 
 int runApp(const AppOptions& options) {
@@ -111,6 +116,8 @@ int runApp(const AppOptions& options) {
     log::warn("no shared GL context for the worker ({}); previews upload on the UI thread", e.what());
   }
   ImGuiSession imgui(window->window());
+  glfwSetWindowRefreshCallback(window->window(), [](GLFWwindow*) { gRefresh = true; });
+  FrameSkip skip;
   int exitCode = 0;
   {
     Editor editor(worker.get(), [] { glfwPostEmptyEvent(); }, std::move(config));
@@ -150,10 +157,14 @@ int runApp(const AppOptions& options) {
         editor.draw();
         ImGui::Render();
         const glm::ivec2 size = window->framebufferSize();
-        gpu::bindDefaultFramebuffer(size.x, size.y);
-        glClearColor(0.08f, 0.08f, 0.09f, 1.0f);
-        glClear(GL_COLOR_BUFFER_BIT);
-        ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        const bool draw = skip.needsDraw(*ImGui::GetDrawData(), size, gpu::textureWriteSerial(),
+                                         std::exchange(gRefresh, false) || editor.screenshotRequested());
+        if (draw) {
+          gpu::bindDefaultFramebuffer(size.x, size.y);
+          glClearColor(0.08f, 0.08f, 0.09f, 1.0f);
+          glClear(GL_COLOR_BUFFER_BIT);
+          ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
+        }
         const double uiSeconds = now() - t0;
         editor.act();
         if (replay) {
@@ -169,13 +180,18 @@ int runApp(const AppOptions& options) {
           title = t;
           glfwSetWindowTitle(window->window(), title.c_str());
         }
-        window->swapBuffers();
+        if (draw) window->swapBuffers();
       }
     } catch (const Error& e) {
       log::error("{}", e.what());
       exitCode = e.exitCode();
     }
-    if (replay) writeReport(replay->report(editor), options.replayReport);
+    if (replay) {
+      json::Json report = replay->report(editor);
+      report["frames_drawn"] = skip.drawn();
+      report["frames_skipped"] = skip.skipped();  // the same picture as the frame before
+      writeReport(report, options.replayReport);
+    }
     int w = 0, h = 0;
     glfwGetWindowSize(window->window(), &w, &h);
     editor.config().windowWidth = std::max(640, w);

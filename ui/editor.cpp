@@ -238,6 +238,14 @@ json::Json Editor::timings() const {
           {"job_to_ui_ms", latencies},
           {"retrain_seconds", loop_.timings().retrainSeconds},
           {"edit_to_preview_seconds", loop_.timings().editToPreview},
+          {"edit_to_preview_parts", [&] {
+             json::Json list = json::Json::array();
+             for (const EditBreakdown& b : loop_.timings().editBreakdown)
+               list.push_back({{"total", b.total}, {"to_retrain", b.toRetrain}, {"retrain", b.retrain},
+                               {"to_preview", b.toPreview}, {"queued", b.queued}, {"transfer", b.transfer},
+                               {"strokes", b.strokes}, {"paint", b.paint}, {"to_screen", b.toScreen}});
+             return list;
+           }()},
           {"export_seconds", lastExportSeconds_},
           {"sequence_frames_per_second", sequence_.framesPerSecond()},
           {"previews", [&] {

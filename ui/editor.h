@@ -50,6 +50,7 @@ class Editor final : public ReplayHost {
   void requestQuit() { dispatch({ActionKind::Quit}); }
   /// Something runs that needs frames drawn (jobs, playback, a drag).
   bool animating() const;
+  bool screenshotRequested() const { return screenshot_.has_value(); }
   /// A screenshot asked for this frame (cleared when taken).
   std::optional<std::filesystem::path> takeScreenshotRequest();
   std::string windowTitle() const;

@@ -80,6 +80,7 @@ struct StyleLoop::PaintResult {
   std::uint64_t checksum = 0;
   std::shared_ptr<const learn::TransferredFields> attributes;
   double transferSeconds = 0.0, strokeSeconds = 0.0, paintSeconds = 0.0;
+  std::chrono::steady_clock::time_point postedAt, startedAt, finishedAt;
   std::string error;
 };
 
@@ -233,6 +234,7 @@ bool StyleLoop::startRetrain(Document& doc, const FeatureViewStore& features) {
       [in, editedAt](const RunContext& ctx) {
         const auto t0 = Clock::now();
         TrainedStyle t;
+        t.startedAt = t0;
         std::vector<learn::TrainingFrame> training;
         for (const auto* e : project::usableExemplars(*in->project)) {
           std::shared_ptr<const learn::FeatureStack>& stack = in->stacks[e->frame];
@@ -241,11 +243,15 @@ bool StyleLoop::startRetrain(Document& doc, const FeatureViewStore& features) {
           // The strokes' densification is kept while only the colour layer changes.
           auto& [hash, dense] = in->dense[e->frame];
           if (!dense || hash != strokesHash(e->strokes)) {
+            const auto d0 = Clock::now();
             dense = std::make_shared<const learn::DenseAnnotation>(
                 learn::densifyAnnotations(e->strokes, stack->width, stack->height, {}, ctx));
             hash = strokesHash(e->strokes);
+            t.densifySeconds += secondsSince(d0);
           }
+          const auto f0 = Clock::now();
           training.push_back(project::trainingFrame(*e, *stack, where, t.warnings, ctx, dense.get()));
+          t.targetSeconds += secondsSince(f0);
           t.frames.push_back(e->frame);
         }
         t.style = std::make_shared<const learn::Style>(learn::trainStyle(
@@ -254,6 +260,7 @@ bool StyleLoop::startRetrain(Document& doc, const FeatureViewStore& features) {
         t.selected = !in->reuse;
         t.editedAt = editedAt;
         t.seconds = secondsSince(t0);
+        t.finishedAt = Clock::now();
         return t;
       },
       wake_);
@@ -270,10 +277,11 @@ void StyleLoop::pollRetrain() {
     for (const auto& [frame, dense] : stacksPending_->dense) dense_[frame] = dense;
     failed_ = false;
     error_.clear();
-    log::info("retrained on frame(s) {} in {:.2f} s ({}; training {:.2f} s: sums {:.2f}, selection {:.2f}, fits {:.2f}, "
+    log::info("retrained on frame(s) {} in {:.2f} s ({}; densification {:.2f} s, targets {:.2f} s, training {:.2f} s: sums {:.2f}, selection {:.2f}, fits {:.2f}, "
               "colour {:.2f})",
               fmt::join(trained_->frames, ", "), trained_->seconds,
-              trained_->selected ? "features selected" : "selection reused", trained_->timings.total,
+              trained_->selected ? "features selected" : "selection reused", trained_->densifySeconds,
+              trained_->targetSeconds, trained_->timings.total,
               trained_->timings.sums, trained_->timings.selection, trained_->timings.fits, trained_->timings.color);
   } catch (const Cancelled&) {
   } catch (const std::exception& e) {
@@ -298,8 +306,10 @@ void StyleLoop::startPreview(int frame, const FeatureViewStore& features) {
   }
   worker_->post([gl = gl_, style = trained_->style, stack, raw = f->features, stats = f->stats,
                  settings = *settings_, serial = settingsSerial_, frame, revision = trained_->revision, cancel,
-                 generation = generation_, wake = wake_] {
+                 generation = generation_, wake = wake_, postedAt = Clock::now()] {
     PaintResult r{.generation = generation, .frame = frame, .revision = revision, .settings = serial};
+    r.postedAt = postedAt;
+    r.startedAt = Clock::now();
     try {
       RunContext ctx;
       ctx.cancel = cancel;
@@ -325,6 +335,7 @@ void StyleLoop::startPreview(int frame, const FeatureViewStore& features) {
       r.transferSeconds = p.transferSeconds;
       r.strokeSeconds = p.strokeSeconds;
       r.paintSeconds = p.optimizeSeconds + p.paintSeconds;
+      r.finishedAt = Clock::now();
     } catch (const Cancelled&) {
       r.error = "cancelled";
     } catch (const std::exception& e) {
@@ -369,7 +380,18 @@ void StyleLoop::pollPreview() {
                      .paintSeconds = r->paintSeconds};
   timings_.previews.emplace_back(p.frame, p.checksum);
   if (trained_ && r->revision == trained_->revision && !trained_->previewTimed && !dirty_ && !trainJob_) {
-    timings_.editToPreview.push_back(secondsSince(trained_->editedAt));
+    const auto now = Clock::now();
+    const auto span = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+    timings_.editToPreview.push_back(span(trained_->editedAt, now));
+    timings_.editBreakdown.push_back({.total = span(trained_->editedAt, now),
+                                      .toRetrain = span(trained_->editedAt, trained_->startedAt),
+                                      .retrain = span(trained_->startedAt, trained_->finishedAt),
+                                      .toPreview = span(trained_->finishedAt, r->postedAt),
+                                      .queued = span(r->postedAt, r->startedAt),
+                                      .transfer = r->transferSeconds,
+                                      .strokes = r->strokeSeconds,
+                                      .paint = span(r->startedAt, r->finishedAt) - r->transferSeconds - r->strokeSeconds,
+                                      .toScreen = span(r->finishedAt, now)});
     trained_->previewTimed = true;
   }
 }

@@ -55,7 +55,9 @@ struct TrainedStyle {
   std::uint64_t revision = 0;  ///< the document's annotation revision it was trained from
   bool selected = false;       ///< features were selected (not reused)
   double seconds = 0.0;        ///< the whole job: stacks, densification, training
+  double densifySeconds = 0.0, targetSeconds = 0.0;  ///< parts of it (with the training's timings)
   std::chrono::steady_clock::time_point editedAt;  ///< the last edit it includes
+  std::chrono::steady_clock::time_point startedAt, finishedAt;  ///< of the retrain job
   bool previewTimed = false;   ///< its edit → preview time was recorded
 };
 
@@ -72,11 +74,23 @@ struct PaintedPreview {
   double transferSeconds = 0.0, strokeSeconds = 0.0, paintSeconds = 0.0;
 };
 
+/// Where the time of one edit → preview went, s (each part in order; they add up to `total`).
+struct EditBreakdown {
+  double total = 0.0;
+  double toRetrain = 0.0;  ///< the last edit → the retrain job starts (the debounce, features)
+  double retrain = 0.0;    ///< the retrain job
+  double toPreview = 0.0;  ///< the retrain ends → its preview is posted to the GL worker
+  double queued = 0.0;     ///< posted → the GL worker starts it (work ahead of it)
+  double transfer = 0.0, strokes = 0.0, paint = 0.0;
+  double toScreen = 0.0;   ///< painted → adopted by the UI thread (the fence, the next frame)
+};
+
 struct LoopTimings {
   std::vector<double> retrainSeconds;   ///< each finished retrain job
   /// The last edit of a burst (a drag's release, a key) → the preview retrained and repainted
   /// with it adopted by the UI, s (the debounce included).
   std::vector<double> editToPreview;
+  std::vector<EditBreakdown> editBreakdown;  ///< one per editToPreview
   /// Every preview adopted, in order: its frame and a hash of its pixels (tests compare them).
   std::vector<std::pair<int, std::uint64_t>> previews;
 };

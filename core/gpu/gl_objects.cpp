@@ -1,6 +1,7 @@
 #include "gpu/gl_objects.h"
 
 #include <algorithm>
+#include <atomic>
 #include <utility>
 
 #include <fmt/format.h>
@@ -10,6 +11,9 @@
 
 namespace plume::gpu {
 namespace {
+
+std::atomic<std::uint64_t> gTextureWrites{0};
+void noteTextureWrite() { gTextureWrites.fetch_add(1, std::memory_order_relaxed); }
 
 GLenum internalFormat(TextureFormat format) {
   switch (format) {
@@ -22,6 +26,8 @@ GLenum internalFormat(TextureFormat format) {
 }
 
 }  // namespace
+
+std::uint64_t textureWriteSerial() { return gTextureWrites.load(std::memory_order_relaxed); }
 
 int channelCount(TextureFormat format) {
   return format == TextureFormat::R32F ? 1 : 4;
@@ -106,6 +112,7 @@ Texture2D Texture2D::create(int width, int height, TextureFormat format) {
   tex.height_ = height;
   tex.format_ = format;
   glTextureStorage2D(tex.id_, 1, internalFormat(format), width, height);
+  noteTextureWrite();
   glTextureParameteri(tex.id_, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
   glTextureParameteri(tex.id_, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
   glTextureParameteri(tex.id_, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
@@ -127,6 +134,7 @@ void Texture2D::uploadRgba8(const std::uint8_t* rgba, int x, int y, int w, int h
   if (w == 0 || h == 0) return;
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   glTextureSubImage2D(id_, 0, x, y, w, h, GL_RGBA, GL_UNSIGNED_BYTE, rgba);
+  noteTextureWrite();
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
 }
 
@@ -159,6 +167,7 @@ void Texture2D::upload(const Image& image) {
     for (float& v : data) v = std::clamp(v, 0.0f, 1.0f);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
   glTextureSubImage2D(id_, 0, 0, 0, width_, height_, out == 1 ? GL_RED : GL_RGBA, GL_FLOAT, data.data());
+  noteTextureWrite();
 }
 
 // === Framebuffer
@@ -214,6 +223,7 @@ void Framebuffer::bind() const {
   PLUME_CHECK(id_ != 0);
   glBindFramebuffer(GL_FRAMEBUFFER, id_);
   glViewport(0, 0, width_, height_);
+  noteTextureWrite();
 }
 
 Image Framebuffer::read(int index) const {

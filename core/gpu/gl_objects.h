@@ -60,6 +60,11 @@ class Buffer {
   std::byte* mapped_ = nullptr;
 };
 
+/// Grows (on any thread) whenever a texture is created or uploaded to, or a framebuffer is bound
+/// to render into: a UI frame whose draw data and this serial are the same as the last one
+/// drawn shows the same picture and need not be drawn again.
+std::uint64_t textureWriteSerial();
+
 /// A 2D texture with one mip level, linear filtering and clamp-to-edge wrapping.
 class Texture2D {
  public:

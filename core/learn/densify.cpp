@@ -67,6 +67,30 @@ class Interpolant {
   std::vector<double> t_, y_, second_;
 };
 
+/// Adds Σ_i √(xPart_i[x] + yPart_i)·c_i,k to sums[k·ew + x] for every x of a row (the
+/// densification's hot loop; the AVX2 clone doubles the square roots per instruction).
+__attribute__((target_clones("avx2", "default"))) void accumulateRow(const double* __restrict xPart,
+                                                                     const double* __restrict yPart,
+                                                                     const double* __restrict weights, long n,
+                                                                     int ew, double* __restrict sums) {
+  double* __restrict v0 = sums;
+  double* __restrict v1 = v0 + ew;
+  double* __restrict v2 = v1 + ew;
+  double* __restrict v3 = v2 + ew;
+  for (long i = 0; i < n; ++i) {
+    const double* __restrict xp = xPart + i * ew;
+    const double y = yPart[i], c0 = weights[4 * i], c1 = weights[4 * i + 1], c2 = weights[4 * i + 2],
+                 c3 = weights[4 * i + 3];
+    for (int x = 0; x < ew; ++x) {
+      const double w = std::sqrt(xp[x] + y);
+      v0[x] += w * c0;
+      v1[x] += w * c1;
+      v2[x] += w * c2;
+      v3[x] += w * c3;
+    }
+  }
+}
+
 struct Centre {
   glm::dvec2 position;
   double target[4];  // u_x, u_y (y down), length, width
@@ -212,21 +236,31 @@ DenseAnnotation densifyAnnotations(const std::vector<StrokeAnnotation>& strokes,
   const double norm = 1.0 / double(std::max(W, H) - 1);
   std::vector<float> field[4];
   for (auto& f : field) f.resize(std::size_t(ew) * eh);
-  std::vector<glm::dvec2> pos(centres.size());
-  for (std::size_t i = 0; i < centres.size(); ++i) pos[i] = centres[i].position;
-  parallelFor(ctx, 0, eh, [&](std::int64_t y) {
+  // Φ(q, centres)·C a row of evaluation points at a time: φ² = dx²/ε² + dy²/ε² + 1, where the
+  // x part is the same in every row (computed once, centre-major) and the y part the same along
+  // a row; the sums run along the row, so the loop over x vectorises.
+  auto pixelX = [&](int x) { return settings.halfResolution ? (double(x) + 0.5) * double(W) / ew - 0.5 : double(x); };
+  auto pixelY = [&](int y) { return settings.halfResolution ? (double(y) + 0.5) * double(H) / eh - 0.5 : double(y); };
+  const double inv2 = 1.0 / (eps * eps);
+  std::vector<double> xPart(std::size_t(n) * ew);
+  for (Eigen::Index i = 0; i < n; ++i)
     for (int x = 0; x < ew; ++x) {
-      // Pixel coordinates of the evaluation point: the 2×2 average when halving (INTER_LINEAR).
-      const double px = settings.halfResolution ? (double(x) + 0.5) * double(W) / ew - 0.5 : x;
-      const double py = settings.halfResolution ? (double(y) + 0.5) * double(H) / eh - 0.5 : double(y);
-      const glm::dvec2 q(px * norm, py * norm);
-      double v[4] = {0, 0, 0, 0};
-      for (Eigen::Index i = 0; i < n; ++i) {
-        const double w = phi(glm::length(q - pos[std::size_t(i)]));
-        for (int k = 0; k < 4; ++k) v[k] += w * C(i, k);
-      }
-      for (int k = 0; k < 4; ++k) field[k][std::size_t(y) * ew + x] = float(v[k]);
+      const double dx = pixelX(x) * norm - centres[std::size_t(i)].position.x;
+      xPart[std::size_t(i) * ew + x] = dx * dx * inv2 + 1.0;
     }
+  std::vector<double> weights(4 * std::size_t(n));  // centre-major
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (int k = 0; k < 4; ++k) weights[4 * std::size_t(i) + k] = C(i, k);
+  parallelFor(ctx, 0, eh, [&](std::int64_t y) {
+    std::vector<double> sums(4 * std::size_t(ew), 0.0), yPart(static_cast<std::size_t>(n));
+    const double qy = pixelY(int(y)) * norm;
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double dy = qy - centres[std::size_t(i)].position.y;
+      yPart[std::size_t(i)] = dy * dy * inv2;
+    }
+    accumulateRow(xPart.data(), yPart.data(), weights.data(), long(n), ew, sums.data());
+    for (int k = 0; k < 4; ++k)
+      for (int x = 0; x < ew; ++x) field[k][std::size_t(y) * ew + x] = float(sums[std::size_t(k) * ew + x]);
   });
   if (ew != W || eh != H)
     for (auto& f : field) f = resizeLinear(f, ew, eh, W, H);
