@@ -1,5 +1,8 @@
-// Reading a cached feature frame (what the app does for the first view of an exemplar): the
-// EXR decode with OpenEXR's thread pool at 1 thread and at all threads, side by side.
+// Reading a cached feature frame (the app's first view of an exemplar; every frame of the painted
+// timeline): OpenImageIO's interleaved decode (readImage, what readFeatureFrame used to do before
+// splitting the channels) beside readFeatureFrame (OpenEXR straight into a buffer per channel),
+// with OpenEXR's thread pool at 1 thread and at all threads (OpenImageIO's exr_threads sets the
+// pool both use: 0 is all cores).
 //   bench_feature_read FEATURE_DIR FRAME [REPEATS]
 #include <chrono>
 #include <cstdio>
@@ -20,7 +23,7 @@ int main(int argc, char** argv) {
   const int frame = std::stoi(argv[2]);
   const int repeats = argc > 3 ? std::stoi(argv[3]) : 5;
   const int all = int(std::thread::hardware_concurrency());
-  std::printf("| exr threads | EXR decode s | readFeatureFrame s (mean of %d) | channels | size |\n|---|---|---|---|---|\n",
+  std::printf("| exr threads | readImage (interleaved) s | readFeatureFrame (planar) s (mean of %d) | channels | size |\n|---|---|---|---|---|\n",
               repeats);
   for (int threads : {1, 0, all}) {
     OIIO::attribute("exr_threads", threads);

@@ -27,6 +27,8 @@ find_package(doctest QUIET)
 
 # OpenImageIO's CMake package is broken on Debian 12: use its pkg-config file.
 plume_require_pkg(OIIO OpenImageIO libopenimageio-dev)
+# OpenEXR directly: feature frames are read channel by channel into planar buffers.
+plume_require_pkg(OPENEXR OpenEXR libopenexr-dev)
 plume_require_pkg(OSMESA osmesa libosmesa6-dev)
 plume_require_pkg(FFTW3F fftw3f libfftw3-dev)
 if(PLUME_BUILD_APP)

@@ -2,6 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <thread>
+
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfThreading.h>
 
 #include "util/fs.h"
 #include "util/hash.h"
@@ -11,6 +18,16 @@ namespace plume::features {
 namespace {
 
 using json::Json;
+
+/// OpenEXR's decoding threads: its global pool, made once with a thread per core when nothing
+/// (OpenImageIO) has made one.
+int exrThreads() {
+  static const int threads = [] {
+    if (Imf::globalThreadCount() == 0) Imf::setGlobalThreadCount(int(std::max(1u, std::thread::hardware_concurrency())));
+    return Imf::globalThreadCount();
+  }();
+  return threads;
+}
 
 /// Piecewise-linear colour map through evenly spaced control colours.
 glm::dvec3 lookup(const std::vector<glm::dvec3>& stops, double t) {
@@ -88,27 +105,36 @@ void writeFeatureFrame(const std::filesystem::path& dir, const FrameFeatures& f,
 }
 
 FrameFeatures readFeatureFrame(const std::filesystem::path& dir, int frame, Json* metadata) {
-  std::filesystem::path exr = featureImagePath(dir, frame);
-  Image img = readImage(exr);
+  const std::filesystem::path exr = featureImagePath(dir, frame);
+  if (!std::filesystem::exists(exr)) throw InputError("feature image is missing", {.file = exr.string(), .frame = frame});
   Json meta = json::parseFile(featureMetadataPath(dir, frame));
-  if (std::size_t(img.channels) != img.channelNames.size())
-    throw InputError("feature image has unnamed channels", {.file = exr.string(), .frame = frame});
   FrameFeatures f;
   f.frame = frame;
-  f.width = img.width;
-  f.height = img.height;
-  // De-interleaved in one pass over the pixels (a pass per channel would stride through the
-  // whole image once per channel).
-  const std::size_t n = std::size_t(img.width) * img.height;
-  std::vector<float*> out(std::size_t(img.channels));
-  for (int c = 0; c < img.channels; ++c) {
-    std::vector<float>& v = f.channels[img.channelNames[c]];
-    v.resize(n);
-    out[std::size_t(c)] = v.data();
+  // OpenEXR decodes straight into a buffer per channel (no interleaved copy to split again).
+  try {
+    Imf::InputFile file(exr.c_str(), exrThreads());
+    const Imath::Box2i window = file.header().dataWindow();
+    f.width = window.max.x - window.min.x + 1;
+    f.height = window.max.y - window.min.y + 1;
+    const std::size_t n = std::size_t(f.width) * std::size_t(f.height);
+    Imf::FrameBuffer buffer;
+    for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it) {
+      if (it.channel().xSampling != 1 || it.channel().ySampling != 1)
+        throw InputError(fmt::format("feature channel '{}' is subsampled", it.name()), {.file = exr.string(), .frame = frame});
+      std::vector<float>& v = f.channels[it.name()];
+      v.resize(n);
+      // OpenEXR addresses the slice from the data window's origin.
+      char* origin = reinterpret_cast<char*>(v.data()) -
+                     (std::ptrdiff_t(window.min.x) + std::ptrdiff_t(window.min.y) * f.width) * std::ptrdiff_t(sizeof(float));
+      buffer.insert(it.name(), Imf::Slice(Imf::FLOAT, origin, sizeof(float), sizeof(float) * std::size_t(f.width)));
+    }
+    file.setFrameBuffer(buffer);
+    file.readPixels(window.min.y, window.max.y);
+  } catch (const Error&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(fmt::format("cannot read the feature image: {}", e.what()), {.file = exr.string(), .frame = frame});
   }
-  const float* src = img.pixels.data();
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t c = 0; c < out.size(); ++c) out[c][i] = *src++;
   if (meta.value("width", 0) != f.width || meta.value("height", 0) != f.height)
     throw InputError("feature metadata does not match the image size",
                      {.file = featureMetadataPath(dir, frame).string(), .frame = frame});

@@ -42,6 +42,15 @@ TEST_CASE("feature frames round-trip through EXR and JSON exactly") {
   CHECK_THROWS_WITH_AS(readFeatureFrame(dir.path(), 8), doctest::Contains("features_0008"), InputError);
 }
 
+TEST_CASE("a damaged feature image is an input error naming it") {
+  test::TempDir dir;
+  writeFeatureFrame(dir.path(), makeFrame(), {{"preset", "draft"}});
+  const auto exr = featureImagePath(dir.path(), 7);
+  SUBCASE("truncated") { std::filesystem::resize_file(exr, std::filesystem::file_size(exr) / 2); }
+  SUBCASE("not an EXR") { test::writeFile(exr, "not an image"); }
+  CHECK_THROWS_WITH_AS(readFeatureFrame(dir.path(), 7), doctest::Contains("features_0007.exr"), InputError);
+}
+
 TEST_CASE("previews: signed channels diverge about zero, others are sequential") {
   FrameFeatures f = makeFrame();
   CHECK(colorMapFor("mean_curvature") == ColorMap::Diverging);
