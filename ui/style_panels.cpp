@@ -76,6 +76,10 @@ std::optional<json::Json> settingsGroup(const char* group, const S& current, con
       ImGui::TextUnformatted(f.key);
     else
       ImGui::TextDisabled("%s", f.key);
+    if (!std::holds_alternative<bool S::*>(f.member)) {
+      ImGui::SameLine();
+      ImGui::TextDisabled("%s", f.range.text().c_str());
+    }
     if (explicitly) {
       ImGui::SameLine();
       if (ImGui::SmallButton("reset")) edited = styleWith(style, group, f.key, json::Json());
@@ -96,14 +100,18 @@ std::optional<json::Json> drawSettings(const StylePanelModel& m) {
   ImGui::SetNextItemWidth(140);
   if (ImGui::Combo("painting style", &current, kPaintStyles, 4))
     edited = styleWith(style, "paint", "style", std::string(kPaintStyles[current]));
-  auto group = [&](const char* name, const auto& values, const auto& fields) {
-    if (!ImGui::TreeNode(name)) return;
+  auto group = [&](const char* name, const char* label, const auto& values, const auto& fields) {
+    if (!ImGui::TreeNode(name, "%s", label)) return;
     if (auto e = settingsGroup(name, values, fields, style)) edited = e;
     ImGui::TreePop();
   };
-  group("strokes", m.settings->strokes, strokes::strokeSettingsFields());
-  group("paint", m.settings->paint, paint::paintSettingsFields());
-  group("color_optimization", m.settings->colorOptimization, paint::colorOptimizationSettingsTable());
+  group("strokes", "strokes", m.settings->strokes, strokes::strokeSettingsFields());
+  group("paint", "paint", m.settings->paint, paint::paintSettingsFields());
+  group("color_optimization", "color_optimization", m.settings->colorOptimization,
+        paint::colorOptimizationSettingsTable());
+  group("relocation", "relocation (fluctuations)", m.settings->relocation, learn::relocationSettingsFields());
+  group("smoothing", "smoothing (orientation, export only)", m.settings->smoothing,
+        learn::orientationSmoothingSettingsFields());
   return edited;
 }
 

@@ -29,14 +29,21 @@ features::BasisSmoothingSettings solverSettings(double fps, const OrientationSmo
 }  // namespace
 
 void OrientationSmoothingSettings::validate() const {
-  auto bad = [](const char* key, double v) {
-    throw InputError(fmt::format("orientation smoothing {} = {} is out of range", key, v), {.key = key});
+  validateRanges(*this, orientationSmoothingSettingsFields(), "orientation smoothing");
+}
+
+const std::vector<SettingsField<OrientationSmoothingSettings>>& orientationSmoothingSettingsFields() {
+  using S = OrientationSmoothingSettings;
+  static const std::vector<SettingsField<S>> fields = {
+      {"enabled", &S::enabled},
+      {"lambda_spatial", &S::lambdaSpatial, rangeAtLeast(0)},
+      {"lambda_temporal", &S::lambdaTemporal, rangeAtLeast(0)},
+      {"window_radius", &S::windowRadius, rangeClosed(-1, 1000)},
+      {"window_tolerance", &S::windowTolerance, rangeOpen(0, 1)},
+      {"noise", &S::noise, rangeClosed(0, 0.1)},
+      {"seed", &S::seed, rangeClosed(0, 2147483647.0)},
   };
-  if (!(lambdaSpatial >= 0.0 && std::isfinite(lambdaSpatial))) bad("lambda_spatial", lambdaSpatial);
-  if (!(lambdaTemporal >= 0.0 && std::isfinite(lambdaTemporal))) bad("lambda_temporal", lambdaTemporal);
-  if (windowRadius < -1) bad("window_radius", windowRadius);
-  if (!(windowTolerance > 0.0 && windowTolerance < 1.0)) bad("window_tolerance", windowTolerance);
-  if (!(noise >= 0.0 && noise <= 0.1)) bad("noise", noise);
+  return fields;
 }
 
 OrientationSmoother::OrientationSmoother(int width, int height, double fps, const OrientationSmoothingSettings& s)
@@ -69,7 +76,7 @@ OrientationSpectra OrientationSmoother::spectra(const OrientationFrame& raw, int
   const double a = settings_.noise;
   if (a > 0.0)
     for (std::size_t p = 0; p < n; ++p) {
-      Rng rng(hashValues({settings_.seed, 0x0713u, std::uint64_t(std::int64_t(frame)), std::uint64_t(p)}));
+      Rng rng(hashValues({std::uint64_t(settings_.seed), 0x0713u, std::uint64_t(std::int64_t(frame)), std::uint64_t(p)}));
       noisy.x[p] += float(rng.uniform(-a, a));
       noisy.y[p] += float(rng.uniform(-a, a));
     }

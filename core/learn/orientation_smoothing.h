@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "util/run_context.h"
+#include "util/settings_table.h"
 
 namespace plume::features {
 class SpectralWindowSmoother;
@@ -37,11 +38,15 @@ struct OrientationSmoothingSettings {
   int windowRadius = -1;          ///< w in native frames; −1 (default) derived from windowTolerance
   double windowTolerance = 0.01;  ///< neglected influence ρ^(w+1) beyond the window, (0, 1) (default 0.01)
   double noise = 0.001;           ///< amplitude of the seeded uniform noise added to s⁰, in [0, 0.1] (default 0.001)
-  std::uint64_t seed = 1;         ///< noise seed
+  int seed = 1;                   ///< noise seed
 
   /// Throws InputError naming the first member out of range.
   void validate() const;
 };
+
+/// The settings table (util/settings_table.h): `smoothing.KEY` in a project's style and in
+/// `plume-cli render --set`.
+const std::vector<SettingsField<OrientationSmoothingSettings>>& orientationSmoothingSettingsFields();
 
 /// Raw orientation of one frame (W·H each, x right, y up).
 struct OrientationFrame {

@@ -75,17 +75,27 @@ std::vector<float> fbmField(const GradientNoise& noise, int W, int H, double t, 
 }  // namespace
 
 void RelocationSettings::validate() const {
-  auto bad = [](const char* key, double v) {
-    throw InputError(fmt::format("relocation setting {} = {} is out of range", key, v), {.key = key});
+  validateRanges(*this, relocationSettingsFields(), "relocation setting");
+  if (!(rMax >= rMin))
+    throw InputError(fmt::format("relocation setting r_max = {} is below r_min = {}", rMax, rMin), {.key = "r_max"});
+}
+
+const std::vector<SettingsField<RelocationSettings>>& relocationSettingsFields() {
+  using S = RelocationSettings;
+  static const std::vector<SettingsField<S>> fields = {
+      {"enabled", &S::enabled},
+      {"r_min", &S::rMin, rangeClosed(0, 1)},
+      {"r_max", &S::rMax, rangeClosed(0, 1)},
+      {"sigma_frames", &S::sigmaFrames, rangeAbove(0)},
+      {"paper_falloff", &S::paperFalloff},
+      {"paper_rate", &S::paperRate, rangeAtLeast(0)},
+      {"paper_unit_frames", &S::paperUnitFrames, rangeAbove(0)},
+      {"spatial_scale", &S::spatialScale, rangeAbove(0)},
+      {"time_scale", &S::timeScale, rangeAbove(0)},
+      {"octaves", &S::octaves, rangeClosed(1, 12)},
+      {"seed", &S::seed, rangeClosed(0, 2147483647.0)},
   };
-  if (!(rMin >= 0.0 && std::isfinite(rMin))) bad("r_min", rMin);
-  if (!(rMax >= rMin && std::isfinite(rMax))) bad("r_max", rMax);
-  if (!(sigmaFrames > 0.0)) bad("sigma_frames", sigmaFrames);
-  if (!(paperRate >= 0.0)) bad("paper_rate", paperRate);
-  if (!(paperUnitFrames > 0.0)) bad("paper_unit_frames", paperUnitFrames);
-  if (!(spatialScale > 0.0)) bad("spatial_scale", spatialScale);
-  if (!(timeScale > 0.0)) bad("time_scale", timeScale);
-  if (octaves < 1 || octaves > 12) bad("octaves", octaves);
+  return fields;
 }
 
 double relocationMagnitude(int frame, const std::vector<int>& exemplars, const RelocationSettings& s) {
@@ -105,14 +115,14 @@ Relocation makeRelocation(const FeatureStack& stack, const std::vector<std::stri
   if (!(magnitude > 0.0)) return r;
   const int W = stack.width, H = stack.height;
   const double side = double(std::max(W, H));
-  const GradientNoise noise(s.seed);
+  const GradientNoise noise(std::uint64_t(s.seed));
   for (const std::string& name : features) {
     const int k = stack.featureIndex(name);
     if (k < 0) continue;
     // Three independent fields per feature, offset by a hash of (seed, feature, row).
     std::array<std::vector<float>, 3> n;
     for (std::uint64_t row = 0; row < 3; ++row) {
-      const std::uint64_t h = hashValues({s.seed, hashBytes(name.data(), name.size()), row});
+      const std::uint64_t h = hashValues({std::uint64_t(s.seed), hashBytes(name.data(), name.size()), row});
       const std::array<double, 3> offset = {double(h & 0xFFFF) / 65536.0 * 200.0,
                                             double((h >> 16) & 0xFFFF) / 65536.0 * 200.0,
                                             double((h >> 32) & 0xFFFF) / 65536.0 * 200.0};

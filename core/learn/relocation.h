@@ -19,13 +19,14 @@
 #include <vector>
 
 #include "learn/training_data.h"
+#include "util/settings_table.h"
 
 namespace plume::learn {
 
 struct RelocationSettings {
   bool enabled = true;          ///< false: no displacement
-  double rMin = 0.0;            ///< r_min, ≥ 0 (default 0)
-  double rMax = 0.04;           ///< r_max (Gaussian) or r_min + r_of (paper), ≥ r_min (default 0.04)
+  double rMin = 0.0;            ///< r_min, in [0, 1] (default 0)
+  double rMax = 0.04;           ///< r_max (Gaussian) or r_min + r_of (paper), in [r_min, 1] (default 0.04)
   double sigmaFrames = 8.0;     ///< σ of the Gaussian falloff in frames, > 0 (default 8)
   bool paperFalloff = false;    ///< use eq. 23 instead of the Gaussian
   double paperRate = 8.0;       ///< r_Σ of eq. 23, ≥ 0 (default 8)
@@ -33,11 +34,15 @@ struct RelocationSettings {
   double spatialScale = 0.2;    ///< noise feature size, fraction of the longer side, > 0 (default 100 px of 512)
   double timeScale = 1e5;       ///< frames per noise unit in time, > 0 (default 1e5: a static pattern, as the code)
   int octaves = 4;              ///< fBm octaves, 1..12 (default 4; lacunarity 2, persistence 0.5)
-  std::uint64_t seed = 1;       ///< noise seed
+  int seed = 1;                 ///< noise seed
 
   /// Throws InputError naming the first member out of range.
   void validate() const;
 };
+
+/// The settings table (util/settings_table.h): `relocation.KEY` in a project's style and in
+/// `plume-cli render --set`.
+const std::vector<SettingsField<RelocationSettings>>& relocationSettingsFields();
 
 /// r(Δ) for `frame`, Δ the distance in frames to the nearest exemplar frame; 0 without
 /// exemplars or when disabled.

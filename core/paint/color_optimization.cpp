@@ -251,26 +251,16 @@ double dot(const std::vector<glm::vec3>& a, const std::vector<glm::vec3>& b) {
 }  // namespace
 
 void ColorOptimizationSettings::validate() const {
-  auto fail = [](const char* key, const std::string& why) {
-    throw InputError(fmt::format("colour optimisation setting {} {}", key, why), {.key = key});
-  };
-  if (!(opacity > 0.0 && opacity <= 1.0)) fail("opacity", fmt::format("= {} is outside (0, 1]", opacity));
-  if (iterations < 0 || iterations > 1000) fail("iterations", fmt::format("= {} is outside [0, 1000]", iterations));
-  if (solverIterations < 1 || solverIterations > 1000)
-    fail("solver_iterations", fmt::format("= {} is outside [1, 1000]", solverIterations));
-  if (!(regularization >= 0.0 && std::isfinite(regularization)))
-    fail("regularization", fmt::format("= {} must be finite and ≥ 0", regularization));
-  if (!(tolerance >= 0.0 && std::isfinite(tolerance)))
-    fail("tolerance", fmt::format("= {} must be finite and ≥ 0", tolerance));
+  validateRanges(*this, colorOptimizationSettingsTable(), "colour optimisation setting");
 }
 
 const std::vector<SettingsField<ColorOptimizationSettings>>& colorOptimizationSettingsTable() {
   using S = ColorOptimizationSettings;
-  static const std::vector<SettingsField<S>> table = {{"opacity", &S::opacity},
-                                                      {"iterations", &S::iterations},
-                                                      {"solver_iterations", &S::solverIterations},
-                                                      {"regularization", &S::regularization},
-                                                      {"tolerance", &S::tolerance}};
+  static const std::vector<SettingsField<S>> table = {{"opacity", &S::opacity, rangeOpenClosed(0, 1)},
+                                                      {"iterations", &S::iterations, rangeClosed(0, 1000)},
+                                                      {"solver_iterations", &S::solverIterations, rangeClosed(1, 1000)},
+                                                      {"regularization", &S::regularization, rangeAtLeast(0)},
+                                                      {"tolerance", &S::tolerance, rangeAtLeast(0)}};
   return table;
 }
 

@@ -118,13 +118,21 @@ PaintedFrame paintFrame(std::vector<strokes::Stroke>& strokes, const FrameInputs
   return out;
 }
 
+learn::TransferredFields transferWithFluctuations(const learn::Style& style, const learn::FeatureStack& stack,
+                                                  int frame, const learn::RelocationSettings& relocation,
+                                                  const RunContext& ctx) {
+  const double r = learn::relocationMagnitude(frame, style.learnFrames, relocation);
+  const learn::Relocation reloc = learn::makeRelocation(stack, style.color.features, frame, r, relocation);
+  return learn::transferFrame(style, stack, ctx, {.frame = frame}, &reloc);
+}
+
 FramePreview previewFrame(const learn::Style& style, const learn::FeatureStack& stack,
                           const features::FrameFeatures& raw, const RenderSettings& settings, paint::Painter& painter,
                           const RunContext& ctx) {
   const ErrorContext where{.frame = raw.frame};
   FramePreview p;
   auto t0 = Clock::now();
-  p.attributes = learn::transferFrame(style, stack, ctx, where);
+  p.attributes = transferWithFluctuations(style, stack, raw.frame, settings.relocation, ctx);
   p.transferSeconds = secondsSince(t0);
   const FrameInputs in = frameInputs(p.attributes, raw, where);
   const strokes::Canvas canvas = renderCanvas(settings.paint, in.fields.width, in.fields.height);
@@ -160,7 +168,7 @@ ShotPainter::Prepared ShotPainter::prepareNext(int frame, const learn::FeatureSt
   Prepared p;
   p.frame = frame;
   auto t0 = Clock::now();
-  p.preview.attributes = learn::transferFrame(*style_, stack, ctx, where);
+  p.preview.attributes = transferWithFluctuations(*style_, stack, frame, settings_.relocation, ctx);
   p.preview.transferSeconds = secondsSince(t0);
   p.inputs = frameInputs(p.preview.attributes, raw, where);
   p.canvas = renderCanvas(settings_.paint, p.inputs.fields.width, p.inputs.fields.height);

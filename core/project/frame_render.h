@@ -65,8 +65,15 @@ struct FramePreview {
   double transferSeconds = 0.0, strokeSeconds = 0.0, optimizeSeconds = 0.0, paintSeconds = 0.0;
 };
 
-/// One frame painted alone with `style`: transfer of `stack` (its orientation unsmoothed, no
-/// relocation), strokes filling an empty canvas, painting with `painter`, whose settings give
+/// The transfer of one frame with the controlled fluctuations of `relocation` (paper §8: the
+/// colour queries displaced by an amount that falls with the distance to the nearest exemplar),
+/// as render transfers it, its orientation unsmoothed.
+learn::TransferredFields transferWithFluctuations(const learn::Style& style, const learn::FeatureStack& stack,
+                                                  int frame, const learn::RelocationSettings& relocation,
+                                                  const RunContext& ctx);
+
+/// One frame painted alone with `style`: transfer of `stack` (with the settings' fluctuations,
+/// its orientation unsmoothed), strokes filling an empty canvas, painting with `painter`, whose settings give
 /// the canvas (its width; the height follows the frame's aspect and must match
 /// renderCanvas). `raw` are the frame's raw features (mask, velocity). Throws InputError for
 /// inputs that do not fit, Cancelled when cancelled.
@@ -76,9 +83,9 @@ FramePreview previewFrame(const learn::Style& style, const learn::FeatureStack& 
 
 /// A shot painted frame after frame in memory, with the stroke history `renderProject` keeps
 /// (anchors advected from frame to frame, so strokes persist) — the app's painted timeline. Each
-/// frame is transferred with its raw orientation (no space–time smoothing: it would need the
-/// frames ahead) and without relocation; otherwise it is render's frame: with those two off, the
-/// frames equal `renderProject`'s (tested). Frames must come in order on one step.
+/// frame is transferred with the settings' fluctuations and its raw orientation (no space–time
+/// smoothing: it would need the frames ahead); otherwise it is render's frame: with smoothing
+/// off, the frames equal `renderProject`'s (tested). Frames must come in order on one step.
 class ShotPainter {
  public:
   /// Frames `step` apart (≥ 1). The painter given to paintNext (its GL context current) must

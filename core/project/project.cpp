@@ -90,10 +90,12 @@ Project loadProject(const std::filesystem::path& dir) {
     throw InputError("not a Plume project (no project.json)", {.file = manifest.string()});
   const Json doc = json::parseFile(manifest);
   const json::Reader r(doc, manifest.string());
+  // Version 1 is read as version 2 without the fluctuation groups of the style (nothing else
+  // changed); saving writes version 2.
   const int version = r.at("plume_project").integer();
-  if (version != kProjectVersion)
+  if (version < 1 || version > kProjectVersion)
     r.at("plume_project")
-        .fail(fmt::format("project version {} is not supported (this Plume reads {})", version, kProjectVersion));
+        .fail(fmt::format("project version {} is not supported (this Plume reads 1 to {})", version, kProjectVersion));
   Project p;
   p.scene = r.at("scene").string();
   if (auto f = r.find("features")) {

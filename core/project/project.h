@@ -21,7 +21,10 @@
 
 namespace plume::project {
 
-inline constexpr int kProjectVersion = 1;
+/// The manifest's schema version. 2: the style may hold the `relocation` and `smoothing` groups
+/// (controlled fluctuations, orientation smoothing). Version 1 manifests are read (the same
+/// schema without those groups); saving writes the current version.
+inline constexpr int kProjectVersion = 2;
 
 struct Project {
   /// The scene as given to `new`: `builtin:NAME?…`, or a path (stored relative to the project

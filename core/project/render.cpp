@@ -49,8 +49,24 @@ bool applyGrouped(RenderSettings& s, const std::string& group, const std::string
                        {.key = "color_optimization." + key});
     return true;
   }
+  if (group == "relocation") {
+    if (!setFromText(s.relocation, learn::relocationSettingsFields(), key, text))
+      throw InputError(fmt::format("unknown relocation (fluctuation) setting '{}' (known: {})", key,
+                                   settingsKeys(learn::relocationSettingsFields())),
+                       {.key = "relocation." + key});
+    return true;
+  }
+  if (group == "smoothing") {
+    if (!setFromText(s.smoothing, learn::orientationSmoothingSettingsFields(), key, text))
+      throw InputError(fmt::format("unknown orientation smoothing setting '{}' (known: {})", key,
+                                   settingsKeys(learn::orientationSmoothingSettingsFields())),
+                       {.key = "smoothing." + key});
+    return true;
+  }
   return false;
 }
+
+constexpr const char* kGroups = "strokes, paint, color_optimization, relocation, smoothing";
 
 /// A named channel of an attribute EXR, or empty when absent.
 std::vector<float> channelOf(const Image& image, const std::string& name) {
@@ -132,13 +148,17 @@ double meanAbsDifference(const std::vector<float>& a, const std::vector<float>& 
 void applyRenderSetting(RenderSettings& settings, const std::string& assignment) {
   const std::size_t eq = assignment.find('='), dot = assignment.find('.');
   if (eq == std::string::npos || dot == std::string::npos || dot > eq)
-    throw InputError(fmt::format("render setting '{}' is not GROUP.KEY=VALUE (groups: strokes, paint, "
-                                 "color_optimization)",
-                                 assignment),
+    throw InputError(fmt::format("render setting '{}' is not GROUP.KEY=VALUE (groups: {})", assignment, kGroups),
                      {.key = assignment});
   const std::string group = assignment.substr(0, dot), key = assignment.substr(dot + 1, eq - dot - 1);
-  if (!applyGrouped(settings, group, key, assignment.substr(eq + 1)))
-    throw InputError(fmt::format("unknown settings group '{}' (groups: strokes, paint, color_optimization)", group),
+  bool known = false;
+  try {
+    known = applyGrouped(settings, group, key, assignment.substr(eq + 1));
+  } catch (const InputError& e) {
+    throw InputError(e.message(), {.key = group + "." + key});
+  }
+  if (!known)
+    throw InputError(fmt::format("unknown settings group '{}' (groups: {})", group, kGroups),
                      {.key = assignment.substr(0, eq)});
 }
 
@@ -174,13 +194,19 @@ RenderSettings renderSettingsFor(const Project& p, double fps, const std::vector
     }
     if (p.style.is_object()) {
       for (auto group = p.style.begin(); group != p.style.end(); ++group) {
-        if (!group.value().is_object()) continue;
+        if (!group.value().is_object())
+          throw InputError(fmt::format("style group '{}' must be an object of settings", group.key()),
+                           {.file = manifest, .key = "/style/" + group.key()});
         for (auto it = group.value().begin(); it != group.value().end(); ++it) {
+          bool known = true;
           try {
-            if (!applyGrouped(s, group.key(), it.key(), valueText(it.value()))) break;
+            known = applyGrouped(s, group.key(), it.key(), valueText(it.value()));
           } catch (const InputError& e) {
             throw InputError(e.message(), {.file = manifest, .key = "/style/" + group.key() + "/" + it.key()});
           }
+          if (!known)
+            throw InputError(fmt::format("unknown style group '{}' (groups: {})", group.key(), kGroups),
+                             {.file = manifest, .key = "/style/" + group.key()});
         }
       }
     }
@@ -193,6 +219,19 @@ RenderSettings renderSettingsFor(const Project& p, double fps, const std::vector
   s.strokes.validate();
   s.paint.validate();
   s.colorOptimization.validate();
+  auto named = [&](const char* group, auto&& validate) {
+    try {
+      validate();
+    } catch (const InputError& e) {
+      const std::string& key = e.context().key;
+      const bool fromManifest = p.style.is_object() && p.style.contains(group) && p.style[group].is_object() &&
+                                p.style[group].contains(key);
+      if (fromManifest) throw InputError(e.message(), {.file = manifest, .key = "/style/" + std::string(group) + "/" + key});
+      throw InputError(e.message(), {.key = std::string(group) + "." + key});
+    }
+  };
+  named("relocation", [&] { s.relocation.validate(); });
+  named("smoothing", [&] { s.smoothing.validate(); });
   return s;
 }
 

@@ -4,6 +4,7 @@
 /// drift apart. Keys are the members' snake_case names. Used by every stage's settings.
 #include <charconv>
 #include <cmath>
+#include <limits>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -15,11 +16,59 @@
 
 namespace plume {
 
+/// The values a numeric setting accepts: finite, from lo to hi, each end open or closed (±∞:
+/// unbounded on that side). Switches (bool) have the default: any.
+struct SettingRange {
+  double lo = -std::numeric_limits<double>::infinity();
+  double hi = std::numeric_limits<double>::infinity();
+  bool loOpen = false, hiOpen = false;
+
+  bool contains(double v) const {
+    return std::isfinite(v) && (loOpen ? v > lo : v >= lo) && (hiOpen ? v < hi : v <= hi);
+  }
+  /// "[0, 1]", "(0, 1]", "> 0", "≥ 0", "≤ 8", "any": for messages and the app's settings tables.
+  std::string text() const {
+    const bool hasLo = std::isfinite(lo), hasHi = std::isfinite(hi);
+    if (hasLo && hasHi) return fmt::format("{}{}, {}{}", loOpen ? "(" : "[", lo, hi, hiOpen ? ")" : "]");
+    if (hasLo) return fmt::format("{} {}", loOpen ? ">" : "≥", lo);
+    if (hasHi) return fmt::format("{} {}", hiOpen ? "<" : "≤", hi);
+    return "any";
+  }
+};
+
+/// [lo, hi], (lo, hi], [lo, hi), > lo, ≥ lo: the ranges the tables use.
+constexpr SettingRange rangeClosed(double lo, double hi) { return {lo, hi, false, false}; }
+constexpr SettingRange rangeOpenClosed(double lo, double hi) { return {lo, hi, true, false}; }
+constexpr SettingRange rangeClosedOpen(double lo, double hi) { return {lo, hi, false, true}; }
+constexpr SettingRange rangeOpen(double lo, double hi) { return {lo, hi, true, true}; }
+constexpr SettingRange rangeAbove(double lo) { return {lo, std::numeric_limits<double>::infinity(), true, false}; }
+constexpr SettingRange rangeAtLeast(double lo) { return {lo, std::numeric_limits<double>::infinity(), false, false}; }
+
 template <typename S>
 struct SettingsField {
   const char* key;
   std::variant<int S::*, double S::*, bool S::*> member;
+  SettingRange range = {};  ///< what validateRanges accepts (numbers only)
 };
+
+/// Throws InputError "`what` KEY = V is outside RANGE", keyed by `keyPrefix` + KEY, for the
+/// first number of `s` outside its table range. The settings' validate() calls it (plus any
+/// check between fields), so the table is the one statement of every range.
+template <typename S>
+void validateRanges(const S& s, const std::vector<SettingsField<S>>& fields, std::string_view what,
+                    std::string_view keyPrefix = "") {
+  for (const auto& f : fields)
+    std::visit(
+        [&](auto m) {
+          using T = std::remove_cvref_t<decltype(s.*m)>;
+          if constexpr (!std::is_same_v<T, bool>) {
+            if (!f.range.contains(double(s.*m)))
+              throw InputError(fmt::format("{} {} = {} is outside {}", what, f.key, s.*m, f.range.text()),
+                               {.key = std::string(keyPrefix) + f.key});
+          }
+        },
+        f.member);
+}
 
 /// Every field of `s` as a JSON object.
 template <typename S>

@@ -58,11 +58,13 @@ double maxDifference(const std::filesystem::path& a, const std::filesystem::path
   return m;
 }
 
-/// smallSettings without the controlled fluctuations and the orientation's space–time smoothing:
-/// what a frame painted from its own features alone (previews, the app's timeline) can match.
+/// smallSettings without the orientation's space–time smoothing (it needs the frames ahead),
+/// with strong controlled fluctuations (every frame of the 6 within reach of exemplar 3): what a
+/// frame painted from its own features alone (previews, the app's timeline) can match.
 pp::RenderSettings steadySettings(const std::filesystem::path& project) {
   pp::RenderSettings s = smallSettings(project);
-  s.relocation.enabled = false;
+  s.relocation.rMax = 0.08;
+  s.relocation.sigmaFrames = 20.0;
   s.smoothing.enabled = false;
   return s;
 }
@@ -182,7 +184,7 @@ TEST_CASE("render settings: project style object, overrides and style defaults; 
   }
 }
 
-TEST_CASE("previewFrame: one frame alone equals a render's first frame without fluctuations or smoothing") {
+TEST_CASE("previewFrame: one frame alone equals a render's first frame without orientation smoothing") {
   auto& gl = plume::test::glContext();
   TempDir dir;
   const std::filesystem::path project = dir / "project";
@@ -207,6 +209,11 @@ TEST_CASE("previewFrame: one frame alone equals a render's first frame without f
   // Repeatable, and a cancelled preview throws instead of returning a partial picture.
   const pp::FramePreview b = pp::previewFrame(style, stack, raw, settings, painter, {});
   CHECK(b.painted.pixels == a.painted.pixels);
+  // The fluctuations are in it: without them the colours differ.
+  pp::RenderSettings still = settings;
+  still.relocation.enabled = false;
+  const pp::FramePreview c = pp::previewFrame(style, stack, raw, still, painter, {});
+  CHECK(c.attributes.color != a.attributes.color);
   plume::RunContext cancelled;
   cancelled.cancel.cancel();
   CHECK_THROWS_AS(pp::previewFrame(style, stack, raw, settings, painter, cancelled), plume::Cancelled);
@@ -218,7 +225,7 @@ TEST_CASE("previewFrame: one frame alone equals a render's first frame without f
   CHECK_THROWS_AS(pp::previewFrame(style, stack, raw, settings, small, {}), plume::InputError);
 }
 
-TEST_CASE("ShotPainter: a shot painted frame by frame in memory equals render without fluctuations or smoothing") {
+TEST_CASE("ShotPainter: a shot painted frame by frame in memory equals render without orientation smoothing") {
   auto& gl = plume::test::glContext();
   TempDir dir;
   const std::filesystem::path project = dir / "project";
