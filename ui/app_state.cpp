@@ -59,7 +59,7 @@ std::string displayText(std::string_view text) {
   static const std::pair<std::string_view, std::string_view> kMarks[] = {
       {"\u2013", "-"},  {"\u2014", " - "}, {"\u2026", "..."}, {"\u2192", "->"}, {"\u2190", "<-"},
       {"\u2264", "<="}, {"\u2265", ">="},  {"\u2212", "-"},   {"\u2018", "'"},  {"\u2019", "'"},
-      {"\u201c", "\""}, {"\u201d", "\""}, {"\u2248", "~"},   {"\u221e", "inf"}};
+      {"\u201c", "\""}, {"\u201d", "\""}, {"\u2248", "~"},   {"\u221e", "inf"}, {"\u0394", "d"}};
   std::string out(text);
   for (const auto& [from, to] : kMarks)
     for (std::size_t at = out.find(from); at != std::string::npos; at = out.find(from, at + to.size()))

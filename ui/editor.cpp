@@ -165,6 +165,8 @@ void Editor::draw() {
                              .projectOpen = doc != nullptr};
   if (doc) {
     styleModel.style = &doc->project().style;
+    styleModel.validationFrame = doc->project().validationFrame;
+    styleModel.validation = loop_.validation();
     styleModel.settings = projectRenderSettings();
     styleModel.fps = session_.scene() ? session_.scene()->fps : 24.0;
     const scene::Scene& ts = timelineScene();

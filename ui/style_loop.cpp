@@ -107,6 +107,14 @@ struct StyleLoop::TrainInputs {
   std::filesystem::path dir;
 };
 
+/// A validation job's result: the check, and the stack and densification it made (kept).
+struct StyleLoop::ValidationResult {
+  ValidationCheck check;
+  int frame = 0;
+  std::shared_ptr<const learn::FeatureStack> stack;
+  std::pair<std::uint64_t, std::shared_ptr<const learn::DenseAnnotation>> dense;
+};
+
 StyleLoop::StyleLoop(GpuWorker* worker, std::function<void()> wake)
     : worker_(worker), wake_(std::move(wake)), gl_(std::make_shared<GlSide>()) {}
 
@@ -119,6 +127,9 @@ StyleLoop::~StyleLoop() {
 void StyleLoop::reset(std::filesystem::path projectDir) {
   if (trainJob_) trainJob_->cancel();
   trainJob_.reset();
+  if (validationJob_) validationJob_->cancel();
+  validationJob_.reset();
+  validation_.reset();
   retired_.clear();
   settings_.reset();
   settingsStyle_ = "\x01";
@@ -186,8 +197,12 @@ void StyleLoop::update(Document& doc, const FeatureViewStore& features, int fram
   std::erase_if(retired_, [](const auto& j) { return j->done(); });
   pollRetrain();
   pollPreview();
+  pollValidation();
   noteEdit(doc);
   if (dirty_ && !trainJob_ && secondsSince(lastEdit_) >= debounce && startRetrain(doc, features)) dirty_ = false;
+  // The check on the validation frame follows the retrain (off the edit → preview path).
+  if (trained_ && !trainJob_ && !dirty_ && !validationJob_ && (!validation_ || validation_->revision != trained_->revision))
+    startValidation(features);
   if (!previewWanted || !trained_ || !settings_ || previewInFlight_ || !worker_) return;
   const PaintedPreview* shown = preview(frame);
   if (!shown || shown->revision != trained_->revision || shown->settings != settingsSerial_)
@@ -199,6 +214,7 @@ void StyleLoop::noteEdit(const Document& doc) {
   seenRevision_ = doc.annotationRevision();
   lastEdit_ = Clock::now();
   dirty_ = true;
+  if (validationJob_) validationJob_->cancel();  // its style is about to be replaced
   if (trainJob_) {  // a newer edit cancels the run in progress; it ends on its own thread
     trainJob_->cancel();
     retired_.push_back(std::move(trainJob_));
@@ -257,6 +273,7 @@ bool StyleLoop::startRetrain(Document& doc, const FeatureViewStore& features) {
         t.style = std::make_shared<const learn::Style>(learn::trainStyle(
             training, {}, *in->stats, ctx, in->reuse ? &*in->reuse : nullptr, &t.timings));
         t.revision = in->revision;
+        t.project = in->project;
         t.selected = !in->reuse;
         t.editedAt = editedAt;
         t.seconds = secondsSince(t0);
@@ -394,6 +411,54 @@ void StyleLoop::pollPreview() {
                                       .toScreen = span(r->finishedAt, now)});
     trained_->previewTimed = true;
   }
+}
+
+void StyleLoop::startValidation(const FeatureViewStore& features) {
+  const learn::ExemplarAnnotation* v = project::paintedValidationExemplar(*trained_->project);
+  const std::uint64_t revision = trained_->revision;
+  if (!v || std::find(trained_->frames.begin(), trained_->frames.end(), v->frame) != trained_->frames.end()) {
+    validation_ = ValidationCheck{.revision = revision};  // nothing held out to check
+    return;
+  }
+  const LoadedFrame* f = readyFrame(features, v->frame);
+  if (!f) return;  // its features are still loading: checked once they are
+  std::shared_ptr<const learn::FeatureStack> stack;
+  if (auto it = stacks_.find(v->frame); it != stacks_.end()) stack = it->second;
+  std::pair<std::uint64_t, std::shared_ptr<const learn::DenseAnnotation>> dense;
+  if (auto it = dense_.find(v->frame); it != dense_.end() && it->second.first == strokesHash(v->strokes)) dense = it->second;
+  validationJob_ = std::make_unique<Job<ValidationResult>>(
+      "checking the validation frame",
+      [project = trained_->project, style = trained_->style, frame = v->frame, raw = f->features, stats = f->stats,
+       stack, dense, revision](const RunContext& ctx) {
+        ValidationResult r{.check = {.revision = revision}, .frame = frame, .stack = stack, .dense = dense};
+        const learn::ExemplarAnnotation& e = *project->exemplar(frame);
+        if (!r.stack) r.stack = stackFrom(*raw, *stats);
+        if (!r.dense.second) {
+          r.dense = {strokesHash(e.strokes), std::make_shared<const learn::DenseAnnotation>(learn::densifyAnnotations(
+                                                 e.strokes, r.stack->width, r.stack->height, {}, ctx))};
+        }
+        try {
+          r.check.error = project::validationError(*style, *r.stack, e, ctx, r.dense.second.get());
+        } catch (const InputError& err) {
+          r.check.problem = err.what();
+        }
+        return r;
+      },
+      wake_);
+}
+
+void StyleLoop::pollValidation() {
+  if (!validationJob_ || !validationJob_->done()) return;
+  try {
+    ValidationResult r = validationJob_->take();
+    stacks_[r.frame] = r.stack;
+    dense_[r.frame] = r.dense;
+    validation_ = std::move(r.check);
+  } catch (const Cancelled&) {
+  } catch (const std::exception& e) {
+    validation_ = ValidationCheck{.revision = trained_ ? trained_->revision : 0, .problem = e.what()};
+  }
+  validationJob_.reset();
 }
 
 }  // namespace plume::ui

@@ -29,6 +29,7 @@
 #include "learn/style.h"
 #include "learn/transfer.h"
 #include "project/render.h"
+#include "project/validation.h"
 #include "ui/document.h"
 #include "ui/feature_views.h"
 #include "ui/job.h"
@@ -58,6 +59,7 @@ struct TrainedStyle {
   double densifySeconds = 0.0, targetSeconds = 0.0;  ///< parts of it (with the training's timings)
   std::chrono::steady_clock::time_point editedAt;  ///< the last edit it includes
   std::chrono::steady_clock::time_point startedAt, finishedAt;  ///< of the retrain job
+  std::shared_ptr<const project::Project> project;  ///< the snapshot it was trained from
   bool previewTimed = false;   ///< its edit → preview time was recorded
 };
 
@@ -83,6 +85,13 @@ struct EditBreakdown {
   double queued = 0.0;     ///< posted → the GL worker starts it (work ahead of it)
   double transfer = 0.0, strokes = 0.0, paint = 0.0;
   double toScreen = 0.0;   ///< painted → adopted by the UI thread (the fence, the next frame)
+};
+
+/// The style's check on the painted validation frame (project/validation.h), held out of training.
+struct ValidationCheck {
+  std::uint64_t revision = 0;  ///< of the style checked
+  std::optional<project::ValidationError> error;  ///< none: nothing to check (not painted, or trained on)
+  std::string problem;         ///< why the check failed, or ""
 };
 
 struct LoopTimings {
@@ -120,6 +129,10 @@ class StyleLoop {
   LoopState state() const;
   const std::string& error() const { return error_; }
   const TrainedStyle* trained() const { return trained_ ? &*trained_ : nullptr; }
+  /// The check of the current style on the held-out validation frame, or null while none is done.
+  const ValidationCheck* validation() const {
+    return validation_ && trained_ && validation_->revision == trained_->revision ? &*validation_ : nullptr;
+  }
   /// The latest preview of `frame`, or null (it may be of an older style: see revision).
   const PaintedPreview* preview(int frame) const;
   /// The preview of the current style is being painted for some frame.
@@ -142,6 +155,8 @@ class StyleLoop {
   bool startRetrain(Document& document, const FeatureViewStore& features);
   void pollRetrain();
   void startPreview(int frame, const FeatureViewStore& features);
+  void startValidation(const FeatureViewStore& features);
+  void pollValidation();
   void pollPreview();
   void updateSettings(const Document& document, double fps);
 
@@ -167,6 +182,9 @@ class StyleLoop {
   bool selectNext_ = true;
   std::string error_;
   bool failed_ = false;
+  struct ValidationResult;
+  std::unique_ptr<Job<ValidationResult>> validationJob_;
+  std::optional<ValidationCheck> validation_;
   std::optional<int> previewInFlight_;
   std::map<int, PaintedPreview> previews_;
   int previewWidth_ = 512;

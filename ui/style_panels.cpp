@@ -78,7 +78,7 @@ std::optional<json::Json> settingsGroup(const char* group, const S& current, con
       ImGui::TextDisabled("%s", f.key);
     if (!std::holds_alternative<bool S::*>(f.member)) {
       ImGui::SameLine();
-      ImGui::TextDisabled("%s", f.range.text().c_str());
+      ImGui::TextDisabled("%s", displayText(f.range.text()).c_str());
     }
     if (explicitly) {
       ImGui::SameLine();
@@ -87,6 +87,27 @@ std::optional<json::Json> settingsGroup(const char* group, const S& current, con
     ImGui::PopID();
   }
   return edited;
+}
+
+/// The style's error on the held-out validation frame, or how to get one.
+void drawValidation(const StylePanelModel& m) {
+  if (!m.validationFrame) return;
+  const int frame = *m.validationFrame;
+  if (!m.validation) {
+    ImGui::TextDisabled("validation frame %d: checking...", frame);
+  } else if (!m.validation->problem.empty()) {
+    ImGui::TextColored(stateColor(LoopState::Failed), "validation frame %d: %s", frame,
+                       displayText(m.validation->problem).c_str());
+  } else if (const auto& e = m.validation->error) {
+    ImGui::TextUnformatted("Validation frame (held out of training)");
+    ImGui::Indent();
+    ImGui::Text("frame %d: colour dE %.2f, width %.0f %%, length %.0f %%, orientation %.1f\u00b0 off", e->frame,
+                e->colorDeltaE, 100.0 * e->widthRelative, 100.0 * e->lengthRelative, e->orientationDegrees);
+    ImGui::TextDisabled("mean over its %ld painted pixels", e->pixels);
+    ImGui::Unindent();
+  } else {
+    ImGui::TextDisabled("validation frame %d: paint it too (colour and strokes) to check the style there", frame);
+  }
 }
 
 const char* kPaintStyles[] = {"oil", "pencil", "charcoal", "transparent"};
@@ -190,6 +211,7 @@ void drawStylePanel(const StylePanelModel& m, EditorState& ed, std::vector<Actio
     attributeRow("width", s.width);
     attributeRow("length", s.length);
     attributeRow("orientation", s.orientation);
+    drawValidation(m);
     for (const std::string& w : m.trained->warnings) ImGui::TextColored(stateColor(LoopState::Waiting), "%s", w.c_str());
   } else if (m.state == LoopState::Idle) {
     ImGui::TextWrapped("Paint a colour layer and draw strokes on an exemplar: the style trains as you paint.");

@@ -3,6 +3,7 @@
 /// error), how the painted preview is shown, and the model inspector — per attribute the
 /// features training chose, their importances and the held-out error against the constant
 /// model's. A panel function over plain data, like the others.
+#include <optional>
 #include <vector>
 
 #include "ui/editor_panels.h"
@@ -15,6 +16,8 @@ struct StylePanelModel {
   std::string error;
   const TrainedStyle* trained = nullptr;
   const LoopTimings* timings = nullptr;
+  std::optional<int> validationFrame;          ///< the project's (from exemplar selection)
+  const ValidationCheck* validation = nullptr;  ///< the current style's check there, null while none
   bool projectOpen = false;
   const json::Json* style = nullptr;                  ///< the project's render settings as saved (Project::style)
   const project::RenderSettings* settings = nullptr;  ///< in effect (defaults filled in)

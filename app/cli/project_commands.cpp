@@ -80,6 +80,14 @@ int cmdTrain(const Globals& g, const std::string& dir) {
                         : chosen.empty() ? std::string("none (the constant model is best)")
                                          : chosen);
   }
+  if (r.validation) {
+    const plume::project::ValidationError& v = *r.validation;
+    summary["validation"] = plume::project::toJson(v);
+    text += fmt::format("  validation frame {} (held out): colour ΔE {:.2f}, width {:.0f} %, length {:.0f} %, "
+                        "orientation {:.1f}° off, over {} painted pixels\n",
+                        v.frame, v.colorDeltaE, 100.0 * v.widthRelative, 100.0 * v.lengthRelative,
+                        v.orientationDegrees, v.pixels);
+  }
   for (const std::string& w : r.warnings) text += "  warning: " + w + "\n";
   text += fmt::format("  features {:.1f} s, training {:.2f} s\n", r.featureSeconds, r.timings.total);
   emit(g, summary, text);

@@ -77,17 +77,34 @@ learn::FeatureStack exemplarStack(const std::filesystem::path& dir, int frame) {
 
 std::vector<const learn::ExemplarAnnotation*> usableExemplars(const Project& p, std::vector<std::string>* reasons) {
   std::vector<const learn::ExemplarAnnotation*> usable;
+  const learn::ExemplarAnnotation* validation = paintedValidationExemplar(p);
   for (const auto& e : p.exemplars) {
     std::string why;
     if (e.color.empty())
       why = fmt::format("frame {} has no painted colour layer", e.frame);
     else if (e.strokes.empty())
       why = fmt::format("frame {} has no strokes", e.frame);
-    else
+    else if (&e != validation)
       usable.push_back(&e);
     if (!why.empty() && reasons) reasons->push_back(why);
   }
+  // The painted validation frame is held out to check the style, unless it is all there is.
+  if (validation) {
+    if (usable.empty())
+      usable.push_back(validation);
+    else if (reasons)
+      reasons->push_back(fmt::format("frame {} is the validation frame, held out to check the style", validation->frame));
+  }
   return usable;
+}
+
+std::optional<ValidationError> heldOutValidation(const Project& p, const learn::Style& style,
+                                                 const std::function<learn::FeatureStack(int)>& stackOf,
+                                                 const RunContext& ctx) {
+  const learn::ExemplarAnnotation* v = paintedValidationExemplar(p);
+  if (!v || std::find(style.learnFrames.begin(), style.learnFrames.end(), v->frame) != style.learnFrames.end())
+    return std::nullopt;
+  return validationError(style, stackOf(v->frame), *v, ctx);
 }
 
 learn::TrainingFrame trainingFrame(const learn::ExemplarAnnotation& e, learn::FeatureStack stack,
@@ -166,6 +183,10 @@ TrainReport trainProject(const std::filesystem::path& dir, const learn::StyleSet
   r.style = learn::trainStyle(training, settings, shotStatistics(dir, frames.front()), ctx, nullptr, &r.timings);
   r.stylePath = dir / "style.json";
   learn::saveStyle(r.style, r.stylePath);
+  if (const learn::ExemplarAnnotation* v = paintedValidationExemplar(p)) {
+    r.featureSeconds += ensureFeatures(dir, p, scene, {v->frame}, ctx);
+    r.validation = heldOutValidation(p, r.style, [&](int f) { return stackOf(dir, f); }, ctx);
+  }
   return r;
 }
 

@@ -10,6 +10,8 @@
 /// distinct colour one label, numbered in order of first appearance). The style is saved to
 /// `PROJECT/style.json`.
 #include <filesystem>
+#include <functional>
+#include <optional>
 #include <vector>
 
 #include "features/feature_run.h"
@@ -19,6 +21,7 @@
 #include "learn/style.h"
 #include "learn/transfer.h"
 #include "project/project.h"
+#include "project/validation.h"
 #include "scene/scene.h"
 #include "util/json_reader.h"
 #include "util/run_context.h"
@@ -45,7 +48,8 @@ double ensureFeatures(const std::filesystem::path& dir, const Project& project, 
 learn::FeatureStack exemplarStack(const std::filesystem::path& dir, int frame);
 
 /// The exemplars training can use — those with a colour layer and strokes — in frame order;
-/// `reasons`, when given, gets one line per exemplar left out.
+/// `reasons`, when given, gets one line per exemplar left out. The painted validation frame
+/// (project/validation.h) is held out, unless no other exemplar is painted.
 std::vector<const learn::ExemplarAnnotation*> usableExemplars(const Project& project,
                                                               std::vector<std::string>* reasons = nullptr);
 
@@ -68,9 +72,17 @@ struct TrainReport {
   double featureSeconds = 0.0;
   std::vector<std::string> warnings;  ///< densification warnings, per exemplar
   std::filesystem::path stylePath;
+  std::optional<ValidationError> validation;  ///< on the painted, held-out validation frame
 };
 
-/// Trains on every exemplar that has a colour layer and strokes. Throws InputError naming the
+/// The style's error on the project's painted validation frame when it was held out of `style`'s
+/// training (else none); `stackOf` gives a frame's feature stack.
+std::optional<ValidationError> heldOutValidation(const Project& project, const learn::Style& style,
+                                                 const std::function<learn::FeatureStack(int)>& stackOf,
+                                                 const RunContext& ctx);
+
+/// Trains on every usable exemplar (usableExemplars) and checks the style on the held-out
+/// validation frame when it is painted. Throws InputError naming the
 /// project file or exemplar frame when none is usable, or an exemplar's layers do not match
 /// the feature size.
 TrainReport trainProject(const std::filesystem::path& dir, const learn::StyleSettings& settings, const RunContext& ctx);

@@ -5,6 +5,7 @@
 #include <doctest/doctest.h>
 
 #include <chrono>
+#include <optional>
 #include <thread>
 
 #include "learn/style.h"
@@ -22,15 +23,21 @@ namespace {
 
 namespace pp = project;
 
-std::filesystem::path makeProject(const std::filesystem::path& dir) {
+/// Exemplar frame 3 (and `validation`, the project's validation frame, when given) painted from
+/// the shot's own render.
+std::filesystem::path makeProject(const std::filesystem::path& dir, std::optional<int> validation = {}) {
   pp::NewProjectOptions np;
   np.width = 48;
   np.select = false;
   pp::Project p = pp::createProject("builtin:rising-smoke?res=16&frames=6", dir, np, {}).project;
-  learn::ExemplarAnnotation e;
-  e.frame = 3;
-  e.width = e.height = 48;
-  p.exemplars.push_back(e);
+  for (int frame : {3, validation.value_or(3)}) {
+    if (p.exemplar(frame)) continue;
+    learn::ExemplarAnnotation e;
+    e.frame = frame;
+    e.width = e.height = 48;
+    p.exemplars.push_back(e);
+  }
+  p.validationFrame = validation;
   pp::saveProject(dir, p);
   pp::exemplarsFromRender(dir, {}, {});
   return dir;
@@ -44,6 +51,7 @@ struct OpenLoop {
   explicit OpenLoop(const std::filesystem::path& dir) : doc(dir, pp::loadProject(dir)) {
     store.setProject(dir, doc.snapshot(), nullptr);
     store.request(3);
+    for (const auto& e : doc.project().exemplars) store.request(e.frame);
     loop.debounce = 0.0;
     loop.reset(dir);
   }
@@ -127,6 +135,34 @@ TEST_CASE("a retrain that fails says why, keeps the work, and the loop goes on")
     return loop.state() == ui::LoopState::Idle && loop.trained()->revision == doc.annotationRevision();
   }));
   CHECK(loop.error().empty());
+}
+
+TEST_CASE("a painted validation frame is held out and the loop reports the style's error there, as train does") {
+  const test::TempDir tmp("plume-style-loop-validation");
+  const auto dir = makeProject(tmp / "proj", 5);
+  const pp::TrainReport cli = pp::trainProject(dir, {}, {});
+  REQUIRE(cli.validation);
+  OpenLoop open(dir);
+  auto& [doc, store, loop] = open;
+  REQUIRE(runUntil(loop, doc, store, [&] { return loop.validation() != nullptr; }));
+  CHECK(loop.trained()->frames == std::vector<int>{3});
+  CHECK(learn::styleToJson(*loop.trained()->style).dump() == learn::styleToJson(cli.style).dump());
+  const ui::ValidationCheck& v = *loop.validation();
+  CHECK(v.problem.empty());
+  REQUIRE(v.error);
+  CHECK(v.error->frame == 5);
+  CHECK(v.error->pixels == cli.validation->pixels);
+  CHECK(v.error->colorDeltaE == doctest::Approx(cli.validation->colorDeltaE));
+  CHECK(v.error->orientationDegrees == doctest::Approx(cli.validation->orientationDegrees));
+  // An edit of exemplar 3 retrains and checks again.
+  const double before = v.error->colorDeltaE;
+  doc.execute(ui::StrokeEdit::insert(3, 0, {.points = {{0.2, 0.2}, {0.4, 0.3}}, .width = 0.05}));
+  REQUIRE(runUntil(loop, doc, store, [&] {
+    return loop.trained()->revision == doc.annotationRevision() && loop.validation() != nullptr;
+  }));
+  REQUIRE(loop.validation()->error);
+  CHECK(loop.validation()->revision == loop.trained()->revision);
+  MESSAGE("validation dE " << before << " -> " << loop.validation()->error->colorDeltaE);
 }
 
 }  // namespace

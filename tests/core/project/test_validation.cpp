@@ -24,10 +24,8 @@ namespace {
 // Errors measured when the test was written (2026-12-13); the bounds are 1.5× these.
 constexpr double kMeasuredDeltaE = 2.00, kMeasuredWidth = 0.140, kMeasuredLength = 0.070, kMeasuredAngle = 31.7;
 
-}  // namespace
-
-TEST_CASE("a style trained on one exemplar frame predicts a held-out frame") {
-  test::TempDir dir;
+/// A small smoke shot with exemplars 36 and 42 made from its render.
+void makeTwoExemplarProject(const std::filesystem::path& dir, std::optional<int> validationFrame = {}) {
   Project p;
   p.scene = "builtin:rising-smoke?res=32&frames=48&width=96&height=96";
   p.featureQuality = "draft";
@@ -38,10 +36,18 @@ TEST_CASE("a style trained on one exemplar frame predicts a held-out frame") {
     e.width = e.height = 96;
     p.exemplars.push_back(e);
   }
-  saveProject(dir.path(), p);
+  p.validationFrame = validationFrame;
+  saveProject(dir, p);
   learn::RenderExemplarSettings rs;
   rs.spacing = 0.04;
-  exemplarsFromRender(dir.path(), rs, {});
+  exemplarsFromRender(dir, rs, {});
+}
+
+}  // namespace
+
+TEST_CASE("a style trained on one exemplar frame predicts a held-out frame") {
+  test::TempDir dir;
+  makeTwoExemplarProject(dir.path());
   // Train on frame 36 only: drop 42 from the project, keep its annotation for checking.
   Project made = loadProject(dir.path());
   const learn::ExemplarAnnotation heldOut = *made.exemplar(42);
@@ -83,4 +89,31 @@ TEST_CASE("a style trained on one exemplar frame predicts a held-out frame") {
   CHECK(wErr < 1.5 * kMeasuredWidth);
   CHECK(lErr < 1.5 * kMeasuredLength);
   CHECK(angle < 1.5 * kMeasuredAngle);
+}
+
+TEST_CASE("a painted validation frame is held out of training and its error reported") {
+  test::TempDir dir;
+  makeTwoExemplarProject(dir.path(), 42);
+  const TrainReport r = trainProject(dir.path(), {}, {});
+  CHECK(r.style.learnFrames == std::vector<int>{36});
+  REQUIRE(r.validation);
+  CHECK(r.validation->frame == 42);
+  CHECK(r.validation->pixels > 100);
+  MESSAGE("validation frame 42: colour ΔE " << r.validation->colorDeltaE << ", width " << r.validation->widthRelative
+                                            << ", length " << r.validation->lengthRelative << ", orientation "
+                                            << r.validation->orientationDegrees << "° (unsmoothed)");
+  CHECK(r.validation->colorDeltaE < 1.5 * kMeasuredDeltaE);
+  CHECK(r.validation->widthRelative < 1.5 * kMeasuredWidth);
+  CHECK(r.validation->lengthRelative < 1.5 * kMeasuredLength);
+  CHECK(r.validation->orientationDegrees < 1.5 * kMeasuredAngle);
+  bool said = false;
+  for (const std::string& w : r.warnings) said |= w.find("frame 42 is the validation frame") != std::string::npos;
+  CHECK(said);
+  // Painted alone, the validation frame is trained on (nothing else to learn from), unchecked.
+  Project p = loadProject(dir.path());
+  p.exemplars.erase(p.exemplars.begin());
+  saveProject(dir.path(), p);
+  const TrainReport alone = trainProject(dir.path(), {}, {});
+  CHECK(alone.style.learnFrames == std::vector<int>{42});
+  CHECK_FALSE(alone.validation);
 }
