@@ -207,24 +207,27 @@ void zoomCanvas(CanvasView& v, float factor, glm::vec2 about, int w, int h) {
 
 namespace {
 
-/// The painted preview in [p0, p1], with a frame and its note; hatched while it is not painted
-/// yet.
-void drawPreview(ImDrawList* draw, const CanvasContent& c, ImVec2 p0, ImVec2 p1) {
+/// A painted preview in [p0, p1], with a frame (orange: `stale`) and its note; hatched while it
+/// is not painted yet.
+void drawPreview(ImDrawList* draw, ImTextureID texture, bool stale, const std::string& note, ImVec2 p0, ImVec2 p1) {
   draw->AddRectFilled(p0, p1, IM_COL32(250, 248, 242, 255));  // the paper
-  if (c.previewTexture) draw->AddImage(c.previewTexture, p0, p1);
-  if (!c.previewTexture)
+  if (texture) draw->AddImage(texture, p0, p1);
+  if (!texture)
     for (float x = p0.x - (p1.y - p0.y); x < p1.x; x += 24.0f)
       draw->AddLine({std::max(p0.x, x), p0.y + std::max(0.0f, p0.x - x)},
                     {std::min(p1.x, x + (p1.y - p0.y)), p0.y + std::min(p1.y - p0.y, p1.x - x)},
                     IM_COL32(200, 200, 200, 255));
   draw->AddRect(ImVec2(p0.x - 1, p0.y - 1), ImVec2(p1.x + 1, p1.y + 1),
-                c.previewStale ? IM_COL32(230, 160, 60, 255) : IM_COL32(90, 90, 100, 255), 0.0f, 0,
-                c.previewStale ? 2.0f : 1.0f);
-  if (!c.previewNote.empty()) {
-    const ImVec2 ts = ImGui::CalcTextSize(c.previewNote.c_str());
+                stale ? IM_COL32(230, 160, 60, 255) : IM_COL32(90, 90, 100, 255), 0.0f, 0, stale ? 2.0f : 1.0f);
+  if (!note.empty()) {
+    const ImVec2 ts = ImGui::CalcTextSize(note.c_str());
     draw->AddRectFilled({p0.x, p1.y - ts.y - 6}, {p0.x + ts.x + 10, p1.y}, IM_COL32(0, 0, 0, 170));
-    draw->AddText({p0.x + 5, p1.y - ts.y - 3}, IM_COL32(235, 235, 235, 255), c.previewNote.c_str());
+    draw->AddText({p0.x + 5, p1.y - ts.y - 3}, IM_COL32(235, 235, 235, 255), note.c_str());
   }
+}
+
+void drawPreview(ImDrawList* draw, const CanvasContent& c, ImVec2 p0, ImVec2 p1) {
+  drawPreview(draw, c.previewTexture, c.previewStale, c.previewNote, p0, p1);
 }
 
 }  // namespace
@@ -254,8 +257,9 @@ bool drawCanvasPanel(const CanvasContent& c, EditorState& ed, Document* doc, con
     return false;
   }
   const int w = c.exemplar ? c.exemplar->width : c.frameWidth, h = c.exemplar ? c.exemplar->height : c.frameHeight;
-  // Side by side, the canvas lays out the exemplar and the preview as one picture, with a gap.
-  const bool sideBySide = c.exemplar && ed.preview == PreviewMode::SideBySide;
+  // Side by side (and A | B), the canvas lays out two pictures as one, with a gap.
+  const bool compare = ed.preview == PreviewMode::Compare;
+  const bool sideBySide = (c.exemplar && ed.preview == PreviewMode::SideBySide) || compare;
   const int gap = std::max(8, w / 40), layoutWidth = sideBySide ? 2 * w + gap : w;
   layoutCanvas(ed.canvas, cmin, cmin + avail, layoutWidth, h);
   navigate(ed, layoutWidth, h, hovered);
@@ -263,6 +267,15 @@ bool drawCanvasPanel(const CanvasContent& c, EditorState& ed, Document* doc, con
   const CanvasView& v = ed.canvas;
   const ImVec2 p0 = im(v.imageOrigin), p1 = im(v.imageOrigin + v.zoom * glm::vec2(w, h));
   draw->PushClipRect(im(cmin), im(cmin + avail), true);
+  if (compare) {  // A (the kept snapshot) | B (the current style)
+    drawPreview(draw, c.snapshotTexture, false, c.snapshotNote, p0, p1);
+    const glm::vec2 q0 = v.imageOrigin + v.zoom * glm::vec2(float(w + gap), 0.0f);
+    drawPreview(draw, c, im(q0), im(q0 + v.zoom * glm::vec2(w, h)));
+    draw->PopClipRect();
+    ed.hoverPixel.reset();
+    ImGui::End();
+    return false;
+  }
   if (!c.exemplar || ed.preview == PreviewMode::Painted) {  // the painted frame alone
     drawPreview(draw, c, p0, p1);
     draw->PopClipRect();

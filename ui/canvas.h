@@ -30,6 +30,8 @@ struct CanvasContent {
   int previewWidth = 0, previewHeight = 0;
   bool previewStale = false;  ///< painted with an older style than the current one
   std::string previewNote;    ///< under the preview: strokes, timings, or why there is none
+  ImTextureID snapshotTexture = nullptr;  ///< A/B: the frame painted with the kept snapshot A (null: none yet)
+  std::string snapshotNote;
   /// The frame's size when there is no exemplar (a preview of another frame); 0: none.
   int frameWidth = 0, frameHeight = 0;
 };

@@ -47,6 +47,7 @@ void Editor::update(double dt) {
   }
   if (Document* doc = session_.document()) {
     textures_.sync(doc->project(), doc->takeChanges());
+    loop_.setCompare(editor_.preview == PreviewMode::Compare);
     loop_.update(*doc, session_.features(), state_.frame, editor_.preview != PreviewMode::Off,
                  session_.scene() ? session_.scene()->fps : 24.0);
     // The timeline waits while the artist waits: for an edit's retrain and preview (the frame in
@@ -167,6 +168,7 @@ void Editor::draw() {
     styleModel.style = &doc->project().style;
     styleModel.validationFrame = doc->project().validationFrame;
     styleModel.validation = loop_.validation();
+    styleModel.snapshot = loop_.snapshot();
     styleModel.settings = projectRenderSettings();
     styleModel.fps = session_.scene() ? session_.scene()->fps : 24.0;
     const scene::Scene& ts = timelineScene();
@@ -231,6 +233,16 @@ bool Editor::sequenceDone(int frames) const {
   return true;
 }
 
+namespace {
+
+json::Json checksums(const std::vector<std::pair<int, std::uint64_t>>& previews) {
+  json::Json list = json::Json::array();
+  for (const auto& [frame, hash] : previews) list.push_back({{"frame", frame}, {"checksum", fmt::format("{:016x}", hash)}});
+  return list;
+}
+
+}  // namespace
+
 json::Json Editor::timings() const {
   json::Json views = json::Json::object();
   for (const auto& [frame, s] : firstViewSeconds_) views[std::to_string(frame)] = s;
@@ -250,12 +262,8 @@ json::Json Editor::timings() const {
            }()},
           {"export_seconds", lastExportSeconds_},
           {"sequence_frames_per_second", sequence_.framesPerSecond()},
-          {"previews", [&] {
-             json::Json list = json::Json::array();
-             for (const auto& [frame, hash] : loop_.timings().previews)
-               list.push_back({{"frame", frame}, {"checksum", fmt::format("{:016x}", hash)}});
-             return list;
-           }()}};
+          {"previews", checksums(loop_.timings().previews)},
+          {"snapshot_previews", checksums(loop_.timings().snapshotPreviews)}};
 }
 
 // ---- models for the panels -----------------------------------------------------------------
@@ -424,12 +432,24 @@ void Editor::updateFrameStates() {
   }
 }
 
+void Editor::snapshotContent(CanvasContent& c) {
+  const StyleSnapshot* a = loop_.snapshot();
+  const PaintedPreview* p = a ? loop_.snapshotPreview(state_.frame) : nullptr;
+  if (p) {
+    c.snapshotTexture = imguiTexture(p->texture);
+    c.snapshotNote = fmt::format("A: {}, {} strokes", paint::paintStyleName(a->settings.paint.style), p->strokes);
+  } else {
+    c.snapshotNote = a ? "A: painting..." : "no style kept as A (Style window: Keep as A)";
+  }
+}
+
 void Editor::previewContent(CanvasContent& c) {
   if (editor_.preview == PreviewMode::Off) return;
   if (const LoadedFrame* f = session_.features().frame(state_.frame); f && f->features) {
     c.frameWidth = f->features->width;
     c.frameHeight = f->features->height;
   }
+  if (editor_.preview == PreviewMode::Compare) snapshotContent(c);
   const PaintedPreview* p = loop_.preview(state_.frame);
   const TrainedStyle* t = loop_.trained();
   const bool quickCurrent = p && t && p->revision == t->revision;
@@ -679,6 +699,13 @@ void Editor::perform(const Action& a) {
       break;
     case ActionKind::SetStyle:
       if (doc) doc->execute(std::make_unique<StyleEdit>(doc->project().style, a.value, a.path));
+      break;
+    case ActionKind::KeepSnapshot:
+      if (doc && loop_.takeSnapshot(*doc)) editor_.preview = PreviewMode::Compare;
+      break;
+    case ActionKind::DropSnapshot:
+      loop_.dropSnapshot();
+      if (editor_.preview == PreviewMode::Compare) editor_.preview = PreviewMode::SideBySide;
       break;
   }
 }

@@ -76,6 +76,7 @@ class Editor final : public ReplayHost {
   void requestFeatures();
   void offerProject();
   void previewContent(CanvasContent& content);
+  void snapshotContent(CanvasContent& content);
   void updateFrameStates();
   void updateModelViews();
   const project::RenderSettings* projectRenderSettings();

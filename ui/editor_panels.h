@@ -33,6 +33,8 @@ enum class ActionKind {
   CancelJobs,
   SelectFeatures,  ///< retrain choosing the features anew
   SetStyle,        ///< value: the project's new render settings (Project::style); path: the label
+  KeepSnapshot,    ///< keep the current style and render settings as A (A/B comparison)
+  DropSnapshot,
   Export,          ///< EditorState::exportSettings
   CancelExport,
 };

@@ -35,7 +35,9 @@ enum class BasisDisplay { Lic, Arrows };
 
 /// What the canvas shows of the painted preview (issue 13): nothing, the painted frame in place of
 /// the exemplar's layers, or the two side by side.
-enum class PreviewMode { Off, Painted, SideBySide };
+/// How the canvas shows the painted preview: not at all, alone, beside the exemplar, or the
+/// kept snapshot A beside the current style B.
+enum class PreviewMode { Off, Painted, SideBySide, Compare };
 const char* previewModeName(PreviewMode mode);
 
 /// A modal dialog asking for a path.

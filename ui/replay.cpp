@@ -22,7 +22,7 @@ using json::Json;
 
 const std::vector<std::string> kOps = {"open",  "wait_idle", "tool",   "brush",        "view",   "frame",
                                        "drag",  "click",     "key",    "save",         "save_as", "add_exemplar",
-                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview", "set", "export", "scrub", "wait_sequence"};
+                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview", "set", "export", "scrub", "wait_sequence", "snapshot"};
 
 glm::vec2 point(const Json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number())
@@ -77,7 +77,7 @@ std::vector<ReplayStep> readReplay(const std::filesystem::path& file) {
       s.op = j["do"].get<std::string>();
       if (std::find(kOps.begin(), kOps.end(), s.op) == kOps.end())
         throw InputError(fmt::format("{}: unknown operation '{}'", where, s.op));
-      for (const char* key : {"path", "name", "key"})
+      for (const char* key : {"path", "name", "key", "action"})
         if (j.contains(key)) s.text = j[key].get<std::string>();
       if (j.contains("from")) s.from = point(j["from"], where + ".from");
       if (j.contains("to")) s.to = point(j["to"], where + ".to");
@@ -243,7 +243,12 @@ bool Replay::stepCommand(ReplayHost& host, const ReplayStep& s) {
     if (s.text == "off") ed.preview = PreviewMode::Off;
     else if (s.text == "painted") ed.preview = PreviewMode::Painted;
     else if (s.text == "side_by_side") ed.preview = PreviewMode::SideBySide;
-    else throw InputError(fmt::format("replay step {}: preview is off, painted or side_by_side", s.line));
+    else if (s.text == "compare") ed.preview = PreviewMode::Compare;
+    else throw InputError(fmt::format("replay step {}: preview is off, painted, side_by_side or compare", s.line));
+  } else if (s.op == "snapshot") {
+    if (s.text == "keep") host.dispatch({ActionKind::KeepSnapshot});
+    else if (s.text == "drop") host.dispatch({ActionKind::DropSnapshot});
+    else throw InputError(fmt::format("replay step {}: snapshot is keep or drop", s.line));
   } else if (s.op == "basis") {
     ed.basisDisplay = s.text == "arrows" ? BasisDisplay::Arrows : BasisDisplay::Lic;
   } else if (s.op == "view") {

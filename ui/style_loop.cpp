@@ -70,6 +70,7 @@ const char* loopStateName(LoopState state) {
 
 /// What the GL worker's preview jobs share with the UI thread.
 struct StyleLoop::PaintResult {
+  bool snapshot = false;  ///< painted with the snapshot (A), not the current style
   gpu::Texture2D texture;
   gpu::Fence fence;
   std::uint64_t generation = 0;  ///< of the project it was painted for (reset() starts a new one)
@@ -85,10 +86,14 @@ struct StyleLoop::PaintResult {
 };
 
 struct StyleLoop::GlSide {
-  // Worker thread only: the painter and the settings it was made for.
-  std::unique_ptr<paint::Painter> painter;
-  int painterWidth = 0, painterHeight = 0;
-  std::uint64_t painterSerial = 0;  ///< the render settings it was made with
+  // Worker thread only: a painter for the current settings and one for the snapshot's, each with
+  // the canvas and the settings serial it was made for.
+  struct Slot {
+    std::unique_ptr<paint::Painter> painter;
+    int width = 0, height = 0;
+    std::uint64_t serial = 0;
+  };
+  Slot current, snapshot;
   // Shared, under the mutex.
   std::mutex mutex;
   std::optional<PaintResult> ready;
@@ -121,7 +126,11 @@ StyleLoop::StyleLoop(GpuWorker* worker, std::function<void()> wake)
 StyleLoop::~StyleLoop() {
   reset();
   // The painter's GL objects belong to the worker's context: let them go there.
-  if (worker_) worker_->post([gl = std::move(gl_)] { gl->painter.reset(); });
+  if (worker_)
+    worker_->post([gl = std::move(gl_)] {
+      gl->current.painter.reset();
+      gl->snapshot.painter.reset();
+    });
 }
 
 void StyleLoop::reset(std::filesystem::path projectDir) {
@@ -145,6 +154,8 @@ void StyleLoop::reset(std::filesystem::path projectDir) {
   stacks_.clear();
   dense_.clear();
   previews_.clear();
+  snapshot_.reset();
+  snapshotPreviews_.clear();
   previewInFlight_.reset();
   seenRevision_ = ~std::uint64_t(0);
   dirty_ = false;
@@ -207,6 +218,30 @@ void StyleLoop::update(Document& doc, const FeatureViewStore& features, int fram
   const PaintedPreview* shown = preview(frame);
   if (!shown || shown->revision != trained_->revision || shown->settings != settingsSerial_)
     startPreview(frame, features);
+  else if (compareWanted_ && snapshot_ && !snapshotPreview(frame))
+    startPreview(frame, features, true);
+}
+
+bool StyleLoop::takeSnapshot(const Document& doc) {
+  if (!trained_ || !settings_) return false;
+  snapshot_ = StyleSnapshot{.style = trained_->style,
+                            .settings = *settings_,
+                            .styleJson = doc.project().style,
+                            .revision = trained_->revision,
+                            .frames = trained_->frames};
+  ++snapshotSerial_;
+  snapshotPreviews_.clear();
+  return true;
+}
+
+void StyleLoop::dropSnapshot() {
+  snapshot_.reset();
+  snapshotPreviews_.clear();
+}
+
+const PaintedPreview* StyleLoop::snapshotPreview(int frame) const {
+  auto it = snapshotPreviews_.find(frame);
+  return it == snapshotPreviews_.end() || it->second.settings != snapshotSerial_ ? nullptr : &it->second;
 }
 
 void StyleLoop::noteEdit(const Document& doc) {
@@ -310,7 +345,7 @@ void StyleLoop::pollRetrain() {
   stacksPending_.reset();
 }
 
-void StyleLoop::startPreview(int frame, const FeatureViewStore& features) {
+void StyleLoop::startPreview(int frame, const FeatureViewStore& features, bool ofSnapshot) {
   const LoadedFrame* f = readyFrame(features, frame);
   if (!f) return;
   std::shared_ptr<const learn::FeatureStack> stack;
@@ -321,10 +356,13 @@ void StyleLoop::startPreview(int frame, const FeatureViewStore& features) {
     std::lock_guard lock(gl_->mutex);
     cancel = gl_->cancel;
   }
-  worker_->post([gl = gl_, style = trained_->style, stack, raw = f->features, stats = f->stats,
-                 settings = *settings_, serial = settingsSerial_, frame, revision = trained_->revision, cancel,
-                 generation = generation_, wake = wake_, postedAt = Clock::now()] {
-    PaintResult r{.generation = generation, .frame = frame, .revision = revision, .settings = serial};
+  const StyleSnapshot* a = ofSnapshot ? &*snapshot_ : nullptr;
+  worker_->post([gl = gl_, style = a ? a->style : trained_->style, stack, raw = f->features, stats = f->stats,
+                 settings = a ? a->settings : *settings_, serial = a ? snapshotSerial_ : settingsSerial_, frame,
+                 revision = a ? a->revision : trained_->revision, ofSnapshot, cancel, generation = generation_,
+                 wake = wake_, postedAt = Clock::now()] {
+    PaintResult r{.snapshot = ofSnapshot, .generation = generation, .frame = frame, .revision = revision,
+                  .settings = serial};
     r.postedAt = postedAt;
     r.startedAt = Clock::now();
     try {
@@ -332,16 +370,16 @@ void StyleLoop::startPreview(int frame, const FeatureViewStore& features) {
       ctx.cancel = cancel;
       const auto s = stack ? stack : stackFrom(*raw, *stats);
       const strokes::Canvas canvas = project::renderCanvas(settings.paint, raw->width, raw->height);
-      if (!gl->painter || gl->painterWidth != canvas.width || gl->painterHeight != canvas.height ||
-          gl->painterSerial != serial) {
+      GlSide::Slot& slot = ofSnapshot ? gl->snapshot : gl->current;
+      if (!slot.painter || slot.width != canvas.width || slot.height != canvas.height || slot.serial != serial) {
         paint::PaintSettings ps = settings.paint;
         ps.canvasHeight = canvas.height;
-        gl->painter = std::make_unique<paint::Painter>(ps);
-        gl->painterWidth = canvas.width;
-        gl->painterHeight = canvas.height;
-        gl->painterSerial = serial;
+        slot.painter = std::make_unique<paint::Painter>(ps);
+        slot.width = canvas.width;
+        slot.height = canvas.height;
+        slot.serial = serial;
       }
-      project::FramePreview p = project::previewFrame(*style, *s, *raw, settings, *gl->painter, ctx);
+      project::FramePreview p = project::previewFrame(*style, *s, *raw, settings, *slot.painter, ctx);
       r.attributes = std::make_shared<const learn::TransferredFields>(std::move(p.attributes));
       const std::vector<std::uint8_t> texels = displayTexels(p.painted);
       r.texture = gpu::Texture2D::create(p.painted.width, p.painted.height, gpu::TextureFormat::Rgba8);
@@ -384,7 +422,7 @@ void StyleLoop::pollPreview() {
     }
     return;
   }
-  PaintedPreview& p = previews_[r->frame];
+  PaintedPreview& p = (r->snapshot ? snapshotPreviews_ : previews_)[r->frame];
   p = PaintedPreview{.texture = std::move(r->texture),
                      .frame = r->frame,
                      .revision = r->revision,
@@ -395,6 +433,10 @@ void StyleLoop::pollPreview() {
                      .transferSeconds = r->transferSeconds,
                      .strokeSeconds = r->strokeSeconds,
                      .paintSeconds = r->paintSeconds};
+  if (r->snapshot) {
+    timings_.snapshotPreviews.emplace_back(p.frame, p.checksum);
+    return;
+  }
   timings_.previews.emplace_back(p.frame, p.checksum);
   if (trained_ && r->revision == trained_->revision && !trained_->previewTimed && !dirty_ && !trainJob_) {
     const auto now = Clock::now();

@@ -94,6 +94,15 @@ struct ValidationCheck {
   std::string problem;         ///< why the check failed, or ""
 };
 
+/// A style kept for comparison (A/B): the trained style and the render settings of a moment.
+struct StyleSnapshot {
+  std::shared_ptr<const learn::Style> style;
+  project::RenderSettings settings;  ///< the previews' (the preview canvas width)
+  json::Json styleJson;              ///< the project's `style` then (to restore it)
+  std::uint64_t revision = 0;        ///< the annotation revision it was trained from
+  std::vector<int> frames;           ///< the exemplar frames it was trained on
+};
+
 struct LoopTimings {
   std::vector<double> retrainSeconds;   ///< each finished retrain job
   /// The last edit of a burst (a drag's release, a key) → the preview retrained and repainted
@@ -102,6 +111,7 @@ struct LoopTimings {
   std::vector<EditBreakdown> editBreakdown;  ///< one per editToPreview
   /// Every preview adopted, in order: its frame and a hash of its pixels (tests compare them).
   std::vector<std::pair<int, std::uint64_t>> previews;
+  std::vector<std::pair<int, std::uint64_t>> snapshotPreviews;  ///< likewise, of the snapshot (A)
 };
 
 class StyleLoop {
@@ -142,6 +152,15 @@ class StyleLoop {
   std::uint64_t styleSerial() const {
     return trained_ ? (trained_->revision << 20) ^ settingsSerial_ ^ (trained_->selected ? 1u << 19 : 0u) : 0;
   }
+  /// Keeps the current style and render settings as snapshot A (false: no style yet).
+  bool takeSnapshot(const Document& document);
+  void dropSnapshot();
+  const StyleSnapshot* snapshot() const { return snapshot_ ? &*snapshot_ : nullptr; }
+  /// The snapshot's preview of `frame`, or null; painted (after the current style's) while
+  /// `compareWanted` is given to update().
+  const PaintedPreview* snapshotPreview(int frame) const;
+  void setCompare(bool wanted) { compareWanted_ = wanted; }
+
   /// The preview canvas width in pixels (default 512).
   void setPreviewWidth(int width);
 
@@ -154,7 +173,7 @@ class StyleLoop {
   void noteEdit(const Document& document);
   bool startRetrain(Document& document, const FeatureViewStore& features);
   void pollRetrain();
-  void startPreview(int frame, const FeatureViewStore& features);
+  void startPreview(int frame, const FeatureViewStore& features, bool ofSnapshot = false);
   void startValidation(const FeatureViewStore& features);
   void pollValidation();
   void pollPreview();
@@ -187,6 +206,10 @@ class StyleLoop {
   std::optional<ValidationCheck> validation_;
   std::optional<int> previewInFlight_;
   std::map<int, PaintedPreview> previews_;
+  std::optional<StyleSnapshot> snapshot_;
+  std::uint64_t snapshotSerial_ = 0;  ///< grows with each snapshot (its previews' settings serial)
+  std::map<int, PaintedPreview> snapshotPreviews_;
+  bool compareWanted_ = false;
   int previewWidth_ = 512;
   LoopTimings timings_;
 };

@@ -89,6 +89,36 @@ std::optional<json::Json> settingsGroup(const char* group, const S& current, con
   return edited;
 }
 
+/// A/B: keep the current style as A, compare, restore A's render settings, forget it.
+void drawSnapshot(const StylePanelModel& m, std::vector<Action>& actions) {
+  if (!m.snapshot) {
+    ImGui::BeginDisabled(!m.trained);
+    if (ImGui::Button("Keep as A")) actions.push_back({ActionKind::KeepSnapshot});
+    ImGui::EndDisabled();
+    if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+      ImGui::SetTooltip("keep this style and its render settings as A, then compare A with what you change (A | B)");
+    ImGui::SameLine();
+    return;
+  }
+  const StyleSnapshot& a = *m.snapshot;
+  std::string frames;
+  for (int f : a.frames) frames += (frames.empty() ? "" : ", ") + std::to_string(f);
+  ImGui::TextDisabled("A: %s strokes, trained on frame%s %s%s", std::string(paint::paintStyleName(a.settings.paint.style)).c_str(),
+                      a.frames.size() == 1 ? "" : "s", frames.c_str(),
+                      m.trained && m.trained->revision == a.revision ? " (the annotations of now)" : " (earlier annotations)");
+  if (ImGui::Button("Keep current as A")) actions.push_back({ActionKind::KeepSnapshot});
+  ImGui::SameLine();
+  const bool same = m.style && *m.style == a.styleJson;
+  ImGui::BeginDisabled(same);
+  if (ImGui::Button("Restore A's settings"))
+    actions.push_back({.kind = ActionKind::SetStyle, .path = "A's render settings", .value = a.styleJson});
+  ImGui::EndDisabled();
+  if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+    ImGui::SetTooltip(same ? "the render settings are A's" : "set the render settings back to A's (undoable); the painting is not changed");
+  ImGui::SameLine();
+  if (ImGui::Button("Forget A")) actions.push_back({ActionKind::DropSnapshot});
+}
+
 /// The style's error on the held-out validation frame, or how to get one.
 void drawValidation(const StylePanelModel& m) {
   if (!m.validationFrame) return;
@@ -165,6 +195,7 @@ const char* previewModeName(PreviewMode mode) {
     case PreviewMode::Off: return "off";
     case PreviewMode::Painted: return "painted";
     case PreviewMode::SideBySide: return "side by side";
+    case PreviewMode::Compare: return "A | B";
   }
   return "?";
 }
@@ -182,6 +213,12 @@ void drawStylePanel(const StylePanelModel& m, EditorState& ed, std::vector<Actio
   ImGui::RadioButton("painted", &mode, int(PreviewMode::Painted));
   ImGui::SameLine();
   ImGui::RadioButton("side by side", &mode, int(PreviewMode::SideBySide));
+  if (m.snapshot) {
+    ImGui::SameLine();
+    ImGui::RadioButton("A | B", &mode, int(PreviewMode::Compare));
+  } else if (mode == int(PreviewMode::Compare)) {
+    mode = int(PreviewMode::SideBySide);
+  }
   ed.preview = PreviewMode(mode);
   if (!m.projectOpen) {
     ImGui::End();
@@ -199,6 +236,7 @@ void drawStylePanel(const StylePanelModel& m, EditorState& ed, std::vector<Actio
     ImGui::TextWrapped("%s", m.error.c_str());
     ImGui::PopStyleColor();
   }
+  drawSnapshot(m, actions);
   if (ImGui::Button("Select features again")) actions.push_back({ActionKind::SelectFeatures});
   if (ImGui::IsItemHovered())
     ImGui::SetTooltip("retrain choosing the features anew (edits reuse the last choice while the painted exemplars "

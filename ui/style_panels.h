@@ -18,6 +18,7 @@ struct StylePanelModel {
   const LoopTimings* timings = nullptr;
   std::optional<int> validationFrame;          ///< the project's (from exemplar selection)
   const ValidationCheck* validation = nullptr;  ///< the current style's check there, null while none
+  const StyleSnapshot* snapshot = nullptr;      ///< A, kept for comparison (null: none)
   bool projectOpen = false;
   const json::Json* style = nullptr;                  ///< the project's render settings as saved (Project::style)
   const project::RenderSettings* settings = nullptr;  ///< in effect (defaults filled in)

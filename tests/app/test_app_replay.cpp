@@ -157,7 +157,7 @@ TEST_CASE("a project the app opened and saved unchanged trains to the same style
   CHECK(readText(tmp / "cli" / "style.json") == readText(tmp / "app" / "style.json"));
 }
 
-TEST_CASE("the live loop: strokes retrain and repaint the preview, another frame previews, pencil, export = render") {
+TEST_CASE("the live loop: strokes retrain and repaint the preview, another frame previews, A | B, pencil, export = render") {
   skipWithoutXvfb();
   const test::TempDir tmp("plume-app-loop");
   const std::filesystem::path proj = tmp / "proj";
@@ -170,6 +170,7 @@ TEST_CASE("the live loop: strokes retrain and repaint the preview, another frame
     {{"do": "drag", "from": [20, 40], "to": [60, 30]}}, {{"do": "drag", "from": [30, 100], "to": [90, 80]}},
     {{"do": "drag", "from": [50, 20], "to": [70, 60]}}, {{"do": "wait_idle", "timeout": 120}},
     {{"do": "frame", "frame": 3}}, {{"do": "wait_idle", "timeout": 240}},
+    {{"do": "snapshot", "action": "keep"}}, {{"do": "wait_idle", "timeout": 120}},
     {{"do": "set", "key": "paint.style", "value": "pencil"}}, {{"do": "wait_idle", "timeout": 120}},
     {{"do": "export", "path": "{2}", "first": 1, "last": 6, "canvas": 128, "exr": false, "gif": false}},
     {{"do": "wait_idle", "timeout": 240}}, {{"do": "preview", "name": "painted"}},
@@ -190,6 +191,16 @@ TEST_CASE("the live loop: strokes retrain and repaint the preview, another frame
   CHECK(exemplarPreviews.front() != exemplarPreviews.back());
   CHECK(frame3);
   CHECK(report["app"]["retrain_seconds"].size() >= 2);
+  // A | B: the oil style kept as A painted frame 3 as its preview did before pencil; pencil (B)
+  // painted it otherwise.
+  std::vector<std::string> frame3Previews;
+  for (const json::Json& p : report["app"]["previews"])
+    if (p["frame"] == 3) frame3Previews.push_back(p["checksum"].get<std::string>());
+  REQUIRE(frame3Previews.size() >= 2);
+  REQUIRE(report["app"]["snapshot_previews"].size() >= 1);
+  CHECK(report["app"]["snapshot_previews"][0]["frame"] == 3);
+  CHECK(report["app"]["snapshot_previews"][0]["checksum"] == frame3Previews.front());
+  CHECK(frame3Previews.back() != frame3Previews.front());
   // The painted timeline filled the shot, and scrubbing it showed every frame.
   CHECK(report["app"]["sequence_frames_per_second"].get<double>() > 0.0);
   CHECK(report["ui_thread_during_scrub"]["frames"].get<int>() >= 6);
