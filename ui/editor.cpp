@@ -457,7 +457,8 @@ void Editor::previewContent(CanvasContent& c) {
   if (const gpu::Texture2D* seq = sequence_.frame(state_.frame); seq && (sequence_.current(state_.frame) || !p)) {
     c.previewTexture = imguiTexture(*seq);
     c.previewStale = !sequence_.current(state_.frame);
-    c.previewNote = fmt::format("timeline: painted in sequence{}", c.previewStale ? " (older style)" : "");
+    c.previewNote = fmt::format("{}timeline: painted in sequence{}", editor_.preview == PreviewMode::Compare ? "B: " : "",
+                                c.previewStale ? " (older style)" : "");
     if (c.frameWidth == 0) {
       c.frameWidth = seq->width();
       c.frameHeight = seq->height();
@@ -468,9 +469,10 @@ void Editor::previewContent(CanvasContent& c) {
   if (p) {
     c.previewTexture = imguiTexture(p->texture);
     c.previewStale = !t || p->revision != t->revision;  // (new render settings repaint it too)
-    c.previewNote = fmt::format("painted: {} strokes, {:.2f} s (transfer {:.2f}, strokes {:.2f}, paint {:.2f})",
-                                p->strokes, p->transferSeconds + p->strokeSeconds + p->paintSeconds,
-                                p->transferSeconds, p->strokeSeconds, p->paintSeconds);
+    c.previewNote = fmt::format("{}painted: {} strokes, {:.2f} s (transfer {:.2f}, strokes {:.2f}, paint {:.2f})",
+                                editor_.preview == PreviewMode::Compare ? "B: " : "", p->strokes,
+                                p->transferSeconds + p->strokeSeconds + p->paintSeconds, p->transferSeconds,
+                                p->strokeSeconds, p->paintSeconds);
   } else if (loop_.state() == LoopState::Failed) {
     c.previewNote = displayText(loop_.error().substr(0, 120));
   } else if (!t) {

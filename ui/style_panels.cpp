@@ -89,6 +89,15 @@ std::optional<json::Json> settingsGroup(const char* group, const S& current, con
   return edited;
 }
 
+/// Continues the line when a button or radio labelled `label` still fits in the window.
+void sameLineIfFits(const char* label) {
+  const ImGuiStyle& st = ImGui::GetStyle();
+  const float need = ImGui::CalcTextSize(label).x + 2.0f * st.FramePadding.x + st.ItemSpacing.x + ImGui::GetFrameHeight();
+  const float right = ImGui::GetWindowPos().x + ImGui::GetWindowContentRegionMax().x;
+  ImGui::SameLine();
+  if (ImGui::GetCursorScreenPos().x + need > right) ImGui::NewLine();
+}
+
 /// A/B: keep the current style as A, compare, restore A's render settings, forget it.
 void drawSnapshot(const StylePanelModel& m, std::vector<Action>& actions) {
   if (!m.snapshot) {
@@ -103,19 +112,22 @@ void drawSnapshot(const StylePanelModel& m, std::vector<Action>& actions) {
   const StyleSnapshot& a = *m.snapshot;
   std::string frames;
   for (int f : a.frames) frames += (frames.empty() ? "" : ", ") + std::to_string(f);
-  ImGui::TextDisabled("A: %s strokes, trained on frame%s %s%s", std::string(paint::paintStyleName(a.settings.paint.style)).c_str(),
-                      a.frames.size() == 1 ? "" : "s", frames.c_str(),
-                      m.trained && m.trained->revision == a.revision ? " (the annotations of now)" : " (earlier annotations)");
-  if (ImGui::Button("Keep current as A")) actions.push_back({ActionKind::KeepSnapshot});
-  ImGui::SameLine();
+  ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+  ImGui::TextWrapped("A: %s, trained on frame%s %s%s", std::string(paint::paintStyleName(a.settings.paint.style)).c_str(),
+                     a.frames.size() == 1 ? "" : "s", frames.c_str(),
+                     m.trained && m.trained->revision == a.revision ? "" : " (earlier annotations)");
+  ImGui::PopStyleColor();
+  if (ImGui::Button("Keep as A")) actions.push_back({ActionKind::KeepSnapshot});
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("keep the current style and render settings as A instead");
   const bool same = m.style && *m.style == a.styleJson;
+  sameLineIfFits("Restore A");
   ImGui::BeginDisabled(same);
-  if (ImGui::Button("Restore A's settings"))
+  if (ImGui::Button("Restore A"))
     actions.push_back({.kind = ActionKind::SetStyle, .path = "A's render settings", .value = a.styleJson});
   ImGui::EndDisabled();
   if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
     ImGui::SetTooltip(same ? "the render settings are A's" : "set the render settings back to A's (undoable); the painting is not changed");
-  ImGui::SameLine();
+  sameLineIfFits("Forget A");
   if (ImGui::Button("Forget A")) actions.push_back({ActionKind::DropSnapshot});
 }
 
@@ -214,7 +226,7 @@ void drawStylePanel(const StylePanelModel& m, EditorState& ed, std::vector<Actio
   ImGui::SameLine();
   ImGui::RadioButton("side by side", &mode, int(PreviewMode::SideBySide));
   if (m.snapshot) {
-    ImGui::SameLine();
+    sameLineIfFits("A | B");
     ImGui::RadioButton("A | B", &mode, int(PreviewMode::Compare));
   } else if (mode == int(PreviewMode::Compare)) {
     mode = int(PreviewMode::SideBySide);
