@@ -23,7 +23,7 @@ JSON
 XDG_CONFIG_HOME="$TMP/config" xvfb-run -a -s "-screen 0 1600x1000x24" "$BUILD/app/plume" --replay "$TMP/replay.json" \
   --size 1500x920 --report "$TMP/report.json" >/dev/null 2>"$TMP/err.txt" || { tail -20 "$TMP/err.txt"; exit 1; }
 mkdir -p resources/examples/rising-smoke/features
-cp -n "$TMP/proj/features/"* resources/examples/rising-smoke/features/ 2>/dev/null || true
+cp -rn "$TMP/proj/features/"* resources/examples/rising-smoke/features/ 2>/dev/null || true
 /usr/bin/python3 - "$TMP/report.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))

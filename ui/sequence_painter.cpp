@@ -120,7 +120,7 @@ void SequencePainter::update(Document& doc, const std::shared_ptr<const scene::S
   settings_ = *settings;
   inFlight_ = prepareJob_ != nullptr || paintsInFlight_ > 0;
   if (prepareJob_ || paintsInFlight_ >= 2 || !next_ || *next_ > last_) return;
-  if (!std::filesystem::exists(features::featureMetadataPath(project::featureFolder(dir), *next_))) return;
+  if (!std::filesystem::exists(features::featureMetadataPath(project::draftFeatureFolder(dir), *next_))) return;
   startPrepare(*next_, dir);
   inFlight_ = true;
 }
@@ -131,7 +131,7 @@ void SequencePainter::startPrepare(int frame, const std::filesystem::path& dir) 
       [shot = shot_, frame, dir](const RunContext& ctx) {
         ctx.cancel.check();
         json::Json meta;
-        const features::FrameFeatures raw = features::readFeatureFrame(project::featureFolder(dir), frame, &meta);
+        const features::FrameFeatures raw = features::readFeatureFrame(project::draftFeatureFolder(dir), frame, &meta);
         ctx.cancel.check();
         const auto stats = meta.at("standardization").get<features::StandardizationStats>();
         const learn::FeatureStack stack = learn::featureStackFromChannels(features::standardizedFrame(raw, stats),
@@ -173,7 +173,11 @@ void SequencePainter::startFeatures(const std::filesystem::path& dir,
         one.threads = 1;
         std::vector<int> frames;
         for (int f = scene->frameStart; f <= scene->frameEnd; ++f) frames.push_back(f);
-        project::ensureFeatures(dir, *project, *scene, frames, one);
+        // Draft features, standardised with the project's statistics (computed with a first frame
+        // of the project's own features when none is yet).
+        if (!std::filesystem::exists(project::featureFolder(dir) / "shot_stats.json"))
+          project::ensureFeatures(dir, *project, *scene, {scene->frameStart}, one);
+        project::ensureDraftFeatures(dir, *project, *scene, frames, one);
         return true;
       },
       wake_);
@@ -311,7 +315,7 @@ std::string SequencePainter::activity() const {
   std::string out;
   if (featureJob_ && !featureJob_->done()) {
     const JobProgress p = featureJob_->progress();
-    out = fmt::format("features of the shot {:.0f}%", 100.0 * p.fraction);
+    out = fmt::format("draft features of the shot {:.0f}%", 100.0 * p.fraction);
   }
   if (inFlight_ && next_) out += fmt::format("{}painting frame {} of the timeline", out.empty() ? "" : ", ", *next_);
   if (!error_.empty()) out += (out.empty() ? "" : ", ") + std::string("timeline stopped: ") + error_;

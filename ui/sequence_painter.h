@@ -3,8 +3,10 @@
 /// shot is painted from its first frame on at preview quality — strokes carried over from frame to
 /// frame as `plume-cli render` does (project::ShotPainter) — while the artist keeps working.
 ///
-/// - Features: a low-priority job (one thread, nice 19) computes the shot's missing features into
-///   the project's cache in frame order, so the sequence can follow right behind it.
+/// - Features: a low-priority job (one thread, nice 19) computes the shot's missing draft features
+///   (project::ensureDraftFeatures: the draft preset at half the project's width, standardised
+///   with the project's statistics; about 8× faster than the project's own) in frame order, so the
+///   sequence can follow right behind it. The export renders from the project's own features.
 /// - Painting: a frame's features are read, transferred and given strokes on a CPU job (cancelled
 ///   when the artist edits), then painted on the GL worker — one frame per job, so a quick
 ///   preview posted meanwhile runs before the next sequence frame — while the CPU job prepares the

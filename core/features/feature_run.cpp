@@ -202,7 +202,7 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
   if (!options.statsFile.empty()) {
     std::string fileKey;
     stats = readShotStats(options.statsFile, &fileKey);
-    if (fileKey != key)
+    if (fileKey != key && !options.statsForOtherSettings)
       log::warn("{}: statistics were computed for other scene settings (key {} ≠ {}); using them as given",
                 options.statsFile.string(), fileKey, key);
     statsSource = options.statsFile.string();

@@ -49,6 +49,9 @@ struct FeatureRunOptions {
   /// Shot statistics to use instead of computing them (a shot_stats.json); empty: compute or
   /// reuse the folder's.
   std::filesystem::path statsFile;
+  /// The statsFile is meant for other settings (draft frames standardised as the project's are):
+  /// no warning that its key differs.
+  bool statsForOtherSettings = false;
   std::filesystem::path outDir;  ///< empty: compute and summarise only
   bool previews = false;
   /// Called with every finished output frame (raw channels plus `<basis>.x/.y`), in order.

@@ -55,14 +55,17 @@ features::FeatureRunOptions projectFeatureOptions(const std::filesystem::path& d
   return o;
 }
 
-double ensureFeatures(const std::filesystem::path& dir, const Project& p, const scene::Scene& scene,
-                      const std::vector<int>& frames, const RunContext& ctx) {
+namespace {
+
+/// Runs `o` for the frames of `frames` missing from its folder; the seconds it took.
+double computeMissing(features::FeatureRunOptions o, const scene::Scene& scene, const std::vector<int>& frames,
+                      const RunContext& ctx) {
   std::vector<int> missing;
   for (int f : frames)
-    if (!std::filesystem::exists(features::featureMetadataPath(featureFolder(dir), f))) missing.push_back(f);
+    if (!std::filesystem::exists(features::featureMetadataPath(o.outDir, f))) missing.push_back(f);
   if (missing.empty()) return 0.0;
   const auto t0 = std::chrono::steady_clock::now();
-  features::FeatureRunOptions o = projectFeatureOptions(dir, p, missing);
+  o.frames = missing;
   // Each frame's intensity view goes with it, so the app shows a frame at once, before its
   // channels are decoded (about 1/40 of the frame's feature time at 512²).
   o.sink = [folder = o.outDir](const features::FrameFeatures& f) {
@@ -71,6 +74,39 @@ double ensureFeatures(const std::filesystem::path& dir, const Project& p, const 
   };
   features::computeFeatureSequence(scene, o, ctx);
   return secondsSince(t0);
+}
+
+}  // namespace
+
+double ensureFeatures(const std::filesystem::path& dir, const Project& p, const scene::Scene& scene,
+                      const std::vector<int>& frames, const RunContext& ctx) {
+  return computeMissing(projectFeatureOptions(dir, p, frames), scene, frames, ctx);
+}
+
+std::filesystem::path draftFeatureFolder(const std::filesystem::path& dir) { return featureFolder(dir) / "draft"; }
+
+features::FeatureRunOptions draftFeatureOptions(const std::filesystem::path& dir, const Project& p,
+                                                const std::vector<int>& frames) {
+  features::FeatureRunOptions o = projectFeatureOptions(dir, p, frames);
+  const int width = o.settings.width;
+  o.preset = "draft";
+  o.settings = features::presetSettings("draft");
+  for (const auto& [key, value] : p.featureSettings)
+    features::applySetting(o.settings, o.smoothing, o.standardization, key + "=" + value);
+  o.settings.width = std::max(64, width / 2);
+  o.statsFile = featureFolder(dir) / "shot_stats.json";
+  o.statsForOtherSettings = true;
+  o.outDir = draftFeatureFolder(dir);
+  return o;
+}
+
+double ensureDraftFeatures(const std::filesystem::path& dir, const Project& p, const scene::Scene& scene,
+                           const std::vector<int>& frames, const RunContext& ctx) {
+  const features::FeatureRunOptions o = draftFeatureOptions(dir, p, frames);
+  if (!std::filesystem::exists(o.statsFile))
+    throw InputError("the project's shot statistics are not computed yet (draft features use them)",
+                     {.file = o.statsFile.string()});
+  return computeMissing(o, scene, frames, ctx);
 }
 
 learn::FeatureStack exemplarStack(const std::filesystem::path& dir, int frame) { return stackOf(dir, frame); }

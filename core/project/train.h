@@ -36,6 +36,19 @@ std::filesystem::path featureFolder(const std::filesystem::path& dir);
 features::FeatureRunOptions projectFeatureOptions(const std::filesystem::path& dir, const Project& project,
                                                   const std::vector<int>& frames);
 
+/// Draft features: what the app's painted timeline reads (bench_draft_features: about 8× faster
+/// to compute than the standard preset at 512 px, colour within ΔE 2 of the style's transfer of
+/// the project's own features). The draft preset at half the project's width (at least 64 px),
+/// the project's other overrides, standardised with the project's shot statistics (so the values
+/// line up with what the style was trained on), in `PROJECT/features/draft`.
+std::filesystem::path draftFeatureFolder(const std::filesystem::path& dir);
+features::FeatureRunOptions draftFeatureOptions(const std::filesystem::path& dir, const Project& project,
+                                                const std::vector<int>& frames);
+/// Computes the draft frames of `frames` not there yet. The project's shot statistics must be
+/// in its feature folder (they are once any frame's features are: else InputError).
+double ensureDraftFeatures(const std::filesystem::path& dir, const Project& project, const scene::Scene& scene,
+                           const std::vector<int>& frames, const RunContext& ctx);
+
 /// Computes into the feature folder the frames of `frames` that are not there yet (with the
 /// temporal neighbours their bases need), each with its intensity view
 /// (`preview_intensity_NNNN.png`, features/feature_io.h); returns the seconds it took (0 when
