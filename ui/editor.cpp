@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include <fmt/format.h>
 #include <imgui.h>
@@ -118,6 +119,10 @@ void Editor::requestFeatures() {
   // The current exemplar first (its view first of all), then the others.
   if (doc->project().exemplar(state_.frame)) session_.features().request(state_.frame, editor_.view);
   for (const auto& e : doc->project().exemplars) session_.features().request(e.frame);
+  // Kept within the store's memory budget: the exemplars and the current frame stay loaded.
+  std::set<int> pinned = {state_.frame};
+  for (const auto& e : doc->project().exemplars) pinned.insert(e.frame);
+  session_.features().pin(std::move(pinned));
   // Another frame painted needs its features too (computed in the background when missing).
   if (editor_.preview != PreviewMode::Off && session_.scene()) session_.features().request(state_.frame);
 }

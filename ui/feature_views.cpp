@@ -188,6 +188,7 @@ void FeatureViewStore::setScene(std::shared_ptr<const scene::Scene> scene) {
 }
 
 void FeatureViewStore::request(int frame, const std::string& view) {
+  lastAsked_[frame] = ++asked_;
   const auto loaded = frames_.find(frame);
   if (loaded != frames_.end() && (view.empty() || loaded->second.views.count(view) || loaded->second.complete()))
     return;
@@ -225,7 +226,41 @@ bool FeatureViewStore::poll() {
       f.views[p.view->name] = std::move(p.view);
     }
   }
+  if (!got.empty()) trim();
   return !got.empty();
+}
+
+namespace {
+
+std::size_t frameBytes(const LoadedFrame& f) {
+  std::size_t n = 0;
+  if (f.features)
+    for (const auto& [name, values] : f.features->channels) n += values.size() * sizeof(float);
+  for (const auto& [name, view] : f.views) n += view->rgba.size();
+  return n;
+}
+
+}  // namespace
+
+void FeatureViewStore::pin(std::set<int> frames) { pinned_ = std::move(frames); }
+
+void FeatureViewStore::trim() {
+  bytes_ = 0;
+  for (const auto& [frame, f] : frames_) bytes_ += frameBytes(f);
+  while (bytes_ > budgetBytes) {
+    // The least recently asked for frame that is not pinned, nor still loading.
+    std::optional<int> victim;
+    for (const auto& [frame, f] : frames_) {
+      if (pinned_.count(frame) || busyFrame() == frame) continue;
+      if (!victim || lastAsked_[frame] < lastAsked_[*victim]) victim = frame;
+    }
+    if (!victim) break;
+    bytes_ -= frameBytes(frames_.at(*victim));
+    frames_.erase(*victim);
+    std::lock_guard lock(mutex_);
+    requestedAt_.erase(*victim);
+    wanted_.erase(*victim);
+  }
 }
 
 const LoadedFrame* FeatureViewStore::frame(int frame) const {

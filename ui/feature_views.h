@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <set>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -98,6 +99,13 @@ class FeatureViewStore {
   /// The features of `frame` are computing (not just being read): the cache had none.
   bool computing() const;
 
+  /// Loaded frames are kept within `budgetBytes` (their channels and views): beyond it the least
+  /// recently asked for are forgotten (asked for again, they are read again from the cache),
+  /// except the pinned ones (the exemplar frames, the current frame).
+  void pin(std::set<int> frames);
+  std::size_t bytes() const { return bytes_; }
+  std::size_t budgetBytes = std::size_t(1536) << 20;
+
  private:
   struct Published {
     int frame = 0;
@@ -114,8 +122,14 @@ class FeatureViewStore {
   void publish(Published p, std::uint64_t generation);
   bool stale(std::uint64_t generation) const;
 
+  void trim();
+
   std::function<void()> wake_;
   std::map<int, LoadedFrame> frames_;        // UI thread only
+  std::map<int, std::uint64_t> lastAsked_;   // UI thread only: frame → request serial
+  std::uint64_t asked_ = 0;
+  std::set<int> pinned_;
+  std::size_t bytes_ = 0;
   std::map<int, std::string> errors_;        // UI thread only
   std::map<int, double> requestedAt_;        // UI thread only
 

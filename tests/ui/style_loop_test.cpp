@@ -12,6 +12,7 @@
 #include "project/new_project.h"
 #include "project/project.h"
 #include "project/train.h"
+#include "scene/scene.h"
 #include "support/test_support.h"
 #include "ui/document.h"
 #include "ui/feature_views.h"
@@ -163,6 +164,41 @@ TEST_CASE("a painted validation frame is held out and the loop reports the style
   REQUIRE(loop.validation()->error);
   CHECK(loop.validation()->revision == loop.trained()->revision);
   MESSAGE("validation dE " << before << " -> " << loop.validation()->error->colorDeltaE);
+}
+
+TEST_CASE("the feature store keeps loaded frames within its budget, the pinned ones always") {
+  const test::TempDir tmp("plume-feature-budget");
+  const auto dir = makeProject(tmp / "proj");
+  const pp::Project p = pp::loadProject(dir);
+  auto scene = std::make_shared<const scene::Scene>(scene::openScene(pp::resolvedScene(dir, p), {}));
+  ui::FeatureViewStore store;
+  store.setProject(dir, std::make_shared<const pp::Project>(p), scene);
+  auto load = [&](int frame) {
+    store.request(frame);
+    for (int i = 0; i < 6000 && !(store.frame(frame) && store.frame(frame)->features); ++i) {
+      store.poll();
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    REQUIRE(store.frame(frame));
+  };
+  load(3);
+  const std::size_t one = store.bytes();
+  CHECK(one > 48u * 48u * 4u * 10u);  // channels of a 48² frame, and its view
+  store.budgetBytes = one + one / 2;  // room for one frame and a half
+  // As the editor does: the exemplar (3) and the current frame pinned.
+  store.pin({3, 4});
+  load(4);
+  CHECK(store.frame(3) != nullptr);
+  CHECK(store.frame(4) != nullptr);
+  store.pin({3, 5});
+  load(5);  // 4 is not pinned any more and over the budget: it goes
+  CHECK(store.frame(3) != nullptr);
+  CHECK(store.frame(5) != nullptr);
+  CHECK(store.frame(4) == nullptr);
+  store.pin({3, 4});
+  load(4);  // asked for again, it is read again from the cache, and 5 goes
+  CHECK(store.frame(4) != nullptr);
+  CHECK(store.frame(5) == nullptr);
 }
 
 }  // namespace
