@@ -50,7 +50,7 @@ void Editor::update(double dt) {
     textures_.sync(doc->project(), doc->takeChanges());
     loop_.setCompare(editor_.preview == PreviewMode::Compare);
     loop_.update(*doc, session_.features(), state_.frame, editor_.preview != PreviewMode::Off,
-                 session_.scene() ? session_.scene()->fps : 24.0);
+                 session_.scene() ? session_.scene()->fps : 24.0, &session_.draftFeatures());
     // The timeline waits while the artist waits: for an edit's retrain and preview (the frame in
     // flight is cancelled), and for an export.
     const LoopState ls = loop_.state();
@@ -123,8 +123,11 @@ void Editor::requestFeatures() {
   std::set<int> pinned = {state_.frame};
   for (const auto& e : doc->project().exemplars) pinned.insert(e.frame);
   session_.features().pin(std::move(pinned));
-  // Another frame painted needs its features too (computed in the background when missing).
-  if (editor_.preview != PreviewMode::Off && session_.scene()) session_.features().request(state_.frame);
+  // Another frame painted needs its draft features (computed in the background when missing).
+  if (editor_.preview != PreviewMode::Off && session_.scene() && !doc->project().exemplar(state_.frame)) {
+    session_.draftFeatures().pin({state_.frame});
+    session_.draftFeatures().request(state_.frame);
+  }
 }
 
 void Editor::draw() {
@@ -453,6 +456,13 @@ void Editor::previewContent(CanvasContent& c) {
   if (const LoadedFrame* f = session_.features().frame(state_.frame); f && f->features) {
     c.frameWidth = f->features->width;
     c.frameHeight = f->features->height;
+  } else if (const LoadedFrame* d = session_.draftFeatures().frame(state_.frame); d && d->features) {
+    // A draft frame is laid out at the project's size (its exemplars'), as the frames around it.
+    const Document* doc = session_.document();
+    const int width = doc && !doc->project().exemplars.empty() ? doc->project().exemplars.front().width
+                                                              : d->features->width;
+    c.frameWidth = width;
+    c.frameHeight = int(std::lround(double(d->features->height) * width / d->features->width));
   }
   if (editor_.preview == PreviewMode::Compare) snapshotContent(c);
   const PaintedPreview* p = loop_.preview(state_.frame);
@@ -474,8 +484,11 @@ void Editor::previewContent(CanvasContent& c) {
   if (p) {
     c.previewTexture = imguiTexture(p->texture);
     c.previewStale = !t || p->revision != t->revision;  // (new render settings repaint it too)
-    c.previewNote = fmt::format("{}painted: {} strokes, {:.2f} s (transfer {:.2f}, strokes {:.2f}, paint {:.2f})",
-                                editor_.preview == PreviewMode::Compare ? "B: " : "", p->strokes,
+    const Document* doc = session_.document();
+    const bool draft = doc && !doc->project().exemplar(state_.frame);
+    c.previewNote = fmt::format("{}painted{}: {} strokes, {:.2f} s (transfer {:.2f}, strokes {:.2f}, paint {:.2f})",
+                                editor_.preview == PreviewMode::Compare ? "B: " : "",
+                                draft ? " from draft features" : "", p->strokes,
                                 p->transferSeconds + p->strokeSeconds + p->paintSeconds, p->transferSeconds,
                                 p->strokeSeconds, p->paintSeconds);
   } else if (loop_.state() == LoopState::Failed) {

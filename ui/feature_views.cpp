@@ -140,7 +140,7 @@ FeatureView makeView(const features::FrameFeatures& f, const std::string& name) 
 
 // ---- FeatureViewStore ----------------------------------------------------------------------
 
-FeatureViewStore::FeatureViewStore(std::function<void()> wake) : wake_(std::move(wake)) {
+FeatureViewStore::FeatureViewStore(std::function<void()> wake, FeatureSet set) : wake_(std::move(wake)), set_(set) {
   thread_ = std::thread([this] { run(); });
 }
 
@@ -353,14 +353,21 @@ void FeatureViewStore::loadFrame(int frame, const std::filesystem::path& dir,
     std::lock_guard lock(mutex_);
     progress_ = {fraction, std::string(stage)};
   };
-  const std::filesystem::path folder = project::featureFolder(dir);
+  const bool draft = set_ == FeatureSet::Draft;
+  const std::filesystem::path folder = draft ? project::draftFeatureFolder(dir) : project::featureFolder(dir);
   if (!std::filesystem::exists(features::featureMetadataPath(folder, frame))) {
     if (!scene) throw InputError("the scene is still opening; the features follow once it has", {.frame = frame});
     {
       std::lock_guard lock(mutex_);
       computing_ = true;
     }
-    project::ensureFeatures(dir, *project, *scene, {frame}, ctx);
+    if (draft) {  // standardised with the project's statistics: a frame of its own features makes them
+      if (!std::filesystem::exists(project::featureFolder(dir) / "shot_stats.json"))
+        project::ensureFeatures(dir, *project, *scene, {frame}, ctx);
+      project::ensureDraftFeatures(dir, *project, *scene, {frame}, ctx);
+    } else {
+      project::ensureFeatures(dir, *project, *scene, {frame}, ctx);
+    }
   }
   const std::filesystem::path exr = features::featureImagePath(folder, frame);
   std::string wanted;
@@ -398,6 +405,7 @@ void FeatureViewStore::loadFrame(int frame, const std::filesystem::path& dir,
             view->seconds);
   publish({.frame = frame, .features = f, .stats = stats, .names = names, .view = view}, generation);
   cachePreview(features::featurePreviewPath(folder, first, frame), exr, *view);
+  if (draft) return;  // draft frames are for previews: the first view is all they show
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (names[i] == first) continue;
     ctx.cancel.check();

@@ -5,6 +5,10 @@
 /// intensity tone-mapped, L*a*b* as colour, basis fields as line-integral views — and kept in
 /// memory once loaded.
 ///
+/// A store of *draft* frames (FeatureSet::Draft) reads `PROJECT/features/draft` instead
+/// (project::ensureDraftFeatures) and makes only the first view: the quick previews of frames
+/// that are not exemplars read those.
+///
 /// One worker thread loads frames in request order. For a frame it first makes the view the
 /// canvas asked for and publishes it, then makes the frame's other views one by one, so switching
 /// to a view that is already made shows it in the next drawn frame. The UI thread calls poll()
@@ -67,10 +71,12 @@ struct LoadedFrame {
   bool complete() const { return !names.empty() && views.size() == names.size(); }
 };
 
+enum class FeatureSet { Project, Draft };
+
 class FeatureViewStore {
  public:
   /// `wake` is called (from the worker) whenever something new is published.
-  explicit FeatureViewStore(std::function<void()> wake = {});
+  explicit FeatureViewStore(std::function<void()> wake = {}, FeatureSet set = FeatureSet::Project);
   ~FeatureViewStore();
   FeatureViewStore(const FeatureViewStore&) = delete;
   FeatureViewStore& operator=(const FeatureViewStore&) = delete;
@@ -125,6 +131,7 @@ class FeatureViewStore {
   void trim();
 
   std::function<void()> wake_;
+  FeatureSet set_ = FeatureSet::Project;
   std::map<int, LoadedFrame> frames_;        // UI thread only
   std::map<int, std::uint64_t> lastAsked_;   // UI thread only: frame → request serial
   std::uint64_t asked_ = 0;

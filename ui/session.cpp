@@ -63,7 +63,7 @@ std::string rebasedScene(const std::string& scene, const std::filesystem::path& 
   return !ec && !rel.empty() ? rel.string() : target.string();
 }
 
-Session::Session(std::function<void()> wake) : wake_(wake), features_(wake) {}
+Session::Session(std::function<void()> wake) : wake_(wake), features_(wake), draft_(wake, FeatureSet::Draft) {}
 
 Session::~Session() { close(); }
 
@@ -77,6 +77,7 @@ void Session::close() {
   scene_.reset();
   sceneSpec_.clear();
   features_.setProject({}, nullptr, nullptr);
+  draft_.setProject({}, nullptr, nullptr);
 }
 
 void Session::cancelOpening() {
@@ -141,7 +142,7 @@ void Session::save(std::optional<std::filesystem::path> dir) {
       wake_);
 }
 
-bool Session::busy() const { return opening() || creating() || saving() || features_.busy(); }
+bool Session::busy() const { return opening() || creating() || saving() || features_.busy() || draft_.busy(); }
 
 std::vector<std::string> Session::activity() const {
   std::vector<std::string> out;
@@ -153,6 +154,9 @@ std::vector<std::string> Session::activity() const {
   if (auto f = features_.busyFrame())
     out.push_back(fmt::format("features of frame {}{}{}", *f, features_.computing() ? " (computing)" : "",
                               percent(features_.progress())));
+  if (auto f = draft_.busyFrame())
+    out.push_back(fmt::format("draft features of frame {}{}{}", *f, draft_.computing() ? " (computing)" : "",
+                              percent(draft_.progress())));
   return out;
 }
 
@@ -174,6 +178,7 @@ std::vector<SessionMessage> Session::poll() {
   pollCreate(out);
   pollSave(out);
   features_.poll();
+  draft_.poll();
   return out;
 }
 
@@ -186,6 +191,7 @@ void Session::pollLoad(std::vector<SessionMessage>& out) {
     const std::string spec = project::resolvedScene(l.dir, l.project);
     document_ = std::make_unique<Document>(l.dir, std::move(l.project));
     features_.setProject(document_->dir(), document_->snapshot(), nullptr);
+    draft_.setProject(document_->dir(), document_->snapshot(), nullptr);
     out.push_back({.text = "opened " + document_->dir().string()});
     sceneSpec_ = spec;
     deferredScene_ = spec;
@@ -205,6 +211,7 @@ void Session::pollScene(std::vector<SessionMessage>& out) {
     scene_ = std::make_shared<const scene::Scene>(sceneJob_->take());
     sceneJob_.reset();
     features_.setScene(scene_);
+    draft_.setScene(scene_);
     out.push_back({.text = fmt::format("scene {}: frames {}–{}", sceneSpec_, scene_->frameStart, scene_->frameEnd)});
   } catch (const Cancelled&) {
     sceneJob_.reset();
@@ -241,6 +248,7 @@ void Session::pollSave(std::vector<SessionMessage>& out) {
       if (s.dir != document_->dir()) {
         document_->moveTo(s.dir);
         features_.setProject(s.dir, document_->snapshot(), scene_);
+        draft_.setProject(s.dir, document_->snapshot(), scene_);
       }
       document_->markSaved(s.state);
     }

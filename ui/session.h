@@ -76,6 +76,9 @@ class Session {
   bool bareScene() const { return !document_ && !sceneSpec_.empty() && !creating(); }
   FeatureViewStore& features() { return features_; }
   const FeatureViewStore& features() const { return features_; }
+  /// Draft frames, for the quick previews of frames that are not exemplars.
+  FeatureViewStore& draftFeatures() { return draft_; }
+  const FeatureViewStore& draftFeatures() const { return draft_; }
 
   bool opening() const { return loadJob_ != nullptr || sceneJob_ != nullptr || deferredScene_.has_value(); }
   bool creating() const { return createJob_ != nullptr; }
@@ -118,6 +121,7 @@ class Session {
   std::optional<std::string> deferredScene_;
   std::chrono::steady_clock::time_point deferredSince_;
   FeatureViewStore features_;
+  FeatureViewStore draft_;
   std::unique_ptr<Job<Loaded>> loadJob_;
   std::unique_ptr<Job<scene::Scene>> sceneJob_;
   std::unique_ptr<Job<std::filesystem::path>> createJob_;

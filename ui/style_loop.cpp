@@ -203,7 +203,8 @@ const PaintedPreview* StyleLoop::preview(int frame) const {
   return it == previews_.end() ? nullptr : &it->second;
 }
 
-void StyleLoop::update(Document& doc, const FeatureViewStore& features, int frame, bool previewWanted, double fps) {
+void StyleLoop::update(Document& doc, const FeatureViewStore& features, int frame, bool previewWanted, double fps,
+                       const FeatureViewStore* draft) {
   updateSettings(doc, fps);
   std::erase_if(retired_, [](const auto& j) { return j->done(); });
   pollRetrain();
@@ -215,11 +216,12 @@ void StyleLoop::update(Document& doc, const FeatureViewStore& features, int fram
   if (trained_ && !trainJob_ && !dirty_ && !validationJob_ && (!validation_ || validation_->revision != trained_->revision))
     startValidation(features);
   if (!previewWanted || !trained_ || !settings_ || previewInFlight_ || !worker_) return;
+  const FeatureViewStore& source = draft && !doc.project().exemplar(frame) ? *draft : features;
   const PaintedPreview* shown = preview(frame);
   if (!shown || shown->revision != trained_->revision || shown->settings != settingsSerial_)
-    startPreview(frame, features);
+    startPreview(frame, source);
   else if (compareWanted_ && snapshot_ && !snapshotPreview(frame))
-    startPreview(frame, features, true);
+    startPreview(frame, source, true);
 }
 
 bool StyleLoop::takeSnapshot(const Document& doc) {
@@ -348,8 +350,8 @@ void StyleLoop::pollRetrain() {
 void StyleLoop::startPreview(int frame, const FeatureViewStore& features, bool ofSnapshot) {
   const LoadedFrame* f = readyFrame(features, frame);
   if (!f) return;
-  std::shared_ptr<const learn::FeatureStack> stack;
-  if (auto s = stacks_.find(frame); s != stacks_.end()) stack = s->second;
+  std::shared_ptr<const learn::FeatureStack> stack;  // the exemplars' (draft frames have another size)
+  if (auto s = stacks_.find(frame); s != stacks_.end() && s->second->width == f->features->width) stack = s->second;
   previewInFlight_ = frame;
   CancelToken cancel;
   {

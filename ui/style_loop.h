@@ -127,7 +127,9 @@ class StyleLoop {
 
   /// Call once per UI frame: notes edits, starts retrains and previews, adopts finished ones.
   /// `frame` is the frame to preview when `previewWanted`; `fps` the scene's frame rate.
-  void update(Document& document, const FeatureViewStore& features, int frame, bool previewWanted, double fps = 24.0);
+  /// Frames that are not exemplars are previewed from `draft` when given (else from `features`).
+  void update(Document& document, const FeatureViewStore& features, int frame, bool previewWanted, double fps = 24.0,
+              const FeatureViewStore* draft = nullptr);
 
   /// The render settings the previews use: the project's (its `style`), the preview canvas width
   /// (null until the first update, or when the project's settings are invalid: see error()).
