@@ -92,6 +92,7 @@ struct StyleLoop::GlSide {
     std::unique_ptr<paint::Painter> painter;
     int width = 0, height = 0;
     std::uint64_t serial = 0;
+    project::RelocationCache relocations;
   };
   Slot current, snapshot;
   // Shared, under the mutex.
@@ -381,7 +382,7 @@ void StyleLoop::startPreview(int frame, const FeatureViewStore& features, bool o
         slot.height = canvas.height;
         slot.serial = serial;
       }
-      project::FramePreview p = project::previewFrame(*style, *s, *raw, settings, *slot.painter, ctx);
+      project::FramePreview p = project::previewFrame(*style, *s, *raw, settings, *slot.painter, ctx, &slot.relocations);
       r.attributes = std::make_shared<const learn::TransferredFields>(std::move(p.attributes));
       const std::vector<std::uint8_t> texels = displayTexels(p.painted);
       r.texture = gpu::Texture2D::create(p.painted.width, p.painted.height, gpu::TextureFormat::Rgba8);

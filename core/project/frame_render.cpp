@@ -1,11 +1,13 @@
 #include "project/frame_render.h"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 
 #include "paint/brush_textures.h"
 #include "util/error.h"
+#include "util/hash.h"
 
 namespace plume::project {
 namespace {
@@ -120,19 +122,32 @@ PaintedFrame paintFrame(std::vector<strokes::Stroke>& strokes, const FrameInputs
 
 learn::TransferredFields transferWithFluctuations(const learn::Style& style, const learn::FeatureStack& stack,
                                                   int frame, const learn::RelocationSettings& relocation,
-                                                  const RunContext& ctx) {
+                                                  const RunContext& ctx, RelocationCache* cache) {
   const double r = learn::relocationMagnitude(frame, style.learnFrames, relocation);
-  const learn::Relocation reloc = learn::makeRelocation(stack, style.color.features, frame, r, relocation);
-  return learn::transferFrame(style, stack, ctx, {.frame = frame}, &reloc);
+  if (!cache) {
+    const learn::Relocation reloc = learn::makeRelocation(stack, style.color.features, frame, r, relocation);
+    return learn::transferFrame(style, stack, ctx, {.frame = frame}, &reloc);
+  }
+  const std::string settings = settingsToJson(relocation, learn::relocationSettingsFields()).dump();
+  std::uint64_t key = hashValues({std::uint64_t(std::int64_t(frame)), std::bit_cast<std::uint64_t>(r),
+                                  std::uint64_t(stack.width), std::uint64_t(stack.height)});
+  key = hashBytes(settings.data(), settings.size(), key);
+  for (const std::string& f : style.color.features) key = hashBytes(f.data(), f.size() + 1, key);
+  for (const std::string& f : stack.featureNames) key = hashBytes(f.data(), f.size() + 1, key);
+  if (cache->key != key) {
+    cache->relocation = learn::makeRelocation(stack, style.color.features, frame, r, relocation);
+    cache->key = key;
+  }
+  return learn::transferFrame(style, stack, ctx, {.frame = frame}, &cache->relocation);
 }
 
 FramePreview previewFrame(const learn::Style& style, const learn::FeatureStack& stack,
                           const features::FrameFeatures& raw, const RenderSettings& settings, paint::Painter& painter,
-                          const RunContext& ctx) {
+                          const RunContext& ctx, RelocationCache* relocations) {
   const ErrorContext where{.frame = raw.frame};
   FramePreview p;
   auto t0 = Clock::now();
-  p.attributes = transferWithFluctuations(style, stack, raw.frame, settings.relocation, ctx);
+  p.attributes = transferWithFluctuations(style, stack, raw.frame, settings.relocation, ctx, relocations);
   p.transferSeconds = secondsSince(t0);
   const FrameInputs in = frameInputs(p.attributes, raw, where);
   const strokes::Canvas canvas = renderCanvas(settings.paint, in.fields.width, in.fields.height);

@@ -68,9 +68,15 @@ struct FramePreview {
 /// The transfer of one frame with the controlled fluctuations of `relocation` (paper §8: the
 /// colour queries displaced by an amount that falls with the distance to the nearest exemplar),
 /// as render transfers it, its orientation unsmoothed.
+/// The last relocation made, reused while its frame, magnitude, settings, displaced features and
+/// size stay the same (the live loop previews one frame again and again with new styles).
+struct RelocationCache {
+  std::uint64_t key = 0;
+  learn::Relocation relocation;
+};
 learn::TransferredFields transferWithFluctuations(const learn::Style& style, const learn::FeatureStack& stack,
                                                   int frame, const learn::RelocationSettings& relocation,
-                                                  const RunContext& ctx);
+                                                  const RunContext& ctx, RelocationCache* cache = nullptr);
 
 /// One frame painted alone with `style`: transfer of `stack` (with the settings' fluctuations,
 /// its orientation unsmoothed), strokes filling an empty canvas, painting with `painter`, whose settings give
@@ -79,7 +85,7 @@ learn::TransferredFields transferWithFluctuations(const learn::Style& style, con
 /// inputs that do not fit, Cancelled when cancelled.
 FramePreview previewFrame(const learn::Style& style, const learn::FeatureStack& stack,
                           const features::FrameFeatures& raw, const RenderSettings& settings, paint::Painter& painter,
-                          const RunContext& ctx);
+                          const RunContext& ctx, RelocationCache* relocations = nullptr);
 
 /// A shot painted frame after frame in memory, with the stroke history `renderProject` keeps
 /// (anchors advected from frame to frame, so strokes persist) — the app's painted timeline. Each

@@ -214,6 +214,18 @@ TEST_CASE("previewFrame: one frame alone equals a render's first frame without o
   still.relocation.enabled = false;
   const pp::FramePreview c = pp::previewFrame(style, stack, raw, still, painter, {});
   CHECK(c.attributes.color != a.attributes.color);
+  // A relocation cache gives the same frame, and is reused while the frame and settings stay.
+  pp::RelocationCache cache;
+  const pp::FramePreview d = pp::previewFrame(style, stack, raw, settings, painter, {}, &cache);
+  const std::uint64_t key = cache.key;
+  CHECK(key != 0);
+  CHECK(d.painted.pixels == a.painted.pixels);
+  CHECK(pp::previewFrame(style, stack, raw, settings, painter, {}, &cache).painted.pixels == a.painted.pixels);
+  CHECK(cache.key == key);
+  pp::RenderSettings moved = settings;
+  moved.relocation.seed = 9;
+  pp::previewFrame(style, stack, raw, moved, painter, {}, &cache);
+  CHECK(cache.key != key);
   plume::RunContext cancelled;
   cancelled.cancel.cancel();
   CHECK_THROWS_AS(pp::previewFrame(style, stack, raw, settings, painter, cancelled), plume::Cancelled);
