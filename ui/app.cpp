@@ -22,6 +22,7 @@
 #include "ui/density_preview.h"
 #include "ui/glfw_context.h"
 #include "ui/gpu_worker.h"
+#include "ui/job.h"
 #include "ui/editor.h"
 #include "ui/frame_skip.h"
 #include "ui/panels.h"
@@ -30,6 +31,7 @@
 #include "util/fs.h"
 #include "util/image.h"
 #include "util/log.h"
+#include "util/thread_priority.h"
 
 namespace plume::ui {
 namespace {
@@ -94,6 +96,9 @@ bool gRefresh = false;
 }  // namespace
 
 int runApp(const AppOptions& options) {
+  // The UI thread first; every worker below it (ui/job.h), TBB's included.
+  setThisThreadNice(priority::kUi);
+  setWorkerNice(priority::kEdit);
   std::unique_ptr<Replay> replay;
   if (!options.replay.empty()) replay = std::make_unique<Replay>(readReplay(options.replay));
   else if (!options.screenshot.empty()) replay = std::make_unique<Replay>(screenshotSteps(options));

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "ui/gpu_worker.h"
+#include "ui/job.h"
 #include "util/log.h"
 #include "util/parallel.h"
 
@@ -162,6 +163,7 @@ std::string DensityPreview::error() const {
 }
 
 void DensityPreview::work() {
+  setThisThreadNice(priority::kEdit);
   std::shared_ptr<Shared> shared = shared_;
   for (;;) {
     Request request;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "project/train.h"
+#include "ui/job.h"
 #include "util/error.h"
 #include "util/image.h"
 #include "util/log.h"
@@ -308,6 +309,7 @@ void FeatureViewStore::publish(Published p, std::uint64_t generation) {
 }
 
 void FeatureViewStore::run() {
+  setThisThreadNice(priority::kEdit);  // what the canvas waits for, below the UI thread
   for (;;) {
     int frame = 0;
     std::filesystem::path dir;

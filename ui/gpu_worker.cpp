@@ -3,6 +3,7 @@
 #include <exception>
 #include <future>
 
+#include "ui/job.h"
 #include "util/log.h"
 
 namespace plume::ui {
@@ -11,6 +12,7 @@ GpuWorker::GpuWorker(std::unique_ptr<gpu::Context> context) : context_(std::move
   std::promise<void> started;
   std::future<void> ready = started.get_future();
   thread_ = std::thread([this, &started] {
+    setThisThreadNice(priority::kEdit);  // previews and timeline frames paint below the UI thread
     try {
       context_->makeCurrent();
       description_ = context_->describe();

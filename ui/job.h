@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "util/run_context.h"
+#include "util/thread_priority.h"
 
 namespace plume::ui {
 
@@ -22,12 +23,21 @@ struct JobProgress {
   std::string stage;      ///< the stage's name ("" before the first report)
 };
 
+/// The nice values of the app's threads (util/thread_priority.h): the UI thread first, then what
+/// the artist waits for (an edit's retrain and preview, the features of the frame on screen, an
+/// export's preparation), then the painted timeline, then the shot's features in the background.
+/// TBB's workers run at kEdit.
+namespace priority {
+inline constexpr int kUi = 0, kEdit = 4, kSequence = 10, kBackground = 19;
+}
+
 template <class T>
 class Job {
  public:
   using Fn = std::function<T(const RunContext&)>;
 
-  Job(std::string name, Fn fn, std::function<void()> wake = {})
+  /// Runs `fn` on its own thread at `nice` (priority::kEdit unless said).
+  Job(std::string name, Fn fn, std::function<void()> wake = {}, int nice = priority::kEdit)
       : name_(std::move(name)), state_(std::make_shared<State>()) {
     RunContext ctx;
     ctx.cancel = cancel_;
@@ -38,7 +48,8 @@ class Job {
         s->progress = {fraction, std::string(stage)};
       }
     };
-    thread_ = std::thread([s = state_, fn = std::move(fn), ctx = std::move(ctx), wake = std::move(wake)] {
+    thread_ = std::thread([s = state_, fn = std::move(fn), ctx = std::move(ctx), wake = std::move(wake), nice] {
+      setThisThreadNice(nice);
       std::optional<T> value;
       std::exception_ptr error;
       try {

@@ -5,10 +5,6 @@
 #include <cmath>
 #include <deque>
 
-#include <sys/resource.h>
-#include <sys/syscall.h>
-#include <unistd.h>
-
 #include <fmt/format.h>
 
 #include "features/feature_io.h"
@@ -138,7 +134,7 @@ void SequencePainter::startPrepare(int frame, const std::filesystem::path& dir) 
                                                                           raw.width, raw.height, {.frame = frame});
         return std::make_shared<project::ShotPainter::Prepared>(shot->prepareNext(frame, stack, raw, ctx));
       },
-      wake_);
+      wake_, priority::kSequence);
   prepareStarted_ = Clock::now();
 }
 
@@ -167,8 +163,7 @@ void SequencePainter::startFeatures(const std::filesystem::path& dir,
   featureJob_ = std::make_unique<Job<bool>>(
       "features of the shot",
       [dir, project, scene](const RunContext& ctx) {
-        // Behind everything the artist waits for: one thread, lowered priority.
-        setpriority(PRIO_PROCESS, pid_t(syscall(SYS_gettid)), 19);
+        // Behind everything the artist waits for: one thread, the lowest priority (the job's).
         RunContext one = ctx;
         one.threads = 1;
         std::vector<int> frames;
@@ -180,7 +175,7 @@ void SequencePainter::startFeatures(const std::filesystem::path& dir,
         project::ensureDraftFeatures(dir, *project, *scene, frames, one);
         return true;
       },
-      wake_);
+      wake_, priority::kBackground);
 }
 
 void SequencePainter::interrupt() {

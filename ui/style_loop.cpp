@@ -489,7 +489,7 @@ void StyleLoop::startValidation(const FeatureViewStore& features) {
         }
         return r;
       },
-      wake_);
+      wake_, priority::kSequence);
 }
 
 void StyleLoop::pollValidation() {

@@ -8,6 +8,7 @@
 #include <tbb/task_arena.h>
 
 #include "util/run_context.h"
+#include "util/thread_priority.h"
 
 namespace plume {
 
@@ -23,6 +24,7 @@ void parallelFor(const RunContext& ctx, std::int64_t begin, std::int64_t end, Bo
   auto run = [&] {
     tbb::parallel_for(tbb::blocked_range<std::int64_t>(begin, end, grain),
                       [&](const tbb::blocked_range<std::int64_t>& r) {
+                        detail::noteLoopThread();
                         if (ctx.cancel.cancelled()) return;
                         for (std::int64_t i = r.begin(); i != r.end(); ++i) body(i);
                       });
