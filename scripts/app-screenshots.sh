@@ -50,10 +50,17 @@ cat > "$TMP/replay.json" <<JSON
  {"do": "frame", "frame": 12},
  {"do": "frames", "count": 3},
  {"do": "screenshot", "path": "$OUT/painted_timeline.png"},
+ {"do": "frame", "frame": 114},
+ {"do": "snapshot", "action": "keep"},
+ {"do": "set", "key": "paint.style", "value": "pencil"},
+ {"do": "wait_idle", "timeout": 300},
+ {"do": "frames", "count": 3},
+ {"do": "screenshot", "path": "$OUT/a_b_compare.png"},
  {"do": "quit"}
 ]
 JSON
 XDG_CONFIG_HOME="$TMP/config" xvfb-run -a -s "-screen 0 1600x1000x24" "$BUILD/app/plume" --replay "$TMP/replay.json" \
   --size 1500x920
-if [ ! -d resources/examples/rising-smoke/features ]; then cp -r "$TMP/rising-smoke/features" resources/examples/rising-smoke/; fi
+mkdir -p resources/examples/rising-smoke/features
+cp -rn "$TMP/rising-smoke/features/"* resources/examples/rising-smoke/features/ 2>/dev/null || true
 echo "screenshots in $OUT"
