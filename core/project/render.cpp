@@ -29,41 +29,30 @@ double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>
 
 std::string valueText(const Json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
 
+/// Sets `key` of one group's settings from its table, or throws naming the known keys.
+template <class S>
+void setInGroup(S& s, const std::vector<SettingsField<S>>& fields, const char* what, const std::string& group,
+                const std::string& key, const std::string& text) {
+  if (!setFromText(s, fields, key, text))
+    throw InputError(fmt::format("unknown {} setting '{}' (known: {})", what, key, settingsKeys(fields)),
+                     {.key = group + "." + key});
+}
+
 /// Sets `group.key` from text; false when the group is unknown.
 bool applyGrouped(RenderSettings& s, const std::string& group, const std::string& key, const std::string& text) {
-  if (group == "strokes") {
-    if (!setFromText(s.strokes, strokes::strokeSettingsFields(), key, text))
-      throw InputError(fmt::format("unknown stroke setting '{}' (known: {})", key,
-                                   settingsKeys(strokes::strokeSettingsFields())),
-                       {.key = "strokes." + key});
-    return true;
-  }
-  if (group == "paint") {
+  if (group == "strokes")
+    setInGroup(s.strokes, strokes::strokeSettingsFields(), "stroke", group, key, text);
+  else if (group == "paint")
     paint::applyPaintSetting(s.paint, key, text);
-    return true;
-  }
-  if (group == "color_optimization") {
-    if (!setFromText(s.colorOptimization, paint::colorOptimizationSettingsTable(), key, text))
-      throw InputError(fmt::format("unknown colour optimisation setting '{}' (known: {})", key,
-                                   settingsKeys(paint::colorOptimizationSettingsTable())),
-                       {.key = "color_optimization." + key});
-    return true;
-  }
-  if (group == "relocation") {
-    if (!setFromText(s.relocation, learn::relocationSettingsFields(), key, text))
-      throw InputError(fmt::format("unknown relocation (fluctuation) setting '{}' (known: {})", key,
-                                   settingsKeys(learn::relocationSettingsFields())),
-                       {.key = "relocation." + key});
-    return true;
-  }
-  if (group == "smoothing") {
-    if (!setFromText(s.smoothing, learn::orientationSmoothingSettingsFields(), key, text))
-      throw InputError(fmt::format("unknown orientation smoothing setting '{}' (known: {})", key,
-                                   settingsKeys(learn::orientationSmoothingSettingsFields())),
-                       {.key = "smoothing." + key});
-    return true;
-  }
-  return false;
+  else if (group == "color_optimization")
+    setInGroup(s.colorOptimization, paint::colorOptimizationSettingsTable(), "colour optimisation", group, key, text);
+  else if (group == "relocation")
+    setInGroup(s.relocation, learn::relocationSettingsFields(), "relocation (fluctuation)", group, key, text);
+  else if (group == "smoothing")
+    setInGroup(s.smoothing, learn::orientationSmoothingSettingsFields(), "orientation smoothing", group, key, text);
+  else
+    return false;
+  return true;
 }
 
 constexpr const char* kGroups = "strokes, paint, color_optimization, relocation, smoothing";
