@@ -11,8 +11,10 @@
 namespace plume {
 namespace {
 
-std::atomic<int> gWorkerNice{-1000};  // unset
-thread_local bool tKnown = false;     // a thread of ours, or a TBB worker already lowered
+constexpr int kUnset = -1000;
+std::atomic<int> gWorkerNice{kUnset};
+thread_local bool tOurs = false;         // a thread of ours: its nice value is its own business
+thread_local int tApplied = kUnset;      // the worker nice value this (TBB) thread took
 
 void applyNice(int nice) {
 #if defined(__linux__)
@@ -27,17 +29,18 @@ void applyNice(int nice) {
 void setWorkerNice(int nice) { gWorkerNice.store(nice, std::memory_order_relaxed); }
 
 void setThisThreadNice(int nice) {
-  tKnown = true;
+  tOurs = true;
   applyNice(nice);
 }
 
 namespace detail {
 
 void noteLoopThread() {
-  if (tKnown) return;
-  tKnown = true;
+  if (tOurs) return;
   const int nice = gWorkerNice.load(std::memory_order_relaxed);
-  if (nice > -1000) applyNice(nice);
+  if (nice == tApplied) return;
+  tApplied = nice;
+  if (nice != kUnset) applyNice(nice);
 }
 
 }  // namespace detail
