@@ -638,6 +638,7 @@ void Editor::closeProject() {
 void Editor::requestExport() {
   Document* doc = session_.document();
   if (!doc) return;
+  if (!exportPending_ && !export_ && !afterSave_) exportRequestedAt_ = std::chrono::steady_clock::now();
   if (doc->modified()) {  // the export renders the saved project: save first, then go on
     startSave(std::nullopt);
     if (wasSaving_) afterSave_ = Action{.kind = ActionKind::Export, .confirmed = true};
@@ -676,7 +677,7 @@ void Editor::updateExport() {
       log::error("export failed ({}): {}", code, export_->error());
     }
     log::info("export finished ({}) in {:.1f} s", code, export_->elapsed());
-    lastExportSeconds_ = export_->elapsed();
+    lastExportSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - exportRequestedAt_).count();
     export_.reset();
   }
 }

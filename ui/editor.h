@@ -4,6 +4,7 @@
 /// the panels edit, and carries out the Actions the panels ask for. It runs on the UI thread
 /// with the window's GL context current; the main loop (ui/app.cpp) owns the window, the event
 /// wait and the swap.
+#include <chrono>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -126,6 +127,7 @@ class Editor final : public ReplayHost {
   std::optional<ModelViews> modelViews_;  ///< of the current exemplar's latest preview
   std::unique_ptr<Job<ModelViews>> modelJob_;
   std::optional<ExportSettings> exportPending_;  ///< waits for the save and the full retrain
+  std::chrono::steady_clock::time_point exportRequestedAt_;  ///< the export's request (its time: to the end)
   double lastExportSeconds_ = 0.0;
   std::string renderSettingsOf_ = "\x01";  ///< the bare scene the new-project dialog was offered for
 };

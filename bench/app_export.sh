@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# Export throughput: the app's export (File > Export, run by a replay under Xvfb) of the bundled
+# rising-smoke example's first FRAMES frames at a 512-pixel canvas, beside `plume-cli render` of
+# the same saved project with the same options, timed the same way (wall clock), in one run. The
+# app's export saves, writes the style and runs that render as a child process, so the two
+# should be within a few percent (target: 10 %).
+# Usage: bench/app_export.sh [BUILD_DIR] [FRAMES (default 10)]. Uses the example's cached features.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD="$(realpath "${1:-build}")"
+FRAMES="${2:-10}"
+TMP="$(mktemp -d)"
+trap 'rm -rf "$TMP"' EXIT
+cp -r resources/examples/rising-smoke "$TMP/proj"
+if [ -d resources/examples/rising-smoke/features ]; then cp -r resources/examples/rising-smoke/features "$TMP/proj/"; fi
+# Both renders read the same cached features: compute any missing ones first, outside the timing.
+"$BUILD/app/plume-cli" train "$TMP/proj" -q
+"$BUILD/app/plume-cli" transfer "$TMP/proj" --frames "1:$FRAMES" --out "$TMP/warm" -q
+cat > "$TMP/replay.json" <<JSON
+[{"do": "open", "path": "$TMP/proj"}, {"do": "preview", "name": "off"}, {"do": "wait_idle", "timeout": 600},
+ {"do": "export", "path": "$TMP/app_out", "first": 1, "last": $FRAMES, "canvas": 512, "exr": false, "gif": false},
+ {"do": "wait_idle", "timeout": 3000}, {"do": "quit"}]
+JSON
+XDG_CONFIG_HOME="$TMP/config" xvfb-run -a -s "-screen 0 1600x1000x24" "$BUILD/app/plume" --replay "$TMP/replay.json" \
+  --size 1500x920 --report "$TMP/report.json" >/dev/null 2>"$TMP/err.txt" || { tail -20 "$TMP/err.txt"; exit 1; }
+t0=$(date +%s.%N)
+"$BUILD/app/plume-cli" render "$TMP/proj" --frames "1:$FRAMES" --out "$TMP/cli_out" --canvas 512 --no-exr --no-gif -q
+t1=$(date +%s.%N)
+/usr/bin/python3 - "$TMP/report.json" "$t0" "$t1" "$FRAMES" <<'PY'
+import json, sys
+app = json.load(open(sys.argv[1]))["app"]["export_seconds"]
+cli = float(sys.argv[3]) - float(sys.argv[2])
+n = int(sys.argv[4])
+print(f"| export of {n} frames at 512 px | seconds | frames per second |\n|---|---|---|")
+print(f"| the app (File > Export: save, style, render as a child) | {app:.1f} | {n / app:.2f} |")
+print(f"| plume-cli render of the saved project | {cli:.1f} | {n / cli:.2f} |")
+print(f"the app takes {100.0 * (app / cli - 1.0):+.1f} % of the CLI's time")
+PY
+for f in $(seq -f "%04g" 1 "$FRAMES"); do
+  cmp -s "$TMP/app_out/frames/frame_$f.png" "$TMP/cli_out/frames/frame_$f.png" || echo "frame $f differs between the app's export and the CLI's render"
+done
