@@ -23,6 +23,7 @@ AppConfig loadConfig(const std::filesystem::path& file) {
     const json::Json j = json::Json::parse(fs::readText(file));
     c.windowWidth = std::max(640, j.value("window_width", c.windowWidth));
     c.windowHeight = std::max(400, j.value("window_height", c.windowHeight));
+    c.autosaveSeconds = std::clamp(j.value("autosave_seconds", c.autosaveSeconds), 1.0, 3600.0);
     for (const auto& r : j.value("recent", json::Json::array()))
       if (r.is_string() && c.recent.size() < 10) c.recent.push_back(r.get<std::string>());
   } catch (const std::exception& e) {
@@ -36,7 +37,10 @@ void saveConfig(const std::filesystem::path& file, const AppConfig& c) {
   if (file.empty()) return;
   try {
     std::filesystem::create_directories(file.parent_path());
-    const json::Json j = {{"window_width", c.windowWidth}, {"window_height", c.windowHeight}, {"recent", c.recent}};
+    const json::Json j = {{"window_width", c.windowWidth},
+                          {"window_height", c.windowHeight},
+                          {"autosave_seconds", c.autosaveSeconds},
+                          {"recent", c.recent}};
     fs::writeTextAtomically(file, j.dump(1));
   } catch (const std::exception& e) {
     log::warn("could not save the app settings {}: {}", file.string(), e.what());

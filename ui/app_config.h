@@ -1,5 +1,6 @@
 #pragma once
-/// What the app remembers apart from any project: the window's size and the recent projects,
+/// What the app remembers apart from any project: the window's size, the recent projects and the
+/// autosave interval (`autosave_seconds`),
 /// in `$XDG_CONFIG_HOME/plume/app.json` (default `~/.config/plume/app.json`). A missing or
 /// unreadable file gives the defaults (with a warning for an unreadable one); it is written
 /// atomically, so a crash never leaves half a file.
@@ -13,6 +14,7 @@ struct AppConfig {
   int windowWidth = 1600;   ///< screen coordinates, ≥ 640
   int windowHeight = 960;   ///< ≥ 400
   std::vector<std::string> recent;  ///< recent projects and scenes, newest first, at most 10
+  double autosaveSeconds = 30.0;    ///< unsaved changes are copied for recovery after this long, in [1, 3600]
 };
 
 /// The config file's path (empty when neither XDG_CONFIG_HOME nor HOME is set).

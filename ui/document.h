@@ -97,10 +97,13 @@ class Document {
   bool modified() const { return history_.stateId() != savedState_ || liveDirty_; }
   /// Call when a save of the snapshot taken at `stateId` (history().stateId() then) succeeded.
   void markSaved(std::uint64_t stateId) { savedState_ = stateId; }
+  /// Modified whatever the history says (a project restored from its recovery copy).
+  void markModified() { savedState_ = ~std::uint64_t(0); }
   /// After Save As: the project lives in `dir` now.
   void moveTo(std::filesystem::path dir) { dir_ = std::move(dir); }
   /// A live edit is under way (set by tools between press and release).
   void setLiveEdit(bool on) { liveDirty_ = on; }
+  bool liveEdit() const { return liveDirty_; }
 
  private:
   void changed(const Command& command);

@@ -34,7 +34,9 @@ std::string fileName(const std::filesystem::path& p) {
 }  // namespace
 
 Editor::Editor(GpuWorker* worker, std::function<void()> wake, AppConfig config)
-    : wake_(wake), config_(std::move(config)), session_(wake), loop_(worker, wake), sequence_(worker, wake), preview_(worker) {}
+    : wake_(wake), config_(std::move(config)), session_(wake), loop_(worker, wake), sequence_(worker, wake), preview_(worker) {
+  session_.autosaveSeconds = config_.autosaveSeconds;
+}
 
 Editor::~Editor() = default;
 
@@ -48,6 +50,7 @@ void Editor::update(double dt) {
   }
   if (Document* doc = session_.document()) {
     textures_.sync(doc->project(), doc->takeChanges());
+    session_.autosave(doc->liveEdit());
     loop_.setCompare(editor_.preview == PreviewMode::Compare);
     loop_.update(*doc, session_.features(), state_.frame, editor_.preview != PreviewMode::Off,
                  session_.scene() ? session_.scene()->fps : 24.0, &session_.draftFeatures());
@@ -200,6 +203,7 @@ void Editor::draw() {
   drawStatusBar(hoverText().empty() ? state_.status : hoverText(), right, layout.status);
   drawPathDialog(model, editor_, actions_);
   drawUnsavedPrompt(model, editor_, actions_);
+  drawRecoveryPrompt(model, actions_);
   drawErrorModal(state_);
   handleShortcuts(model, editor_, actions_);
   if (!ImGui::GetIO().WantTextInput && session_.scene()) {
@@ -256,7 +260,9 @@ json::Json Editor::timings() const {
   for (const auto& [frame, s] : firstViewSeconds_) views[std::to_string(frame)] = s;
   json::Json latencies = json::Json::array();
   for (double s : session_.jobLatencies()) latencies.push_back(1000.0 * s);
-  return {{"first_view_seconds", views},
+  return {{"recovery_offer", session_.recoveryOffer().value_or("")},
+          {"recovered_revision", session_.recoveredRevision()},
+          {"first_view_seconds", views},
           {"job_to_ui_ms", latencies},
           {"retrain_seconds", loop_.timings().retrainSeconds},
           {"edit_to_preview_seconds", loop_.timings().editToPreview},
@@ -286,6 +292,7 @@ MenuModel Editor::menuModel() const {
   m.frame = state_.frame;
   m.canAddExemplar = doc && session_.scene();
   m.exporting = export_ != nullptr || exportPending_.has_value();
+  m.recoveryOffer = session_.recoveryOffer().value_or("");
   if (doc) {
     m.modified = doc->modified();
     m.projectName = fileName(doc->dir());
@@ -721,6 +728,16 @@ void Editor::perform(const Action& a) {
     case ActionKind::SetStyle:
       if (doc) doc->execute(std::make_unique<StyleEdit>(doc->project().style, a.value, a.path));
       break;
+    case ActionKind::RestoreRecovery:
+      try {
+        session_.restoreRecovery();
+        if (session_.document()) documentOpened();
+        state_.status = "restored the unsaved work: save it to keep it";
+      } catch (const std::exception& e) {
+        reportError(state_, "Could not restore the unsaved work", displayText(e.what()));
+      }
+      break;
+    case ActionKind::DiscardRecovery: session_.discardRecovery(); break;
     case ActionKind::KeepSnapshot:
       if (doc && loop_.takeSnapshot(*doc)) editor_.preview = PreviewMode::Compare;
       break;

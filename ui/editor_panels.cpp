@@ -369,6 +369,28 @@ void drawPathDialog(const MenuModel& m, EditorState& ed, std::vector<Action>& ac
   ImGui::EndPopup();
 }
 
+void drawRecoveryPrompt(const MenuModel& m, std::vector<Action>& actions) {
+  if (m.recoveryOffer.empty()) return;
+  constexpr const char* kId = "Recover unsaved work###recovery";
+  if (!ImGui::IsPopupOpen(kId)) ImGui::OpenPopup(kId);
+  ImGui::SetNextWindowPos(ImVec2(ImGui::GetIO().DisplaySize.x * 0.5f, ImGui::GetIO().DisplaySize.y * 0.4f),
+                          ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
+  if (!ImGui::BeginPopupModal(kId, nullptr, ImGuiWindowFlags_AlwaysAutoResize)) return;
+  ImGui::Text("%s was not saved when Plume last stopped.", m.projectName.c_str());
+  ImGui::Text("Its unsaved work was autosaved at %s.", m.recoveryOffer.c_str());
+  ImGui::TextDisabled("Restore opens that work (save it to keep it); Discard deletes the copy.");
+  if (ImGui::Button("Restore", ImVec2(110, 0))) {
+    actions.push_back({ActionKind::RestoreRecovery});
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::SameLine();
+  if (ImGui::Button("Discard", ImVec2(110, 0))) {
+    actions.push_back({ActionKind::DiscardRecovery});
+    ImGui::CloseCurrentPopup();
+  }
+  ImGui::EndPopup();
+}
+
 void drawUnsavedPrompt(const MenuModel& m, EditorState& ed, std::vector<Action>& actions) {
   if (ed.pending == PendingAction::None) return;
   constexpr const char* kId = "Unsaved changes###unsaved";

@@ -33,6 +33,8 @@ enum class ActionKind {
   CancelJobs,
   SelectFeatures,  ///< retrain choosing the features anew
   SetStyle,        ///< value: the project's new render settings (Project::style); path: the label
+  RestoreRecovery,  ///< open the recovery copy of unsaved work found at opening
+  DiscardRecovery,
   KeepSnapshot,    ///< keep the current style and render settings as A (A/B comparison)
   DropSnapshot,
   Export,          ///< EditorState::exportSettings
@@ -62,6 +64,7 @@ struct MenuModel {
   bool canAddExemplar = false;  ///< the scene is open (exemplar size known)
   bool exporting = false;       ///< an export runs (quitting stops it)
   std::string projectDir;       ///< for the export's command line
+  std::string recoveryOffer;    ///< a recovery copy of unsaved work was found: when it was written ("" none)
 };
 
 /// The app's windows on screen: menu bar on top, gallery left, tools right, canvas in the
@@ -111,6 +114,9 @@ void drawPathDialog(const MenuModel& model, EditorState& editor, std::vector<Act
 /// The unsaved-changes prompt while editor.pending is set: Save (then go on), Discard (go on),
 /// Cancel.
 void drawUnsavedPrompt(const MenuModel& model, EditorState& editor, std::vector<Action>& actions);
+/// The recovery prompt while model.recoveryOffer is set: Restore (the unsaved work, to be saved)
+/// or Discard (the copy is deleted).
+void drawRecoveryPrompt(const MenuModel& model, std::vector<Action>& actions);
 
 /// Keyboard shortcuts (ignored while a text field has the keyboard): B S E I tools, [ ] size,
 /// X swap colours, F fit, 1 one-to-one, Ctrl+Z / Ctrl+Shift+Z / Ctrl+Y undo / redo, Delete

@@ -22,7 +22,7 @@ using json::Json;
 
 const std::vector<std::string> kOps = {"open",  "wait_idle", "tool",   "brush",        "view",   "frame",
                                        "drag",  "click",     "key",    "save",         "save_as", "add_exemplar",
-                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview", "set", "export", "scrub", "wait_sequence", "snapshot"};
+                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview", "set", "export", "scrub", "wait_sequence", "snapshot", "recovery"};
 
 glm::vec2 point(const Json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number())
@@ -245,6 +245,10 @@ bool Replay::stepCommand(ReplayHost& host, const ReplayStep& s) {
     else if (s.text == "side_by_side") ed.preview = PreviewMode::SideBySide;
     else if (s.text == "compare") ed.preview = PreviewMode::Compare;
     else throw InputError(fmt::format("replay step {}: preview is off, painted, side_by_side or compare", s.line));
+  } else if (s.op == "recovery") {
+    if (s.text == "restore") host.dispatch({ActionKind::RestoreRecovery});
+    else if (s.text == "discard") host.dispatch({ActionKind::DiscardRecovery});
+    else throw InputError(fmt::format("replay step {}: recovery is restore or discard", s.line));
   } else if (s.op == "snapshot") {
     if (s.text == "keep") host.dispatch({ActionKind::KeepSnapshot});
     else if (s.text == "drop") host.dispatch({ActionKind::DropSnapshot});

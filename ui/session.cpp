@@ -1,5 +1,8 @@
 #include "ui/session.h"
 
+#include <chrono>
+
+#include <fmt/chrono.h>
 #include <fmt/format.h>
 
 #include "util/error.h"
@@ -68,6 +71,13 @@ Session::Session(std::function<void()> wake) : wake_(wake), features_(wake), dra
 Session::~Session() { close(); }
 
 void Session::close() {
+  recoveryJob_.reset();  // a copy in flight finishes first (the job's destructor joins it)
+  // Closing normally (or quitting) drops this session's recovery copy; an offer not answered
+  // yet stays for the next open.
+  if (document_ && !recoveryOffer_) removeRecovery(document_->dir());
+  recoveryOffer_.reset();
+  recoveredRevision_ = 0;
+  unsavedSince_.reset();
   loadJob_.reset();
   sceneJob_.reset();
   deferredScene_.reset();
@@ -177,6 +187,7 @@ std::vector<SessionMessage> Session::poll() {
   pollScene(out);
   pollCreate(out);
   pollSave(out);
+  pollRecovery(out);
   features_.poll();
   draft_.poll();
   return out;
@@ -193,6 +204,11 @@ void Session::pollLoad(std::vector<SessionMessage>& out) {
     features_.setProject(document_->dir(), document_->snapshot(), nullptr);
     draft_.setProject(document_->dir(), document_->snapshot(), nullptr);
     out.push_back({.text = "opened " + document_->dir().string()});
+    const std::filesystem::path recovery = project::manifestPath(recoveryFolder(l.dir));
+    if (std::filesystem::exists(recovery)) {
+      const auto written = std::chrono::file_clock::to_sys(std::filesystem::last_write_time(recovery));
+      recoveryOffer_ = fmt::format("{:%Y-%m-%d %H:%M}", fmt::localtime(std::chrono::system_clock::to_time_t(written)));
+    }
     sceneSpec_ = spec;
     deferredScene_ = spec;
     deferredSince_ = std::chrono::steady_clock::now();
@@ -253,11 +269,80 @@ void Session::pollSave(std::vector<SessionMessage>& out) {
       document_->markSaved(s.state);
     }
     lastSaved_ = s.dir;
+    removeRecovery(s.dir);  // the project holds the work now
+    recoveredRevision_ = 0;
+    unsavedSince_.reset();
     out.push_back({.text = "saved " + s.dir.string()});
   } catch (const std::exception& e) {
     saveJob_.reset();
     out.push_back(errorMessage("Could not save the project", e));
   }
+}
+
+std::filesystem::path recoveryFolder(const std::filesystem::path& projectDir) { return projectDir / ".recovery"; }
+
+void Session::removeRecovery(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::remove_all(recoveryFolder(dir), ec);
+  if (ec) log::warn("could not remove the recovery copy {}: {}", recoveryFolder(dir).string(), ec.message());
+}
+
+void Session::autosave(bool interacting) {
+  if (!document_ || recoveryOffer_ || !document_->modified()) {
+    if (document_ && !document_->modified()) unsavedSince_.reset();
+    return;
+  }
+  const auto now = std::chrono::steady_clock::now();
+  if (document_->revision() == recoveredRevision_) return;  // the copy holds this state
+  if (!unsavedSince_) unsavedSince_ = now;
+  if (recoveryJob_ || saveJob_ || interacting) return;
+  if (std::chrono::duration<double>(now - *unsavedSince_).count() < autosaveSeconds) return;
+  auto snapshot = std::make_shared<project::Project>(*document_->snapshot());
+  const std::filesystem::path dir = document_->dir(), target = recoveryFolder(dir);
+  snapshot->scene = rebasedScene(snapshot->scene, dir, target);
+  const std::uint64_t revision = document_->revision();
+  recoveryJob_ = std::make_unique<Job<std::uint64_t>>(
+      "autosave",
+      [snapshot, target, revision](const RunContext&) {
+        project::saveProject(target, *snapshot);
+        return revision;
+      },
+      wake_, priority::kSequence);
+}
+
+void Session::pollRecovery(std::vector<SessionMessage>& out) {
+  if (!recoveryJob_ || !recoveryJob_->done()) return;
+  try {
+    recoveredRevision_ = recoveryJob_->take();
+    unsavedSince_.reset();  // the next copy follows the next change
+    if (document_ && !document_->modified()) removeRecovery(document_->dir());  // saved meanwhile
+    log::info("autosaved a recovery copy into {}", document_ ? recoveryFolder(document_->dir()).string() : "?");
+  } catch (const std::exception& e) {
+    out.push_back({.text = std::string("autosave failed: ") + e.what()});
+    unsavedSince_ = std::chrono::steady_clock::now();  // tried again later
+    log::warn("autosave failed: {}", e.what());
+  }
+  recoveryJob_.reset();
+}
+
+void Session::restoreRecovery() {
+  if (!document_ || !recoveryOffer_) return;
+  const std::filesystem::path dir = document_->dir(), from = recoveryFolder(dir);
+  project::Project recovered = project::loadProject(from);  // InputError names the file
+  recovered.scene = rebasedScene(recovered.scene, from, dir);
+  normalizeLayers(recovered);
+  document_ = std::make_unique<Document>(dir, std::move(recovered));
+  document_->markModified();
+  features_.setProject(dir, document_->snapshot(), scene_);
+  draft_.setProject(dir, document_->snapshot(), scene_);
+  recoveryOffer_.reset();  // the copy stays until the work is saved (or the app quits)
+  recoveredRevision_ = document_->revision();
+}
+
+void Session::discardRecovery() {
+  if (!document_ || !recoveryOffer_) return;
+  removeRecovery(document_->dir());
+  recoveryOffer_.reset();
 }
 
 }  // namespace plume::ui

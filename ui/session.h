@@ -35,6 +35,10 @@ void normalizeLayers(project::Project& project);
 /// specs unchanged, absolute paths unchanged, relative paths re-based.
 std::string rebasedScene(const std::string& scene, const std::filesystem::path& from, const std::filesystem::path& to);
 
+/// The recovery copy of a project's unsaved work: `PROJECT/.recovery` (a complete project, saved
+/// crash-safely like the project itself; the project's own saves never touch it).
+std::filesystem::path recoveryFolder(const std::filesystem::path& projectDir);
+
 /// A message for the artist: shown in the error modal (errors) or the status line.
 struct SessionMessage {
   bool error = false;
@@ -83,6 +87,20 @@ class Session {
   bool opening() const { return loadJob_ != nullptr || sceneJob_ != nullptr || deferredScene_.has_value(); }
   bool creating() const { return createJob_ != nullptr; }
   bool saving() const { return saveJob_ != nullptr; }
+
+  /// Autosave: call once per UI frame. Once the project has had unsaved changes for
+  /// `autosaveSeconds` (counted from the first change since the last copy), writes a recovery
+  /// copy of a snapshot on a job (not while `interacting`: a drag in progress). A save, closing
+  /// the project or quitting removes the copy; a crash leaves it, and the next open offers it.
+  void autosave(bool interacting);
+  double autosaveSeconds = 30.0;
+  /// The document revision the last recovery copy holds (0: none written).
+  std::uint64_t recoveredRevision() const { return recoveredRevision_; }
+  /// Opening a project found a recovery copy: when it was written (for the prompt).
+  std::optional<std::string> recoveryOffer() const { return recoveryOffer_; }
+  /// Replaces the open document with the recovery copy (modified, to be saved), or drops the copy.
+  void restoreRecovery();
+  void discardRecovery();
   /// Any job running (features included).
   bool busy() const;
   /// One line per running job: what it does and how far it is.
@@ -111,6 +129,8 @@ class Session {
   void pollScene(std::vector<SessionMessage>& out);
   void pollCreate(std::vector<SessionMessage>& out);
   void pollSave(std::vector<SessionMessage>& out);
+  void pollRecovery(std::vector<SessionMessage>& out);
+  void removeRecovery(const std::filesystem::path& dir);
 
   std::function<void()> wake_;
   std::unique_ptr<Document> document_;
@@ -122,6 +142,10 @@ class Session {
   std::chrono::steady_clock::time_point deferredSince_;
   FeatureViewStore features_;
   FeatureViewStore draft_;
+  std::unique_ptr<Job<std::uint64_t>> recoveryJob_;  ///< writing a recovery copy (its revision)
+  std::uint64_t recoveredRevision_ = 0;
+  std::optional<std::chrono::steady_clock::time_point> unsavedSince_;
+  std::optional<std::string> recoveryOffer_;
   std::unique_ptr<Job<Loaded>> loadJob_;
   std::unique_ptr<Job<scene::Scene>> sceneJob_;
   std::unique_ptr<Job<std::filesystem::path>> createJob_;

@@ -17,11 +17,16 @@
 #include "project/project.h"
 #include "util/json_reader.h"
 #include "support/test_support.h"
+#include "app_test_support.h"
 
 namespace plume {
 namespace {
 
-bool haveXvfb() { return std::system("command -v xvfb-run >/dev/null 2>&1") == 0; }
+using test::makeProject;
+using test::readText;
+using test::replayStatus;
+using test::runReplay;
+using test::skipWithoutXvfb;
 
 /// Distance from p to the segment ab.
 double segmentDistance(glm::dvec2 p, glm::dvec2 a, glm::dvec2 b) {
@@ -46,49 +51,6 @@ std::string replayText(const std::filesystem::path& project, int frame, glm::dve
                          d.to.x, d.to.y);
   steps += R"(, {"do": "key", "key": "ctrl+z"}, {"do": "save"}, {"do": "wait_idle"}, {"do": "quit"}])";
   return steps;
-}
-
-void skipWithoutXvfb() {
-  if (haveXvfb()) return;
-  const char* ci = std::getenv("CI");
-  if (ci && std::string(ci) == "true") FAIL("xvfb-run is missing (apt-get install xvfb xauth)");
-  MESSAGE("skipped: xvfb-run is missing (apt-get install xvfb xauth)");
-  std::exit(77);
-}
-
-/// A small project made by the CLI, its exemplar made from the render.
-void makeProject(const std::filesystem::path& proj) {
-  const std::string quoted = fmt::format("'{}'", proj.string());
-  auto made = test::runCli("new 'builtin:rising-smoke?res=32&frames=24' " + quoted + " --width 128 -q");
-  REQUIRE_MESSAGE(made.exitCode == 0, made.err);
-  made = test::runCli("exemplar-from-render " + quoted + " -q");
-  REQUIRE_MESSAGE(made.exitCode == 0, made.err);
-}
-
-/// Runs `plume --replay replay.json` in `dir` under Xvfb; returns its exit status. The X
-/// authority file lives in `dir`: xvfb-run's own temporary folder can fail to be removed when
-/// several run at once, which it reports as exit status 5.
-int replayStatus(const std::filesystem::path& dir) {
-  const std::string cmd = fmt::format(
-      "cd '{0}' && touch Xauthority && XDG_CONFIG_HOME='{1}' timeout 450 xvfb-run -a -f '{0}/Xauthority' "
-      "-s '-screen 0 1600x1000x24' '{2}' --replay replay.json --size 1400x900 --report report.json >out.txt 2>err.txt",
-      dir.string(), (dir / "config").string(), PLUME_APP_PATH);
-  const int status = std::system(cmd.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string readText(const std::filesystem::path& file);
-
-/// Runs `plume --replay replay.json` in `dir` under Xvfb; fails with its stderr unless it succeeds.
-void runReplay(const std::filesystem::path& dir) {
-  const int status = replayStatus(dir);
-  REQUIRE_MESSAGE(status == 0, readText(dir / "err.txt"));
-  MESSAGE("replay report: " << readText(dir / "report.json"));
-}
-
-std::string readText(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  return std::string((std::istreambuf_iterator<char>(in)), {});
 }
 
 TEST_CASE("a replay paints, draws strokes, undoes, saves; the saved project trains") {
