@@ -45,7 +45,7 @@ TEST_CASE("a killed app leaves the project whole and its autosaved strokes resto
   const char* roundsEnv = std::getenv("PLUME_KILL_ROUNDS");
   const int rounds = roundsEnv ? std::max(1, std::atoi(roundsEnv)) : 5;
   std::mt19937 rng(20261222);
-  std::uniform_real_distribution<double> when(1.5, 9.0);
+  std::uniform_real_distribution<double> when(2.0, 10.0);  // from before the first autosave on
   int recovered = 0;
   for (int round = 0; round < rounds; ++round) {
     std::filesystem::remove_all(proj);
