@@ -144,10 +144,10 @@ void Session::save(std::optional<std::filesystem::path> dir) {
   const std::uint64_t state = document_->history().stateId();
   saveJob_ = std::make_unique<Job<Saved>>(
       "saving",
-      [snapshot, target, state](const RunContext&) {
+      [snapshot, target, state, from = document_->dir()](const RunContext&) {
         if (const std::string why = saveAsRefusal(target); !why.empty()) throw InputError(why, {.file = target.string()});
         project::saveProject(target, *snapshot);
-        return Saved{target, state};
+        return Saved{target, state, from};
       },
       wake_);
 }
@@ -270,6 +270,7 @@ void Session::pollSave(std::vector<SessionMessage>& out) {
     }
     lastSaved_ = s.dir;
     removeRecovery(s.dir);  // the project holds the work now
+    if (s.from != s.dir) removeRecovery(s.from);
     recoveredRevision_ = 0;
     unsavedSince_.reset();
     out.push_back({.text = "saved " + s.dir.string()});

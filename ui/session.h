@@ -119,6 +119,7 @@ class Session {
   struct Saved {
     std::filesystem::path dir;
     std::uint64_t state = 0;
+    std::filesystem::path from;  ///< the folder the document was in (Save As: another one)
   };
   void startScene(const std::string& spec);
   template <class T>
