@@ -330,4 +330,66 @@ TEST_CASE("the Style window builds; render-setting edits are validated and name 
 }
 
 }  // namespace
+
+TEST_CASE("autosave copies unsaved work for recovery; a save removes it; the next open offers it back") {
+  const test::TempDir tmp("plume-autosave");
+  project::Project p = smallProject();
+  p.scene = "../shots/smoke.vdb";  // a relative scene: the copy re-bases it, the restore back
+  project::saveProject(tmp / "proj", p);
+  const std::filesystem::path copy = ui::recoveryFolder(tmp / "proj");
+  const learn::StrokeAnnotation added{.points = {{0.2, 0.2}, {0.3, 0.3}}, .width = 0.01};
+  {
+    ui::Session session;
+    session.autosaveSeconds = 0.05;
+    session.open((tmp / "proj").string());
+    pollUntil(session, [&](auto&) { return session.document() != nullptr; });
+    REQUIRE(session.document());
+    session.autosave(false);
+    CHECK_FALSE(std::filesystem::exists(copy));  // nothing unsaved
+    session.document()->execute(ui::StrokeEdit::insert(5, 1, added));
+    session.autosave(true);  // a drag in progress: not now
+    std::this_thread::sleep_for(std::chrono::milliseconds(80));
+    session.autosave(true);
+    CHECK(session.recoveredRevision() == 0);
+    pollUntil(session, [&](auto&) {
+      session.autosave(false);
+      return session.recoveredRevision() == session.document()->revision();
+    });
+    REQUIRE(std::filesystem::exists(project::manifestPath(copy)));
+    const project::Project saved = project::loadProject(copy);
+    CHECK(saved.exemplar(5)->strokes.size() == 2);
+    CHECK(saved.scene == "../../shots/smoke.vdb");
+    CHECK(project::loadProject(tmp / "proj").exemplar(5)->strokes.size() == 1);  // the project untouched
+    // A save holds the work: the copy goes.
+    session.save();
+    pollUntil(session, [&](auto&) { return !session.saving(); });
+    CHECK_FALSE(std::filesystem::exists(copy));
+    // More work, copied, then the app "crashes": the session is not closed (its destructor would
+    // remove the copy), so the copy is left as a crash leaves it.
+    session.document()->execute(ui::StrokeEdit::insert(5, 2, added));
+    pollUntil(session, [&](auto&) {
+      session.autosave(false);
+      return session.recoveredRevision() == session.document()->revision();
+    });
+    REQUIRE(std::filesystem::exists(project::manifestPath(copy)));
+    std::filesystem::copy(copy, tmp / "crashed", std::filesystem::copy_options::recursive);
+  }
+  CHECK_FALSE(std::filesystem::exists(copy));  // a normal close removed it
+  std::filesystem::copy(tmp / "crashed", copy, std::filesystem::copy_options::recursive);
+  ui::Session next;
+  next.open((tmp / "proj").string());
+  pollUntil(next, [&](auto&) { return next.document() != nullptr; });
+  REQUIRE(next.recoveryOffer());
+  next.autosave(false);  // an offer not answered blocks autosave (and survives closing)
+  next.restoreRecovery();
+  CHECK_FALSE(next.recoveryOffer());
+  CHECK(next.document()->modified());
+  CHECK(next.document()->project().exemplar(5)->strokes.size() == 3);
+  CHECK(next.document()->project().scene == "../shots/smoke.vdb");
+  next.save();
+  pollUntil(next, [&](auto&) { return !next.saving(); });
+  CHECK(project::loadProject(tmp / "proj").exemplar(5)->strokes.size() == 3);
+  CHECK_FALSE(std::filesystem::exists(copy));
+}
+
 }  // namespace plume
