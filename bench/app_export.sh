@@ -11,8 +11,8 @@ BUILD="$(realpath "${1:-build}")"
 FRAMES="${2:-10}"
 TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT
-cp -r resources/examples/rising-smoke "$TMP/proj"
-if [ -d resources/examples/rising-smoke/features ]; then cp -r resources/examples/rising-smoke/features "$TMP/proj/"; fi
+source bench/app_common.sh
+copy_example "$TMP/proj"
 # Both renders read the same cached features: compute any missing ones first, outside the timing.
 "$BUILD/app/plume-cli" train "$TMP/proj" -q >/dev/null
 "$BUILD/app/plume-cli" transfer "$TMP/proj" --frames "1:$FRAMES" --out "$TMP/warm" -q >/dev/null
@@ -21,8 +21,7 @@ cat > "$TMP/replay.json" <<JSON
  {"do": "export", "path": "$TMP/app_out", "first": 1, "last": $FRAMES, "canvas": 512, "exr": false, "gif": false},
  {"do": "wait_idle", "timeout": 3000}, {"do": "quit"}]
 JSON
-XDG_CONFIG_HOME="$TMP/config" xvfb-run -a -s "-screen 0 1600x1000x24" "$BUILD/app/plume" --replay "$TMP/replay.json" \
-  --size 1500x920 --report "$TMP/report.json" >/dev/null 2>"$TMP/err.txt" || { tail -20 "$TMP/err.txt"; exit 1; }
+run_replay "$TMP/replay.json" "$TMP/report.json"
 t0=$(date +%s.%N)
 "$BUILD/app/plume-cli" render "$TMP/proj" --frames "1:$FRAMES" --out "$TMP/cli_out" --canvas 512 --no-exr --no-gif -q >/dev/null
 t1=$(date +%s.%N)

@@ -11,8 +11,8 @@ cd "$(dirname "$0")/.."
 BUILD="$(realpath "${1:-build}")"
 TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT
-cp -r resources/examples/rising-smoke "$TMP/proj"
-if [ -d resources/examples/rising-smoke/features ]; then cp -r resources/examples/rising-smoke/features "$TMP/proj/"; fi
+source bench/app_common.sh
+copy_example "$TMP/proj"
 {
   echo '[{"do": "open", "path": "'"$TMP/proj"'"}, {"do": "frame", "frame": 114}, {"do": "wait_idle", "timeout": 600},'
   awk 'BEGIN {
@@ -27,8 +27,7 @@ if [ -d resources/examples/rising-smoke/features ]; then cp -r resources/example
   }'
   echo ' {"do": "quit"}]'
 } > "$TMP/replay.json"
-XDG_CONFIG_HOME="$TMP/config" xvfb-run -a -s "-screen 0 1600x1000x24" "$BUILD/app/plume" --replay "$TMP/replay.json" \
-  --size 1500x920 --report "$TMP/report.json" >/dev/null 2>"$TMP/err.txt" || { cat "$TMP/err.txt"; exit 1; }
+run_replay "$TMP/replay.json" "$TMP/report.json"
 if [ -n "${KEEP:-}" ]; then mkdir -p "$KEEP" && cp "$TMP/report.json" "$TMP/err.txt" "$KEEP/"; fi
 /usr/bin/python3 - "$TMP/report.json" <<'PY'
 import json, statistics, sys

@@ -13,15 +13,14 @@ BUILD="$(realpath "${1:-build}")"
 FRAMES="${2:-20}"
 TMP="$(mktemp -d)"
 trap 'rm -rf "$TMP"' EXIT
-cp -r resources/examples/rising-smoke "$TMP/proj"
-if [ -d resources/examples/rising-smoke/features ]; then cp -r resources/examples/rising-smoke/features "$TMP/proj/"; fi
+source bench/app_common.sh
+copy_example "$TMP/proj"
 cat > "$TMP/replay.json" <<JSON
 [{"do": "open", "path": "$TMP/proj"}, {"do": "frame", "frame": 114}, {"do": "preview", "name": "painted"},
  {"do": "wait_idle", "timeout": 600}, {"do": "wait_sequence", "count": $FRAMES, "timeout": 3000},
  {"do": "scrub", "first": 1, "last": $FRAMES}, {"do": "scrub", "first": $FRAMES, "last": 1}, {"do": "quit"}]
 JSON
-XDG_CONFIG_HOME="$TMP/config" xvfb-run -a -s "-screen 0 1600x1000x24" "$BUILD/app/plume" --replay "$TMP/replay.json" \
-  --size 1500x920 --report "$TMP/report.json" >/dev/null 2>"$TMP/err.txt" || { tail -20 "$TMP/err.txt"; exit 1; }
+run_replay "$TMP/replay.json" "$TMP/report.json"
 mkdir -p resources/examples/rising-smoke/features
 cp -rn "$TMP/proj/features/"* resources/examples/rising-smoke/features/ 2>/dev/null || true
 /usr/bin/python3 - "$TMP/report.json" <<'PY'
