@@ -140,7 +140,8 @@ void Editor::draw() {
   Document* doc = session_.document();
 
   const std::optional<int> validation = doc ? doc->project().validationFrame : std::nullopt;
-  drawGalleryPanel(galleryItems(), model, validation, state_, actions_, layout.gallery);
+  const SelectionPlotModel plot = doc ? selectionPlotModel(doc->project().selection) : SelectionPlotModel{};
+  drawGalleryPanel(galleryItems(), model, validation, state_, actions_, layout.gallery, &plot);
 
   CanvasContent content = canvasContent();
   const bool exemplarShown = content.exemplar != nullptr;

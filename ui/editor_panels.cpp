@@ -120,7 +120,8 @@ void drawMainMenu(const MenuModel& m, EditorState& ed, std::vector<Action>& acti
 }
 
 bool drawGalleryPanel(const std::vector<GalleryItem>& items, const MenuModel& m, std::optional<int> validation,
-                      AppState& state, std::vector<Action>& actions, const PanelRect& rect) {
+                      AppState& state, std::vector<Action>& actions, const PanelRect& rect,
+                      const SelectionPlotModel* selection) {
   placeWindow(rect);
   const int before = state.frame;
   if (!ImGui::Begin("Exemplars", nullptr, kTiledWindow)) {
@@ -181,6 +182,11 @@ bool drawGalleryPanel(const std::vector<GalleryItem>& items, const MenuModel& m,
     actions.push_back({.kind = ActionKind::RemoveExemplar, .frame = m.frame});
   ImGui::EndDisabled();
   tooltip("remove the current exemplar and what is painted on it (undoable)");
+  if (selection && !selection->steps.empty() && ImGui::CollapsingHeader("Exemplar selection", ImGuiTreeNodeFlags_DefaultOpen)) {
+    drawSelectionPlot(*selection, state);
+    ImGui::TextDisabled("E per step: orange chosen, cyan the validation frame, grey the runner-up%s%s",
+                        selection->stopReason.empty() ? "" : "; stopped: ", selection->stopReason.c_str());
+  }
   ImGui::End();
   return state.frame != before;
 }

@@ -14,6 +14,7 @@
 #include "ui/document.h"
 #include "ui/editor_state.h"
 #include "ui/panels.h"
+#include "ui/selection_plot.h"
 #include "util/json_reader.h"
 
 namespace plume::ui {
@@ -91,8 +92,10 @@ struct GalleryItem {
 
 /// Thumbnails of the exemplar frames (click: select and jump there), the validation frame,
 /// add / remove. Returns true when it changed AppState.
+/// `selection`, when it has steps, is plotted under them (ui/selection_plot.h).
 bool drawGalleryPanel(const std::vector<GalleryItem>& items, const MenuModel& model, std::optional<int> validation,
-                      AppState& state, std::vector<Action>& actions, const PanelRect& rect);
+                      AppState& state, std::vector<Action>& actions, const PanelRect& rect,
+                      const SelectionPlotModel* selection = nullptr);
 
 /// What the tools panel shows besides EditorState.
 struct ToolsModel {

@@ -15,6 +15,7 @@
 #include "support/test_support.h"
 #include "ui/canvas.h"
 #include "ui/editor_panels.h"
+#include "ui/selection_plot.h"
 #include "ui/feature_views.h"
 #include "ui/null_imgui.h"
 #include "ui/session.h"
@@ -390,6 +391,63 @@ TEST_CASE("autosave copies unsaved work for recovery; a save removes it; the nex
   pollUntil(next, [&](auto&) { return !next.saving(); });
   CHECK(project::loadProject(tmp / "proj").exemplar(5)->strokes.size() == 3);
   CHECK_FALSE(std::filesystem::exists(copy));
+}
+
+
+TEST_CASE("the selection plot: a point per step and runner-up; hovering names the frame, a click goes there") {
+  const json::Json report = json::Json::parse(R"({"steps": [
+      {"accepted": true, "criterion": 976995.3, "frame": 114, "runner_up": {"criterion": 982352.2, "frame": 84}},
+      {"accepted": true, "criterion": 950000.0, "frame": 30},
+      {"accepted": false, "criterion": 2126934.9, "frame": 66, "runner_up": {"criterion": 2131976.4, "frame": 72}}],
+      "validation_frame": 66, "stop_reason": "criterion increased"})");
+  const ui::SelectionPlotModel m = ui::selectionPlotModel(report);
+  REQUIRE(m.steps.size() == 3);
+  CHECK(m.validation == 66);
+  CHECK(m.stopReason == "criterion increased");
+  CHECK(m.steps[0].runnerUp == 84);
+  CHECK_FALSE(m.steps[1].runnerUp);
+  CHECK_FALSE(m.steps[2].accepted);
+  CHECK(ui::selectionPlotModel(json::Json()).steps.empty());             // a project made without selection
+  CHECK(ui::selectionPlotModel(json::Json::parse("[1, 2]")).steps.empty());  // not a report
+  // Marks: steps left to right, a larger E higher up (screen y grows downwards).
+  const auto marks = ui::selectionPlotMarks(m, 0, 0, 300, 150);
+  REQUIRE(marks.size() == 5);
+  CHECK(marks[0].frame == 114);
+  CHECK(marks[1].frame == 84);
+  CHECK_FALSE(marks[1].chosen);
+  CHECK(marks[2].x > marks[0].x);
+  CHECK(marks[2].y > marks[0].y);  // E fell: the point sits lower
+  CHECK(marks[3].y < marks[2].y);  // the rejected step's E rose
+  for (const auto& k : marks) {
+    CHECK(k.y >= 0.0f);
+    CHECK(k.y <= 150.0f);
+  }
+  // In a window: hover the validation frame's point and click it.
+  test::NullImGui imgui;
+  ui::AppState state;
+  state.frame = 114;
+  ImGuiIO& io = ImGui::GetIO();
+  ImVec2 origin;
+  auto frame = [&](ImVec2 mouse, bool down) {
+    io.MousePos = mouse;
+    io.MouseDown[0] = down;
+    imgui.frame([&] {
+      ImGui::SetNextWindowPos({0, 0});
+      ImGui::SetNextWindowSize({320, 200});
+      ImGui::Begin("plot", nullptr, ImGuiWindowFlags_NoDecoration);
+      origin = ImGui::GetCursorScreenPos();
+      ui::drawSelectionPlot(m, state, 150.0f);
+      ImGui::End();
+    });
+  };
+  frame({-100, -100}, false);  // lays it out
+  const float width = 320.0f - 2.0f * ImGui::GetStyle().WindowPadding.x;
+  const auto placed = ui::selectionPlotMarks(m, origin.x, origin.y, width, 150.0f);
+  const ImVec2 target(placed[3].x, placed[3].y);
+  frame(target, false);
+  frame(target, true);
+  frame(target, false);
+  CHECK(state.frame == 66);
 }
 
 }  // namespace plume
