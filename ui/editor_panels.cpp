@@ -184,8 +184,11 @@ bool drawGalleryPanel(const std::vector<GalleryItem>& items, const MenuModel& m,
   tooltip("remove the current exemplar and what is painted on it (undoable)");
   if (selection && !selection->steps.empty() && ImGui::CollapsingHeader("Exemplar selection", ImGuiTreeNodeFlags_DefaultOpen)) {
     drawSelectionPlot(*selection, state);
-    ImGui::TextDisabled("E per step: orange chosen, cyan the validation frame, grey the runner-up%s%s",
-                        selection->stopReason.empty() ? "" : "; stopped: ", selection->stopReason.c_str());
+    ImGui::PushStyleColor(ImGuiCol_Text, ImGui::GetStyleColorVec4(ImGuiCol_TextDisabled));
+    ImGui::TextWrapped("E per step (lower fits the shot better): orange the frames chosen, cyan the validation "
+                       "frame, grey each step's runner-up%s%s",
+                       selection->stopReason.empty() ? "" : ". Stopped: ", selection->stopReason.c_str());
+    ImGui::PopStyleColor();
   }
   ImGui::End();
   return state.frame != before;

@@ -11,7 +11,9 @@ namespace {
 
 constexpr ImU32 kChosen = IM_COL32(240, 170, 60, 255), kValidation = IM_COL32(90, 200, 230, 255),
                 kRunnerUp = IM_COL32(150, 150, 160, 255), kAxis = IM_COL32(90, 90, 100, 255);
-constexpr float kInset = 8.0f, kTop = 16.0f, kBottom = 18.0f;  // room for the E labels
+// Room for the E labels (top left, bottom right), the frame labels above the points and the
+// runner-ups 7 px right of their step.
+constexpr float kLeft = 12.0f, kRight = 18.0f, kTop = 34.0f, kBottom = 10.0f;
 
 /// The criteria's range over every step and runner-up.
 std::pair<double, double> criterionRange(const SelectionPlotModel& m) {
@@ -52,7 +54,7 @@ std::vector<SelectionMark> selectionPlotMarks(const SelectionPlotModel& m, float
   std::vector<SelectionMark> marks;
   if (m.steps.empty()) return marks;
   const auto [lo, hi] = criterionRange(m);
-  const float left = ox + kInset, right = ox + width - kInset, top = oy + kTop, bottom = oy + height - kBottom;
+  const float left = ox + kLeft, right = ox + width - kRight, top = oy + kTop, bottom = oy + height - kBottom;
   const std::size_t n = m.steps.size();
   for (std::size_t i = 0; i < n; ++i) {
     const SelectionStepPoint& p = m.steps[i];
@@ -84,7 +86,9 @@ bool drawSelectionPlot(const SelectionPlotModel& m, AppState& state, float heigh
   const auto [lo, hi] = criterionRange(m);
   draw->AddRect(origin, {origin.x + width, origin.y + height}, kAxis);
   draw->AddText({origin.x + 4.0f, origin.y + 1.0f}, kRunnerUp, fmt::format("E {:.4g}", hi).c_str());
-  draw->AddText({origin.x + 4.0f, origin.y + height - kBottom + 2.0f}, kRunnerUp, fmt::format("E {:.4g}", lo).c_str());
+  const std::string low = fmt::format("E {:.4g}", lo);
+  draw->AddText({origin.x + width - 4.0f - ImGui::CalcTextSize(low.c_str()).x, origin.y + height - 17.0f}, kRunnerUp,
+                low.c_str());
   const std::vector<SelectionMark> marks = selectionPlotMarks(m, origin.x, origin.y, width, height);
   const SelectionMark* previous = nullptr;  // the last chosen frame, joined to the next accepted one
   for (const SelectionMark& k : marks) {
@@ -97,7 +101,7 @@ bool drawSelectionPlot(const SelectionPlotModel& m, AppState& state, float heigh
       draw->AddCircleFilled({k.x, k.y}, 5.0f, kChosen);
     else
       draw->AddCircle({k.x, k.y}, 5.0f, kValidation, 0, 2.0f);
-    draw->AddText({k.x - 8.0f, k.y + 6.0f}, k.accepted ? kChosen : kValidation, std::to_string(k.frame).c_str());
+    draw->AddText({k.x - 8.0f, k.y - 20.0f}, k.accepted ? kChosen : kValidation, std::to_string(k.frame).c_str());
     previous = &k;
   }
   // The point under the mouse (the nearest within 7 px): its tooltip, and a click goes there.
