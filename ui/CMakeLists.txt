@@ -24,3 +24,4 @@ target_include_directories(plume_ui PUBLIC "${PROJECT_SOURCE_DIR}")
 target_link_libraries(plume_ui
   PUBLIC plume_core plume_imgui_backends PkgConfig::IMGUI PkgConfig::GLFW
   PRIVATE plume_warnings plume_sanitize)
+target_compile_definitions(plume_ui PRIVATE PLUME_VERSION="${PROJECT_VERSION}")

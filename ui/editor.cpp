@@ -205,6 +205,7 @@ void Editor::draw() {
   drawPathDialog(model, editor_, actions_);
   drawUnsavedPrompt(model, editor_, actions_);
   drawRecoveryPrompt(model, actions_);
+  drawHelp(editor_);
   drawErrorModal(state_);
   handleShortcuts(model, editor_, actions_);
   if (!ImGui::GetIO().WantTextInput && session_.scene()) {

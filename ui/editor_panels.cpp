@@ -17,6 +17,9 @@ void tooltip(const char* text) {
 /// Letter keys are their upper-case ASCII codes in GLFW (the key index ImGui's backend uses).
 bool pressed(char key, bool repeat = false) { return ImGui::IsKeyPressed(int(key), repeat); }
 
+/// F1's key index: ImGui 1.86's GLFW backend indexes io.KeysDown by GLFW key codes (GLFW_KEY_F1).
+constexpr int kKeyF1 = 290;
+
 /// A text field over a std::string (ImGui 1.86 has no std::string overload without misc/).
 bool inputPath(const char* label, std::string& value) {
   char buffer[2048];
@@ -113,6 +116,11 @@ void drawMainMenu(const MenuModel& m, EditorState& ed, std::vector<Action>& acti
   if (ImGui::BeginMenu("View")) {
     if (ImGui::MenuItem("Fit", "F")) ed.canvas.fitRequested = true;
     if (ImGui::MenuItem("1:1", "1")) ed.canvas.oneToOneRequested = true;
+    ImGui::EndMenu();
+  }
+  if (ImGui::BeginMenu("Help")) {
+    ImGui::MenuItem("Shortcuts", "F1", &ed.showShortcuts);
+    if (ImGui::MenuItem("About Plume")) ed.showAbout = true;
     ImGui::EndMenu();
   }
   if (m.busy && ImGui::MenuItem("Cancel")) actions.push_back({ActionKind::CancelJobs});
@@ -440,6 +448,7 @@ void drawUnsavedPrompt(const MenuModel& m, EditorState& ed, std::vector<Action>&
 void handleShortcuts(const MenuModel& m, EditorState& ed, std::vector<Action>& actions) {
   const ImGuiIO& io = ImGui::GetIO();
   if (io.WantTextInput || ed.dialog != PathDialog::None || ed.pending != PendingAction::None) return;
+  if (ImGui::IsKeyPressed(kKeyF1, false)) ed.showShortcuts = !ed.showShortcuts;
   const bool ctrl = io.KeyCtrl, shift = io.KeyShift;
   if (ctrl) {
     if (pressed('Z', true)) actions.push_back({shift ? ActionKind::Redo : ActionKind::Undo});
@@ -469,6 +478,40 @@ void handleShortcuts(const MenuModel& m, EditorState& ed, std::vector<Action>& a
     actions.push_back({ActionKind::DeleteStroke});
 }
 
+void drawHelp(EditorState& ed) {
+  if (ed.showShortcuts) {
+    ImGui::SetNextWindowPos(ImVec2(ImGui::GetIO().DisplaySize.x * 0.5f, ImGui::GetIO().DisplaySize.y * 0.45f),
+                            ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
+    if (ImGui::Begin("Shortcuts (F1)", &ed.showShortcuts, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse)) {
+      if (ImGui::BeginTable("##shortcuts", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_BordersInnerV)) {
+        for (const auto& [keys, what] : shortcutList()) {
+          ImGui::TableNextRow();
+          ImGui::TableNextColumn();
+          ImGui::TextUnformatted(keys.c_str());
+          ImGui::TableNextColumn();
+          ImGui::TextUnformatted(what.c_str());
+        }
+        ImGui::EndTable();
+      }
+      ImGui::TextDisabled("F1 or Esc closes this; Help > Shortcuts opens it");
+      if (ImGui::IsWindowFocused() && ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape), false))
+        ed.showShortcuts = false;
+    }
+    ImGui::End();
+  }
+  if (ed.showAbout) {
+    ImGui::SetNextWindowPos(ImVec2(ImGui::GetIO().DisplaySize.x * 0.5f, ImGui::GetIO().DisplaySize.y * 0.4f),
+                            ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
+    if (ImGui::Begin("About Plume", &ed.showAbout, ImGuiWindowFlags_AlwaysAutoResize | ImGuiWindowFlags_NoCollapse)) {
+      ImGui::Text("Plume %s", PLUME_VERSION);
+      ImGui::TextUnformatted("Painterly stroke animation of smoke, fire, clouds and fog:");
+      ImGui::TextUnformatted("\"Stroke Transfer for Participating Media\" (SIGGRAPH 2025), as an app.");
+      ImGui::TextDisabled("Dear ImGui %s", IMGUI_VERSION);
+    }
+    ImGui::End();
+  }
+}
+
 std::vector<std::pair<std::string, std::string>> shortcutList() {
   return {{"B", "colour brush"},
           {"S", "stroke tool (drag: a directed stroke; click: select the stroke under the cursor)"},
@@ -484,7 +527,7 @@ std::vector<std::pair<std::string, std::string>> shortcutList() {
           {"Mouse wheel", "zoom about the cursor"},
           {"Middle drag, Space + drag", "pan"},
           {"F", "fit the exemplar to the canvas"},
-          {"P", "painted preview: off, painted, side by side"},
+          {"P", "painted preview: cycles side by side, off, painted"},
           {"1", "1:1 (one exemplar pixel per screen pixel)"},
           {"Left / Right arrows", "previous / next frame"},
           {"Ctrl+O", "open a project or scene"},
@@ -492,6 +535,7 @@ std::vector<std::pair<std::string, std::string>> shortcutList() {
           {"Ctrl+Shift+S", "save as"},
           {"Ctrl+E", "export the shot"},
           {"Ctrl+Q", "quit"},
+          {"F1", "this list of shortcuts"},
           {"Esc / Enter", "dismiss an error message; Esc closes a dialog"}};
 }
 

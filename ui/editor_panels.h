@@ -128,5 +128,7 @@ void handleShortcuts(const MenuModel& model, EditorState& editor, std::vector<Ac
 
 /// Every shortcut as (keys, what it does), for the help and the docs.
 std::vector<std::pair<std::string, std::string>> shortcutList();
+/// The shortcut overlay (F1, Help > Shortcuts: shortcutList()) and the about box, when shown.
+void drawHelp(EditorState& editor);
 
 }  // namespace plume::ui

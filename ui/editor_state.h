@@ -47,6 +47,8 @@ enum class PathDialog { None, Open, SaveAs, NewProject, Export };
 enum class PendingAction { None, Open, Quit };
 
 struct EditorState {
+  bool showShortcuts = false;  ///< the shortcut overlay (F1)
+  bool showAbout = false;
   ToolBox tools;
   BrushSettings brush;
   std::string view = "intensity";  ///< the feature view under the layers

@@ -33,6 +33,7 @@ glm::vec2 point(const Json& j, const std::string& where) {
 /// The key index (GLFW key code, as ImGui's GLFW backend uses) of a key name.
 int keyCode(const std::string& name, const ImGuiIO& io) {
   if (name.size() == 1) return std::toupper(static_cast<unsigned char>(name[0]));
+  if (name == "f1") return 290;  // GLFW_KEY_F1: the backend indexes io.KeysDown by GLFW key codes
   static const std::vector<std::pair<std::string, ImGuiKey>> named = {
       {"delete", ImGuiKey_Delete},     {"backspace", ImGuiKey_Backspace}, {"escape", ImGuiKey_Escape},
       {"enter", ImGuiKey_Enter},       {"space", ImGuiKey_Space},         {"left", ImGuiKey_LeftArrow},

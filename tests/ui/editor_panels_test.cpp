@@ -16,6 +16,7 @@
 #include "ui/canvas.h"
 #include "ui/editor_panels.h"
 #include "ui/selection_plot.h"
+#include "util/fs.h"
 #include "ui/feature_views.h"
 #include "ui/null_imgui.h"
 #include "ui/session.h"
@@ -199,6 +200,10 @@ TEST_CASE("shortcuts switch tools, size the brush and ask for undo, redo and del
   CHECK(actions[3].kind == ui::ActionKind::Save);
   CHECK(ed.tools.current == ui::ToolKind::Eraser);  // Ctrl+S is no tool switch
   CHECK(ui::shortcutList().size() >= 15);
+  // The user guide's shortcut table lists every one (the F1 overlay shows the same list).
+  const std::string guide = fs::readText(std::filesystem::path(PLUME_SOURCE_DIR) / "docs/app.md");
+  for (const auto& [keys, what] : ui::shortcutList())
+    CHECK_MESSAGE(guide.find("| " + keys + " | " + what + " |") != std::string::npos, keys << ": " << what);
 }
 
 TEST_CASE("feature views: every channel and basis has one; L*a*b* white is white") {
