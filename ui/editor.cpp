@@ -10,6 +10,7 @@
 #include "features/feature_settings.h"
 #include "project/train.h"
 #include "ui/canvas.h"
+#include "ui/layer_io.h"
 #include "ui/style_panels.h"
 #include "util/error.h"
 #include "util/log.h"
@@ -636,6 +637,29 @@ void Editor::makeProject(const std::string& dir) {
   session_.createProject(session_.sceneSpec(), dir, o);
 }
 
+void Editor::layerFile(const Action& a) {
+  Document* doc = session_.document();
+  const std::string name = a.value.is_string() ? a.value.get<std::string>() : "colour";
+  const LayerKind kind = name == "mask" ? LayerKind::Mask : name == "regions" ? LayerKind::Regions : LayerKind::Color;
+  try {
+    if (!doc || !doc->project().exemplar(a.frame))
+      throw InputError(fmt::format("frame {} is not an exemplar", a.frame), {.frame = a.frame});
+    if (a.kind == ActionKind::ImportLayer) {
+      doc->execute(importLayerCommand(doc->project(), a.frame, kind, a.path));
+      state_.status = fmt::format("imported the {} layer of frame {} from {}", layerName(kind), a.frame, a.path);
+    } else {
+      exportLayer(layerImage(*doc->project().exemplar(a.frame), kind), kind, a.path);
+      state_.status = fmt::format("exported the {} layer of frame {} to {}", layerName(kind), a.frame, a.path);
+    }
+    editor_.dialog = PathDialog::None;
+  } catch (const Error& e) {
+    editor_.dialogMessage = displayText(e.what());
+    if (editor_.dialog == PathDialog::None)  // from a replay: no dialog to say it in
+      reportError(state_, a.kind == ActionKind::ImportLayer ? "Could not import the layer" : "Could not export the layer",
+                  displayText(e.what()));
+  }
+}
+
 void Editor::closeProject() {
   loop_.reset();
   sequence_.reset();
@@ -730,6 +754,8 @@ void Editor::perform(const Action& a) {
     case ActionKind::SetStyle:
       if (doc) doc->execute(std::make_unique<StyleEdit>(doc->project().style, a.value, a.path));
       break;
+    case ActionKind::ImportLayer:
+    case ActionKind::ExportLayer: layerFile(a); break;
     case ActionKind::RestoreRecovery:
       try {
         session_.restoreRecovery();

@@ -78,6 +78,7 @@ class Editor final : public ReplayHost {
   void offerProject();
   void previewContent(CanvasContent& content);
   void snapshotContent(CanvasContent& content);
+  void layerFile(const Action& action);  ///< ImportLayer / ExportLayer
   void updateFrameStates();
   void updateModelViews();
   const project::RenderSettings* projectRenderSettings();

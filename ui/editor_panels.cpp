@@ -111,6 +111,13 @@ void drawMainMenu(const MenuModel& m, EditorState& ed, std::vector<Action>& acti
     const std::string remove = fmt::format("Remove exemplar {}", m.frame);
     if (ImGui::MenuItem(remove.c_str(), nullptr, false, m.frameIsExemplar))
       actions.push_back({.kind = ActionKind::RemoveExemplar, .frame = m.frame});
+    ImGui::Separator();
+    if (ImGui::MenuItem("Import a layer from a picture...", nullptr, false, m.frameIsExemplar))
+      ed.dialog = PathDialog::ImportLayer;
+    if (ImGui::MenuItem("Export a layer as PNG...", nullptr, false, m.frameIsExemplar)) {
+      ed.dialog = PathDialog::ExportLayer;
+      ed.pathInput = (std::filesystem::path(m.projectDir) / fmt::format("layer_{:04d}.png", m.frame)).string();
+    }
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("View")) {
@@ -341,9 +348,12 @@ void drawExportDialog(const MenuModel& m, EditorState& ed, std::vector<Action>& 
 void drawPathDialog(const MenuModel& m, EditorState& ed, std::vector<Action>& actions) {
   if (ed.dialog == PathDialog::None) return;
   if (ed.dialog == PathDialog::Export) return drawExportDialog(m, ed, actions);
-  const char* title = ed.dialog == PathDialog::Open     ? "Open###path_dialog"
-                      : ed.dialog == PathDialog::SaveAs ? "Save project as###path_dialog"
-                                                        : "Make a project###path_dialog";
+  const bool layerDialog = ed.dialog == PathDialog::ImportLayer || ed.dialog == PathDialog::ExportLayer;
+  const char* title = ed.dialog == PathDialog::Open          ? "Open###path_dialog"
+                      : ed.dialog == PathDialog::SaveAs      ? "Save project as###path_dialog"
+                      : ed.dialog == PathDialog::ImportLayer ? "Import a layer###path_dialog"
+                      : ed.dialog == PathDialog::ExportLayer ? "Export a layer###path_dialog"
+                                                             : "Make a project###path_dialog";
   if (!ImGui::IsPopupOpen("###path_dialog")) {
     ImGui::OpenPopup(title);
     ed.dialogMessage.clear();
@@ -355,6 +365,11 @@ void drawPathDialog(const MenuModel& m, EditorState& ed, std::vector<Action>& ac
   ImGui::TextWrapped("%s", ed.dialog == PathDialog::Open ? "A project folder, a scene file or folder, or builtin:NAME"
                            : ed.dialog == PathDialog::SaveAs
                                ? "A new or empty folder, or an existing project to replace"
+                           : ed.dialog == PathDialog::ImportLayer
+                               ? "A picture of the exemplar's size (PNG, painted in Krita or Photoshop): it replaces the "
+                                 "layer (undoable)"
+                           : ed.dialog == PathDialog::ExportLayer
+                               ? "A new PNG file for the layer (an existing file is never overwritten)"
                                : "A new folder for the project; its exemplar frames are selected automatically");
   if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
   ImGui::SetNextItemWidth(-1);
@@ -363,6 +378,10 @@ void drawPathDialog(const MenuModel& m, EditorState& ed, std::vector<Action>& ac
     ImGui::SliderInt("exemplar width", &ed.newProjectWidth, 64, 2048, "%d px", ImGuiSliderFlags_AlwaysClamp);
     const char* qualities[] = {"draft", "standard", "reference"};
     ImGui::Combo("feature quality", &ed.newProjectQuality, qualities, 3);
+  }
+  if (layerDialog) {
+    const char* layers[] = {"colour", "mask", "regions"};
+    ImGui::Combo(fmt::format("layer of frame {}", m.frame).c_str(), &ed.layerChoice, layers, 3);
   }
   if (ed.dialog == PathDialog::Open && !m.recent.empty()) {
     ImGui::TextDisabled("recent");
@@ -373,7 +392,13 @@ void drawPathDialog(const MenuModel& m, EditorState& ed, std::vector<Action>& ac
   go |= ImGui::Button("OK", ImVec2(120, 0));
   ImGui::SameLine();
   const bool cancel = ImGui::Button("Cancel", ImVec2(120, 0)) || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape));
-  if (go && !ed.pathInput.empty()) {
+  if (go && !ed.pathInput.empty() && layerDialog) {
+    const char* layers[] = {"colour", "mask", "regions"};
+    actions.push_back({.kind = ed.dialog == PathDialog::ImportLayer ? ActionKind::ImportLayer : ActionKind::ExportLayer,
+                       .path = ed.pathInput,
+                       .frame = m.frame,
+                       .value = layers[std::clamp(ed.layerChoice, 0, 2)]});
+  } else if (go && !ed.pathInput.empty()) {
     const ActionKind k = ed.dialog == PathDialog::Open     ? ActionKind::Open
                          : ed.dialog == PathDialog::SaveAs ? ActionKind::SaveAs
                                                            : ActionKind::NewProject;

@@ -34,6 +34,8 @@ enum class ActionKind {
   CancelJobs,
   SelectFeatures,  ///< retrain choosing the features anew
   SetStyle,        ///< value: the project's new render settings (Project::style); path: the label
+  ImportLayer,      ///< path: a picture; value: "colour", "mask" or "regions"; frame: the exemplar
+  ExportLayer,      ///< the same, the picture to write
   RestoreRecovery,  ///< open the recovery copy of unsaved work found at opening
   DiscardRecovery,
   KeepSnapshot,    ///< keep the current style and render settings as A (A/B comparison)

@@ -41,7 +41,7 @@ enum class PreviewMode { Off, Painted, SideBySide, Compare };
 const char* previewModeName(PreviewMode mode);
 
 /// A modal dialog asking for a path.
-enum class PathDialog { None, Open, SaveAs, NewProject, Export };
+enum class PathDialog { None, Open, SaveAs, NewProject, Export, ImportLayer, ExportLayer };
 
 /// What to do once the unsaved-changes prompt is answered.
 enum class PendingAction { None, Open, Quit };
@@ -49,6 +49,7 @@ enum class PendingAction { None, Open, Quit };
 struct EditorState {
   bool showShortcuts = false;  ///< the shortcut overlay (F1)
   bool showAbout = false;
+  int layerChoice = 0;  ///< the layer the import / export dialogs act on: colour, mask, regions
   ToolBox tools;
   BrushSettings brush;
   std::string view = "intensity";  ///< the feature view under the layers

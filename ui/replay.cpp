@@ -22,7 +22,7 @@ using json::Json;
 
 const std::vector<std::string> kOps = {"open",  "wait_idle", "tool",   "brush",        "view",   "frame",
                                        "drag",  "click",     "key",    "save",         "save_as", "add_exemplar",
-                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview", "set", "export", "scrub", "wait_sequence", "snapshot", "recovery"};
+                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview", "set", "export", "scrub", "wait_sequence", "snapshot", "recovery", "import_layer", "export_layer"};
 
 glm::vec2 point(const Json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number())
@@ -90,7 +90,9 @@ std::vector<ReplayStep> readReplay(const std::filesystem::path& file) {
       s.count = j.value("steps", j.value("count", j.value("frame", s.op == "frames" ? 1 : s.op == "wait_sequence" ? 0 : 12)));
       s.timeout = j.value("timeout", 300.0);
       s.seconds = j.value("seconds", 10.0);
-      if (s.op == "brush" || s.op == "layer" || s.op == "set" || s.op == "export") s.brush = j;
+      if (s.op == "brush" || s.op == "layer" || s.op == "set" || s.op == "export" || s.op == "import_layer" ||
+          s.op == "export_layer")
+        s.brush = j;
       if (s.op == "set" && (!j.contains("key") || !j.contains("value") || s.text.find('.') == std::string::npos))
         throw InputError(where + " needs \"key\": GROUP.KEY and \"value\"");
       if (s.op == "scrub") {
@@ -246,6 +248,11 @@ bool Replay::stepCommand(ReplayHost& host, const ReplayStep& s) {
     else if (s.text == "side_by_side") ed.preview = PreviewMode::SideBySide;
     else if (s.text == "compare") ed.preview = PreviewMode::Compare;
     else throw InputError(fmt::format("replay step {}: preview is off, painted, side_by_side or compare", s.line));
+  } else if (s.op == "import_layer" || s.op == "export_layer") {
+    host.dispatch({.kind = s.op == "import_layer" ? ActionKind::ImportLayer : ActionKind::ExportLayer,
+                   .path = s.text,
+                   .frame = host.state().frame,
+                   .value = s.brush.value("layer", std::string("colour"))});
   } else if (s.op == "recovery") {
     if (s.text == "restore") host.dispatch({ActionKind::RestoreRecovery});
     else if (s.text == "discard") host.dispatch({ActionKind::DiscardRecovery});

@@ -15,6 +15,7 @@
 #include <glm/geometric.hpp>
 
 #include "project/project.h"
+#include "util/image.h"
 #include "util/json_reader.h"
 #include "support/test_support.h"
 #include "app_test_support.h"
@@ -204,6 +205,66 @@ TEST_CASE("an export that fails shows its error, keeps the work, and the app goe
   CHECK(after.exemplars.front().strokes.size() == before.exemplars.front().strokes.size() + 2);
   CHECK(std::filesystem::exists(proj / "style.json"));
   CHECK_FALSE(std::filesystem::exists("/proc/plume-cannot-write-here"));
+}
+
+}  // namespace
+}  // namespace plume
+
+namespace plume {
+namespace {
+
+TEST_CASE("a layer painted elsewhere imports (undoable), exports as PNG, and the project trains with it") {
+  skipWithoutXvfb();
+  const test::TempDir tmp("plume-app-layers");
+  const std::filesystem::path proj = tmp / "proj";
+  makeProject(proj);
+  const project::Project before = project::loadProject(proj);
+  const learn::ExemplarAnnotation& e = before.exemplars.front();
+  // "Painted in Krita": an opaque orange left half over the medium, the right half left empty.
+  Image painted(e.width, e.height, 4, 0.0f);
+  for (int y = 0; y < e.height; ++y)
+    for (int x = 0; x < e.width / 2; ++x) {
+      const float rgba[4] = {0.9f, 0.5f, 0.2f, 1.0f};
+      for (int c = 0; c < 4; ++c) painted.at(x, y, c) = rgba[c];
+    }
+  writeImage(tmp / "krita.png", painted);
+  test::writeFile(tmp / "replay.json",
+                  fmt::format(R"([{{"do": "open", "path": "{0}"}}, {{"do": "wait_idle", "timeout": 240}},
+    {{"do": "frame", "frame": {1}}}, {{"do": "import_layer", "path": "{2}", "layer": "colour"}}, {{"do": "frames", "count": 3}},
+    {{"do": "export_layer", "path": "{3}", "layer": "colour"}}, {{"do": "export_layer", "path": "{4}", "layer": "mask"}},
+    {{"do": "save"}}, {{"do": "wait_idle"}}, {{"do": "quit"}}])",
+                              proj.string(), e.frame, (tmp / "krita.png").string(), (tmp / "colour_out.png").string(),
+                              (tmp / "mask_out.png").string()));
+  runReplay(tmp.path());
+  const project::Project after = project::loadProject(proj);
+  const Image& colour = after.exemplar(e.frame)->color;
+  REQUIRE(colour.width == e.width);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < colour.pixels.size(); ++i)
+    worst = std::max(worst, double(std::abs(colour.pixels[i] - painted.pixels[i])));
+  CHECK(worst <= 0.5 / 255.0 + 1e-6);  // 8-bit quantisation
+  // The exported layers are what the project holds.
+  const Image out = readImage(tmp / "colour_out.png");
+  REQUIRE(out.pixels.size() == colour.pixels.size());
+  for (std::size_t i = 0; i < out.pixels.size(); i += 97) CHECK(out.pixels[i] == doctest::Approx(colour.pixels[i]).epsilon(1e-6));
+  CHECK(readImage(tmp / "mask_out.png").width == e.width);
+  const auto trained = test::runCli(fmt::format("train '{}' -q", proj.string()));
+  CHECK_MESSAGE(trained.exitCode == 0, trained.err);
+
+  // A picture of another size is refused, naming it; nothing changes; an existing file is never overwritten.
+  writeImage(tmp / "small.png", Image(e.width / 2, e.height / 2, 4, 1.0f));
+  test::writeFile(tmp / "replay.json",
+                  fmt::format(R"([{{"do": "open", "path": "{0}"}}, {{"do": "wait_idle", "timeout": 240}},
+    {{"do": "frame", "frame": {1}}}, {{"do": "import_layer", "path": "{2}"}}, {{"do": "frames", "count": 3}},
+    {{"do": "key", "key": "escape"}}, {{"do": "export_layer", "path": "{3}", "layer": "mask"}}, {{"do": "frames", "count": 3}}, {{"do": "quit"}}])",
+                              proj.string(), e.frame, (tmp / "small.png").string(), (tmp / "krita.png").string()));
+  CHECK(replayStatus(tmp.path()) == 3);
+  const std::string err = readText(tmp / "err.txt");
+  CHECK(err.find("small.png") != std::string::npos);
+  CHECK(project::loadProject(proj).exemplar(e.frame)->color.pixels == colour.pixels);
+  const Image untouched = readImage(tmp / "krita.png");  // the mask was not written over it
+  CHECK(untouched.channels == 4);
+  CHECK(untouched.at(0, 0, 0) == doctest::Approx(230.0 / 255.0));
 }
 
 }  // namespace
