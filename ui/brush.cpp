@@ -21,9 +21,12 @@ float brushCoverage(const BrushSettings& b, float d) {
 
 BrushStroke::BrushStroke(learn::ExemplarAnnotation& e, LayerKind kind, BrushMode mode, const BrushSettings& brush)
     : frame_(e.frame), kind_(kind), mode_(mode), brush_(brush) {
+  if (kind == LayerKind::Regions) brush_.hardness = brush_.opacity = 1.0f;  // a label covers a pixel or not
   Image& layer = layerImage(e, kind);
   created_ = layer.empty();
-  if (created_) layer = Image(e.width, e.height, layerChannels(kind), 0.0f);
+  // A mask starts empty of medium where the artist paints medium in, full where they erase it.
+  fill_ = kind == LayerKind::Mask && mode == BrushMode::Erase ? 1.0f : 0.0f;
+  if (created_) layer = Image(e.width, e.height, layerChannels(kind), fill_);
   tilesX_ = (layer.width + kTile - 1) / kTile;
   tilesY_ = (layer.height + kTile - 1) / kTile;
   tiles_.resize(std::size_t(tilesX_) * tilesY_);
@@ -45,6 +48,12 @@ BrushStroke::Tile& BrushStroke::tile(const Image& layer, int tx, int ty) {
 }
 
 void BrushStroke::composite(float* px, const float* before, float a) const {
+  if (kind_ == LayerKind::Regions) {  // labels are exact colours: no blending, no soft edge
+    const bool on = a >= 0.5f;
+    for (int k = 0; k < 4; ++k)
+      px[k] = !on ? before[k] : mode_ == BrushMode::Erase ? 0.0f : k < 3 ? brush_.labelColor[k] : 1.0f;
+    return;
+  }
   if (kind_ == LayerKind::Mask) {
     px[0] = mode_ == BrushMode::Paint ? before[0] + (1.0f - before[0]) * a : before[0] * (1.0f - a);
     return;
@@ -110,6 +119,8 @@ std::unique_ptr<LayerPatch> BrushStroke::finish(learn::ExemplarAnnotation& e) {
     if (created_) layer = Image();
     return nullptr;
   }
+  // A layer created filled with non-zero values is recorded whole (LayerPatch creates zeros).
+  if (created_ && fill_ != 0.0f) dirty_ = {0, 0, layer.width, layer.height};
   const int c = layer.channels;
   std::vector<float> before, after;
   before.reserve(std::size_t(dirty_.width()) * dirty_.height() * c);

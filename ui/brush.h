@@ -25,6 +25,9 @@ struct BrushSettings {
   glm::vec3 secondary{0.1f, 0.15f, 0.4f};  ///< the colour X swaps in
   /// Dab spacing as a fraction of the diameter (smaller: smoother, slower), (0, 1].
   float spacing = 0.1f;
+  /// The region brush's colour: the current label's (region layers hold exact label colours,
+  /// painted where the brush covers at least half a pixel, never blended).
+  glm::vec3 labelColor{1.0f, 0.0f, 0.0f};
 };
 
 /// The brush's coverage at distance `d` from the dab's centre, in [0, opacity]: full inside
@@ -32,14 +35,15 @@ struct BrushSettings {
 float brushCoverage(const BrushSettings& brush, float d);
 
 enum class BrushMode {
-  Paint,  ///< colour "over" the layer (colour layer), towards 1 (mask)
-  Erase,  ///< alpha (colour layer) or value (mask) towards 0
+  Paint,  ///< colour "over" the layer (colour layer), towards 1 (mask), the label colour (regions)
+  Erase,  ///< alpha (colour layer) or value (mask) towards 0; regions to unlabelled
 };
 
 /// One drag of the brush over one layer of one exemplar.
 class BrushStroke {
  public:
-  /// Starts a drag on `layer` of `frame` (the layer is created, transparent, when empty).
+  /// Starts a drag on `layer` of `frame`. An empty layer is created transparent — except a
+  /// mask the drag erases, which starts as all medium (1).
   BrushStroke(learn::ExemplarAnnotation& exemplar, LayerKind kind, BrushMode mode, const BrushSettings& brush);
 
   /// Dabs from the previous position to `p` (the first call dabs at `p` only). Returns the
@@ -65,6 +69,7 @@ class BrushStroke {
   BrushMode mode_;
   BrushSettings brush_;
   bool created_;
+  float fill_ = 0.0f;  ///< the value a created layer starts with
   bool started_ = false;
   glm::vec2 last_{0.0f};
   float carry_ = 0.0f;  ///< distance walked since the last dab

@@ -66,7 +66,7 @@ void drawStrokes(ImDrawList* draw, const CanvasView& v, const learn::ExemplarAnn
   const double scale = annotationScale(e);
   const float a = ed.strokeLayer.opacity;
   for (std::size_t i = 0; i < e.strokes.size(); ++i) {
-    const bool selected = int(i) == ed.selectedStroke;
+    const bool selected = std::binary_search(ed.selection.begin(), ed.selection.end(), int(i));
     const float hw = 0.5f * float(e.strokes[i].width * scale) * v.zoom;
     drawRibbon(draw, screenPoints(v, e.strokes[i], scale), hw,
                alphaColor(selected ? IM_COL32(255, 210, 60, 255) : IM_COL32(255, 255, 255, 255), 0.28f * a),
@@ -77,6 +77,11 @@ void drawStrokes(ImDrawList* draw, const CanvasView& v, const learn::ExemplarAnn
     std::vector<glm::vec2> pts;
     for (glm::vec2 p : live) pts.push_back(imageToScreen(v, p));
     drawRibbon(draw, pts, 0.5f * ed.brush.size * v.zoom, IM_COL32(120, 200, 255, 90), IM_COL32(120, 200, 255, 255));
+  }
+  if (auto band = ed.tools.select.band()) {
+    const glm::vec2 a = imageToScreen(v, band->first), b = imageToScreen(v, band->second);
+    draw->AddRectFilled(im(glm::min(a, b)), im(glm::max(a, b)), IM_COL32(120, 200, 255, 40));
+    draw->AddRect(im(glm::min(a, b)), im(glm::max(a, b)), IM_COL32(120, 200, 255, 230), 0.0f, 0, 1.0f);
   }
 }
 
@@ -147,7 +152,8 @@ bool routeToTool(EditorState& ed, Document& doc, const CanvasContent& c, bool ho
                   .frame = c.frame,
                   .brush = ed.brush,
                   .pickFallback = c.pickFallback,
-                  .selectedStroke = &ed.selectedStroke};
+                  .selection = &ed.selection,
+                  .currentLabel = &ed.currentLabel};
   const PointerEvent e{.pos = screenToImage(ed.canvas, gv(io.MousePos)), .shift = io.KeyShift, .alt = io.KeyAlt};
   const std::uint64_t before = doc.revision();
   if (!tool.active()) {
@@ -160,14 +166,28 @@ bool routeToTool(EditorState& ed, Document& doc, const CanvasContent& c, bool ho
   return doc.revision() != before;
 }
 
+/// A crosshair for the pointing tools, the brush's circle for the others (in the label's colour
+/// for the region brush; the inner circle where a soft brush starts to fall off).
 void drawCursor(ImDrawList* draw, const EditorState& ed) {
   const ToolKind k = ed.tools.current;
-  if (k == ToolKind::Eyedropper) return;
   const glm::vec2 m = gv(ImGui::GetIO().MousePos);
+  if (k == ToolKind::Eyedropper || k == ToolKind::Select) {
+    for (const auto [c, w] : {std::pair{IM_COL32(0, 0, 0, 200), 3.0f}, std::pair{IM_COL32(255, 255, 255, 230), 1.0f}}) {
+      draw->AddLine(im(m - glm::vec2(7, 0)), im(m + glm::vec2(8, 0)), c, w);
+      draw->AddLine(im(m - glm::vec2(0, 7)), im(m + glm::vec2(0, 8)), c, w);
+    }
+    return;
+  }
   const float r = 0.5f * ed.brush.size * ed.canvas.zoom;
+  const glm::vec3 lc = ed.brush.labelColor;
+  const ImU32 ring = k == ToolKind::Region ? IM_COL32(int(lc.r * 255), int(lc.g * 255), int(lc.b * 255), 255)
+                                           : IM_COL32(255, 255, 255, 230);
   draw->AddCircle(im(m), r, IM_COL32(0, 0, 0, 200), 48, 2.5f);
-  draw->AddCircle(im(m), r, IM_COL32(255, 255, 255, 230), 48, 1.0f);
-  if (ed.brush.hardness < 1.0f && k != ToolKind::Stroke)
+  draw->AddCircle(im(m), r, ring, 48, k == ToolKind::Region ? 2.0f : 1.0f);
+  const EraseTarget t = ed.tools.eraseTarget;
+  const bool soft = k == ToolKind::Brush || k == ToolKind::Mask ||
+                    (k == ToolKind::Eraser && (t == EraseTarget::Color || t == EraseTarget::Mask));
+  if (ed.brush.hardness < 1.0f && soft)
     draw->AddCircle(im(m), r * ed.brush.hardness, IM_COL32(255, 255, 255, 90), 48, 1.0f);
 }
 
@@ -294,6 +314,8 @@ bool drawCanvasPanel(const CanvasContent& c, EditorState& ed, Document* doc, con
                    alphaColor(IM_COL32_WHITE, ed.featureLayer.opacity * (arrows ? 0.35f : 1.0f)));
   if (ed.colorLayer.visible && c.colorTexture)
     draw->AddImage(c.colorTexture, p0, p1, {0, 0}, {1, 1}, alphaColor(IM_COL32_WHITE, ed.colorLayer.opacity));
+  if (ed.regionLayer.visible && c.regionsTexture)
+    draw->AddImage(c.regionsTexture, p0, p1, {0, 0}, {1, 1}, alphaColor(IM_COL32_WHITE, ed.regionLayer.opacity));
   if (ed.maskLayer.visible && c.maskTexture)
     draw->AddImage(c.maskTexture, p0, p1, {0, 0}, {1, 1}, alphaColor(IM_COL32_WHITE, ed.maskLayer.opacity));
   if (arrows && ed.featureLayer.visible && c.features) drawBasisArrows(draw, v, *c.features, c.view->name);

@@ -24,6 +24,7 @@ struct CanvasContent {
   const features::FrameFeatures* features = nullptr;  ///< for basis arrows; may be null
   ImTextureID colorTexture = nullptr;
   ImTextureID maskTexture = nullptr;
+  ImTextureID regionsTexture = nullptr;
   const Image* pickFallback = nullptr;  ///< the intensity view, for the eyedropper
   std::string message;                  ///< shown when there is nothing to paint on
   ImTextureID previewTexture = nullptr;  ///< the painted preview of the frame (null: none yet)

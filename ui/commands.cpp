@@ -156,6 +156,62 @@ std::string StrokeEdit::label() const {
   return before_ ? "delete stroke" : "add stroke";
 }
 
+// ---- StrokeListEdit, PaletteEdit, CommandGroup ----------------------------------------------
+
+std::size_t StrokeListEdit::bytes() const {
+  std::size_t n = sizeof(*this);
+  for (const auto& s : before_) n += strokeBytes(s);
+  for (const auto& s : after_) n += strokeBytes(s);
+  return n;
+}
+
+std::size_t PaletteEdit::bytes() const {
+  std::size_t n = sizeof(*this);
+  for (const Palette* p : {&before_, &after_}) {
+    n += p->swatches.size() * sizeof(glm::vec3);
+    for (const auto& l : p->labels) n += sizeof(l) + l.name.size();
+  }
+  return n;
+}
+
+void CommandGroup::apply(project::Project& project) {
+  for (auto& c : commands_) c->apply(project);
+}
+
+void CommandGroup::revert(project::Project& project) {
+  for (auto it = commands_.rbegin(); it != commands_.rend(); ++it) (*it)->revert(project);
+}
+
+std::size_t CommandGroup::bytes() const {
+  std::size_t n = sizeof(*this);
+  for (const auto& c : commands_) n += c->bytes();
+  return n;
+}
+
+Change CommandGroup::change() const {
+  if (commands_.empty()) return {};
+  Change out = commands_.front()->change();
+  for (const auto& c : commands_) {
+    const Change x = c->change();
+    out.strokes |= x.strokes;
+    out.exemplars |= x.exemplars;
+    out.style |= x.style;
+    out.palette |= x.palette;
+    if (x.layer) {
+      out.rect = out.layer == x.layer ? out.rect.united(x.rect) : x.rect;
+      out.layer = x.layer;
+    }
+  }
+  return out;
+}
+
+std::vector<Change> CommandGroup::changes() const {
+  std::vector<Change> out;
+  for (const auto& c : commands_)
+    for (const Change& x : c->changes()) out.push_back(x);
+  return out;
+}
+
 // ---- ExemplarEdit --------------------------------------------------------------------------
 
 ExemplarEdit::ExemplarEdit(learn::ExemplarAnnotation exemplar, bool add) : exemplar_(std::move(exemplar)), add_(add) {}

@@ -54,6 +54,9 @@ struct Change {
   bool strokes = false;    ///< the frame's stroke list changed
   bool exemplars = false;  ///< the set of exemplar frames changed
   bool style = false;      ///< the project's render settings (Project::style) changed
+  bool palette = false;    ///< the region labels or swatches changed (nothing training reads)
+  /// What training reads (exemplars, layers, strokes) changed.
+  bool annotation() const { return !style && !palette; }
 };
 
 class Command {
@@ -66,6 +69,8 @@ class Command {
   /// A short description for menus and the history ("paint colour", "add stroke").
   virtual std::string label() const = 0;
   virtual Change change() const = 0;
+  /// Every change, for a command that changes several layers (a group); defaults to change().
+  virtual std::vector<Change> changes() const { return {change()}; }
 };
 
 /// The pixels of one layer's rectangle before and after an edit. `created`: the layer was empty
@@ -119,6 +124,70 @@ class StrokeEdit final : public Command {
   int frame_;
   std::size_t index_;
   std::optional<learn::StrokeAnnotation> before_, after_;
+};
+
+/// A frame's whole stroke list before and after an edit of several strokes at once (the comb,
+/// moving or deleting a selection, changing its width).
+class StrokeListEdit final : public Command {
+ public:
+  StrokeListEdit(int frame, std::vector<learn::StrokeAnnotation> before, std::vector<learn::StrokeAnnotation> after,
+                 std::string label)
+      : frame_(frame), before_(std::move(before)), after_(std::move(after)), label_(std::move(label)) {}
+  void apply(project::Project& project) override { exemplarFor(project, frame_).strokes = after_; }
+  void revert(project::Project& project) override { exemplarFor(project, frame_).strokes = before_; }
+  std::size_t bytes() const override;
+  std::string label() const override { return label_; }
+  Change change() const override { return {.frame = frame_, .strokes = true}; }
+
+ private:
+  int frame_;
+  std::vector<learn::StrokeAnnotation> before_, after_;
+  std::string label_;
+};
+
+/// The project's named region labels and colour swatches before and after an edit.
+class PaletteEdit final : public Command {
+ public:
+  struct Palette {
+    std::vector<project::RegionLabel> labels;
+    std::vector<glm::vec3> swatches;
+  };
+  PaletteEdit(Palette before, Palette after, std::string label)
+      : before_(std::move(before)), after_(std::move(after)), label_(std::move(label)) {}
+  static Palette of(const project::Project& p) { return {p.labels, p.swatches}; }
+  void apply(project::Project& project) override { set(project, after_); }
+  void revert(project::Project& project) override { set(project, before_); }
+  std::size_t bytes() const override;
+  std::string label() const override { return label_; }
+  Change change() const override { return {.palette = true}; }
+
+ private:
+  static void set(project::Project& project, const Palette& p) {
+    project.labels = p.labels;
+    project.swatches = p.swatches;
+  }
+  Palette before_, after_;
+  std::string label_;
+};
+
+/// Several commands as one step (applied in order, reverted in reverse): "start from the
+/// render" replaces a layer and the strokes together.
+class CommandGroup final : public Command {
+ public:
+  CommandGroup(std::vector<std::unique_ptr<Command>> commands, std::string label)
+      : commands_(std::move(commands)), label_(std::move(label)) {}
+  void apply(project::Project& project) override;
+  void revert(project::Project& project) override;
+  std::size_t bytes() const override;
+  std::string label() const override { return label_; }
+  /// The first command's change with the others' flags merged (one frame's edits).
+  Change change() const override;
+  std::vector<Change> changes() const override;
+  const std::vector<std::unique_ptr<Command>>& commands() const { return commands_; }
+
+ private:
+  std::vector<std::unique_ptr<Command>> commands_;
+  std::string label_;
 };
 
 /// Adds an exemplar frame (kept in frame order) or removes one, with everything painted on it.

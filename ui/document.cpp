@@ -61,9 +61,12 @@ Document::Document(std::filesystem::path dir, project::Project project, std::siz
 
 void Document::changed(const Command& command) {
   ++revision_;
-  const Change c = command.change();
-  if (!c.style) ++annotationRevision_;
-  changes_.push_back(c);
+  bool annotation = false;
+  for (const Change& c : command.changes()) {
+    annotation |= c.annotation();
+    changes_.push_back(c);
+  }
+  if (annotation) ++annotationRevision_;
 }
 
 void Document::execute(std::unique_ptr<Command> command) {

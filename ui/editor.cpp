@@ -51,6 +51,7 @@ void Editor::update(double dt) {
   }
   if (Document* doc = session_.document()) {
     textures_.sync(doc->project(), doc->takeChanges());
+    syncTools();
     session_.autosave(doc->liveEdit());
     loop_.setCompare(editor_.preview == PreviewMode::Compare);
     loop_.update(*doc, session_.features(), state_.frame, editor_.preview != PreviewMode::Off,
@@ -158,20 +159,7 @@ void Editor::draw() {
   }
   shownView_ = content.view && content.viewTexture ? content.view->name : std::string();
 
-  ToolsModel tools;
-  if (const LoadedFrame* f = session_.features().frame(state_.frame)) tools.views = f->names;
-  if (modelViews_ && modelViews_->frame == state_.frame)
-    tools.views.insert(tools.views.end(), modelViewNames().begin(), modelViewNames().end());
-  if (doc) {
-    tools.history = &doc->history();
-    if (const auto* e = doc->project().exemplar(state_.frame)) {
-      tools.hasColor = !e->color.empty();
-      tools.hasMask = !e->mask.empty();
-      tools.strokes = e->strokes.size();
-    }
-  }
-  tools.values = hoverValues();
-  drawToolsPanel(tools, editor_, actions_, layout.tools);
+  drawToolsPanel(toolsModel(), editor_, actions_, layout.tools);
   StylePanelModel styleModel{.state = loop_.state(),
                              .error = displayText(loop_.error()),
                              .trained = loop_.trained(),
@@ -206,6 +194,7 @@ void Editor::draw() {
   drawPathDialog(model, editor_, actions_);
   drawUnsavedPrompt(model, editor_, actions_);
   drawRecoveryPrompt(model, actions_);
+  drawFromRenderPrompt(editor_, actions_);
   drawHelp(editor_);
   drawErrorModal(state_);
   handleShortcuts(model, editor_, actions_);
@@ -359,6 +348,8 @@ CanvasContent Editor::canvasContent() {
   }
   if (const auto* t = textures_.layer(doc->project(), state_.frame, LayerKind::Color)) c.colorTexture = imguiTexture(*t);
   if (const auto* t = textures_.layer(doc->project(), state_.frame, LayerKind::Mask)) c.maskTexture = imguiTexture(*t);
+  if (const auto* t = textures_.layer(doc->project(), state_.frame, LayerKind::Regions))
+    c.regionsTexture = imguiTexture(*t);
   if (const LoadedFrame* f = session_.features().frame(state_.frame)) {
     auto it = f->views.find(editor_.view);
     if (it != f->views.end()) {
@@ -572,7 +563,9 @@ void Editor::documentOpened() {
   state_.status = "opened " + doc->dir().string();
   if (!doc->project().exemplars.empty()) state_.frame = doc->project().exemplars.front().frame;
   editor_.canvas.fitRequested = true;
-  editor_.selectedStroke = -1;
+  editor_.selection.clear();
+  editor_.editingLabel = -1;
+  editor_.currentLabel = 0;
   editor_.exportSettingsFor = false;
   addRecent(config_, doc->dir().string());
 }
@@ -738,7 +731,7 @@ void Editor::perform(const Action& a) {
       if (doc && !dragging) doc->redo();
       break;
     case ActionKind::DeleteStroke:
-      if (doc) deleteStroke(*doc, state_.frame, &editor_.selectedStroke);
+      if (doc && !dragging) deleteStrokes(*doc, state_.frame, &editor_.selection);
       break;
     case ActionKind::AddExemplar: addExemplar(a.frame); break;
     case ActionKind::RemoveExemplar:
@@ -768,6 +761,16 @@ void Editor::perform(const Action& a) {
     case ActionKind::DiscardRecovery: session_.discardRecovery(); break;
     case ActionKind::KeepSnapshot:
       if (doc && loop_.takeSnapshot(*doc)) editor_.preview = PreviewMode::Compare;
+      break;
+    case ActionKind::AddLabel:
+    case ActionKind::RenameLabel:
+    case ActionKind::RecolorLabel:
+    case ActionKind::RemoveLabel:
+    case ActionKind::AddSwatch:
+    case ActionKind::RemoveSwatch:
+    case ActionKind::SetSelectionWidth:
+    case ActionKind::StartFromRender:
+      if (!dragging) toolAction(a);
       break;
     case ActionKind::DropSnapshot:
       loop_.dropSnapshot();

@@ -79,6 +79,13 @@ class Editor final : public ReplayHost {
   void previewContent(CanvasContent& content);
   void snapshotContent(CanvasContent& content);
   void layerFile(const Action& action);  ///< ImportLayer / ExportLayer
+  // ui/editor_tools.cpp
+  ToolsModel toolsModel() const;
+  /// Keeps the tools' state valid as the project changes (selection, current label).
+  void syncTools();
+  /// Labels, swatches, the selection's width, start from the render.
+  void toolAction(const Action& action);
+  void startFromRender(int frame, bool confirmed);
   void updateFrameStates();
   void updateModelViews();
   const project::RenderSettings* projectRenderSettings();
@@ -130,7 +137,8 @@ class Editor final : public ReplayHost {
   std::optional<ExportSettings> exportPending_;  ///< waits for the save and the full retrain
   std::chrono::steady_clock::time_point exportRequestedAt_;  ///< the export's request (its time: to the end)
   double lastExportSeconds_ = 0.0;
-  std::string renderSettingsOf_ = "\x01";  ///< the bare scene the new-project dialog was offered for
+  std::string renderSettingsOf_ = "\x01";
+  int selectionFrame_ = 0;  ///< the frame editor_.selection belongs to  ///< the bare scene the new-project dialog was offered for
 };
 
 }  // namespace plume::ui

@@ -9,52 +9,12 @@
 namespace plume::ui {
 namespace {
 
-
-void tooltip(const char* text) {
-  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
-}
-
 /// Letter keys are their upper-case ASCII codes in GLFW (the key index ImGui's backend uses).
 bool pressed(char key, bool repeat = false) { return ImGui::IsKeyPressed(int(key), repeat); }
 
 /// F1's key index: ImGui 1.86's GLFW backend indexes io.KeysDown by GLFW key codes (GLFW_KEY_F1).
 constexpr int kKeyF1 = 290;
 
-/// A text field over a std::string (ImGui 1.86 has no std::string overload without misc/).
-bool inputPath(const char* label, std::string& value) {
-  char buffer[2048];
-  std::snprintf(buffer, sizeof buffer, "%s", value.c_str());
-  const bool enter = ImGui::InputText(label, buffer, sizeof buffer, ImGuiInputTextFlags_EnterReturnsTrue);
-  value = buffer;
-  return enter;
-}
-
-void layerRow(const char* name, LayerDisplay& layer, bool exists, const char* help) {
-  ImGui::PushID(name);
-  ImGui::Checkbox("##visible", &layer.visible);
-  tooltip("show or hide the layer");
-  ImGui::SameLine();
-  ImGui::SetNextItemWidth(80);
-  ImGui::SliderFloat("##opacity", &layer.opacity, 0.0f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
-  tooltip("layer opacity on the canvas (display only)");
-  ImGui::SameLine();
-  if (exists)
-    ImGui::TextUnformatted(name);
-  else
-    ImGui::TextDisabled("%s (empty)", name);
-  tooltip(help);
-  ImGui::PopID();
-}
-
-const char* viewLabel(const std::string& name) {
-  if (name == "intensity") return "intensity (colour)";
-  if (name == "lab") return "L*a*b* (colour)";
-  if (name == "model_colour") return "model: transferred colour";
-  if (name == "model_width") return "model: stroke width";
-  if (name == "model_length") return "model: stroke length";
-  if (name == "model_orientation") return "model: orientation";
-  return name.c_str();
-}
 
 }  // namespace
 
@@ -104,7 +64,7 @@ void drawMainMenu(const MenuModel& m, EditorState& ed, std::vector<Action>& acti
     if (ImGui::MenuItem(redo.c_str(), "Ctrl+Shift+Z", false, !m.redoLabel.empty()))
       actions.push_back({ActionKind::Redo});
     ImGui::Separator();
-    if (ImGui::MenuItem("Delete stroke", "Del", false, m.projectOpen)) actions.push_back({ActionKind::DeleteStroke});
+    if (ImGui::MenuItem("Delete strokes", "Del", false, m.projectOpen)) actions.push_back({ActionKind::DeleteStroke});
     const std::string add = fmt::format("Add frame {} as exemplar", m.frame);
     if (ImGui::MenuItem(add.c_str(), nullptr, false, m.canAddExemplar && !m.frameIsExemplar))
       actions.push_back({.kind = ActionKind::AddExemplar, .frame = m.frame});
@@ -118,6 +78,8 @@ void drawMainMenu(const MenuModel& m, EditorState& ed, std::vector<Action>& acti
       ed.dialog = PathDialog::ExportLayer;
       ed.pathInput = (std::filesystem::path(m.projectDir) / fmt::format("layer_{:04d}.png", m.frame)).string();
     }
+    if (ImGui::MenuItem("Start from the render", nullptr, false, m.frameIsExemplar))
+      actions.push_back({.kind = ActionKind::StartFromRender, .frame = m.frame});
     ImGui::EndMenu();
   }
   if (ImGui::BeginMenu("View")) {
@@ -209,81 +171,6 @@ bool drawGalleryPanel(const std::vector<GalleryItem>& items, const MenuModel& m,
   return state.frame != before;
 }
 
-void drawToolsPanel(const ToolsModel& m, EditorState& ed, std::vector<Action>& actions, const PanelRect& rect) {
-  placeWindow(rect);
-  if (!ImGui::Begin("Tools", nullptr, kTiledWindow)) {
-    ImGui::End();
-    return;
-  }
-  for (ToolKind k : {ToolKind::Brush, ToolKind::Stroke, ToolKind::Eraser, ToolKind::Eyedropper}) {
-    const std::string label = fmt::format("{} ({})", toolName(k), toolShortcut(k));
-    if (ImGui::RadioButton(label.c_str(), ed.tools.current == k)) ed.tools.current = k;
-  }
-  ImGui::Separator();
-  ImGui::SliderFloat("size", &ed.brush.size, 1.0f, 256.0f, "%.1f px", ImGuiSliderFlags_Logarithmic);
-  tooltip("brush diameter in exemplar pixels; the stroke tool's width ([ and ])");
-  ImGui::SliderFloat("hardness", &ed.brush.hardness, 0.0f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
-  ImGui::SliderFloat("opacity", &ed.brush.opacity, 0.0f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
-  ImGui::ColorEdit3("colour", &ed.brush.color.x, ImGuiColorEditFlags_NoInputs);
-  ImGui::SameLine();
-  ImGui::ColorEdit3("##secondary", &ed.brush.secondary.x, ImGuiColorEditFlags_NoInputs);
-  ImGui::SameLine();
-  if (ImGui::SmallButton("X")) std::swap(ed.brush.color, ed.brush.secondary);
-  tooltip("swap the primary and secondary colours (X)");
-  if (ed.tools.current == ToolKind::Stroke) {
-    ImGui::TextDisabled("%zu stroke%s", m.strokes, m.strokes == 1 ? "" : "s");
-    ImGui::SameLine();
-    if (ImGui::SmallButton(ed.selectedStroke >= 0 ? "delete selected" : "delete last"))
-      actions.push_back({ActionKind::DeleteStroke});
-  }
-
-  ImGui::Separator();
-  ImGui::TextUnformatted("Feature view");
-  ImGui::SetNextItemWidth(-1);
-  if (ImGui::BeginCombo("##view", viewLabel(ed.view))) {
-    for (const std::string& v : m.views)
-      if (ImGui::Selectable(viewLabel(v), v == ed.view)) ed.view = v;
-    ImGui::EndCombo();
-  }
-  int basis = int(ed.basisDisplay);
-  ImGui::RadioButton("line integral", &basis, int(BasisDisplay::Lic));
-  ImGui::SameLine();
-  ImGui::RadioButton("arrows", &basis, int(BasisDisplay::Arrows));
-  ed.basisDisplay = BasisDisplay(basis);
-  tooltip("how basis fields are drawn");
-
-  ImGui::Separator();
-  ImGui::TextUnformatted("Layers");
-  layerRow("strokes", ed.strokeLayer, m.strokes > 0, "the annotation strokes: width, length and orientation");
-  layerRow("mask", ed.maskLayer, m.hasMask, "where the exemplar counts as medium (dark: not medium)");
-  layerRow("colour", ed.colorLayer, m.hasColor, "the painted colour layer");
-  layerRow("feature view", ed.featureLayer, !m.views.empty(), "the feature channel under the layers");
-
-  if (m.history) {
-    ImGui::Separator();
-    ImGui::Text("History: %zu undo, %zu redo", m.history->undoSteps(), m.history->redoSteps());
-    ImGui::TextDisabled("%.1f of %.0f MB", double(m.history->bytes()) / 1048576.0,
-                        double(m.history->budget()) / 1048576.0);
-    if (m.history->droppedSteps() > 0)
-      ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "%zu oldest step%s dropped (undo memory full)",
-                         m.history->droppedSteps(), m.history->droppedSteps() == 1 ? "" : "s");
-  }
-  if (ImGui::CollapsingHeader("Under the cursor", ImGuiTreeNodeFlags_DefaultOpen)) {
-    if (m.values.empty()) ImGui::TextDisabled("move over the exemplar");
-    if (!m.values.empty() && ImGui::BeginTable("values", 2, ImGuiTableFlags_RowBg | ImGuiTableFlags_SizingStretchProp)) {
-      for (const auto& [name, value] : m.values) {
-        ImGui::TableNextRow();
-        ImGui::TableSetColumnIndex(0);
-        ImGui::TextUnformatted(name.c_str());
-        ImGui::TableSetColumnIndex(1);
-        ImGui::TextUnformatted(value.c_str());
-      }
-      ImGui::EndTable();
-    }
-  }
-  ImGui::End();
-}
-
 void drawStatusBar(const std::string& left, const std::string& right, const PanelRect& rect) {
   placeWindow(rect);
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(6, 4));
@@ -326,7 +213,7 @@ void drawExportDialog(const MenuModel& m, EditorState& ed, std::vector<Action>& 
   ImGui::TextDisabled("PNG frames, the stroke files and the attribute EXRs are always written");
   std::string out = x.out.string();
   ImGui::SetNextItemWidth(-1);
-  inputPath("##out", out);
+  inputString("##out", out);
   x.out = out;
   ImGui::TextDisabled("%s", exportCommandLine(m.projectDir, x).c_str());
   if (!ed.dialogMessage.empty()) ImGui::TextColored(ImVec4(1.0f, 0.5f, 0.4f, 1.0f), "%s", ed.dialogMessage.c_str());
@@ -373,7 +260,7 @@ void drawPathDialog(const MenuModel& m, EditorState& ed, std::vector<Action>& ac
                                : "A new folder for the project; its exemplar frames are selected automatically");
   if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
   ImGui::SetNextItemWidth(-1);
-  bool go = inputPath("##path", ed.pathInput);
+  bool go = inputString("##path", ed.pathInput);
   if (ed.dialog == PathDialog::NewProject) {
     ImGui::SliderInt("exemplar width", &ed.newProjectWidth, 64, 2048, "%d px", ImGuiSliderFlags_AlwaysClamp);
     const char* qualities[] = {"draft", "standard", "reference"};
@@ -490,8 +377,13 @@ void handleShortcuts(const MenuModel& m, EditorState& ed, std::vector<Action>& a
     return;
   }
   if (ed.tools.currentTool().active()) return;  // no tool switch in the middle of a drag
-  for (ToolKind k : {ToolKind::Brush, ToolKind::Stroke, ToolKind::Eraser, ToolKind::Eyedropper})
-    if (pressed(toolShortcut(k))) ed.tools.current = k;
+  if (io.KeyAlt) {  // Alt+[ ]: the selected strokes' width
+    if (pressed('[', true)) actions.push_back({.kind = ActionKind::SetSelectionWidth, .value = {{"scale", 1.0 / 1.15}}});
+    if (pressed(']', true)) actions.push_back({.kind = ActionKind::SetSelectionWidth, .value = {{"scale", 1.15}}});
+    return;
+  }
+  for (ToolKind k : kAllTools)
+    if (pressed(toolShortcut(k))) ed.tools.choose(k);
   if (pressed('[', true)) ed.brush.size = std::max(1.0f, ed.brush.size / 1.15f);
   if (pressed(']', true)) ed.brush.size = std::min(1024.0f, ed.brush.size * 1.15f);
   if (pressed('X')) std::swap(ed.brush.color, ed.brush.secondary);
@@ -539,14 +431,20 @@ void drawHelp(EditorState& ed) {
 
 std::vector<std::pair<std::string, std::string>> shortcutList() {
   return {{"B", "colour brush"},
+          {"M", "mask brush (where the exemplar counts as medium)"},
+          {"R", "region brush (the current region label)"},
+          {"E", "eraser (the layer of the painting tool used last, or strokes)"},
           {"S", "stroke tool (drag: a directed stroke; click: select the stroke under the cursor)"},
-          {"E", "eraser (colour layer)"},
+          {"C", "comb (drag across strokes to turn them along the drag)"},
+          {"V", "select / move strokes (click, Shift+click, drag a box; drag a selected stroke to move)"},
           {"I", "eyedropper (from the colour layer, else the intensity view)"},
           {"Alt (held, brush)", "pick the colour instead of painting"},
+          {"Alt (held, region brush)", "pick the label under the cursor instead of painting"},
           {"Shift (held, stroke tool)", "straight stroke from the press to the cursor"},
           {"[ / ]", "brush size smaller / larger"},
           {"X", "swap primary and secondary colours"},
-          {"Del / Backspace", "delete the selected stroke, or the last one"},
+          {"Del / Backspace", "delete the selected strokes, or the last one"},
+          {"Alt+[ / Alt+]", "thinner / wider selected strokes"},
           {"Ctrl+Z", "undo"},
           {"Ctrl+Shift+Z, Ctrl+Y", "redo"},
           {"Mouse wheel", "zoom about the cursor"},

@@ -42,6 +42,14 @@ enum class ActionKind {
   DropSnapshot,
   Export,          ///< EditorState::exportSettings
   CancelExport,
+  AddLabel,           ///< value: {"name": …, "color": [r, g, b]} (null: the next free colour)
+  RenameLabel,        ///< frame: the label's index; path: the new name
+  RecolorLabel,       ///< frame: the label's index; value: [r, g, b]
+  RemoveLabel,        ///< frame: the label's index
+  AddSwatch,          ///< value: [r, g, b]
+  RemoveSwatch,       ///< frame: the swatch's index
+  SetSelectionWidth,  ///< value: the selected strokes' new width in exemplar pixels
+  StartFromRender,    ///< frame: the exemplar; confirmed: replacing its painted layers was agreed to
 };
 
 struct Action {
@@ -103,8 +111,13 @@ bool drawGalleryPanel(const std::vector<GalleryItem>& items, const MenuModel& mo
 struct ToolsModel {
   std::vector<std::string> views;  ///< feature views of the current exemplar
   const UndoStack* history = nullptr;
-  bool hasColor = false, hasMask = false;
+  bool hasColor = false, hasMask = false, hasRegions = false;
   std::size_t strokes = 0;
+  int frame = 0;                    ///< the current frame
+  bool exemplar = false;            ///< it is an exemplar (the layer tools apply)
+  float selectionWidth = 0.0f;      ///< mean width of the selected strokes, exemplar pixels
+  const std::vector<project::RegionLabel>* labels = nullptr;  ///< the project's region labels
+  const std::vector<glm::vec3>* swatches = nullptr;          ///< the project's swatches
   /// Every feature channel's value under the cursor (name, value); empty when off the exemplar.
   std::vector<std::pair<std::string, std::string>> values;
 };
@@ -122,6 +135,10 @@ void drawUnsavedPrompt(const MenuModel& model, EditorState& editor, std::vector<
 /// The recovery prompt while model.recoveryOffer is set: Restore (the unsaved work, to be saved)
 /// or Discard (the copy is deleted).
 void drawRecoveryPrompt(const MenuModel& model, std::vector<Action>& actions);
+
+/// While editor.confirmFromRender is set: asks before "start from the render" replaces the
+/// painted layers and strokes of that exemplar (Replace dispatches it again, confirmed).
+void drawFromRenderPrompt(EditorState& editor, std::vector<Action>& actions);
 
 /// Keyboard shortcuts (ignored while a text field has the keyboard): B S E I tools, [ ] size,
 /// X swap colours, F fit, 1 one-to-one, Ctrl+Z / Ctrl+Shift+Z / Ctrl+Y undo / redo, Delete

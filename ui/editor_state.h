@@ -5,6 +5,7 @@
 /// and edit it; it owns no GL objects, threads or project data.
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <glm/vec2.hpp>
 
@@ -58,9 +59,15 @@ struct EditorState {
   LayerDisplay featureLayer{true, 1.0f};
   LayerDisplay colorLayer{true, 0.85f};
   LayerDisplay maskLayer{false, 1.0f};
+  LayerDisplay regionLayer{true, 0.55f};
   LayerDisplay strokeLayer{true, 1.0f};
   CanvasView canvas;
-  int selectedStroke = -1;
+  std::vector<int> selection;  ///< the selected strokes of the current exemplar, ascending
+  int currentLabel = 0;        ///< the region brush's label: an index into Project::labels
+  /// The label names as typed in the tools panel; row `editingLabel` is being edited (−1: none).
+  std::vector<std::string> labelNames;
+  int editingLabel = -1;
+  float selectionWidthInput = 0.0f;  ///< the selection-width field while it is dragged
   std::optional<glm::ivec2> hoverPixel;  ///< layer pixel under the cursor
 
   PathDialog dialog = PathDialog::None;
@@ -75,6 +82,8 @@ struct EditorState {
   std::string styleError;         ///< why the last render-settings edit was refused
   ExportSettings exportSettings;  ///< the Export dialog's choices
   bool exportSettingsFor = false; ///< exportSettings were filled in for the open project
+  /// "Start from the render" on a painted exemplar asks first: the frame it asks about (−1 none).
+  int confirmFromRender = -1;
 };
 
 }  // namespace plume::ui

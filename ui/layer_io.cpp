@@ -36,14 +36,22 @@ std::unique_ptr<LayerPatch> importLayerCommand(const project::Project& project, 
                                                const std::filesystem::path& file) {
   const learn::ExemplarAnnotation* e = project.exemplar(frame);
   if (!e) throw InputError(fmt::format("frame {} is not an exemplar", frame), {.frame = frame});
-  Image after = layerFromFile(file, kind, e->width, e->height);
-  const Image& current = layerImage(*e, kind);
+  return replaceLayerCommand(project, frame, kind, layerFromFile(file, kind, e->width, e->height),
+                             fmt::format("import {} from {}", layerName(kind), file.filename().string()));
+}
+
+std::unique_ptr<LayerPatch> replaceLayerCommand(const project::Project& project, int frame, LayerKind kind,
+                                                const Image& after, std::string label) {
+  const learn::ExemplarAnnotation& e = *project.exemplar(frame);
+  if (after.width != e.width || after.height != e.height || after.channels != layerChannels(kind))
+    throw InternalError(fmt::format("a {} layer of {}x{}x{} for an exemplar of {}x{}", layerName(kind), after.width,
+                                    after.height, after.channels, e.width, e.height));
+  const Image& current = layerImage(e, kind);
   const bool created = current.empty();
-  const Image before = created ? Image(e->width, e->height, after.channels, 0.0f) : current;
+  const Image before = created ? Image(e.width, e.height, after.channels, 0.0f) : current;
   if (before.channels != after.channels)
     throw InternalError(fmt::format("the {} layer of frame {} has {} channels", layerName(kind), frame, before.channels));
-  return LayerPatch::fromImages(frame, kind, before, after, {0, 0, e->width, e->height}, created,
-                                fmt::format("import {} from {}", layerName(kind), file.filename().string()));
+  return LayerPatch::fromImages(frame, kind, before, after, {0, 0, e.width, e.height}, created, std::move(label));
 }
 
 void exportLayer(const Image& layer, LayerKind kind, const std::filesystem::path& file) {

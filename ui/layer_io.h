@@ -4,6 +4,7 @@
 /// UI-free: the editor and the tests call these.
 #include <filesystem>
 #include <memory>
+#include <string>
 
 #include "project/project.h"
 #include "ui/commands.h"
@@ -21,6 +22,11 @@ Image layerFromFile(const std::filesystem::path& file, LayerKind kind, int width
 /// The command that replaces `frame`'s layer of `kind` with the picture in `file` (undoable).
 std::unique_ptr<LayerPatch> importLayerCommand(const project::Project& project, int frame, LayerKind kind,
                                                const std::filesystem::path& file);
+
+/// The command that replaces `frame`'s layer of `kind` (an exemplar of the project) with `after`,
+/// which has the exemplar's size and the kind's channels (layerChannels).
+std::unique_ptr<LayerPatch> replaceLayerCommand(const project::Project& project, int frame, LayerKind kind,
+                                                const Image& after, std::string label);
 
 /// Writes the layer as a PNG (8-bit, straight alpha, values as painted). Refuses (InputError) an
 /// existing file — Plume never overwrites a file it did not write — and an empty layer.

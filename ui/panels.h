@@ -4,6 +4,8 @@
 /// changed AppState. They need an ImGui frame in progress (ImGui::NewFrame) and no GL, so a
 /// window-less ImGui context can build them in tests.
 #include <array>
+#include <cstdio>
+#include <string>
 #include <optional>
 #include <vector>
 
@@ -28,6 +30,22 @@ inline constexpr ImGuiWindowFlags kTiledWindow = ImGuiWindowFlags_NoMove | ImGui
 inline void placeWindow(const PanelRect& rect) {
   ImGui::SetNextWindowPos(rect.pos, ImGuiCond_Always);
   ImGui::SetNextWindowSize(rect.size, ImGuiCond_Always);
+}
+
+/// The last item's tooltip, shown while it is hovered.
+inline void tooltip(const char* text) {
+  if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);
+}
+
+/// A text field over a std::string (ImGui 1.86 has no std::string overload without misc/).
+/// Returns what ImGui::InputText returns with `flags` (by default: Enter was pressed).
+inline bool inputString(const char* label, std::string& value,
+                        ImGuiInputTextFlags flags = ImGuiInputTextFlags_EnterReturnsTrue) {
+  char buffer[2048];
+  std::snprintf(buffer, sizeof buffer, "%s", value.c_str());
+  const bool result = ImGui::InputText(label, buffer, sizeof buffer, flags);
+  value = buffer;
+  return result;
 }
 
 /// The tiled layout of the main window: scene panel left, viewport right of it, timeline below.

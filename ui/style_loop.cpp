@@ -290,6 +290,9 @@ bool StyleLoop::startRetrain(Document& doc, const FeatureViewStore& features) {
         TrainedStyle t;
         t.startedAt = t0;
         std::vector<learn::TrainingFrame> training;
+        const std::map<project::LabelColor, int> labelIds = project::regionLabelIds(*in->project);
+        if (std::string w = project::partialRegionsWarning(project::usableExemplars(*in->project)); !w.empty())
+          t.warnings.push_back(std::move(w));
         for (const auto* e : project::usableExemplars(*in->project)) {
           std::shared_ptr<const learn::FeatureStack>& stack = in->stacks[e->frame];
           if (!stack) stack = stackFrom(*in->raw.at(e->frame), *in->stats);
@@ -304,7 +307,7 @@ bool StyleLoop::startRetrain(Document& doc, const FeatureViewStore& features) {
             t.densifySeconds += secondsSince(d0);
           }
           const auto f0 = Clock::now();
-          training.push_back(project::trainingFrame(*e, *stack, where, t.warnings, ctx, dense.get()));
+          training.push_back(project::trainingFrame(*e, *stack, labelIds, where, t.warnings, ctx, dense.get()));
           t.targetSeconds += secondsSince(f0);
           t.frames.push_back(e->frame);
         }

@@ -4,8 +4,10 @@
 #include <cmath>
 #include <limits>
 
+#include <fmt/format.h>
 #include <glm/geometric.hpp>
 
+#include "ui/palette.h"
 #include "util/error.h"
 
 namespace plume::ui {
@@ -27,6 +29,10 @@ const char* toolName(ToolKind kind) {
     case ToolKind::Stroke: return "Stroke";
     case ToolKind::Eraser: return "Eraser";
     case ToolKind::Eyedropper: return "Eyedropper";
+    case ToolKind::Mask: return "Mask brush";
+    case ToolKind::Region: return "Region brush";
+    case ToolKind::Comb: return "Comb";
+    case ToolKind::Select: return "Select / move";
   }
   return "?";
 }
@@ -37,8 +43,36 @@ char toolShortcut(ToolKind kind) {
     case ToolKind::Stroke: return 'S';
     case ToolKind::Eraser: return 'E';
     case ToolKind::Eyedropper: return 'I';
+    case ToolKind::Mask: return 'M';
+    case ToolKind::Region: return 'R';
+    case ToolKind::Comb: return 'C';
+    case ToolKind::Select: return 'V';
   }
   return '?';
+}
+
+const char* toolId(ToolKind kind) {
+  switch (kind) {
+    case ToolKind::Brush: return "brush";
+    case ToolKind::Stroke: return "stroke";
+    case ToolKind::Eraser: return "eraser";
+    case ToolKind::Eyedropper: return "eyedropper";
+    case ToolKind::Mask: return "mask";
+    case ToolKind::Region: return "region";
+    case ToolKind::Comb: return "comb";
+    case ToolKind::Select: return "select";
+  }
+  return "?";
+}
+
+const char* eraseTargetName(EraseTarget t) {
+  switch (t) {
+    case EraseTarget::Color: return "colour";
+    case EraseTarget::Mask: return "mask";
+    case EraseTarget::Regions: return "regions";
+    case EraseTarget::Strokes: return "strokes";
+  }
+  return "?";
 }
 
 double annotationScale(const learn::ExemplarAnnotation& e) { return double(std::max(e.width, e.height) - 1); }
@@ -76,9 +110,9 @@ int strokeAt(const learn::ExemplarAnnotation& e, glm::vec2 p, float slack) {
 
 void BrushTool::press(ToolContext& ctx, const PointerEvent& e) {
   learn::ExemplarAnnotation& ex = exemplarFor(ctx.document.editLive(), ctx.frame);
-  if (e.alt) {
+  if (e.alt && mode_ == BrushMode::Paint) {
     picking_ = true;
-    if (auto c = pickColor(ex, ctx.pickFallback, e.pos)) ctx.brush.color = *c;
+    pick(ctx, e.pos);
     return;
   }
   stroke_ = std::make_unique<BrushStroke>(ex, layer_, mode_, ctx.brush);
@@ -88,12 +122,20 @@ void BrushTool::press(ToolContext& ctx, const PointerEvent& e) {
 
 void BrushTool::drag(ToolContext& ctx, const PointerEvent& e) {
   if (picking_) {
-    if (auto c = pickColor(*ctx.document.project().exemplar(ctx.frame), ctx.pickFallback, e.pos)) ctx.brush.color = *c;
+    pick(ctx, e.pos);
     return;
   }
   if (!stroke_) return;
   const PixelRect changed = stroke_->dabTo(exemplarFor(ctx.document.editLive(), ctx.frame), e.pos);
   if (!changed.empty()) ctx.document.touch({.frame = ctx.frame, .layer = layer_, .rect = changed});
+}
+
+void BrushTool::pick(ToolContext& ctx, glm::vec2 p) const {
+  if (layer_ == LayerKind::Regions) {
+    if (auto l = labelAt(ctx.document.project(), ctx.frame, p); l && ctx.currentLabel) *ctx.currentLabel = *l;
+  } else if (layer_ == LayerKind::Color) {
+    if (auto c = pickColor(*ctx.document.project().exemplar(ctx.frame), ctx.pickFallback, p)) ctx.brush.color = *c;
+  }
 }
 
 void BrushTool::release(ToolContext& ctx, const PointerEvent& e) {
@@ -156,7 +198,10 @@ void StrokeTool::release(ToolContext& ctx, const PointerEvent& e) {
   for (std::size_t i = 1; i < pts.size(); ++i) length += glm::length(pts[i] - pts[i - 1]);
   const learn::ExemplarAnnotation& ex = *ctx.document.project().exemplar(ctx.frame);
   if (length < kClickDistance) {
-    if (ctx.selectedStroke) *ctx.selectedStroke = strokeAt(ex, pts.front());
+    if (ctx.selection) {
+      const int hit = strokeAt(ex, pts.front());
+      *ctx.selection = hit >= 0 ? std::vector<int>{hit} : std::vector<int>{};
+    }
     return;
   }
   const double s = annotationScale(ex);
@@ -165,7 +210,7 @@ void StrokeTool::release(ToolContext& ctx, const PointerEvent& e) {
   for (glm::vec2 p : pts) stroke.points.emplace_back(double(p.x) / s, double(p.y) / s);
   const std::size_t index = ex.strokes.size();
   ctx.document.execute(StrokeEdit::insert(ctx.frame, index, std::move(stroke)));
-  if (ctx.selectedStroke) *ctx.selectedStroke = int(index);
+  if (ctx.selection) *ctx.selection = {int(index)};
 }
 
 // ---- EyedropperTool ------------------------------------------------------------------------
@@ -181,20 +226,49 @@ Tool& ToolBox::tool(ToolKind kind) {
   switch (kind) {
     case ToolKind::Brush: return brush;
     case ToolKind::Stroke: return stroke;
-    case ToolKind::Eraser: return eraser;
     case ToolKind::Eyedropper: return eyedropper;
+    case ToolKind::Mask: return mask;
+    case ToolKind::Region: return region;
+    case ToolKind::Comb: return comb;
+    case ToolKind::Select: return select;
+    case ToolKind::Eraser:
+      switch (eraseTarget) {
+        case EraseTarget::Color: return eraseColor;
+        case EraseTarget::Mask: return eraseMask;
+        case EraseTarget::Regions: return eraseRegions;
+        case EraseTarget::Strokes: return eraseStrokes;
+      }
   }
   return brush;
 }
 
-bool deleteStroke(Document& document, int frame, int* selectedStroke) {
+void ToolBox::choose(ToolKind kind) {
+  current = kind;
+  if (kind == ToolKind::Brush) eraseTarget = EraseTarget::Color;
+  if (kind == ToolKind::Mask) eraseTarget = EraseTarget::Mask;
+  if (kind == ToolKind::Region) eraseTarget = EraseTarget::Regions;
+  if (kind == ToolKind::Stroke || kind == ToolKind::Comb || kind == ToolKind::Select)
+    eraseTarget = EraseTarget::Strokes;
+}
+
+bool deleteStrokes(Document& document, int frame, std::vector<int>* selection) {
   const learn::ExemplarAnnotation* e = document.project().exemplar(frame);
   if (!e || e->strokes.empty()) return false;
-  int index = selectedStroke && *selectedStroke >= 0 && *selectedStroke < int(e->strokes.size())
-                  ? *selectedStroke
-                  : int(e->strokes.size()) - 1;
-  document.execute(StrokeEdit::erase(document.project(), frame, std::size_t(index)));
-  if (selectedStroke) *selectedStroke = -1;
+  std::vector<int> chosen;
+  if (selection)
+    for (int i : *selection)
+      if (i >= 0 && i < int(e->strokes.size())) chosen.push_back(i);
+  if (chosen.empty()) chosen = {int(e->strokes.size()) - 1};
+  if (chosen.size() == 1) {
+    document.execute(StrokeEdit::erase(document.project(), frame, std::size_t(chosen.front())));
+  } else {
+    std::vector<learn::StrokeAnnotation> after;
+    for (std::size_t i = 0; i < e->strokes.size(); ++i)
+      if (!std::binary_search(chosen.begin(), chosen.end(), int(i))) after.push_back(e->strokes[i]);
+    document.execute(std::make_unique<StrokeListEdit>(frame, e->strokes, std::move(after),
+                                                      fmt::format("delete {} strokes", chosen.size())));
+  }
+  if (selection) selection->clear();
   return true;
 }
 

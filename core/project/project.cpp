@@ -1,6 +1,7 @@
 #include "project/project.h"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "util/error.h"
@@ -84,6 +85,56 @@ std::vector<learn::StrokeAnnotation> readStrokes(const std::filesystem::path& fi
   return out;
 }
 
+namespace {
+
+/// An sRGB colour [r, g, b] with every component in [0, 1].
+glm::vec3 unitColor(const json::Reader& r) {
+  const glm::dvec3 c = r.vec3();
+  for (int i = 0; i < 3; ++i)
+    if (!(c[i] >= 0.0 && c[i] <= 1.0)) r.fail(fmt::format("colour component {} is outside [0, 1]", c[i]));
+  return glm::vec3(c);
+}
+
+std::vector<RegionLabel> readLabels(const json::Reader& r) {
+  std::vector<RegionLabel> labels;
+  std::set<LabelColor> colors;
+  for (std::size_t i = 0; i < r.size(); ++i) {
+    const json::Reader l = r[i];
+    RegionLabel label{.name = l.at("name").string(), .color = unitColor(l.at("color"))};
+    if (!colors.insert(labelColor(label.color)).second)
+      l.at("color").fail("two labels have the same colour (a region layer could not tell them apart)");
+    l.finish();
+    labels.push_back(std::move(label));
+  }
+  return labels;
+}
+
+}  // namespace
+
+LabelColor labelColor(glm::vec3 c) {
+  auto q = [](float v) { return std::uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); };
+  return {q(c.r), q(c.g), q(c.b)};
+}
+
+std::map<LabelColor, int> regionLabelIds(const Project& p) {
+  std::map<LabelColor, int> ids;
+  for (std::size_t i = 0; i < p.labels.size(); ++i) ids.emplace(labelColor(p.labels[i].color), int(i) + 1);
+  std::set<LabelColor> others;
+  for (const learn::ExemplarAnnotation& e : p.exemplars) {
+    const Image& g = e.regions;
+    if (g.empty() || g.channels < 3) continue;
+    for (std::size_t i = 0; i < std::size_t(g.width) * g.height; ++i) {
+      const float* px = &g.pixels[i * std::size_t(g.channels)];
+      if (g.channels >= 4 && px[3] < 0.5f) continue;
+      const LabelColor c = labelColor({px[0], px[1], px[2]});
+      if (!ids.count(c)) others.insert(c);
+    }
+  }
+  int next = int(p.labels.size()) + 1;
+  for (const LabelColor& c : others) ids.emplace(c, next++);
+  return ids;
+}
+
 Project loadProject(const std::filesystem::path& dir) {
   const std::filesystem::path manifest = manifestPath(dir);
   if (!std::filesystem::exists(manifest))
@@ -133,6 +184,9 @@ Project loadProject(const std::filesystem::path& dir) {
   if (auto v = r.find("validation_frame")) p.validationFrame = v->integer();
   if (auto s = r.find("selection")) p.selection = s->raw();
   if (auto s = r.find("style")) p.style = s->raw();
+  if (auto l = r.find("labels")) p.labels = readLabels(*l);
+  if (auto s = r.find("swatches"))
+    for (std::size_t i = 0; i < s->size(); ++i) p.swatches.push_back(unitColor((*s)[i]));
   r.finish();
   return p;
 }
@@ -180,6 +234,16 @@ void saveProject(const std::filesystem::path& dir, const Project& p,
   if (p.validationFrame) manifest["validation_frame"] = *p.validationFrame;
   if (!p.selection.is_null()) manifest["selection"] = p.selection;
   if (!p.style.is_null()) manifest["style"] = p.style;
+  if (!p.labels.empty()) {
+    Json labels = Json::array();
+    for (const RegionLabel& l : p.labels) labels.push_back({{"name", l.name}, {"color", {l.color.r, l.color.g, l.color.b}}});
+    manifest["labels"] = std::move(labels);
+  }
+  if (!p.swatches.empty()) {
+    Json swatches = Json::array();
+    for (const glm::vec3& c : p.swatches) swatches.push_back({c.r, c.g, c.b});
+    manifest["swatches"] = std::move(swatches);
+  }
   if (faultPoint) faultPoint("data-written");
   // The commit point.
   fs::writeTextAtomically(manifestPath(dir), manifest.dump(1));

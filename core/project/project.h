@@ -8,6 +8,8 @@
 /// names. A save writes the new data files first, then atomically replaces the manifest (temp
 /// file, fsync, rename), and only then deletes the data files no manifest names any more. A
 /// crash at any point leaves the old or the new project complete, never a mix.
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -16,15 +18,30 @@
 #include <string_view>
 #include <vector>
 
+#include <glm/vec3.hpp>
+
 #include "learn/annotation.h"
 #include "util/json_reader.h"
 
 namespace plume::project {
 
 /// The manifest's schema version. 2: the style may hold the `relocation` and `smoothing` groups
-/// (controlled fluctuations, orientation smoothing). Version 1 manifests are read (the same
-/// schema without those groups); saving writes the current version.
-inline constexpr int kProjectVersion = 2;
+/// (controlled fluctuations, orientation smoothing). 3: the optional `labels` (named region
+/// labels) and `swatches` (the artist's palette). Versions 1 and 2 are read (the same schema
+/// without those parts); saving writes the current version.
+inline constexpr int kProjectVersion = 3;
+
+/// A named region label (paper §7.1's optional region layer): the colour its pixels carry in
+/// every exemplar's region layer. Pixels of the layer that are transparent are unlabelled.
+struct RegionLabel {
+  std::string name;
+  glm::vec3 color{1.0f};  ///< sRGB-encoded [0, 1], as painted
+  bool operator==(const RegionLabel&) const = default;
+};
+
+/// A region layer colour quantised to 8 bits per channel (what a PNG stores).
+using LabelColor = std::array<std::uint8_t, 3>;
+LabelColor labelColor(glm::vec3 rgb);
 
 struct Project {
   /// The scene as given to `new`: `builtin:NAME?…`, or a path (stored relative to the project
@@ -36,11 +53,18 @@ struct Project {
   std::optional<int> validationFrame;                  ///< from exemplar selection
   json::Json selection;                                ///< last exemplar-selection report (null when none)
   json::Json style;                                    ///< style parameters (null: defaults)
+  std::vector<RegionLabel> labels;                     ///< named region labels, in the artist's order
+  std::vector<glm::vec3> swatches;                     ///< the artist's palette, sRGB-encoded [0, 1]
 
   /// The exemplar of `frame`, or null.
   learn::ExemplarAnnotation* exemplar(int frame);
   const learn::ExemplarAnnotation* exemplar(int frame) const;
 };
+
+/// Region label ids the same in every exemplar of `project`: 0 for unlabelled (transparent)
+/// pixels, 1 + the index of each named label, then the colours no label names (a layer
+/// imported from elsewhere), numbered in colour order.
+std::map<LabelColor, int> regionLabelIds(const Project& project);
 
 /// The manifest path of a project folder.
 std::filesystem::path manifestPath(const std::filesystem::path& dir);

@@ -6,6 +6,8 @@
 #include <map>
 #include <utility>
 
+#include <fmt/ranges.h>
+
 #include "features/feature_io.h"
 #include "features/feature_run.h"
 #include "features/settings_table.h"
@@ -111,6 +113,29 @@ double ensureDraftFeatures(const std::filesystem::path& dir, const Project& p, c
 
 learn::FeatureStack exemplarStack(const std::filesystem::path& dir, int frame) { return stackOf(dir, frame); }
 
+std::vector<int> regionLabels(const Image& regions, const std::map<LabelColor, int>& ids) {
+  std::vector<int> labels(std::size_t(regions.width) * regions.height, 0);
+  if (regions.channels < 3) return labels;
+  for (std::size_t i = 0; i < labels.size(); ++i) {
+    const float* px = &regions.pixels[i * std::size_t(regions.channels)];
+    if (regions.channels >= 4 && px[3] < 0.5f) continue;
+    const auto it = ids.find(labelColor({px[0], px[1], px[2]}));
+    if (it == ids.end()) throw InternalError("a region colour has no label id (regionLabelIds was not of this project)");
+    labels[i] = it->second;
+  }
+  return labels;
+}
+
+std::string partialRegionsWarning(const std::vector<const learn::ExemplarAnnotation*>& usable) {
+  std::vector<int> with, without;
+  for (const auto* e : usable) (e->regions.empty() ? without : with).push_back(e->frame);
+  if (with.empty() || without.empty()) return {};
+  return fmt::format("region labels are painted on frame{} {} but not on frame{} {}: they are not used (paint the "
+                     "region layer of every exemplar)",
+                     with.size() == 1 ? "" : "s", fmt::join(with, ", "), without.size() == 1 ? "" : "s",
+                     fmt::join(without, ", "));
+}
+
 std::vector<const learn::ExemplarAnnotation*> usableExemplars(const Project& p, std::vector<std::string>* reasons) {
   std::vector<const learn::ExemplarAnnotation*> usable;
   const learn::ExemplarAnnotation* validation = paintedValidationExemplar(p);
@@ -144,7 +169,7 @@ std::optional<ValidationError> heldOutValidation(const Project& p, const learn::
 }
 
 learn::TrainingFrame trainingFrame(const learn::ExemplarAnnotation& e, learn::FeatureStack stack,
-                                   const ErrorContext& where, std::vector<std::string>& warnings,
+                                   const std::map<LabelColor, int>& labelIds, const ErrorContext& where, std::vector<std::string>& warnings,
                                    const RunContext& ctx, const learn::DenseAnnotation* given) {
   learn::TrainingFrame t;
   t.frame = e.frame;
@@ -165,16 +190,7 @@ learn::TrainingFrame trainingFrame(const learn::ExemplarAnnotation& e, learn::Fe
   for (const std::string& w : dense.warnings) warnings.push_back(fmt::format("frame {}: {}", e.frame, w));
   std::vector<float> alpha = e.mask.empty() ? std::vector<float>{} : channel0(e.mask);
   std::vector<int> labels;
-  if (!e.regions.empty()) {
-    std::map<std::vector<float>, int> ids;
-    labels.resize(std::size_t(e.regions.width) * e.regions.height);
-    for (std::size_t i = 0; i < labels.size(); ++i) {
-      std::vector<float> key(e.regions.pixels.begin() + std::ptrdiff_t(i * std::size_t(e.regions.channels)),
-                             e.regions.pixels.begin() + std::ptrdiff_t((i + 1) * std::size_t(e.regions.channels)));
-      auto [it, inserted] = ids.try_emplace(key, int(ids.size()));
-      labels[i] = it->second;
-    }
-  }
+  if (!e.regions.empty()) labels = regionLabels(e.regions, labelIds);
   t.targets = learn::makeTargets(std::move(rgba), dense, std::move(alpha), std::move(labels));
   t.targets.validate(where);
   return t;
@@ -203,6 +219,8 @@ TrainReport trainProject(const std::filesystem::path& dir, const learn::StyleSet
   r.featureSeconds = ensureFeatures(dir, p, scene, frames, ctx);
 
   std::vector<learn::TrainingFrame> training;
+  const std::map<LabelColor, int> labelIds = regionLabelIds(p);
+  if (const std::string w = partialRegionsWarning(usable); !w.empty()) r.warnings.push_back(w);
   for (const auto* e : usable) {
     if (!e->madeFrom.empty()) {
       Json meta;
@@ -214,7 +232,7 @@ TrainReport trainProject(const std::filesystem::path& dir, const learn::StyleSet
             e->frame, e->madeFrom, meta.value("input_hash", std::string("?"))));
     }
     const ErrorContext where{.file = manifestPath(dir).string(), .frame = e->frame};
-    training.push_back(trainingFrame(*e, stackOf(dir, e->frame), where, r.warnings, ctx));
+    training.push_back(trainingFrame(*e, stackOf(dir, e->frame), labelIds, where, r.warnings, ctx));
   }
   r.style = learn::trainStyle(training, settings, shotStatistics(dir, frames.front()), ctx, nullptr, &r.timings);
   r.stylePath = dir / "style.json";

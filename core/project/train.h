@@ -68,13 +68,21 @@ std::vector<const learn::ExemplarAnnotation*> usableExemplars(const Project& pro
 
 /// One exemplar's training frame: its feature stack and targets — the painted colour layer
 /// (RGBA; RGB gets alpha 1), the strokes densified at the feature size (densification warnings
-/// appended to `warnings`), the mask as the orientation alpha, the region layer as labels.
+/// appended to `warnings`), the mask as the orientation alpha, the region layer as labels
+/// (`labelIds`: regionLabelIds of the project, so a label has the same id in every exemplar).
 /// `dense`, when given, is the strokes' densification already made (the app keeps it while only
 /// the colour layer changes). Throws InputError (context `where`) when the layers do not match
 /// the features' size.
 learn::TrainingFrame trainingFrame(const learn::ExemplarAnnotation& exemplar, learn::FeatureStack stack,
-                                   const ErrorContext& where, std::vector<std::string>& warnings,
+                                   const std::map<LabelColor, int>& labelIds, const ErrorContext& where, std::vector<std::string>& warnings,
                                    const RunContext& ctx, const learn::DenseAnnotation* dense = nullptr);
+
+/// Why region labels will not be used when some of `usable` have a region layer and others do
+/// not ("" when all or none have one).
+std::string partialRegionsWarning(const std::vector<const learn::ExemplarAnnotation*>& usable);
+
+/// A region layer as label ids (0 where it is transparent).
+std::vector<int> regionLabels(const Image& regions, const std::map<LabelColor, int>& ids);
 
 /// The shot's standardisation statistics, from the sidecar of a frame in the feature folder.
 features::StandardizationStats shotStatistics(const std::filesystem::path& dir, int frame);

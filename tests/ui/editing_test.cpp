@@ -8,6 +8,7 @@
 
 #include "project/project.h"
 #include "support/test_support.h"
+#include "ui/editing_support.h"
 #include "ui/brush.h"
 #include "ui/commands.h"
 #include "ui/document.h"
@@ -18,70 +19,11 @@ namespace {
 
 using ui::Document;
 using ui::LayerKind;
-
-/// A project with two exemplars of 96×64: frame 10 with a colour layer (a gradient), a mask and
-/// two strokes; frame 30 with nothing painted yet.
-project::Project handMadeProject() {
-  project::Project p;
-  p.scene = "builtin:sphere";
-  learn::ExemplarAnnotation a;
-  a.frame = 10;
-  a.width = 96;
-  a.height = 64;
-  a.color = Image(96, 64, 4);
-  for (int y = 0; y < 64; ++y)
-    for (int x = 0; x < 96; ++x) {
-      a.color.at(x, y, 0) = float(x) / 95.0f;
-      a.color.at(x, y, 1) = float(y) / 63.0f;
-      a.color.at(x, y, 2) = 0.25f;
-      a.color.at(x, y, 3) = 1.0f;
-    }
-  a.mask = Image(96, 64, 1, 1.0f);
-  a.strokes = {{.points = {{0.1, 0.1}, {0.3, 0.2}}, .width = 0.05},
-               {.points = {{0.5, 0.3}, {0.6, 0.4}, {0.7, 0.4}}, .width = 0.02}};
-  learn::ExemplarAnnotation b;
-  b.frame = 30;
-  b.width = 96;
-  b.height = 64;
-  p.exemplars = {a, b};
-  return p;
-}
-
-bool sameImage(const Image& a, const Image& b) {
-  return a.width == b.width && a.height == b.height && a.channels == b.channels && a.pixels == b.pixels;
-}
-
-bool sameStrokes(const std::vector<learn::StrokeAnnotation>& a, const std::vector<learn::StrokeAnnotation>& b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (a[i].points != b[i].points || a[i].width != b[i].width) return false;
-  return true;
-}
-
-/// Every layer's bytes, emptiness and every stroke list equal.
-bool sameProject(const project::Project& a, const project::Project& b) {
-  if (a.exemplars.size() != b.exemplars.size()) return false;
-  for (std::size_t i = 0; i < a.exemplars.size(); ++i) {
-    const auto &x = a.exemplars[i], &y = b.exemplars[i];
-    if (x.frame != y.frame || !sameImage(x.color, y.color) || !sameImage(x.mask, y.mask) ||
-        !sameImage(x.regions, y.regions) || !sameStrokes(x.strokes, y.strokes))
-      return false;
-  }
-  return true;
-}
-
-/// Applies the command to a copy of `p`, checks it changed something, reverts and checks the
-/// copy equals `p` again; then applies once more and checks it equals the first application.
-void checkApplyRevert(const project::Project& p, ui::Command& c) {
-  project::Project q = p;
-  c.apply(q);
-  CHECK_FALSE(sameProject(p, q));
-  const project::Project applied = q;
-  c.revert(q);
-  CHECK(sameProject(p, q));
-  c.apply(q);
-  CHECK(sameProject(applied, q));
-}
+using test::checkApplyRevert;
+using test::handMadeProject;
+using test::sameImage;
+using test::sameProject;
+using test::sameStrokes;
 
 TEST_CASE("every command applies and reverts exactly") {
   const project::Project p = handMadeProject();
@@ -270,8 +212,8 @@ TEST_CASE("the eraser lowers alpha only; Alt picks the colour instead of paintin
   ui::BrushSettings brush{.size = 8.0f, .hardness = 1.0f, .opacity = 1.0f};
   ui::ToolBox tools;
   ui::ToolContext ctx{.document = doc, .frame = 10, .brush = brush};
-  tools.eraser.press(ctx, {.pos = {30, 30}});
-  tools.eraser.release(ctx, {.pos = {30, 30}});
+  tools.eraseColor.press(ctx, {.pos = {30, 30}});
+  tools.eraseColor.release(ctx, {.pos = {30, 30}});
   const Image& c = doc.project().exemplar(10)->color;
   CHECK(c.at(30, 30, 3) == 0.0f);
   CHECK(c.at(30, 30, 0) == doctest::Approx(30.0f / 95.0f));
@@ -292,8 +234,8 @@ TEST_CASE("the stroke tool records a directed polyline in annotation coordinates
   Document doc("/tmp/none", handMadeProject());
   ui::BrushSettings brush{.size = 4.75f};
   ui::ToolBox tools;
-  int selected = -1;
-  ui::ToolContext ctx{.document = doc, .frame = 30, .brush = brush, .selectedStroke = &selected};
+  std::vector<int> selected;
+  ui::ToolContext ctx{.document = doc, .frame = 30, .brush = brush, .selection = &selected};
   tools.stroke.press(ctx, {.pos = {10, 10}});
   for (int i = 1; i <= 40; ++i) tools.stroke.drag(ctx, {.pos = {10.0f + i, 10.0f + 0.5f * i}});
   tools.stroke.release(ctx, {.pos = {50.5f, 30.25f}});
@@ -307,7 +249,7 @@ TEST_CASE("the stroke tool records a directed polyline in annotation coordinates
   CHECK(strokes[0].points.size() >= 15);
   for (std::size_t i = 1; i < strokes[0].points.size(); ++i)  // in drawing order
     CHECK(strokes[0].points[i].x > strokes[0].points[i - 1].x);
-  CHECK(selected == 0);
+  CHECK(selected == std::vector<int>{0});
 
   tools.stroke.press(ctx, {.pos = {80, 60}});
   for (int i = 1; i <= 20; ++i) tools.stroke.drag(ctx, {.pos = {80.0f - i, 60.0f - 2.0f * i}, .shift = true});
@@ -320,19 +262,19 @@ TEST_CASE("the stroke tool records a directed polyline in annotation coordinates
   tools.stroke.press(ctx, {.pos = {30, 20}});
   tools.stroke.release(ctx, {.pos = {30.5f, 20}});
   CHECK(strokes.size() == 2);
-  CHECK(selected == 0);
+  CHECK(selected == std::vector<int>{0});
   tools.stroke.press(ctx, {.pos = {5, 60}});
   tools.stroke.release(ctx, {.pos = {5, 60}});
-  CHECK(selected == -1);
+  CHECK(selected.empty());
 
   // Delete removes the selected stroke, or the last one.
-  selected = 0;
-  CHECK(ui::deleteStroke(doc, 30, &selected));
+  selected = {0};
+  CHECK(ui::deleteStrokes(doc, 30, &selected));
   REQUIRE(strokes.size() == 1);
   CHECK(strokes[0].points.size() == 2);
-  CHECK(ui::deleteStroke(doc, 30, &selected));
+  CHECK(ui::deleteStrokes(doc, 30, &selected));
   CHECK(strokes.empty());
-  CHECK_FALSE(ui::deleteStroke(doc, 30, &selected));
+  CHECK_FALSE(ui::deleteStrokes(doc, 30, &selected));
   doc.undo();
   doc.undo();
   CHECK(strokes.size() == 2);

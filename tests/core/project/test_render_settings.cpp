@@ -82,7 +82,7 @@ TEST_CASE("bad style groups and values name the manifest and the key path") {
   CHECK(errorOf(Project{}, {"relocation.r_max=big"}).find("relocation.r_max") != std::string::npos);
 }
 
-TEST_CASE("a version 1 project opens and saves as version 2 with its fluctuation settings") {
+TEST_CASE("a version 1 project opens and saves as the current version with its fluctuation settings") {
   test::TempDir dir;
   test::writeFile(manifestPath(dir.path()),
                   R"({"plume_project": 1, "scene": "builtin:sphere", "exemplars": [],
@@ -93,11 +93,11 @@ TEST_CASE("a version 1 project opens and saves as version 2 with its fluctuation
   saveProject(dir.path(), p);
   const json::Json saved = json::parseFile(manifestPath(dir.path()));
   CHECK(saved["plume_project"] == kProjectVersion);
-  CHECK(kProjectVersion == 2);
+  CHECK(kProjectVersion == 3);
   const Project again = loadProject(dir.path());
   CHECK(renderSettingsFor(again, 24.0, {}).relocation.rMax == doctest::Approx(0.02));
-  test::writeFile(manifestPath(dir.path()), R"({"plume_project": 3, "scene": "builtin:sphere", "exemplars": []})");
-  CHECK_THROWS_WITH_AS(loadProject(dir.path()), doctest::Contains("version 3"), InputError);
+  test::writeFile(manifestPath(dir.path()), R"({"plume_project": 4, "scene": "builtin:sphere", "exemplars": []})");
+  CHECK_THROWS_WITH_AS(loadProject(dir.path()), doctest::Contains("version 4"), InputError);
 }
 
 namespace {
