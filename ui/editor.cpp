@@ -52,6 +52,7 @@ void Editor::update(double dt) {
   if (Document* doc = session_.document()) {
     textures_.sync(doc->project(), doc->takeChanges());
     syncTools();
+    reloadChangedLayers();
     session_.autosave(doc->liveEdit());
     loop_.setCompare(editor_.preview == PreviewMode::Compare);
     loop_.update(*doc, session_.features(), state_.frame, editor_.preview != PreviewMode::Off,
@@ -554,6 +555,7 @@ void Editor::showMessages(const std::vector<SessionMessage>& messages) {
 
 void Editor::documentOpened() {
   textures_.clear();
+  watcher_.clear();
   loop_.reset(session_.document()->dir());
   sequence_.reset();
   intensityImages_.clear();
@@ -639,10 +641,14 @@ void Editor::layerFile(const Action& a) {
       throw InputError(fmt::format("frame {} is not an exemplar", a.frame), {.frame = a.frame});
     if (a.kind == ActionKind::ImportLayer) {
       doc->execute(importLayerCommand(doc->project(), a.frame, kind, a.path));
-      state_.status = fmt::format("imported the {} layer of frame {} from {}", layerName(kind), a.frame, a.path);
+      state_.status = fmt::format("imported the {} layer of frame {} from {} (reloaded when the file changes)",
+                                  layerName(kind), a.frame, a.path);
+      watcher_.link(a.frame, kind, a.path);
     } else {
       exportLayer(layerImage(*doc->project().exemplar(a.frame), kind), kind, a.path);
-      state_.status = fmt::format("exported the {} layer of frame {} to {}", layerName(kind), a.frame, a.path);
+      state_.status = fmt::format("exported the {} layer of frame {} to {}: paint on it elsewhere, Plume reloads it",
+                                  layerName(kind), a.frame, a.path);
+      watcher_.link(a.frame, kind, a.path);
     }
     editor_.dialog = PathDialog::None;
   } catch (const Error& e) {
@@ -654,6 +660,7 @@ void Editor::layerFile(const Action& a) {
 }
 
 void Editor::closeProject() {
+  watcher_.clear();
   loop_.reset();
   sequence_.reset();
   session_.close();

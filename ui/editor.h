@@ -19,6 +19,7 @@
 #include "ui/density_preview.h"
 #include "ui/editor_panels.h"
 #include "ui/editor_state.h"
+#include "ui/layer_watch.h"
 #include "ui/model_views.h"
 #include "ui/replay.h"
 #include "ui/session.h"
@@ -86,6 +87,8 @@ class Editor final : public ReplayHost {
   /// Labels, swatches, the selection's width, start from the render.
   void toolAction(const Action& action);
   void startFromRender(int frame, bool confirmed);
+  /// Reloads the layers whose linked picture changed on disk (one undoable step each).
+  void reloadChangedLayers();
   void updateFrameStates();
   void updateModelViews();
   const project::RenderSettings* projectRenderSettings();
@@ -138,7 +141,9 @@ class Editor final : public ReplayHost {
   std::chrono::steady_clock::time_point exportRequestedAt_;  ///< the export's request (its time: to the end)
   double lastExportSeconds_ = 0.0;
   std::string renderSettingsOf_ = "\x01";
-  int selectionFrame_ = 0;  ///< the frame editor_.selection belongs to  ///< the bare scene the new-project dialog was offered for
+  int selectionFrame_ = 0;  ///< the frame editor_.selection belongs to
+  LayerWatcher watcher_;    ///< layers exported or imported this session, reloaded when their file changes
+  std::chrono::steady_clock::time_point lastWatch_;  ///< the bare scene the new-project dialog was offered for
 };
 
 }  // namespace plume::ui

@@ -143,4 +143,27 @@ void Editor::startFromRender(int frame, bool confirmed) {
                               frame, strokes);
 }
 
+void Editor::reloadChangedLayers() {
+  Document* doc = session_.document();
+  const auto now = std::chrono::steady_clock::now();
+  if (!doc || now - lastWatch_ < std::chrono::milliseconds(250) || editor_.tools.currentTool().active()) return;
+  lastWatch_ = now;
+  for (const LayerLink& l : watcher_.poll(now)) {
+    if (!doc->project().exemplar(l.frame)) {
+      watcher_.unlink(l.frame);
+      continue;
+    }
+    try {
+      doc->execute(importLayerCommand(doc->project(), l.frame, l.kind, l.file));
+      state_.status = fmt::format("reloaded the {} layer of frame {}: {} changed on disk (Ctrl+Z undoes)",
+                                  layerName(l.kind), l.frame, l.file.string());
+      log::info("{}", state_.status);
+    } catch (const Error& e) {  // a bad picture: say so, keep the layer, retry on the next change
+      state_.status = fmt::format("could not reload the {} layer of frame {}: {}", layerName(l.kind), l.frame,
+                                  displayText(e.what()));
+      log::warn("{}", state_.status);
+    }
+  }
+}
+
 }  // namespace plume::ui

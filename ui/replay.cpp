@@ -22,7 +22,7 @@ using json::Json;
 
 const std::vector<std::string> kOps = {"open",  "wait_idle", "tool",   "brush",        "view",   "frame",
                                        "drag",  "click",     "key",    "save",         "save_as", "add_exemplar",
-                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview", "set", "export", "scrub", "wait_sequence", "snapshot", "recovery", "import_layer", "export_layer"};
+                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview", "set", "export", "scrub", "wait_sequence", "snapshot", "recovery", "import_layer", "export_layer", "erase", "label", "swatch", "selection_width", "from_render"};
 
 glm::vec2 point(const Json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number())
@@ -91,7 +91,8 @@ std::vector<ReplayStep> readReplay(const std::filesystem::path& file) {
       s.timeout = j.value("timeout", 300.0);
       s.seconds = j.value("seconds", 10.0);
       if (s.op == "brush" || s.op == "layer" || s.op == "set" || s.op == "export" || s.op == "import_layer" ||
-          s.op == "export_layer")
+          s.op == "export_layer" || s.op == "label" || s.op == "swatch" || s.op == "selection_width" ||
+          s.op == "from_render")
         s.brush = j;
       if (s.op == "set" && (!j.contains("key") || !j.contains("value") || s.text.find('.') == std::string::npos))
         throw InputError(where + " needs \"key\": GROUP.KEY and \"value\"");
@@ -199,12 +200,23 @@ bool Replay::stepCommand(ReplayHost& host, const ReplayStep& s) {
     }
     return phase_ > 3;
   } else if (s.op == "tool") {
-    const std::vector<std::pair<std::string, ToolKind>> tools = {
-        {"brush", ToolKind::Brush}, {"stroke", ToolKind::Stroke}, {"eraser", ToolKind::Eraser},
-        {"eyedropper", ToolKind::Eyedropper}};
-    auto it = std::find_if(tools.begin(), tools.end(), [&](auto& t) { return t.first == s.text; });
-    if (it == tools.end()) throw InputError(fmt::format("replay step {}: unknown tool '{}'", s.line, s.text));
-    ed.tools.current = it->second;
+    auto it = std::find_if(std::begin(kAllTools), std::end(kAllTools), [&](ToolKind k) { return s.text == toolId(k); });
+    if (it == std::end(kAllTools)) throw InputError(fmt::format("replay step {}: unknown tool '{}'", s.line, s.text));
+    ed.tools.choose(*it);
+  } else if (s.op == "erase") {
+    const EraseTarget all[] = {EraseTarget::Color, EraseTarget::Mask, EraseTarget::Regions, EraseTarget::Strokes};
+    auto it = std::find_if(std::begin(all), std::end(all), [&](EraseTarget t) { return s.text == eraseTargetName(t); });
+    if (it == std::end(all))
+      throw InputError(fmt::format("replay step {}: erase is colour, mask, regions or strokes", s.line));
+    ed.tools.eraseTarget = *it;
+  } else if (s.op == "label" || s.op == "swatch") {
+    paletteStep(host, s);
+  } else if (s.op == "selection_width") {
+    host.dispatch({.kind = ActionKind::SetSelectionWidth, .value = s.brush.value("width", 0.0)});
+  } else if (s.op == "from_render") {
+    host.dispatch({.kind = ActionKind::StartFromRender,
+                   .frame = host.state().frame,
+                   .confirmed = s.brush.value("confirmed", false)});
   } else if (s.op == "brush") {
     ed.brush.size = s.brush.value("size", ed.brush.size);
     ed.brush.hardness = s.brush.value("hardness", ed.brush.hardness);
@@ -217,6 +229,7 @@ bool Replay::stepCommand(ReplayHost& host, const ReplayStep& s) {
   } else if (s.op == "layer") {
     LayerDisplay* layer = s.text == "colour"         ? &ed.colorLayer
                           : s.text == "mask"         ? &ed.maskLayer
+                          : s.text == "regions"      ? &ed.regionLayer
                           : s.text == "strokes"      ? &ed.strokeLayer
                           : s.text == "feature view" ? &ed.featureLayer
                                                      : nullptr;
@@ -320,6 +333,35 @@ bool Replay::stepCommand(ReplayHost& host, const ReplayStep& s) {
     finished_ = true;
   }
   return true;
+}
+
+void Replay::paletteStep(ReplayHost& host, const ReplayStep& s) {
+  EditorState& ed = host.editor();
+  const std::string action = s.brush.value("action", std::string("add"));
+  const int index = s.brush.value("index", 0);
+  const Json color = s.brush.value("color", Json());
+  if (s.op == "swatch") {
+    if (action == "add") host.dispatch({.kind = ActionKind::AddSwatch, .value = color.is_null() ? Json::array({ed.brush.color.r, ed.brush.color.g, ed.brush.color.b}) : color});
+    else if (action == "remove") host.dispatch({.kind = ActionKind::RemoveSwatch, .frame = index});
+    else throw InputError(fmt::format("replay step {}: swatch action is add or remove", s.line));
+    return;
+  }
+  if (action == "add") {
+    Json v = Json::object();
+    if (s.brush.contains("name")) v["name"] = s.brush["name"];
+    if (!color.is_null()) v["color"] = color;
+    host.dispatch({.kind = ActionKind::AddLabel, .value = v});
+  } else if (action == "select") {
+    ed.currentLabel = index;
+  } else if (action == "rename") {
+    host.dispatch({.kind = ActionKind::RenameLabel, .path = s.brush.value("name", std::string()), .frame = index});
+  } else if (action == "recolor") {
+    host.dispatch({.kind = ActionKind::RecolorLabel, .frame = index, .value = color});
+  } else if (action == "remove") {
+    host.dispatch({.kind = ActionKind::RemoveLabel, .frame = index});
+  } else {
+    throw InputError(fmt::format("replay step {}: label action is add, select, rename, recolor or remove", s.line));
+  }
 }
 
 bool Replay::beforeFrame(ReplayHost& host, ImGuiIO& io) {

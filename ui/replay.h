@@ -87,6 +87,7 @@ class Replay {
   bool stepMouse(ReplayHost& host, const ReplayStep& s);
   bool stepKey(const ReplayStep& s, ImGuiIO& io);
   bool stepCommand(ReplayHost& host, const ReplayStep& s);
+  void paletteStep(ReplayHost& host, const ReplayStep& s);
   glm::vec2 toScreen(ReplayHost& host, const ReplayStep& s, glm::vec2 p) const;
   void applyInput(ImGuiIO& io) const;
 

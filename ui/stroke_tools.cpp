@@ -41,35 +41,40 @@ void rotateStroke(learn::StrokeAnnotation& s, double angle) {
   }
 }
 
-/// Starts a live edit of the frame's strokes, returning them as they were.
+bool sameStrokes(const std::vector<learn::StrokeAnnotation>& a, const std::vector<learn::StrokeAnnotation>& b) {
+  return a.size() == b.size() && std::equal(a.begin(), a.end(), b.begin(), [](const auto& x, const auto& y) {
+           return x.width == y.width && x.points == y.points;
+         });
+}
+
+/// Starts a live edit of the frame's strokes, returning them as they were. The project is
+/// touched (and retraining asked for) only once setStrokes() changes something.
 std::vector<learn::StrokeAnnotation> beginLive(ToolContext& ctx) {
   ctx.document.setLiveEdit(true);
-  return exemplarFor(ctx.document.editLive(), ctx.frame).strokes;
+  return ctx.document.project().exemplar(ctx.frame)->strokes;
 }
 
 /// Ends a live edit: records the change as one command, or nothing when the strokes are as before.
 void endLive(ToolContext& ctx, std::vector<learn::StrokeAnnotation> before, const std::string& label) {
   const auto& now = ctx.document.project().exemplar(ctx.frame)->strokes;
-  auto same = [](const learn::StrokeAnnotation& a, const learn::StrokeAnnotation& b) {
-    return a.width == b.width && a.points == b.points;
-  };
-  if (now.size() == before.size() && std::equal(now.begin(), now.end(), before.begin(), same)) {
+  if (sameStrokes(now, before)) {
     ctx.document.setLiveEdit(false);
     return;
   }
   ctx.document.pushApplied(std::make_unique<StrokeListEdit>(ctx.frame, std::move(before), now, label));
 }
 
-/// Puts `before` back after an abandoned live edit.
-void abandonLive(ToolContext& ctx, std::vector<learn::StrokeAnnotation> before) {
-  exemplarFor(ctx.document.editLive(), ctx.frame).strokes = std::move(before);
-  ctx.document.touch({.frame = ctx.frame, .strokes = true});
-  ctx.document.setLiveEdit(false);
-}
-
+/// Sets the frame's strokes during a live edit (nothing when they are the same).
 void setStrokes(ToolContext& ctx, std::vector<learn::StrokeAnnotation> strokes) {
+  if (sameStrokes(ctx.document.project().exemplar(ctx.frame)->strokes, strokes)) return;
   exemplarFor(ctx.document.editLive(), ctx.frame).strokes = std::move(strokes);
   ctx.document.touch({.frame = ctx.frame, .strokes = true});
+}
+
+/// Puts `before` back after an abandoned live edit.
+void abandonLive(ToolContext& ctx, std::vector<learn::StrokeAnnotation> before) {
+  setStrokes(ctx, std::move(before));
+  ctx.document.setLiveEdit(false);
 }
 
 bool selected(const std::vector<int>* selection, int i) {
@@ -190,8 +195,10 @@ void SelectTool::press(ToolContext& ctx, const PointerEvent& e) {
     return;
   }
   if (!selected(&sel, hit)) sel = {hit};
+  hit_ = hit;
   mode_ = Mode::Move;
-  before_ = beginLive(ctx);
+  moving_ = false;
+  before_ = ctx.document.project().exemplar(ctx.frame)->strokes;
 }
 
 void SelectTool::drag(ToolContext& ctx, const PointerEvent& e) {
@@ -209,6 +216,11 @@ void SelectTool::drag(ToolContext& ctx, const PointerEvent& e) {
     return;
   }
   if (mode_ != Mode::Move) return;
+  if (!moving_) {  // a move starts once the pointer has left the click distance
+    if (glm::length(last_ - start_) < StrokeTool::kClickDistance) return;
+    moving_ = true;
+    ctx.document.setLiveEdit(true);
+  }
   const double scale = annotationScale(*ctx.document.project().exemplar(ctx.frame));
   const glm::dvec2 delta = glm::dvec2(last_ - start_) / scale;
   std::vector<learn::StrokeAnnotation> moved = before_;
@@ -220,7 +232,9 @@ void SelectTool::drag(ToolContext& ctx, const PointerEvent& e) {
 
 void SelectTool::release(ToolContext& ctx, const PointerEvent& e) {
   drag(ctx, e);
-  if (mode_ == Mode::Move) {
+  if (mode_ == Mode::Move && !moving_) {  // a click on a stroke of a larger selection: that stroke alone
+    if (ctx.selection) *ctx.selection = {hit_};
+  } else if (mode_ == Mode::Move) {
     const std::size_t n = ctx.selection ? ctx.selection->size() : 0;
     endLive(ctx, std::move(before_), fmt::format("move {} stroke{}", n, n == 1 ? "" : "s"));
   }
@@ -230,7 +244,7 @@ void SelectTool::release(ToolContext& ctx, const PointerEvent& e) {
 }
 
 void SelectTool::cancel(ToolContext& ctx) {
-  if (mode_ == Mode::Move) abandonLive(ctx, std::move(before_));
+  if (mode_ == Mode::Move && moving_) abandonLive(ctx, std::move(before_));
   before_.clear();
   mode_ = Mode::Idle;
 }

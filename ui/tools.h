@@ -150,8 +150,8 @@ class CombTool final : public Tool {
   glm::vec2 last_{0.0f};
 };
 
-/// Selects strokes and moves them. A click selects the stroke under it (Shift: adds or removes
-/// it); a drag from a selected stroke moves the selection; a drag from empty canvas selects the
+/// Selects strokes and moves them. A click selects the stroke under it alone (Shift: adds or
+/// removes it); a drag from a selected stroke moves the selection; a drag from empty canvas selects the
 /// strokes with a vertex inside the rectangle (Shift: adds to the selection).
 class SelectTool final : public Tool {
  public:
@@ -168,6 +168,8 @@ class SelectTool final : public Tool {
   Mode mode_ = Mode::Idle;
   glm::vec2 start_{0.0f}, last_{0.0f};
   bool shift_ = false;
+  int hit_ = -1;         ///< the stroke a move started on
+  bool moving_ = false;  ///< the move has left the click distance
   std::vector<learn::StrokeAnnotation> before_;
   std::vector<int> bandBase_;  ///< the selection a Shift band adds to
 };

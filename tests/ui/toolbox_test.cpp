@@ -12,6 +12,7 @@
 #include "ui/commands.h"
 #include "ui/document.h"
 #include "ui/editing_support.h"
+#include "ui/layer_watch.h"
 #include "ui/palette.h"
 #include "ui/tools.h"
 
@@ -314,6 +315,40 @@ TEST_CASE("a group applies in order and reverts in reverse, reporting each layer
   REQUIRE(changes.size() == 2);
   CHECK(changes[0].layer == LayerKind::Color);
   CHECK(changes[1].strokes);
+}
+
+}  // namespace
+}  // namespace plume
+
+namespace plume {
+namespace {
+
+TEST_CASE("a linked layer file is reported once it changed and settled, not while missing") {
+  using Clock = ui::LayerWatcher::Clock;
+  const test::TempDir tmp("layer_watch");
+  const std::filesystem::path file = tmp.path() / "colour.png";
+  test::writeFile(file, "first");
+  ui::LayerWatcher w;
+  w.link(10, LayerKind::Color, file);
+  Clock::time_point t = Clock::now();
+  CHECK(w.poll(t).empty());  // unchanged
+  test::writeFile(file, "second, longer");
+  CHECK(w.poll(t).empty());  // changed: waits for it to settle
+  CHECK(w.poll(t + std::chrono::milliseconds(100)).empty());
+  const auto changed = w.poll(t + std::chrono::milliseconds(700));
+  REQUIRE(changed.size() == 1);
+  CHECK(changed[0].frame == 10);
+  CHECK(changed[0].file == file);
+  CHECK(w.poll(t + std::chrono::seconds(2)).empty());  // reported once
+  std::filesystem::remove(file);
+  CHECK(w.poll(t + std::chrono::seconds(3)).empty());  // missing: nothing to read
+  test::writeFile(file, "third");
+  CHECK(w.poll(t + std::chrono::seconds(4)).empty());
+  CHECK(w.poll(t + std::chrono::seconds(5)).size() == 1);  // back, settled
+  w.link(10, LayerKind::Color, tmp.path() / "other.png");  // relinking replaces
+  CHECK(w.links().size() == 1);
+  w.unlink(10);
+  CHECK(w.links().empty());
 }
 
 }  // namespace
