@@ -1,7 +1,7 @@
 // plume: the desktop authoring app. Parses options, then hands over to ui::runApp; all state,
 // panels and GL live in ui/ and core/.
 //
-//   plume [PATH] [--size WxH] [--replay FILE [--report FILE]] [--screenshot FILE.png [--frames N]]
+//   plume [PATH] [--size WxH] [--replay FILE [--report FILE]] [--screenshot FILE.png [--frames N]] [--ui-scale S]
 //
 // PATH is a project folder, a scene or builtin:NAME. Exit codes: 0 ok, 2 usage, 3 a replay or
 // screenshot run met an error, 4 no GL window / internal error.
@@ -17,7 +17,7 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: plume [PATH] [--size WxH] [--replay FILE [--report FILE]] [--screenshot FILE.png [--frames N]]\n"
+    "usage: plume [PATH] [--size WxH] [--replay FILE [--report FILE]] [--screenshot FILE.png [--frames N]] [--ui-scale S]\n"
     "  PATH              a project folder; or a scene file or folder, or builtin:NAME, to make a\n"
     "                    project for (the app offers it); default: nothing open\n"
     "  --size WxH        window size (default: the size it had last time, else 1600x960)\n"
@@ -26,7 +26,8 @@ constexpr const char* kUsage =
     "  --report FILE     also write the replay's report to FILE\n"
     "  --screenshot FILE once PATH has opened and the jobs are idle, save the window to FILE\n"
     "                    (PNG) and exit\n"
-    "  --frames N        frames rendered before the screenshot (default 30)\n";
+    "  --frames N        frames rendered before the screenshot (default 30)\n"
+    "  --ui-scale S      scale the UI by S in [0.5, 4] (default: the monitor's content scale)\n";
 
 int parseInt(std::string_view text, const char* option) {
   try {
@@ -56,6 +57,12 @@ plume::ui::AppOptions parseOptions(int argc, char** argv) {
       options.replay = std::string(value());
     } else if (arg == "--report") {
       options.replayReport = std::string(value());
+    } else if (arg == "--ui-scale") {
+      const std::string text(value());
+      char* end = nullptr;
+      options.uiScale = std::strtof(text.c_str(), &end);
+      if (end == text.c_str() || *end || !(options.uiScale >= 0.5f && options.uiScale <= 4.0f))
+        throw plume::UsageError(fmt::format("--ui-scale expects a number in [0.5, 4], got '{}'", text));
     } else if (arg == "--size") {
       const std::string_view size = value();
       const std::size_t x = size.find('x');

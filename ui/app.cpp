@@ -1,6 +1,8 @@
 #include "ui/app.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdint>
 #include <future>
@@ -63,7 +65,42 @@ class ImGuiSession {
   }
   ImGuiSession(const ImGuiSession&) = delete;
   ImGuiSession& operator=(const ImGuiSession&) = delete;
+
+  /// Scales the UI by `scale`: the font rebuilt at 13·scale pixels (crisp, not magnified) and
+  /// every style size scaled. Call between frames.
+  void setScale(float scale) {
+    scale = std::clamp(scale, 0.5f, 4.0f);
+    if (scale == scale_) return;
+    scale_ = scale;
+    ImGuiIO& io = ImGui::GetIO();
+    io.Fonts->Clear();
+    ImFontConfig font;
+    font.SizePixels = std::round(13.0f * scale);
+    io.Fonts->AddFontDefault(&font);
+    ImGui_ImplOpenGL3_DestroyFontsTexture();
+    ImGui_ImplOpenGL3_CreateFontsTexture();
+    ImGuiStyle style;
+    ImGui::StyleColorsDark(&style);
+    style.WindowRounding = 0.0f;
+    style.ScaleAllSizes(scale);
+    ImGui::GetStyle() = style;
+    log::info("UI scale {:.2f} (font {} px)", scale, font.SizePixels);
+  }
+
+ private:
+  float scale_ = 1.0f;
 };
+
+/// Set when the window's content scale changes (moved to another monitor).
+bool gScaleChanged = false;
+
+/// The scale the UI should have: the option when given, else the window's content scale.
+float wantedScale(GLFWwindow* window, float option) {
+  if (option > 0.0f) return option;
+  float x = 1.0f, y = 1.0f;
+  glfwGetWindowContentScale(window, &x, &y);
+  return std::max(x, y);
+}
 
 void saveScreenshot(const std::filesystem::path& path, glm::ivec2 size) {
   Image image = gpu::readPixels(0, 0, size.x, size.y);
@@ -121,7 +158,9 @@ int runApp(const AppOptions& options) {
     log::warn("no shared GL context for the worker ({}); previews upload on the UI thread", e.what());
   }
   ImGuiSession imgui(window->window());
+  imgui.setScale(wantedScale(window->window(), options.uiScale));
   glfwSetWindowRefreshCallback(window->window(), [](GLFWwindow*) { gRefresh = true; });
+  glfwSetWindowContentScaleCallback(window->window(), [](GLFWwindow*, float, float) { gScaleChanged = true; });
   FrameSkip skip;
   int exitCode = 0;
   {
@@ -151,6 +190,7 @@ int runApp(const AppOptions& options) {
           glfwSetWindowShouldClose(window->window(), GLFW_FALSE);
           editor.requestQuit();
         }
+        if (std::exchange(gScaleChanged, false)) imgui.setScale(wantedScale(window->window(), options.uiScale));
         const double t0 = now();
         editor.update(t0 - previous);
         previous = t0;

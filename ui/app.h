@@ -22,6 +22,8 @@ struct AppOptions {
   std::filesystem::path screenshot;
   int screenshotFrames = 30;  ///< frames rendered before the capture, >= 1
   double screenshotWaitSeconds = 300.0;  ///< longest wait for the jobs
+  /// The UI's scale, [0.5, 4]; 0: the monitor's content scale (HiDPI), followed when it changes.
+  float uiScale = 0.0f;
 };
 
 /// Runs the app until the window closes (or the replay / screenshot ends). Returns the exit

@@ -26,6 +26,8 @@ AppConfig loadConfig(const std::filesystem::path& file) {
     c.autosaveSeconds = std::clamp(j.value("autosave_seconds", c.autosaveSeconds), 1.0, 3600.0);
     for (const auto& r : j.value("recent", json::Json::array()))
       if (r.is_string() && c.recent.size() < 10) c.recent.push_back(r.get<std::string>());
+    for (const auto& r : j.value("recent_places", json::Json::array()))
+      if (r.is_string() && c.recentPlaces.size() < 10) c.recentPlaces.push_back(r.get<std::string>());
   } catch (const std::exception& e) {
     log::warn("ignoring the app settings {}: {}", file.string(), e.what());
     return AppConfig{};
@@ -40,7 +42,8 @@ void saveConfig(const std::filesystem::path& file, const AppConfig& c) {
     const json::Json j = {{"window_width", c.windowWidth},
                           {"window_height", c.windowHeight},
                           {"autosave_seconds", c.autosaveSeconds},
-                          {"recent", c.recent}};
+                          {"recent", c.recent},
+                          {"recent_places", c.recentPlaces}};
     fs::writeTextAtomically(file, j.dump(1));
   } catch (const std::exception& e) {
     log::warn("could not save the app settings {}: {}", file.string(), e.what());
@@ -51,6 +54,17 @@ void addRecent(AppConfig& c, const std::string& path) {
   std::erase(c.recent, path);
   c.recent.insert(c.recent.begin(), path);
   if (c.recent.size() > 10) c.recent.resize(10);
+}
+
+void addRecentPlace(AppConfig& c, const std::filesystem::path& chosen) {
+  if (chosen.empty() || chosen.string().rfind("builtin:", 0) == 0) return;
+  std::error_code ec;
+  const std::filesystem::path abs = std::filesystem::absolute(chosen, ec);
+  const std::string folder = (std::filesystem::is_directory(abs, ec) ? abs.parent_path() : abs.parent_path()).string();
+  if (folder.empty()) return;
+  std::erase(c.recentPlaces, folder);
+  c.recentPlaces.insert(c.recentPlaces.begin(), folder);
+  if (c.recentPlaces.size() > 10) c.recentPlaces.resize(10);
 }
 
 }  // namespace plume::ui

@@ -18,7 +18,6 @@
 namespace plume::ui {
 namespace {
 
-constexpr float kMenuHeight = 19.0f;
 
 Image viewImage(const FeatureView& v) {
   Image img(v.width, v.height, 3);
@@ -139,7 +138,7 @@ void Editor::requestFeatures() {
 void Editor::draw() {
   const MenuModel model = menuModel();
   drawMainMenu(model, editor_, actions_);
-  const EditorLayout layout = computeEditorLayout(ImGui::GetIO().DisplaySize, kMenuHeight);
+  const EditorLayout layout = computeEditorLayout(ImGui::GetIO().DisplaySize, ImGui::GetFrameHeight());
   Document* doc = session_.document();
 
   const std::optional<int> validation = doc ? doc->project().validationFrame : std::nullopt;
@@ -282,6 +281,7 @@ MenuModel Editor::menuModel() const {
   m.bareScene = session_.bareScene();
   m.busy = session_.opening() || session_.creating();
   m.recent = config_.recent;
+  m.recentPlaces = config_.recentPlaces;
   m.frame = state_.frame;
   m.canAddExemplar = doc && session_.scene();
   m.exporting = export_ != nullptr || exportPending_.has_value();
@@ -716,6 +716,9 @@ void Editor::updateExport() {
 }
 
 void Editor::perform(const Action& a) {
+  const bool pathAction = a.kind == ActionKind::Open || a.kind == ActionKind::SaveAs || a.kind == ActionKind::NewProject ||
+                          a.kind == ActionKind::ImportLayer || a.kind == ActionKind::ExportLayer;
+  if (pathAction && !a.path.empty()) addRecentPlace(config_, a.path);
   Document* doc = session_.document();
   const bool dragging = editor_.tools.currentTool().active();
   switch (a.kind) {

@@ -6,6 +6,8 @@
 
 #include <fmt/format.h>
 
+#include "scene/builtin/builtin_scenes.h"
+
 namespace plume::ui {
 namespace {
 
@@ -20,9 +22,10 @@ constexpr int kKeyF1 = 290;
 
 EditorLayout computeEditorLayout(ImVec2 displaySize, float menuHeight) {
   const float w = std::max(displaySize.x, 640.0f), h = std::max(displaySize.y, 400.0f);
-  const float gallery = std::clamp(w * 0.18f, 220.0f, 320.0f);
-  const float tools = std::clamp(w * 0.18f, 250.0f, 320.0f);
-  const float status = 24.0f, timeline = 92.0f;
+  const float s = uiScale();  // the side panels and bars grow with the font (HiDPI)
+  const float gallery = std::clamp(w * 0.18f, 220.0f * s, 320.0f * s);
+  const float tools = std::clamp(w * 0.18f, 250.0f * s, 320.0f * s);
+  const float status = 24.0f * s, timeline = 92.0f * s;
   const float top = menuHeight, bottom = h - status - timeline;
   EditorLayout l;
   l.menuHeight = menuHeight;
@@ -137,7 +140,8 @@ bool drawGalleryPanel(const std::vector<GalleryItem>& items, const MenuModel& m,
     draw->AddRect(p0, p1, selected ? IM_COL32(255, 190, 60, 255) : IM_COL32(80, 80, 90, 255), 0.0f, 0,
                   selected ? 3.0f : 1.0f);
     const std::string label = fmt::format("frame {}", it.frame);
-    draw->AddRectFilled(p0, {p0.x + ImGui::CalcTextSize(label.c_str()).x + 10, p0.y + 20}, IM_COL32(0, 0, 0, 170));
+    const ImVec2 ts = ImGui::CalcTextSize(label.c_str());
+    draw->AddRectFilled(p0, {p0.x + ts.x + 10, p0.y + ts.y + 7}, IM_COL32(0, 0, 0, 170));
     draw->AddText({p0.x + 5, p0.y + 3}, IM_COL32(240, 240, 240, 255), label.c_str());
     if (ImGui::BeginPopupContextItem("##exemplar")) {
       if (ImGui::MenuItem("Remove this exemplar")) actions.push_back({.kind = ActionKind::RemoveExemplar, .frame = it.frame});
@@ -232,10 +236,92 @@ void drawExportDialog(const MenuModel& m, EditorState& ed, std::vector<Action>& 
 
 }  // namespace
 
+namespace {
+
+/// What the browser calls a folder or file: a Plume project, a scene, a cache, a picture.
+std::string classifyPath(const std::filesystem::path& p, bool dir) {
+  std::error_code ec;
+  if (dir) {
+    if (std::filesystem::exists(p / "project.json", ec)) return "project";
+    if (std::filesystem::exists(p / "scene.json", ec)) return "scene";
+    return "";
+  }
+  std::string ext = p.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  if (ext == ".vdb") return "VDB cache";
+  if (ext == ".blend") return "Blender file";
+  if (ext == ".png" || ext == ".exr" || ext == ".tif" || ext == ".tiff" || ext == ".jpg" || ext == ".jpeg") return "picture";
+  return "";
+}
+
+/// Sets the browser up for the dialog that just opened, at the dialog's path.
+void openBrowser(EditorState& ed) {
+  FileBrowser& fb = ed.browser;
+  const FileFilter pictures{"Pictures (png, exr, tif, jpg)", {".png", ".exr", ".tif", ".tiff", ".jpg", ".jpeg"}};
+  const FileFilter all{"All files", {}};
+  fb.classify = classifyPath;
+  fb.filter = 0;
+  switch (ed.dialog) {
+    case PathDialog::Open:
+      fb.mode = BrowseMode::OpenAny;
+      fb.chooseLabel = "Open";
+      fb.filters = {{"Projects and scenes (json, vdb)", {".json", ".vdb"}}, all};
+      break;
+    case PathDialog::ImportLayer:
+      fb.mode = BrowseMode::OpenFile;
+      fb.chooseLabel = "Import";
+      fb.filters = {pictures, all};
+      break;
+    case PathDialog::ExportLayer:
+      fb.mode = BrowseMode::Save;
+      fb.chooseLabel = "Export";
+      fb.filters = {{"PNG", {".png"}}, all};
+      break;
+    default:  // Save as, New project: a folder
+      fb.mode = BrowseMode::Save;
+      fb.chooseLabel = ed.dialog == PathDialog::SaveAs ? "Save" : "Make";
+      fb.filters = {{"Folders", {"/"}}, all};
+      break;
+  }
+  browserOpenAt(fb, ed.pathInput);
+}
+
+const char* dialogHelp(PathDialog d) {
+  switch (d) {
+    case PathDialog::Open: return "A project folder (choose the folder), a scene file or folder, or a builtin scene below";
+    case PathDialog::SaveAs: return "A new or empty folder, or an existing project to replace";
+    case PathDialog::ImportLayer:
+      return "A picture of the exemplar's size (painted in Krita or Photoshop): it replaces the layer (undoable) and "
+             "is reloaded whenever the file changes";
+    case PathDialog::ExportLayer:
+      return "A new PNG file for the layer (an existing file is never overwritten); paint on it elsewhere and Plume "
+             "reloads it";
+    default: return "A new folder for the project; its exemplar frames are selected automatically";
+  }
+}
+
+/// The action the chosen path asks for.
+void choosePath(const MenuModel& m, EditorState& ed, std::vector<Action>& actions, const std::string& path) {
+  const char* layers[] = {"colour", "mask", "regions"};
+  ed.pathInput = path;
+  if (ed.dialog == PathDialog::ImportLayer || ed.dialog == PathDialog::ExportLayer) {
+    actions.push_back({.kind = ed.dialog == PathDialog::ImportLayer ? ActionKind::ImportLayer : ActionKind::ExportLayer,
+                       .path = path,
+                       .frame = m.frame,
+                       .value = layers[std::clamp(ed.layerChoice, 0, 2)]});
+    return;
+  }
+  const ActionKind k = ed.dialog == PathDialog::Open     ? ActionKind::Open
+                       : ed.dialog == PathDialog::SaveAs ? ActionKind::SaveAs
+                                                         : ActionKind::NewProject;
+  actions.push_back({k, path});
+}
+
+}  // namespace
+
 void drawPathDialog(const MenuModel& m, EditorState& ed, std::vector<Action>& actions) {
   if (ed.dialog == PathDialog::None) return;
   if (ed.dialog == PathDialog::Export) return drawExportDialog(m, ed, actions);
-  const bool layerDialog = ed.dialog == PathDialog::ImportLayer || ed.dialog == PathDialog::ExportLayer;
   const char* title = ed.dialog == PathDialog::Open          ? "Open###path_dialog"
                       : ed.dialog == PathDialog::SaveAs      ? "Save project as###path_dialog"
                       : ed.dialog == PathDialog::ImportLayer ? "Import a layer###path_dialog"
@@ -244,54 +330,41 @@ void drawPathDialog(const MenuModel& m, EditorState& ed, std::vector<Action>& ac
   if (!ImGui::IsPopupOpen("###path_dialog")) {
     ImGui::OpenPopup(title);
     ed.dialogMessage.clear();
+    openBrowser(ed);
   }
-  ImGui::SetNextWindowPos(ImVec2(ImGui::GetIO().DisplaySize.x * 0.5f, ImGui::GetIO().DisplaySize.y * 0.4f),
-                          ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
-  ImGui::SetNextWindowSize(ImVec2(640, 0), ImGuiCond_Appearing);
+  const ImVec2 display = ImGui::GetIO().DisplaySize;
+  ImGui::SetNextWindowPos(ImVec2(display.x * 0.5f, display.y * 0.45f), ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
+  ImGui::SetNextWindowSize(ImVec2(std::min(980.0f, display.x - 40), std::min(620.0f, display.y - 60)), ImGuiCond_Appearing);
   if (!ImGui::BeginPopupModal(title, nullptr)) return;
-  ImGui::TextWrapped("%s", ed.dialog == PathDialog::Open ? "A project folder, a scene file or folder, or builtin:NAME"
-                           : ed.dialog == PathDialog::SaveAs
-                               ? "A new or empty folder, or an existing project to replace"
-                           : ed.dialog == PathDialog::ImportLayer
-                               ? "A picture of the exemplar's size (PNG, painted in Krita or Photoshop): it replaces the "
-                                 "layer (undoable)"
-                           : ed.dialog == PathDialog::ExportLayer
-                               ? "A new PNG file for the layer (an existing file is never overwritten)"
-                               : "A new folder for the project; its exemplar frames are selected automatically");
-  if (ImGui::IsWindowAppearing()) ImGui::SetKeyboardFocusHere();
-  ImGui::SetNextItemWidth(-1);
-  bool go = inputString("##path", ed.pathInput);
+  ImGui::TextWrapped("%s", dialogHelp(ed.dialog));
   if (ed.dialog == PathDialog::NewProject) {
+    ImGui::SetNextItemWidth(240);
     ImGui::SliderInt("exemplar width", &ed.newProjectWidth, 64, 2048, "%d px", ImGuiSliderFlags_AlwaysClamp);
+    tooltip("the exemplars' width in pixels (their height follows the camera)");
+    ImGui::SameLine();
     const char* qualities[] = {"draft", "standard", "reference"};
+    ImGui::SetNextItemWidth(160);
     ImGui::Combo("feature quality", &ed.newProjectQuality, qualities, 3);
+    tooltip("the feature preset: draft is fastest, reference the most accurate");
   }
-  if (layerDialog) {
+  if (ed.dialog == PathDialog::ImportLayer || ed.dialog == PathDialog::ExportLayer) {
     const char* layers[] = {"colour", "mask", "regions"};
+    ImGui::SetNextItemWidth(200);
     ImGui::Combo(fmt::format("layer of frame {}", m.frame).c_str(), &ed.layerChoice, layers, 3);
+    tooltip("the exemplar's layer to import into or export");
   }
-  if (ed.dialog == PathDialog::Open && !m.recent.empty()) {
-    ImGui::TextDisabled("recent");
-    for (const std::string& r : m.recent)
-      if (ImGui::Selectable(r.c_str())) ed.pathInput = r;
+  if (ed.dialog == PathDialog::Open) {
+    ImGui::TextDisabled("builtin scenes:");
+    for (const scene::builtin::BuiltinInfo& b : scene::builtin::builtinScenes()) {
+      ImGui::SameLine();
+      if (ImGui::SmallButton(b.name.c_str())) choosePath(m, ed, actions, "builtin:" + b.name);
+      tooltip(b.description.c_str());
+    }
   }
   if (!ed.dialogMessage.empty()) ImGui::TextColored(ImVec4(1.0f, 0.5f, 0.4f, 1.0f), "%s", ed.dialogMessage.c_str());
-  go |= ImGui::Button("OK", ImVec2(120, 0));
-  ImGui::SameLine();
-  const bool cancel = ImGui::Button("Cancel", ImVec2(120, 0)) || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape));
-  if (go && !ed.pathInput.empty() && layerDialog) {
-    const char* layers[] = {"colour", "mask", "regions"};
-    actions.push_back({.kind = ed.dialog == PathDialog::ImportLayer ? ActionKind::ImportLayer : ActionKind::ExportLayer,
-                       .path = ed.pathInput,
-                       .frame = m.frame,
-                       .value = layers[std::clamp(ed.layerChoice, 0, 2)]});
-  } else if (go && !ed.pathInput.empty()) {
-    const ActionKind k = ed.dialog == PathDialog::Open     ? ActionKind::Open
-                         : ed.dialog == PathDialog::SaveAs ? ActionKind::SaveAs
-                                                           : ActionKind::NewProject;
-    actions.push_back({k, ed.pathInput});
-  }
-  if (cancel) {
+  const FileBrowserModel places{.recentPlaces = m.recentPlaces, .recentProjects = m.recent};
+  if (const auto chosen = drawFileBrowser(ed.browser, places)) choosePath(m, ed, actions, chosen->string());
+  if (ed.browser.cancelled) {
     ed.dialog = PathDialog::None;
     ImGui::CloseCurrentPopup();
   }

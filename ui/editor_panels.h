@@ -69,6 +69,7 @@ struct MenuModel {
   bool busy = false;  ///< a job that can be cancelled runs
   std::string undoLabel, redoLabel;  ///< "" when there is nothing to undo / redo
   std::vector<std::string> recent;   ///< recent projects, newest first
+  std::vector<std::string> recentPlaces;  ///< folders files were recently chosen in, newest first
   std::string projectName;           ///< for the prompt
   int frame = 0;                     ///< the current frame
   bool frameIsExemplar = false;

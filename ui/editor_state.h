@@ -10,6 +10,7 @@
 #include <glm/vec2.hpp>
 
 #include "ui/export_job.h"
+#include "ui/file_browser.h"
 #include "ui/tools.h"
 
 namespace plume::ui {
@@ -71,7 +72,8 @@ struct EditorState {
   std::optional<glm::ivec2> hoverPixel;  ///< layer pixel under the cursor
 
   PathDialog dialog = PathDialog::None;
-  std::string pathInput;      ///< the dialog's typed path
+  std::string pathInput;      ///< the path the dialog opens at (and the last one chosen)
+  FileBrowser browser;        ///< the path dialogs' file browser
   std::string dialogMessage;  ///< why the typed path was refused
   int newProjectWidth = 512;
   int newProjectQuality = 1;  ///< draft, standard, reference

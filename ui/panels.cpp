@@ -202,7 +202,7 @@ bool drawTimelinePanel(const scene::Scene& scene, AppState& state, const PanelRe
   ImGui::SameLine();
   if (ImGui::Button("<")) stepFrame(scene, state, -1);
   ImGui::SameLine();
-  if (ImGui::Button(state.playing ? "Pause" : "Play", ImVec2(56, 0))) {
+  if (ImGui::Button(state.playing ? "Pause" : "Play", ImVec2(56 * uiScale(), 0))) {
     state.playing = !state.playing;
     state.playbackClock = 0.0;
   }
@@ -356,13 +356,13 @@ bool drawErrorModal(AppState& state) {
   bool changed = false;
   const ImVec2 center(ImGui::GetIO().DisplaySize.x * 0.5f, ImGui::GetIO().DisplaySize.y * 0.5f);
   ImGui::SetNextWindowPos(center, ImGuiCond_Appearing, ImVec2(0.5f, 0.5f));
-  ImGui::SetNextWindowSizeConstraints(ImVec2(320, 0), ImVec2(720, 480));
+  ImGui::SetNextWindowSizeConstraints(ImVec2(320 * uiScale(), 0), ImVec2(720 * uiScale(), 480 * uiScale()));
   if (ImGui::BeginPopupModal(id.c_str(), nullptr, ImGuiWindowFlags_AlwaysAutoResize)) {
     ImGui::PushTextWrapPos(680.0f);
     ImGui::TextUnformatted(state.errorMessage.c_str());
     ImGui::PopTextWrapPos();
     ImGui::Separator();
-    if (ImGui::Button("OK", ImVec2(120, 0)) || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape)) ||
+    if (ImGui::Button("OK", ImVec2(120 * uiScale(), 0)) || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape)) ||
         ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Enter))) {
       state.errorMessage.clear();
       state.errorTitle.clear();

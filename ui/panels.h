@@ -32,6 +32,12 @@ inline void placeWindow(const PanelRect& rect) {
   ImGui::SetNextWindowSize(rect.size, ImGuiCond_Always);
 }
 
+/// The UI's scale relative to the 13 px default font (2 on a HiDPI monitor); 1 without a context.
+inline float uiScale() {
+  const float size = ImGui::GetCurrentContext() ? ImGui::GetFontSize() : 0.0f;
+  return size > 0.0f ? size / 13.0f : 1.0f;
+}
+
 /// The last item's tooltip, shown while it is hovered.
 inline void tooltip(const char* text) {
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s", text);

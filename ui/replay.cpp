@@ -22,7 +22,7 @@ using json::Json;
 
 const std::vector<std::string> kOps = {"open",  "wait_idle", "tool",   "brush",        "view",   "frame",
                                        "drag",  "click",     "key",    "save",         "save_as", "add_exemplar",
-                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview", "set", "export", "scrub", "wait_sequence", "snapshot", "recovery", "import_layer", "export_layer", "erase", "label", "swatch", "selection_width", "from_render"};
+                                       "frames", "screenshot", "quit", "fit",          "remove_exemplar", "layer", "basis", "idle", "close_window", "preview", "set", "export", "scrub", "wait_sequence", "snapshot", "recovery", "import_layer", "export_layer", "erase", "label", "swatch", "selection_width", "from_render", "copy_file"};
 
 glm::vec2 point(const Json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number())
@@ -92,7 +92,7 @@ std::vector<ReplayStep> readReplay(const std::filesystem::path& file) {
       s.seconds = j.value("seconds", 10.0);
       if (s.op == "brush" || s.op == "layer" || s.op == "set" || s.op == "export" || s.op == "import_layer" ||
           s.op == "export_layer" || s.op == "label" || s.op == "swatch" || s.op == "selection_width" ||
-          s.op == "from_render")
+          s.op == "from_render" || s.op == "copy_file")
         s.brush = j;
       if (s.op == "set" && (!j.contains("key") || !j.contains("value") || s.text.find('.') == std::string::npos))
         throw InputError(where + " needs \"key\": GROUP.KEY and \"value\"");
@@ -211,6 +211,12 @@ bool Replay::stepCommand(ReplayHost& host, const ReplayStep& s) {
     ed.tools.eraseTarget = *it;
   } else if (s.op == "label" || s.op == "swatch") {
     paletteStep(host, s);
+  } else if (s.op == "copy_file") {
+    // For tests: stands in for another program (Krita, Photoshop) saving over a file.
+    std::error_code ec;
+    std::filesystem::copy_file(s.brush.value("source", std::string()), s.text,
+                               std::filesystem::copy_options::overwrite_existing, ec);
+    if (ec) throw InputError(fmt::format("replay step {}: cannot copy to {}: {}", s.line, s.text, ec.message()));
   } else if (s.op == "selection_width") {
     host.dispatch({.kind = ActionKind::SetSelectionWidth, .value = s.brush.value("width", 0.0)});
   } else if (s.op == "from_render") {

@@ -18,7 +18,7 @@ void layerRow(const char* name, LayerDisplay& layer, bool exists, const char* he
   ImGui::Checkbox("##visible", &layer.visible);
   tooltip("show or hide the layer on the canvas");
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(80);
+  ImGui::SetNextItemWidth(80 * uiScale());
   ImGui::SliderFloat("##opacity", &layer.opacity, 0.0f, 1.0f, "%.2f", ImGuiSliderFlags_AlwaysClamp);
   tooltip("layer opacity on the canvas (display only)");
   ImGui::SameLine();
@@ -54,16 +54,31 @@ const char* toolHelp(ToolKind k) {
   return "";
 }
 
+/// A tool's name short enough for two columns of the panel.
+const char* shortName(ToolKind k) {
+  switch (k) {
+    case ToolKind::Brush: return "Brush";
+    case ToolKind::Mask: return "Mask";
+    case ToolKind::Region: return "Regions";
+    case ToolKind::Eraser: return "Eraser";
+    case ToolKind::Stroke: return "Stroke";
+    case ToolKind::Comb: return "Comb";
+    case ToolKind::Select: return "Select";
+    case ToolKind::Eyedropper: return "Picker";
+  }
+  return "?";
+}
+
 /// The tools in two columns.
 void toolButtons(EditorState& ed) {
   const float column = 0.5f * ImGui::GetContentRegionAvail().x;
   int i = 0;
   for (ToolKind k : kAllTools) {
     if (i++ % 2) ImGui::SameLine(column);
-    const std::string label = fmt::format("{} ({})", toolName(k), toolShortcut(k));
+    const std::string label = fmt::format("{} ({})", shortName(k), toolShortcut(k));
     if (ImGui::RadioButton(label.c_str(), ed.tools.current == k) && !ed.tools.currentTool().active())
       ed.tools.choose(k);
-    tooltip(toolHelp(k));
+    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s: %s", toolName(k), toolHelp(k));
   }
 }
 
@@ -90,7 +105,7 @@ void colors(const ToolsModel& m, EditorState& ed, std::vector<Action>& actions) 
   for (std::size_t i = 0; i < m.swatches->size(); ++i) {
     ImGui::PushID(int(i));
     if (i % 8 != 0) ImGui::SameLine();
-    if (ImGui::ColorButton("##swatch", vec4((*m.swatches)[i]), ImGuiColorEditFlags_NoTooltip, ImVec2(20, 20)))
+    if (ImGui::ColorButton("##swatch", vec4((*m.swatches)[i]), ImGuiColorEditFlags_NoTooltip, ImVec2(20 * uiScale(), 20 * uiScale())))
       ed.brush.color = (*m.swatches)[i];
     if (ImGui::IsItemClicked(ImGuiMouseButton_Right))
       actions.push_back({.kind = ActionKind::RemoveSwatch, .frame = int(i)});
@@ -98,7 +113,7 @@ void colors(const ToolsModel& m, EditorState& ed, std::vector<Action>& actions) 
     ImGui::PopID();
   }
   if (!m.swatches->empty() && m.swatches->size() % 8 != 0) ImGui::SameLine();
-  if (ImGui::Button("+##swatch", ImVec2(20, 20)))
+  if (ImGui::Button("+##swatch", ImVec2(20 * uiScale(), 20 * uiScale())))
     actions.push_back({.kind = ActionKind::AddSwatch, .value = colorJson(ed.brush.color)});
   tooltip("keep the primary colour as a swatch (saved with the project)");
 }
@@ -119,7 +134,7 @@ void labelList(const ToolsModel& m, EditorState& ed, std::vector<Action>& action
     tooltip("the label's colour: changing it repaints its pixels in every exemplar");
     ImGui::SameLine();
     if (ed.editingLabel != int(i)) ed.labelNames[i] = labels[i].name;
-    ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x - 28);
+    ImGui::SetNextItemWidth(ImGui::GetContentRegionAvail().x - 28 * uiScale());
     inputString("##name", ed.labelNames[i], 0);
     if (ImGui::IsItemActive()) ed.editingLabel = int(i);
     if (ImGui::IsItemDeactivated()) {

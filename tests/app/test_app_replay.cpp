@@ -251,6 +251,30 @@ TEST_CASE("a layer painted elsewhere imports (undoable), exports as PNG, and the
   const auto trained = test::runCli(fmt::format("train '{}' -q", proj.string()));
   CHECK_MESSAGE(trained.exitCode == 0, trained.err);
 
+  // "Painted again in Krita": the exported file changes on disk; the app reloads it into the layer.
+  Image repainted = painted;
+  for (int y = 0; y < e.height; ++y)
+    for (int x = e.width / 2; x < e.width; ++x) {
+      const float rgba[4] = {0.1f, 0.3f, 0.8f, 1.0f};
+      for (int c = 0; c < 4; ++c) repainted.at(x, y, c) = rgba[c];
+    }
+  writeImage(tmp / "krita2.png", repainted);
+  std::filesystem::remove(tmp / "colour_out.png");
+  test::writeFile(tmp / "replay.json",
+                  fmt::format(R"([{{"do": "open", "path": "{0}"}}, {{"do": "wait_idle", "timeout": 240}},
+    {{"do": "frame", "frame": {1}}}, {{"do": "export_layer", "path": "{2}", "layer": "colour"}}, {{"do": "frames", "count": 3}},
+    {{"do": "copy_file", "source": "{3}", "path": "{2}"}}, {{"do": "idle", "seconds": 5}},
+    {{"do": "save"}}, {{"do": "wait_idle"}}, {{"do": "quit"}}])",
+                              proj.string(), e.frame, (tmp / "colour_out.png").string(), (tmp / "krita2.png").string()));
+  runReplay(tmp.path());
+  const Image reloaded = project::loadProject(proj).exemplar(e.frame)->color;
+  REQUIRE(reloaded.pixels.size() == repainted.pixels.size());
+  double off = 0.0;
+  for (std::size_t i = 0; i < reloaded.pixels.size(); ++i)
+    off = std::max(off, double(std::abs(reloaded.pixels[i] - repainted.pixels[i])));
+  CHECK(off <= 0.5 / 255.0 + 1e-6);
+  const Image colourNow = reloaded;
+
   // A picture of another size is refused, naming it; nothing changes; an existing file is never overwritten.
   writeImage(tmp / "small.png", Image(e.width / 2, e.height / 2, 4, 1.0f));
   test::writeFile(tmp / "replay.json",
@@ -261,7 +285,7 @@ TEST_CASE("a layer painted elsewhere imports (undoable), exports as PNG, and the
   CHECK(replayStatus(tmp.path()) == 3);
   const std::string err = readText(tmp / "err.txt");
   CHECK(err.find("small.png") != std::string::npos);
-  CHECK(project::loadProject(proj).exemplar(e.frame)->color.pixels == colour.pixels);
+  CHECK(project::loadProject(proj).exemplar(e.frame)->color.pixels == colourNow.pixels);
   const Image untouched = readImage(tmp / "krita.png");  // the mask was not written over it
   CHECK(untouched.channels == 4);
   CHECK(untouched.at(0, 0, 0) == doctest::Approx(230.0 / 255.0));
