@@ -205,29 +205,39 @@ void drawExportDialog(const MenuModel& m, EditorState& ed, std::vector<Action>& 
                      "the background.");
   ImGui::SetNextItemWidth(200);
   ImGui::InputInt2("frames (first, last)", &x.first);
+  tooltip("the frames to paint, both included");
   x.last = std::max(x.first, x.last);
   ImGui::SetNextItemWidth(200);
   ImGui::InputInt("canvas width", &x.canvasWidth, 64, 256);
+  tooltip("the painted frames' width in pixels (16 to 16384); the height follows the camera");
   x.canvasWidth = std::clamp(x.canvasWidth, 16, 16384);
   ImGui::Checkbox("EXR frames", &x.exr);
+  tooltip("also write each painted frame as a linear EXR");
   ImGui::SameLine();
   ImGui::Checkbox("GIF", &x.gif);
+  tooltip("also encode the frames as an animated GIF");
   ImGui::SameLine();
   ImGui::Checkbox("MP4 (needs ffmpeg)", &x.mp4);
+  tooltip("also encode an MP4 video (ffmpeg must be installed)");
   ImGui::TextDisabled("PNG frames, the stroke files and the attribute EXRs are always written");
   std::string out = x.out.string();
   ImGui::SetNextItemWidth(-1);
   inputString("##out", out);
+  tooltip("the output folder (made when missing; files Plume did not write are never replaced)");
   x.out = out;
   ImGui::TextDisabled("%s", exportCommandLine(m.projectDir, x).c_str());
   if (!ed.dialogMessage.empty()) ImGui::TextColored(ImVec4(1.0f, 0.5f, 0.4f, 1.0f), "%s", ed.dialogMessage.c_str());
-  if (ImGui::Button("Export", ImVec2(120, 0)) && !x.out.empty()) {
+  const bool go = ImGui::Button("Export", ImVec2(120 * uiScale(), 0));
+  tooltip("save, train and paint the frames in the background; the status bar shows the progress");
+  if (go && !x.out.empty()) {
     actions.push_back({ActionKind::Export});
     ed.dialog = PathDialog::None;
     ImGui::CloseCurrentPopup();
   }
   ImGui::SameLine();
-  if (ImGui::Button("Cancel", ImVec2(120, 0)) || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape))) {
+  const bool cancel = ImGui::Button("Cancel", ImVec2(120 * uiScale(), 0));
+  tooltip("close without exporting (Esc)");
+  if (cancel || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape))) {
     ed.dialog = PathDialog::None;
     ImGui::CloseCurrentPopup();
   }
@@ -381,15 +391,17 @@ void drawRecoveryPrompt(const MenuModel& m, std::vector<Action>& actions) {
   ImGui::Text("%s was not saved when Plume last stopped.", m.projectName.c_str());
   ImGui::Text("Its unsaved work was autosaved at %s.", m.recoveryOffer.c_str());
   ImGui::TextDisabled("Restore opens that work (save it to keep it); Discard deletes the copy.");
-  if (ImGui::Button("Restore", ImVec2(110, 0))) {
+  if (ImGui::Button("Restore", ImVec2(110 * uiScale(), 0))) {
     actions.push_back({ActionKind::RestoreRecovery});
     ImGui::CloseCurrentPopup();
   }
+  tooltip("open the autosaved work (unsaved: save it to keep it)");
   ImGui::SameLine();
-  if (ImGui::Button("Discard", ImVec2(110, 0))) {
+  if (ImGui::Button("Discard", ImVec2(110 * uiScale(), 0))) {
     actions.push_back({ActionKind::DiscardRecovery});
     ImGui::CloseCurrentPopup();
   }
+  tooltip("delete the recovery copy and open the project as last saved");
   ImGui::EndPopup();
 }
 
@@ -415,18 +427,21 @@ void drawUnsavedPrompt(const MenuModel& m, EditorState& ed, std::vector<Action>&
     ed.pending = PendingAction::None;
     ImGui::CloseCurrentPopup();
   };
-  if (m.modified && ImGui::Button("Save", ImVec2(110, 0))) {
+  if (m.modified && ImGui::Button("Save", ImVec2(110 * uiScale(), 0))) {
     actions.push_back({ActionKind::Save});
     actions.push_back(next);
     close();
   }
+  if (m.modified) tooltip("save the project, then go on");
   if (m.modified) ImGui::SameLine();
-  if (ImGui::Button(m.modified ? "Discard" : "Quit", ImVec2(110, 0))) {
+  if (ImGui::Button(m.modified ? "Discard" : "Quit", ImVec2(110 * uiScale(), 0))) {
     actions.push_back(next);
     close();
   }
+  tooltip(m.modified ? "go on without saving: the changes are lost" : "quit");
   ImGui::SameLine();
-  if (ImGui::Button("Cancel", ImVec2(110, 0))) close();
+  if (ImGui::Button("Cancel", ImVec2(110 * uiScale(), 0))) close();
+  tooltip("stay, with the changes");
   ImGui::EndPopup();
 }
 

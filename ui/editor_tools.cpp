@@ -139,8 +139,8 @@ void Editor::startFromRender(int frame, bool confirmed) {
   const std::size_t strokes = made.strokes.size();
   doc->execute(std::make_unique<CommandGroup>(std::move(steps), what));
   editor_.selection.clear();
-  state_.status = fmt::format("frame {}: colour layer, mask and {} strokes made from the render (Ctrl+Z undoes)",
-                              frame, strokes);
+  state_.status =
+      fmt::format("frame {}: colour layer, mask and {} strokes made from the render (Ctrl+Z undoes)", frame, strokes);
 }
 
 void Editor::reloadChangedLayers() {

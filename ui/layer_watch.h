@@ -34,7 +34,8 @@ class LayerWatcher {
   /// The links whose file changed since it was linked or last reported and has not changed
   /// for `settle` since. A file that disappears is not reported (nothing to read); when it
   /// comes back it is.
-  std::vector<LayerLink> poll(Clock::time_point now, std::chrono::duration<double> settle = std::chrono::milliseconds(500));
+  std::vector<LayerLink> poll(Clock::time_point now,
+                              std::chrono::duration<double> settle = std::chrono::milliseconds(500));
 
   std::vector<LayerLink> links() const;
 

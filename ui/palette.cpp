@@ -50,7 +50,8 @@ std::vector<std::unique_ptr<Command>> repaintLabel(const project::Project& p, La
         for (int k = 0; k < 4; ++k) px[k] = to ? (k < 3 ? (*to)[k] : 1.0f) : 0.0f;
         dirty = dirty.united({x, y, x + 1, y + 1});
       }
-    if (!dirty.empty()) out.push_back(LayerPatch::fromImages(e.frame, LayerKind::Regions, g, after, dirty, false, label));
+    if (!dirty.empty())
+      out.push_back(LayerPatch::fromImages(e.frame, LayerKind::Regions, g, after, dirty, false, label));
   }
   return out;
 }

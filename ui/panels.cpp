@@ -9,7 +9,6 @@
 namespace plume::ui {
 namespace {
 
-
 void text(const std::string& s) {
   ImGui::TextUnformatted(s.c_str());
 }
@@ -199,22 +198,29 @@ bool drawTimelinePanel(const scene::Scene& scene, AppState& state, const PanelRe
     return false;
   }
   if (ImGui::Button("|<")) jumpToStart(scene, state);
+  tooltip("the first frame");
   ImGui::SameLine();
   if (ImGui::Button("<")) stepFrame(scene, state, -1);
+  tooltip("the previous frame (Left arrow)");
   ImGui::SameLine();
   if (ImGui::Button(state.playing ? "Pause" : "Play", ImVec2(56 * uiScale(), 0))) {
     state.playing = !state.playing;
     state.playbackClock = 0.0;
   }
+  tooltip("play the shot at its frame rate, or pause");
   ImGui::SameLine();
   if (ImGui::Button(">")) stepFrame(scene, state, +1);
+  tooltip("the next frame (Right arrow)");
   ImGui::SameLine();
   if (ImGui::Button(">|")) jumpToEnd(scene, state);
+  tooltip("the last frame");
   ImGui::SameLine();
   ImGui::Checkbox("loop", &state.loop);
+  tooltip("play from the start again after the last frame");
   ImGui::SameLine();
-  ImGui::SetNextItemWidth(120);
+  ImGui::SetNextItemWidth(120 * uiScale());
   ImGui::SliderFloat("speed", &state.playbackSpeed, 0.1f, 4.0f, "%.2fx", ImGuiSliderFlags_AlwaysClamp);
+  tooltip("playback speed relative to the shot's frame rate");
   ImGui::SameLine();
   const double seconds = scene.fps > 0 ? (state.frame - scene.frameStart) / scene.fps : 0.0;
   ImGui::Text("t = %.2f s", seconds);
@@ -226,7 +232,10 @@ bool drawTimelinePanel(const scene::Scene& scene, AppState& state, const PanelRe
   ImGui::SetNextItemWidth(-1);
   int frame = state.frame;
   const int last = std::max(scene.frameStart, scene.frameEnd);
-  if (ImGui::SliderInt("##frame", &frame, scene.frameStart, last, "frame %d", ImGuiSliderFlags_AlwaysClamp)) {
+  const bool scrubbed =
+      ImGui::SliderInt("##frame", &frame, scene.frameStart, last, "frame %d", ImGuiSliderFlags_AlwaysClamp);
+  tooltip("drag to scrub the shot; the marks are the exemplar frames");
+  if (scrubbed) {
     state.frame = frame;
     state.playing = false;
     clampToScene(scene, state);
@@ -297,8 +306,10 @@ bool drawViewportPanel(const scene::Scene& scene, AppState& state, const Viewpor
     return false;
   }
   changed |= ImGui::Checkbox("max density", &state.showDensity);
+  tooltip("the density's maximum along each ray, as a grey image");
   ImGui::SameLine();
   changed |= ImGui::Checkbox("bounds", &state.showBounds);
+  tooltip("the grids' and the domain's boxes");
   ImGui::SameLine();
   if (view.summary && !scene.hasMedium())
     ImGui::TextDisabled("frame %d, no medium%s", view.summary->frame, view.busy ? ", updating..." : "");
@@ -362,7 +373,9 @@ bool drawErrorModal(AppState& state) {
     ImGui::TextUnformatted(state.errorMessage.c_str());
     ImGui::PopTextWrapPos();
     ImGui::Separator();
-    if (ImGui::Button("OK", ImVec2(120 * uiScale(), 0)) || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape)) ||
+    const bool ok = ImGui::Button("OK", ImVec2(120 * uiScale(), 0));
+    tooltip("dismiss the message (Esc, Enter)");
+    if (ok || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape)) ||
         ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Enter))) {
       state.errorMessage.clear();
       state.errorTitle.clear();

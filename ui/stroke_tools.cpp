@@ -188,8 +188,10 @@ void SelectTool::press(ToolContext& ctx, const PointerEvent& e) {
   }
   if (shift_) {  // toggle the stroke, no move
     auto it = std::lower_bound(sel.begin(), sel.end(), hit);
-    if (it != sel.end() && *it == hit) sel.erase(it);
-    else sel.insert(it, hit);
+    if (it != sel.end() && *it == hit)
+      sel.erase(it);
+    else
+      sel.insert(it, hit);
     mode_ = Mode::Band;  // a drag from here bands (adds)
     bandBase_ = sel;
     return;

@@ -68,6 +68,8 @@ std::optional<json::Json> settingsGroup(const char* group, const S& current, con
             changed = ImGui::InputInt("##v", &v, 0, 0, ImGuiInputTextFlags_EnterReturnsTrue);
           else
             changed = ImGui::InputDouble("##v", &v, 0.0, 0.0, "%.6g", ImGuiInputTextFlags_EnterReturnsTrue);
+          if (ImGui::IsItemHovered())
+            ImGui::SetTooltip("%s: Enter applies it (one undoable edit, the preview repaints)", f.key);
           if (changed) edited = styleWith(style, group, f.key, json::Json(v));
         },
         f.member);
@@ -83,6 +85,7 @@ std::optional<json::Json> settingsGroup(const char* group, const S& current, con
     if (explicitly) {
       ImGui::SameLine();
       if (ImGui::SmallButton("reset")) edited = styleWith(style, group, f.key, json::Json());
+      tooltip("back to the default (the key leaves the project's settings)");
     }
     ImGui::PopID();
   }
@@ -129,6 +132,7 @@ void drawSnapshot(const StylePanelModel& m, std::vector<Action>& actions) {
     ImGui::SetTooltip(same ? "the render settings are A's" : "set the render settings back to A's (undoable); the painting is not changed");
   sameLineIfFits("Forget A");
   if (ImGui::Button("Forget A")) actions.push_back({ActionKind::DropSnapshot});
+  tooltip("drop the kept snapshot A");
 }
 
 /// The style's error on the held-out validation frame, or how to get one.
@@ -163,6 +167,7 @@ std::optional<json::Json> drawSettings(const StylePanelModel& m) {
   ImGui::SetNextItemWidth(140);
   if (ImGui::Combo("painting style", &current, kPaintStyles, 4))
     edited = styleWith(style, "paint", "style", std::string(kPaintStyles[current]));
+  tooltip("how strokes are painted: oil, watercolour, pencil, pastel (one undoable edit)");
   auto group = [&](const char* name, const char* label, const auto& values, const auto& fields) {
     if (!ImGui::TreeNode(name, "%s", label)) return;
     if (auto e = settingsGroup(name, values, fields, style)) edited = e;
@@ -221,13 +226,17 @@ void drawStylePanel(const StylePanelModel& m, EditorState& ed, std::vector<Actio
   int mode = int(ed.preview);
   ImGui::TextUnformatted("Preview (P)");
   ImGui::RadioButton("off", &mode, int(PreviewMode::Off));
+  tooltip("no painted preview: the exemplar alone");
   ImGui::SameLine();
   ImGui::RadioButton("painted", &mode, int(PreviewMode::Painted));
+  tooltip("the frame painted with the current style, in place of the exemplar");
   ImGui::SameLine();
   ImGui::RadioButton("side by side", &mode, int(PreviewMode::SideBySide));
+  tooltip("the exemplar and its painted preview side by side");
   if (m.snapshot) {
     sameLineIfFits("A | B");
     ImGui::RadioButton("A | B", &mode, int(PreviewMode::Compare));
+    tooltip("the kept snapshot A beside the current style B");
   } else if (mode == int(PreviewMode::Compare)) {
     mode = int(PreviewMode::SideBySide);
   }

@@ -10,8 +10,12 @@
 namespace plume::ui {
 namespace {
 
-ImVec4 vec4(glm::vec3 c) { return {c.r, c.g, c.b, 1.0f}; }
-json::Json colorJson(glm::vec3 c) { return json::Json::array({c.r, c.g, c.b}); }
+ImVec4 vec4(glm::vec3 c) {
+  return {c.r, c.g, c.b, 1.0f};
+}
+json::Json colorJson(glm::vec3 c) {
+  return json::Json::array({c.r, c.g, c.b});
+}
 
 void layerRow(const char* name, LayerDisplay& layer, bool exists, const char* help) {
   ImGui::PushID(name);
@@ -46,7 +50,8 @@ const char* toolHelp(ToolKind k) {
     case ToolKind::Mask: return "paint where the exemplar counts as medium; the eraser removes it";
     case ToolKind::Region: return "paint the current region label (exact colours, hard edge)";
     case ToolKind::Eraser: return "erase the layer chosen below (it follows the painting tool used last)";
-    case ToolKind::Stroke: return "drag a directed stroke: its width, length and orientation are the target; click selects";
+    case ToolKind::Stroke:
+      return "drag a directed stroke: its width, length and orientation are the target; click selects";
     case ToolKind::Comb: return "drag across strokes to turn them along the drag (size: reach, opacity: strength)";
     case ToolKind::Select: return "click or drag a box to select strokes (Shift adds); drag a selected stroke to move";
     case ToolKind::Eyedropper: return "pick the colour under the cursor (the painted layer, else the intensity view)";
@@ -105,7 +110,8 @@ void colors(const ToolsModel& m, EditorState& ed, std::vector<Action>& actions) 
   for (std::size_t i = 0; i < m.swatches->size(); ++i) {
     ImGui::PushID(int(i));
     if (i % 8 != 0) ImGui::SameLine();
-    if (ImGui::ColorButton("##swatch", vec4((*m.swatches)[i]), ImGuiColorEditFlags_NoTooltip, ImVec2(20 * uiScale(), 20 * uiScale())))
+    if (ImGui::ColorButton("##swatch", vec4((*m.swatches)[i]), ImGuiColorEditFlags_NoTooltip,
+                           ImVec2(20 * uiScale(), 20 * uiScale())))
       ed.brush.color = (*m.swatches)[i];
     if (ImGui::IsItemClicked(ImGuiMouseButton_Right))
       actions.push_back({.kind = ActionKind::RemoveSwatch, .frame = int(i)});
@@ -164,12 +170,14 @@ void toolOptions(const ToolsModel& m, EditorState& ed, std::vector<Action>& acti
     tooltip("what the eraser erases");
   }
   if (k == ToolKind::Region && m.labels) labelList(m, ed, actions);
-  if (k == ToolKind::Mask) ImGui::TextDisabled(m.hasMask ? "painted: medium; erased: not medium" : "no mask yet: all is medium");
+  if (k == ToolKind::Mask)
+    ImGui::TextDisabled(m.hasMask ? "painted: medium; erased: not medium" : "no mask yet: all is medium");
   if (k == ToolKind::Stroke || k == ToolKind::Select || k == ToolKind::Comb) {
     ImGui::TextDisabled("%zu stroke%s, %zu selected", m.strokes, m.strokes == 1 ? "" : "s", ed.selection.size());
     ImGui::BeginDisabled(m.strokes == 0);
     ImGui::SameLine();
-    if (ImGui::SmallButton(ed.selection.empty() ? "delete last" : "delete")) actions.push_back({ActionKind::DeleteStroke});
+    if (ImGui::SmallButton(ed.selection.empty() ? "delete last" : "delete"))
+      actions.push_back({ActionKind::DeleteStroke});
     tooltip("delete the selected strokes, or the last one (Del)");
     ImGui::EndDisabled();
   }
@@ -211,14 +219,16 @@ void layersSection(const ToolsModel& m, EditorState& ed, std::vector<Action>& ac
   if (ImGui::Button("Start from the render", ImVec2(-1, 0)))
     actions.push_back({.kind = ActionKind::StartFromRender, .frame = m.frame});
   ImGui::EndDisabled();
-  tooltip("make this exemplar's colour layer, mask and strokes from the frame's own features, to repaint "
-          "(asks before replacing what is painted; undoable)");
+  tooltip(
+      "make this exemplar's colour layer, mask and strokes from the frame's own features, to repaint "
+      "(asks before replacing what is painted; undoable)");
 }
 
 void historySection(const ToolsModel& m) {
   if (!m.history) return;
   ImGui::Text("History: %zu undo, %zu redo", m.history->undoSteps(), m.history->redoSteps());
-  ImGui::TextDisabled("%.1f of %.0f MB", double(m.history->bytes()) / 1048576.0, double(m.history->budget()) / 1048576.0);
+  ImGui::TextDisabled("%.1f of %.0f MB", double(m.history->bytes()) / 1048576.0,
+                      double(m.history->budget()) / 1048576.0);
   if (m.history->droppedSteps() > 0)
     ImGui::TextColored(ImVec4(1.0f, 0.75f, 0.3f, 1.0f), "%zu oldest step%s dropped (undo memory full)",
                        m.history->droppedSteps(), m.history->droppedSteps() == 1 ? "" : "s");
@@ -272,13 +282,17 @@ void drawFromRenderPrompt(EditorState& ed, std::vector<Action>& actions) {
   ImGui::Text("Frame %d is painted already.", ed.confirmFromRender);
   ImGui::TextUnformatted("Starting from the render replaces its colour layer, mask and strokes.");
   ImGui::TextDisabled("One undo step: Ctrl+Z brings the painting back.");
-  if (ImGui::Button("Replace", ImVec2(110, 0))) {
+  const bool replace = ImGui::Button("Replace", ImVec2(110 * uiScale(), 0));
+  tooltip("replace the painted layers and strokes with ones made from the render");
+  if (replace) {
     actions.push_back({.kind = ActionKind::StartFromRender, .frame = ed.confirmFromRender, .confirmed = true});
     ed.confirmFromRender = -1;
     ImGui::CloseCurrentPopup();
   }
   ImGui::SameLine();
-  if (ImGui::Button("Cancel", ImVec2(110, 0)) || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape))) {
+  const bool cancel = ImGui::Button("Cancel", ImVec2(110 * uiScale(), 0));
+  tooltip("keep the painting (Esc)");
+  if (cancel || ImGui::IsKeyPressed(ImGui::GetKeyIndex(ImGuiKey_Escape))) {
     ed.confirmFromRender = -1;
     ImGui::CloseCurrentPopup();
   }

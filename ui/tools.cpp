@@ -75,7 +75,9 @@ const char* eraseTargetName(EraseTarget t) {
   return "?";
 }
 
-double annotationScale(const learn::ExemplarAnnotation& e) { return double(std::max(e.width, e.height) - 1); }
+double annotationScale(const learn::ExemplarAnnotation& e) {
+  return double(std::max(e.width, e.height) - 1);
+}
 
 std::optional<glm::vec3> pickColor(const learn::ExemplarAnnotation& e, const Image* fallback, glm::vec2 p) {
   const int x = int(std::lround(p.x)), y = int(std::lround(p.y));
@@ -191,8 +193,10 @@ void StrokeTool::release(ToolContext& ctx, const PointerEvent& e) {
   points_.clear();
   // The release position ends the stroke even when it is nearer than the spacing.
   if (!e.shift && glm::length(e.pos - pts.back()) > 0.0f) {
-    if (pts.size() > 1 && glm::length(e.pos - pts[pts.size() - 2]) < kMinSpacing) pts.back() = e.pos;
-    else pts.push_back(e.pos);
+    if (pts.size() > 1 && glm::length(e.pos - pts[pts.size() - 2]) < kMinSpacing)
+      pts.back() = e.pos;
+    else
+      pts.push_back(e.pos);
   }
   float length = 0.0f;
   for (std::size_t i = 1; i < pts.size(); ++i) length += glm::length(pts[i] - pts[i - 1]);

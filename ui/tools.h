@@ -20,9 +20,8 @@ namespace plume::ui {
 
 enum class ToolKind { Brush, Stroke, Eraser, Eyedropper, Mask, Region, Comb, Select };
 /// Every tool, in the order the tools panel lists them.
-inline constexpr ToolKind kAllTools[] = {ToolKind::Brush,  ToolKind::Mask,   ToolKind::Region,
-                                         ToolKind::Eraser, ToolKind::Stroke, ToolKind::Comb,
-                                         ToolKind::Select, ToolKind::Eyedropper};
+inline constexpr ToolKind kAllTools[] = {ToolKind::Brush,  ToolKind::Mask, ToolKind::Region, ToolKind::Eraser,
+                                         ToolKind::Stroke, ToolKind::Comb, ToolKind::Select, ToolKind::Eyedropper};
 const char* toolName(ToolKind kind);
 /// The tool's shortcut key as a letter: B, M, R, E, S, C, V, I.
 char toolShortcut(ToolKind kind);
@@ -43,8 +42,8 @@ struct PointerEvent {
 /// What tools read and edit besides the document.
 struct ToolContext {
   Document& document;
-  int frame;              ///< the exemplar frame the canvas shows
-  BrushSettings& brush;   ///< size, hardness, opacity, colours
+  int frame;             ///< the exemplar frame the canvas shows
+  BrushSettings& brush;  ///< size, hardness, opacity, colours
   /// Where the eyedropper picks when the colour layer is transparent there (the intensity
   /// view, RGB sRGB in [0, 1]); may be null.
   const Image* pickFallback = nullptr;

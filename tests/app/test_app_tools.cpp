@@ -9,9 +9,9 @@
 
 #include <fmt/format.h>
 
+#include "app_test_support.h"
 #include "project/project.h"
 #include "support/test_support.h"
-#include "app_test_support.h"
 
 namespace plume {
 namespace {
@@ -55,18 +55,17 @@ std::string toolReplay(const std::filesystem::path& proj, const std::filesystem:
   {{"do": "key", "key": "escape"}}, {{"do": "frames", "count": 2}},
   {{"do": "from_render", "confirmed": true}}, {{"do": "frames", "count": 2}},
   {{"do": "save_as", "path": "{25}"}}, {{"do": "wait_idle"}}, {{"do": "quit"}}])",
-      proj.string(), frame, w - 2, h - 2,
-      at(0.15, 0.30), at(0.45, 0.30),  // stroke A, horizontal
-      at(0.55, 0.55), at(0.85, 0.55),  // stroke B
-      at(0.15, 0.80), at(0.45, 0.80),  // stroke C
-      at(0.30, 0.18), at(0.30, 0.42),  // the comb, down across A
-      at(0.70, 0.55), at(0.70, 0.65),  // select B, move it down by 0.10
-      at(0.30, 0.72), at(0.30, 0.88),  // the stroke eraser across C
-      at(0.50, 0.62), at(0.50, 0.72),  // the mask eraser, inside the medium
-      at(0.10, 0.50), at(0.20, 0.50),  // region "core"
-      at(0.80, 0.20), at(0.90, 0.20),  // region "wisps"
-      at(0.60, 0.10), at(0.60, 0.20),  // the colour eraser
-      at(0.90, 0.90),                  // the eyedropper
+      proj.string(), frame, w - 2, h - 2, at(0.15, 0.30), at(0.45, 0.30),  // stroke A, horizontal
+      at(0.55, 0.55), at(0.85, 0.55),                                      // stroke B
+      at(0.15, 0.80), at(0.45, 0.80),                                      // stroke C
+      at(0.30, 0.18), at(0.30, 0.42),                                      // the comb, down across A
+      at(0.70, 0.55), at(0.70, 0.65),                                      // select B, move it down by 0.10
+      at(0.30, 0.72), at(0.30, 0.88),                                      // the stroke eraser across C
+      at(0.50, 0.62), at(0.50, 0.72),                                      // the mask eraser, inside the medium
+      at(0.10, 0.50), at(0.20, 0.50),                                      // region "core"
+      at(0.80, 0.20), at(0.90, 0.20),                                      // region "wisps"
+      at(0.60, 0.10), at(0.60, 0.20),                                      // the colour eraser
+      at(0.90, 0.90),                                                      // the eyedropper
       proj2.string());
 }
 
@@ -95,7 +94,9 @@ TEST_CASE("every tool in a replay: each does what it should, start from the rend
   CHECK(b.points.front().y * s == doctest::Approx(0.65 * (h - 1)).epsilon(0.02));
   CHECK(a.width * s == doctest::Approx(4.0).epsilon(1e-3));
   // The mask erased along its drag, kept elsewhere.
-  const auto px = [&](double fx, double fy) { return glm::ivec2(int(std::lround(fx * (w - 1))), int(std::lround(fy * (h - 1)))); };
+  const auto px = [&](double fx, double fy) {
+    return glm::ivec2(int(std::lround(fx * (w - 1))), int(std::lround(fy * (h - 1))));
+  };
   const glm::ivec2 m = px(0.50, 0.67), kept = px(0.70, 0.67);
   CHECK(e0.mask.at(m.x, m.y, 0) > 0.5f);
   CHECK(e.mask.at(m.x, m.y, 0) == 0.0f);

@@ -306,9 +306,10 @@ TEST_CASE("a group applies in order and reverts in reverse, reporting each layer
   Image after = p.exemplars[0].color;
   after.at(1, 1, 0) = 0.5f;
   std::vector<std::unique_ptr<ui::Command>> steps;
-  steps.push_back(ui::LayerPatch::fromImages(10, LayerKind::Color, p.exemplars[0].color, after, {1, 1, 2, 2}, false, "a"));
-  steps.push_back(std::make_unique<ui::StrokeListEdit>(10, p.exemplars[0].strokes,
-                                                       std::vector<learn::StrokeAnnotation>{}, "b"));
+  steps.push_back(
+      ui::LayerPatch::fromImages(10, LayerKind::Color, p.exemplars[0].color, after, {1, 1, 2, 2}, false, "a"));
+  steps.push_back(
+      std::make_unique<ui::StrokeListEdit>(10, p.exemplars[0].strokes, std::vector<learn::StrokeAnnotation>{}, "b"));
   ui::CommandGroup g(std::move(steps), "both");
   test::checkApplyRevert(p, g);
   const auto changes = g.changes();
