@@ -172,7 +172,7 @@ void drawCursor(ImDrawList* draw, const EditorState& ed) {
   const ToolKind k = ed.tools.current;
   const glm::vec2 m = gv(ImGui::GetIO().MousePos);
   if (k == ToolKind::Eyedropper || k == ToolKind::Select) {
-    for (const auto [c, w] : {std::pair{IM_COL32(0, 0, 0, 200), 3.0f}, std::pair{IM_COL32(255, 255, 255, 230), 1.0f}}) {
+    for (const auto& [c, w] : {std::pair{IM_COL32(0, 0, 0, 200), 3.0f}, std::pair{IM_COL32(255, 255, 255, 230), 1.0f}}) {
       draw->AddLine(im(m - glm::vec2(7, 0)), im(m + glm::vec2(8, 0)), c, w);
       draw->AddLine(im(m - glm::vec2(0, 7)), im(m + glm::vec2(0, 8)), c, w);
     }

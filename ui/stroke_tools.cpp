@@ -145,7 +145,7 @@ bool setSelectionWidth(Document& document, int frame, const std::vector<int>& se
   return true;
 }
 
-// ---- CombTool ------------------------------------------------------------------------------
+// ---- StrokeListTool, CombTool -------------------------------------------------------------
 
 void CombTool::press(ToolContext& ctx, const PointerEvent& e) {
   before_ = beginLive(ctx);
@@ -166,7 +166,7 @@ void CombTool::release(ToolContext& ctx, const PointerEvent& e) {
   before_.reset();
 }
 
-void CombTool::cancel(ToolContext& ctx) {
+void StrokeListTool::cancel(ToolContext& ctx) {
   if (before_) abandonLive(ctx, std::move(*before_));
   before_.reset();
 }
@@ -279,11 +279,6 @@ void StrokeEraserTool::release(ToolContext& ctx, const PointerEvent& e) {
   drag(ctx, e);
   const std::size_t n = before_->size() - ctx.document.project().exemplar(ctx.frame)->strokes.size();
   endLive(ctx, std::move(*before_), fmt::format("erase {} stroke{}", n, n == 1 ? "" : "s"));
-  before_.reset();
-}
-
-void StrokeEraserTool::cancel(ToolContext& ctx) {
-  if (before_) abandonLive(ctx, std::move(*before_));
   before_.reset();
 }
 

@@ -132,20 +132,28 @@ class EyedropperTool final : public Tool {
 
 // ---- Stroke tools (ui/stroke_tools.cpp) ------------------------------------------------------
 
+/// A tool that edits the frame's stroke list live during a drag and ends it as one
+/// StrokeListEdit (nothing when the strokes did not change); cancel() puts them back.
+class StrokeListTool : public Tool {
+ public:
+  void cancel(ToolContext& ctx) override;
+  bool active() const override { return before_.has_value(); }
+
+ protected:
+  std::optional<std::vector<learn::StrokeAnnotation>> before_;  ///< the strokes before the drag
+};
+
 /// Turns the strokes near a drag towards the drag's direction: each stroke within the brush
 /// radius of the pointer rotates rigidly about its centre by a share of the angle between its
 /// chord (first to last vertex) and the drag, the share growing with the drag's length and the
 /// brush opacity and falling off smoothly to 0 at the radius. One undo step per drag.
-class CombTool final : public Tool {
+class CombTool final : public StrokeListTool {
  public:
   void press(ToolContext& ctx, const PointerEvent& e) override;
   void drag(ToolContext& ctx, const PointerEvent& e) override;
   void release(ToolContext& ctx, const PointerEvent& e) override;
-  void cancel(ToolContext& ctx) override;
-  bool active() const override { return before_.has_value(); }
 
  private:
-  std::optional<std::vector<learn::StrokeAnnotation>> before_;
   glm::vec2 last_{0.0f};
 };
 
@@ -175,16 +183,11 @@ class SelectTool final : public Tool {
 
 /// Deletes the strokes the brush passes over (within half the brush size of the pointer). One
 /// undo step per drag.
-class StrokeEraserTool final : public Tool {
+class StrokeEraserTool final : public StrokeListTool {
  public:
   void press(ToolContext& ctx, const PointerEvent& e) override;
   void drag(ToolContext& ctx, const PointerEvent& e) override;
   void release(ToolContext& ctx, const PointerEvent& e) override;
-  void cancel(ToolContext& ctx) override;
-  bool active() const override { return before_.has_value(); }
-
- private:
-  std::optional<std::vector<learn::StrokeAnnotation>> before_;
 };
 
 /// The comb's effect of one drag segment `from` → `to` (layer pixels) with radius and strength

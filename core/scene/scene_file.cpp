@@ -2,6 +2,7 @@
 #include "scene/scene_file.h"
 
 #include <cmath>
+#include <string_view>
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -338,6 +339,15 @@ Scene sceneFromJson(const Json& doc, const std::string& file, const std::filesys
   return s;
 }
 
+std::string vdbPatternToken(const std::string& text) {
+  const std::size_t begin = text.find_first_not_of(" \t\n\"'(");
+  if (begin == std::string::npos) return {};
+  std::string token = text.substr(begin, text.find_first_of(" \t\n", begin) - begin);
+  // Punctuation that ends the phrase, not the path: "x_NNNN.vdb," "x_NNNN.vdb)" "x_NNNN.vdb:".
+  while (!token.empty() && std::string_view(",;:.)\"'").find(token.back()) != std::string_view::npos) token.pop_back();
+  return token;
+}
+
 bool isBlenderDataExport(const Json& j) {
   return j.is_object() && j.contains("domain") && j.contains("vdb_files") && j.contains("camera") &&
          !j.contains("plume_scene");
@@ -356,9 +366,10 @@ Json convertBlenderDataExport(const Json& j, const std::filesystem::path& file) 
   Reader domain = r.at("domain");
   glm::dvec3 voxel = domain.at("voxel_size").vec3();
   glm::dvec3 shift = domain.at("vdb_world_to_blender_world_translation").vec3();
-  // "vdb/small_fire_NNNN.vdb (copied from ...)": the first word is the pattern.
-  std::string files = r.at("vdb_files").string();
-  files = files.substr(0, files.find(' '));
+  // "vdb/small_fire_NNNN.vdb (copied from ...)", "vdb/x_NNNN.vdb, frames 1..12: …": the first
+  // path token is the pattern.
+  std::string files = vdbPatternToken(r.at("vdb_files").string());
+  if (files.empty()) r.at("vdb_files").fail("names no file pattern");
   if (std::size_t n = files.find("NN"); n != std::string::npos) {
     std::size_t end = files.find_first_not_of('N', n);
     files.replace(n, end - n, std::string(end - n, '#'));

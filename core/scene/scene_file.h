@@ -2,6 +2,7 @@
 /// Plume scene files (JSON, schema in docs/formats.md) and the Blender exports of
 /// ../shared/data (make_public_scenes.py's scene.json), read into the typed Scene.
 #include <filesystem>
+#include <string>
 
 #include "scene/scene.h"
 #include "util/json_reader.h"
@@ -21,6 +22,10 @@ bool isBlenderDataExport(const json::Json& j);
 /// Converts a Blender data export (scene.json beside vdb/) into a Plume scene-file document:
 /// per-frame cameras, sun and world lights, the VDB pattern with Mantaflow's missing domain
 /// translation, velocity and temperature units, and the Principled Volume material.
+/// The file pattern of a Blender export's `vdb_files` text: its first path token, without the
+/// punctuation of the sentence around it ("vdb/x_NNNN.vdb, frames 1..12" → "vdb/x_NNNN.vdb").
+std::string vdbPatternToken(const std::string& text);
+
 json::Json convertBlenderDataExport(const json::Json& j, const std::filesystem::path& file);
 
 /// Builds a Scene from a Plume scene-file document; `baseDir` resolves relative paths.

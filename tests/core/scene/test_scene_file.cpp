@@ -134,3 +134,20 @@ TEST_CASE("a scene needs a volume or surfaces, and a sane frame range") {
   CHECK_THROWS_WITH_AS(readWith(dir, replace(kSurfaceScene, "\"plume_scene\": 1", "\"plume_scene\": 7")),
                        doctest::Contains("unsupported scene-file version"), InputError);
 }
+
+TEST_CASE("a Blender export's vdb_files text gives its path token, the sentence's punctuation trimmed") {
+  CHECK(vdbPatternToken("vdb/small_fire_NNNN.vdb (copied from /tmp/cache)") == "vdb/small_fire_NNNN.vdb");
+  CHECK(vdbPatternToken("vdb/x_NNNN.vdb, frames 1..12: density, flame") == "vdb/x_NNNN.vdb");
+  CHECK(vdbPatternToken("(vdb/x_NNNN.vdb)") == "vdb/x_NNNN.vdb");
+  CHECK(vdbPatternToken("  \"vdb/x_NNNN.vdb\";") == "vdb/x_NNNN.vdb");
+  CHECK(vdbPatternToken("vdb/x_NNNN.vdb") == "vdb/x_NNNN.vdb");
+  CHECK(vdbPatternToken("   ").empty());
+  // Through the reader: the pattern becomes the scene's VDB file pattern.
+  const json::Json j = json::Json::parse(R"({
+    "frame_start": 1, "frame_end": 12, "fps": 24,
+    "domain": {"voxel_size": [0.1, 0.1, 0.1], "vdb_world_to_blender_world_translation": [0, 0, 0]},
+    "vdb_files": "vdb/x_NNNN.vdb, frames 1..12: density, flame",
+    "volume_material": {"color": [0.8, 0.8, 0.8]},
+    "camera": {"width": 64, "height": 64, "vfov_deg": 40, "frames": []}})");
+  CHECK(convertBlenderDataExport(j, "/tmp/scene.json")["volume"]["files"] == "vdb/x_####.vdb");
+}
