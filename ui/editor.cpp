@@ -566,6 +566,7 @@ void Editor::documentOpened() {
   if (!doc->project().exemplars.empty()) state_.frame = doc->project().exemplars.front().frame;
   editor_.canvas.fitRequested = true;
   editor_.selection.clear();
+  lastTool_ = editor_.tools.current;  // opening with the region brush chosen makes no label
   editor_.editingLabel = -1;
   editor_.currentLabel = 0;
   editor_.exportSettingsFor = false;

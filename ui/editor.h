@@ -142,6 +142,7 @@ class Editor final : public ReplayHost {
   double lastExportSeconds_ = 0.0;
   std::string renderSettingsOf_ = "\x01";
   int selectionFrame_ = 0;  ///< the frame editor_.selection belongs to
+  ToolKind lastTool_ = ToolKind::Brush;  ///< the tool current at the last syncTools()
   LayerWatcher watcher_;    ///< layers exported or imported this session, reloaded when their file changes
   std::chrono::steady_clock::time_point lastWatch_;  ///< the bare scene the new-project dialog was offered for
 };

@@ -65,8 +65,11 @@ void Editor::syncTools() {
   std::erase_if(editor_.selection, [&](int i) { return i < 0 || i >= strokes; });  // after an undo
   if (!doc) return;
   const auto& labels = doc->project().labels;
-  // The region brush needs a label: the first use makes one.
-  if (editor_.tools.current == ToolKind::Region && labels.empty() && !editor_.tools.currentTool().active()) {
+  // The region brush needs a label: choosing it in a project without labels makes one (once per
+  // choice, so undoing that label does not bring it back).
+  const bool chosen = editor_.tools.current == ToolKind::Region && lastTool_ != ToolKind::Region;
+  lastTool_ = editor_.tools.current;
+  if (chosen && labels.empty()) {
     run(*doc, addLabel(doc->project(), {.name = "region 1", .color = nextLabelColor(doc->project())}));
     state_.status = "made the region label 'region 1' (rename it in the tools panel)";
   }

@@ -117,6 +117,8 @@ void BrushTool::press(ToolContext& ctx, const PointerEvent& e) {
     pick(ctx, e.pos);
     return;
   }
+  if (layer_ == LayerKind::Regions && mode_ == BrushMode::Paint && ctx.document.project().labels.empty())
+    return;  // nothing to paint with: the tools panel offers "Add a label"
   stroke_ = std::make_unique<BrushStroke>(ex, layer_, mode_, ctx.brush);
   ctx.document.setLiveEdit(true);
   drag(ctx, e);

@@ -73,6 +73,15 @@ TEST_CASE("the mask brush paints medium in; erasing a mask that is not there sta
 }
 
 TEST_CASE("the region brush paints the label's exact colour with a hard edge; Alt picks the label") {
+  {  // without a label there is nothing to paint with
+    Document none("/tmp/none", test::handMadeProject());
+    ui::BrushSettings brush{.size = 12.0f};
+    ui::ToolBox tools;
+    ui::ToolContext ctx{.document = none, .frame = 10, .brush = brush};
+    dragTool(tools.region, ctx, {30, 30}, {60, 30});
+    CHECK(none.project().exemplar(10)->regions.empty());
+    CHECK(none.history().undoSteps() == 0);
+  }
   project::Project p = test::handMadeProject();
   p.labels = {{"core", {1.0f, 0.0f, 0.0f}}, {"wisps", {0.0f, 0.0f, 1.0f}}};
   Document doc("/tmp/none", p);
