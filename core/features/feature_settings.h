@@ -33,7 +33,8 @@ struct FeatureSettings {
   /// A pixel belongs to the mask when its opacity 1 − transmittance exceeds this, or a surface
   /// is hit, [0, 1) (default 0.01).
   double maskThreshold = 0.01;
-  /// Use color_r/g/b grids as per-voxel albedo when the frame has them (default true).
+  /// Use the color_r/g/b grids as the albedo where the scene's material reads them
+  /// (scene::Medium::albedoFromColorGrids; default true). False: never.
   bool useColorGrids = true;
   /// Temperature (K) seen behind the medium where no surface is hit, eq. (13) (default 300).
   double backgroundTemperature = 300.0;

@@ -201,7 +201,8 @@ std::vector<NodeSource> buildSources(const PreparedVolume& vol, const NodeFields
         }
         if (!nodes.ambientVisibility.empty()) in += lights.ambient * double(nodes.ambientVisibility[n]);
         if (!nodes.scatteredEmission.empty()) in += glm::dvec3(nodes.scatteredEmission[n]);
-        src[n].radiance = glm::vec3(glm::dvec3(vol.albedoAt(n)) * in);
+        // With an albedo grid the march applies the albedo, σ-weighted between nodes.
+        src[n].radiance = vol.albedo.empty() ? glm::vec3(glm::dvec3(vol.constantAlbedo) * in) : glm::vec3(in);
       },
       64);
   return src;
@@ -448,6 +449,7 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
         const glm::ivec3 dims = vol->dims;
         const double minLen = dt * 1e-12;
         const bool cycles = !vol->blackbodyTemperature.empty();
+        const bool albedoGrid = !vol->albedo.empty();
         // One piece [s0, s1] of a step with σ at its ends known; returns false when the ray
         // terminates. Pieces whose optical depth bound is large are halved (dense onsets).
         auto piece = [&](auto&& self, double s0, double s1, double sig0, double sig1, int depth) -> bool {
@@ -456,10 +458,12 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
           const glm::dvec3 p = r.origin + mid * r.dir;
           NodeSource v;
           float wsum = 0.0f;
+          glm::vec3 scatter(0.0f);  // Σ w σ_n a_n, with an albedo grid
           forTrilinear(dims, p, [&](std::size_t n, float w) {
             const NodeSource& ns = src[n];
             wsum += w;
             v.sigma += w * ns.sigma;
+            if (albedoGrid) scatter += (w * ns.sigma) * vol->albedo[n];
             v.radiance += w * ns.radiance;
             v.emission += w * ns.emission;
             v.blackbody += w * ns.blackbody;
@@ -474,6 +478,7 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
             v.radiance /= wsum;
             v.temperature /= wsum;
           }
+          if (albedoGrid) v.radiance *= v.sigma > 0.0f ? scatter / v.sigma : glm::vec3(0.0f);
           const double s = v.sigma;
           if (std::max({sig0, s, sig1}) * len > kRefineOpticalDepth && depth < kMaxRefineDepth && len > minLen) {
             if (!self(self, s0, mid, sig0, s, depth + 1)) return false;

@@ -137,31 +137,19 @@ PreparedVolume prepareVolume(const scene::Scene& scene, const scene::VolumeFrame
     v.maxSigma = std::max(v.maxSigma, double(v.sigma[n]));
   }
 
-  // Albedo from colour grids (Mantaflow's are density-weighted: colour ≈ density × smoke colour).
+  // Albedo from the colour grids, when the material reads them (scene::Medium): the stored
+  // value at each node; between nodes the march weights it by σ, giving Cycles'
+  // interp(c·ρ) / interp(ρ).
   const scene::DenseGrid* cr = frame.find(scene::channel::kColorR);
   const scene::DenseGrid* cg = frame.find(scene::channel::kColorG);
   const scene::DenseGrid* cb = frame.find(scene::channel::kColorB);
-  if (settings.useColorGrids && cr && cg && cb) {
+  if (settings.useColorGrids && scene.medium.albedoFromColorGrids && cr && cg && cb) {
     std::vector<float> ch[3] = {onLattice(v, *cr, *density, "color_r", frame.frame),
                                 onLattice(v, *cg, *density, "color_g", frame.frame),
                                 onLattice(v, *cb, *density, "color_b", frame.frame)};
-    bool weighted = true;
-    for (int c = 0; c < 3 && weighted; ++c)
-      for (std::size_t n = 0; n < count; ++n)
-        if (ch[c][n] > std::max(0.0f, d[n]) * 1.001f + 1e-6f) {
-          weighted = false;
-          break;
-        }
     v.albedo.resize(count);
-    for (std::size_t n = 0; n < count; ++n) {
-      glm::vec3 a;
-      for (int c = 0; c < 3; ++c) {
-        float x = ch[c][n];
-        if (weighted) x = d[n] > 1e-6f ? x / d[n] : v.constantAlbedo[c];
-        a[c] = std::clamp(x, 0.0f, 1.0f);
-      }
-      v.albedo[n] = a;
-    }
+    for (std::size_t n = 0; n < count; ++n)
+      for (int c = 0; c < 3; ++c) v.albedo[n][c] = std::clamp(ch[c][n], 0.0f, 1.0f);
   }
 
   // Temperature in Kelvin (the source's unit mapping already applied).

@@ -41,7 +41,9 @@ struct PreparedVolume {
   scene::Box3 worldBounds;  ///< world box of the support (one voxel past the outer node centres)
 
   std::vector<float> sigma;       ///< extinction per world unit at nodes, ≥ 0, finite
-  std::vector<glm::vec3> albedo;  ///< per node; empty: `constantAlbedo` everywhere
+  /// Per node, from the colour grids (empty: `constantAlbedo` everywhere). Between nodes it is
+  /// weighted by σ: albedo(p) = Σ w σ_n a_n / Σ w σ_n, Cycles' interp(c·ρ) / interp(ρ).
+  std::vector<glm::vec3> albedo;
   glm::vec3 constantAlbedo{0.9f};
   std::vector<glm::vec3> emission;  ///< emission coefficient (radiance per unit length) at nodes; empty: none
   /// Cycles blackbody mode: blackbody temperature (K) at nodes, 0 at or below the threshold.
@@ -77,10 +79,9 @@ struct PreparedVolume {
 };
 
 /// Builds the prepared volume of one frame: σ = scene.extinctionScale × density (negative
-/// densities count as 0), albedo from the medium or, when `settings.useColorGrids` and the
-/// frame has color_r/g/b, from them (divided by density when they are density-weighted, as
-/// Mantaflow writes them: detected when every colour value is ≤ density), emission per the
-/// medium's model, temperature in Kelvin. A scene without a medium, or a frame without a
+/// densities count as 0), albedo from the medium or — when the medium reads them
+/// (scene::Medium::albedoFromColorGrids), `settings.useColorGrids` and the frame has
+/// color_r/g/b — the colour grids' stored values (see `albedo`), emission per the medium's model, temperature in Kelvin. A scene without a medium, or a frame without a
 /// density grid, gives an empty volume. Throws InputError for non-finite voxels.
 PreparedVolume prepareVolume(const scene::Scene& scene, const scene::VolumeFrame& frame,
                              const FeatureSettings& settings);

@@ -17,7 +17,13 @@ namespace plume::scene {
 
 /// How the medium scatters and emits.
 struct Medium {
-  glm::dvec3 albedo{0.9};  ///< single-scattering albedo (overridden per voxel by colour grids)
+  glm::dvec3 albedo{0.9};  ///< single-scattering albedo (unless `albedoFromColorGrids`)
+  /// The material reads the colour grids (color_r/g/b) as its scattering colour, as a Cycles
+  /// Principled Volume does with a Blender fluid's `color` attribute: the albedo at a point is
+  /// interp(c·ρ) / interp(ρ) of the stored grid c and the density ρ (Blender hands Cycles
+  /// RGB = c·ρ with alpha ρ, and Cycles divides the interpolated colour by the interpolated
+  /// alpha). Off: the colour grids are ignored, whatever the cache holds.
+  bool albedoFromColorGrids = false;
   double g1 = 0.0;         ///< Henyey–Greenstein anisotropy of lobe 1, (-1, 1)
   double g2 = 0.0;         ///< lobe 2
   double gBlend = 0.0;     ///< weight of lobe 2 in [0,1] (0: single lobe g1)

@@ -200,6 +200,7 @@ LightTrack readLight(const Reader& r) {
 Medium readMedium(const Reader& r, double* extinctionScale) {
   Medium m;
   if (auto a = r.find("albedo")) m.albedo = a->isNumber() ? glm::dvec3(a->number()) : a->vec3();
+  if (auto a = r.find("albedo_from")) m.albedoFromColorGrids = json::choose(*a, {"constant", "color_grids"}) == 1;
   if (auto g = r.find("g")) m.g1 = g->number();
   if (auto ph = r.find("phase")) {
     m.g1 = ph->number("g1", 0.0);
@@ -388,7 +389,10 @@ Json convertBlenderDataExport(const Json& j, const std::filesystem::path& file) 
   out["volume"] = volume;
 
   Reader mat = r.at("volume_material");
+  // The material reads the fluid's colour grids only when its colour comes from an attribute.
+  const bool colorAttribute = !mat.string("color_attribute", "").empty();
   Json medium = {{"albedo", mat.at("color").raw()},
+                 {"albedo_from", colorAttribute ? "color_grids" : "constant"},
                  {"g", mat.number("anisotropy", 0.0)},
                  {"extinction_scale", mat.number("density", 1.0)}};
   double blackbody = mat.number("blackbody_intensity", 0.0);

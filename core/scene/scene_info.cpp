@@ -78,6 +78,7 @@ Json describeScene(const Scene& scene, const std::vector<int>& requested, const 
       {"start", scene.frameStart}, {"end", scene.frameEnd}, {"count", scene.frameCount()}, {"fps", scene.fps}};
   j["medium"] = {{"present", scene.hasMedium()},
                  {"albedo", vec(scene.medium.albedo)},
+                 {"albedo_from", scene.medium.albedoFromColorGrids ? "color_grids" : "constant"},
                  {"phase", {{"g1", scene.medium.g1}, {"g2", scene.medium.g2}, {"blend", scene.medium.gBlend}}},
                  {"extinction_scale", scene.extinctionScale},
                  {"emission",
@@ -152,7 +153,8 @@ std::string formatSceneDescription(const Json& j) {
                    j["frames"]["end"].get<int>(), j["frames"]["count"].get<int>(), j["frames"]["fps"].get<double>());
   if (!j["volume"].is_null()) {
     const Json& m = j["medium"];
-    o << fmt::format("medium     albedo {}  g {}  extinction scale {}  emission {}\n", v3(m["albedo"]),
+    o << fmt::format("medium     albedo {}  g {}  extinction scale {}  emission {}\n",
+                     m["albedo_from"] == "color_grids" ? std::string("from the colour grids") : v3(m["albedo"]),
                      m["phase"]["g1"].get<double>(), m["extinction_scale"].get<double>(),
                      m["emission"]["model"].get<std::string>());
     o << fmt::format("volume     {}\n", j["volume"]["source"].get<std::string>());

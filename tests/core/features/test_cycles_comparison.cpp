@@ -46,9 +46,7 @@ Comparison compareWithCycles(const std::filesystem::path& dir, const std::string
   features::FeatureSettings set = features::presetSettings("standard");
   scene::Camera cam = scene.camera.at(frame);
   set.width = cam.width;
-  set.height = cam.height;
-  // Cycles' Principled Volume here has no colour attribute: the albedo is the material colour.
-  set.useColorGrids = false;
+  set.height = cam.height;  // everything else the defaults, colour grids included
   auto start = std::chrono::steady_clock::now();
   features::FrameFeatures f = features::computeFrameFeatures(scene, frame, set, ctx);
   Comparison c;
@@ -111,7 +109,7 @@ TEST_CASE("features: intensity matches Cycles on the shared Mantaflow scenes") {
     std::string name;
     double bound;
   };
-  for (const Case& sc : {Case{"offset_plume", 0.04}, Case{"small_fire", 0.03}}) {
+  for (const Case& sc : {Case{"offset_plume", 0.03}, Case{"small_fire", 0.03}, Case{"two_colours", 0.03}}) {
     auto dir = test::sharedScene(sc.name);
     if (!dir) return;
     for (int frame : {12, 24}) {
