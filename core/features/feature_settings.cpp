@@ -26,6 +26,8 @@ void FeatureSettings::validate() const {
   requireRange(nodeStepVoxels, 0.0, 8.0, true, "node_step_voxels");
   requireRange(ambientStepVoxels, 0.0, 8.0, true, "ambient_step_voxels");
   requireRange(supersamples, 1, 256, false, "supersamples");
+  requireRange(filterWidth, 0.0, 4.0, false, "filter_width");
+  requireRange(adaptiveSamples, 0, 1024, false, "adaptive_samples");
   requireRange(silhouetteThresholds, 1, 512, false, "silhouetteThresholds");
   requireRange(silhouetteContext, 1.0, 4.0, false, "silhouette_context");
   requireRange(silhouetteContextPitch, 1, 8, false, "silhouette_context_pitch");
@@ -66,6 +68,11 @@ FeatureSettings presetSettings(std::string_view name) {
     s.nodeStepVoxels = 0.5;
     s.ambientStepVoxels = 1.0;
     s.supersamples = 2;
+    // Cycles' pixel filter, with 8 rays where an edge crosses it: shelf_plume's RMSE against
+    // Cycles 0.083 / 0.067 → 0.046 / 0.047 (frames 12 / 24) for +10 % of the frame time over the
+    // four shared scenes at 256² (16 rays: 0.033 / 0.042 for +25 %; docs/features.md).
+    s.filterWidth = 1.5;
+    s.adaptiveSamples = 8;
     s.ambientDirections = 16;
     s.curvatureFilterVoxels = 3.2;
   } else if (name == "reference") {
@@ -73,6 +80,8 @@ FeatureSettings presetSettings(std::string_view name) {
     s.nodeStepVoxels = 0.125;
     s.ambientStepVoxels = 0.25;
     s.supersamples = 16;
+    s.filterWidth = 1.5;
+    s.adaptiveSamples = 64;
     s.ambientDirections = 64;
     s.terminationTransmittance = 1e-6;
     s.curvatureFilterVoxels = 3.2;

@@ -24,6 +24,14 @@ struct FeatureSettings {
   /// Rays per pixel on a deterministic Halton (2,3) pattern centred on the pixel, 1..256
   /// (default 2; 1 = the pixel centre).
   int supersamples = 2;
+  /// Pixel filter, [0, 4] pixels: 0 a box over the pixel; above, Cycles' Blackman–Harris filter
+  /// of that width (Cycles' default 1.5; as in Cycles the window spans twice the width), the rays
+  /// spread over it by importance, each equally weighted (default 0; presets 1.5).
+  double filterWidth = 0.0;
+  /// Rays per pixel where the filter's footprint holds an edge (the transmittance or the surface
+  /// hit or the intensity changes to a neighbour), traced in a second pass, 0..1024; at most
+  /// `supersamples`: off (default 0; standard 8, reference 64).
+  int adaptiveSamples = 0;
   /// Directions of the ambient (world light) visibility, on a Fibonacci sphere, 1..1024
   /// (default 16).
   int ambientDirections = 16;

@@ -47,6 +47,28 @@ struct NodeSource {
 constexpr double kRefineOpticalDepth = 0.25;
 constexpr int kMaxRefineDepth = 40;
 
+/// The Blackman–Harris window on [0, 1] (Cycles' default pixel filter, over its width).
+double blackmanHarris(double t) {
+  const double a = 2.0 * glm::pi<double>() * t;
+  return 0.35875 - 0.48829 * std::cos(a) + 0.14128 * std::cos(2.0 * a) - 0.01168 * std::cos(3.0 * a);
+}
+
+/// The offset in [−w/2, w/2] of quantile u ∈ [0, 1] of the Blackman–Harris filter of width w
+/// (its inverse CDF, tabulated), so equally weighted samples at uniform u follow the filter.
+double filterQuantile(double u, double width) {
+  constexpr int kTable = 1024;
+  static const std::vector<double> cdf = [] {
+    std::vector<double> c(kTable + 1, 0.0);
+    for (int i = 0; i < kTable; ++i) c[i + 1] = c[i] + blackmanHarris((i + 0.5) / kTable);
+    for (double& v : c) v /= c[kTable];
+    return c;
+  }();
+  const auto it = std::lower_bound(cdf.begin(), cdf.end(), u);
+  const int i = std::clamp(int(it - cdf.begin()) - 1, 0, kTable - 1);
+  const double f = cdf[i + 1] > cdf[i] ? (u - cdf[i]) / (cdf[i + 1] - cdf[i]) : 0.5;
+  return ((i + f) / kTable - 0.5) * width;
+}
+
 /// Radical inverse in base b (Halton sequence).
 double radicalInverse(int base, int i) {
   double inv = 1.0 / base, f = inv, r = 0.0;
@@ -141,6 +163,74 @@ Incident incident(const scene::Light& l, const glm::dvec3& x) {
     in.radiance = l.radiance();
   }
   return in;
+}
+
+/// Ray positions within a pixel (0.5, 0.5 its centre) for `spp` rays: Halton (2, 3) points,
+/// shifted so that their mean is the centre (an unshifted prefix is biased off-centre for
+/// small counts, e.g. (0.375, 0.5) for two points) — over the pixel square (filterWidth 0),
+/// or warped through the Blackman–Harris filter's quantiles over a square of that width.
+std::vector<glm::dvec2> pixelOffsets(int spp, double filterWidth) {
+  std::vector<glm::dvec2> offsets(std::size_t(spp), glm::dvec2(0.5));
+  if (spp <= 1) return offsets;
+  for (int s = 0; s < spp; ++s) {
+    glm::dvec2 u(radicalInverse(2, s + 1), radicalInverse(3, s + 1));
+    const double window = 2.0 * filterWidth;  // Cycles doubles the Blackman–Harris width
+    offsets[std::size_t(s)] =
+        filterWidth > 0.0 ? glm::dvec2(0.5) + glm::dvec2(filterQuantile(u.x, window), filterQuantile(u.y, window)) : u;
+  }
+  glm::dvec2 mean(0.0);
+  for (const glm::dvec2& o : offsets) mean += o / double(spp);
+  for (glm::dvec2& o : offsets) o += glm::dvec2(0.5) - mean;
+  return offsets;
+}
+
+/// Change of the intensity to a neighbour, as a fraction of the frame's brightest pixel, above
+/// which a pixel's footprint holds an edge.
+constexpr float kEdgeContrast = 0.1f;
+
+/// Pixels (y·W + x) where the surface hit differs from a neighbour's (8-neighbourhood), or the
+/// intensity (its green channel, most of the luminance) by more than `contrast` of the frame's
+/// brightest: where the pixel filter sees an edge — of a surface, or of a shadow.
+std::vector<std::uint32_t> edgePixels(const std::vector<float>& green, const std::vector<std::uint8_t>& hit, int W,
+                                      int H, float contrast) {
+  std::vector<std::uint32_t> out;
+  float peak = 0.0f;
+  for (float g : green) peak = std::max(peak, g);
+  const float step = contrast * peak;
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::size_t p = std::size_t(y) * W + x;
+      bool edge = false;
+      for (int dy = -1; dy <= 1 && !edge; ++dy)
+        for (int dx = -1; dx <= 1 && !edge; ++dx) {
+          const int nx = x + dx, ny = y + dy;
+          if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
+          const std::size_t q = std::size_t(ny) * W + nx;
+          edge = hit[q] != hit[p] || std::abs(green[q] - green[p]) > step;
+        }
+      if (edge) out.push_back(std::uint32_t(p));
+    }
+  return out;
+}
+
+/// Optical depth of a light's path blocked by a surface: beyond the cap (no light arrives).
+constexpr float kBlockedDepth = 1e4f;
+
+/// Sets `depth` to kBlockedDepth at the active nodes whose path to the light a surface blocks.
+void occludeLight(const PreparedVolume& vol, const std::vector<std::uint32_t>& active, const scene::Light& light,
+                  const Occluder& occluded, std::vector<float>& depth, const RunContext& ctx) {
+  const glm::ivec3 dims = vol.dims;
+  parallelFor(
+      ctx, 0, std::int64_t(active.size()),
+      [&](std::int64_t a) {
+        const std::uint32_t n = active[std::size_t(a)];
+        const int i = int(n % std::uint32_t(dims.x)), j = int((n / std::uint32_t(dims.x)) % std::uint32_t(dims.y)),
+                  k = int(n / (std::uint32_t(dims.x) * std::uint32_t(dims.y)));
+        const glm::dvec3 x = vol.nodeWorld(i, j, k);
+        const Incident in = incident(light, x);
+        if (occluded(x, -in.propagation, in.distance)) depth[n] = kBlockedDepth;
+      },
+      256);
 }
 
 /// Outgoing radiance of a diffuse surface point: albedo/π · Σ_l E_l (N·L) · T_medium · V_surface
@@ -298,6 +388,20 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
   const glm::dvec3 camPos = cam.position();
   const FrameLights lights = frameLights(scene, frame);
 
+  t = Clock::now();
+  std::optional<SurfaceSet> surfaces;
+  if (scene.hasSurfaces()) {
+    surfaces = buildSurfaces(scene, frame);
+    if (surfaces->mesh.triangles.empty()) surfaces.reset();
+  }
+  out.timings.surfaces = secondsSince(t);
+  // Surfaces block the medium's light: the sun's, a point light's and the world's.
+  Occluder occluded;
+  if (surfaces)
+    occluded = [&set = *surfaces](const glm::dvec3& x, const glm::dvec3& dir, double distance) {
+      return set.bvh.occluded({x, dir}, 1e-6 * set.scale, distance);
+    };
+
   auto nodes = std::make_shared<NodeFields>();
   if (!vol->empty()) {
     ctx.report(0.0, "camera optical depth");
@@ -308,15 +412,17 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
 
     ctx.report(0.2, "shadows");
     t = Clock::now();
-    for (const scene::Light& l : lights.directed)
+    for (const scene::Light& l : lights.directed) {
       nodes->lightDepth.push_back(lightOpticalDepth(*vol, nodes->active, l, settings.nodeStepVoxels, ctx));
+      if (occluded) occludeLight(*vol, nodes->active, l, occluded, nodes->lightDepth.back(), ctx);
+    }
     out.timings.shadows = secondsSince(t);
 
     if (lights.ambient != glm::dvec3(0.0)) {
       ctx.report(0.4, "ambient visibility");
       t = Clock::now();
       nodes->ambientVisibility =
-          ambientVisibility(*vol, nodes->active, settings.ambientDirections, settings.ambientStepVoxels, ctx);
+          ambientVisibility(*vol, nodes->active, settings.ambientDirections, settings.ambientStepVoxels, ctx, occluded);
       out.timings.ambient = secondsSince(t);
     }
   }
@@ -330,14 +436,6 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
     src = buildSources(*vol, *nodes, scene, lights, camPos, ctx);
   }
   out.timings.sources = secondsSince(t);
-
-  t = Clock::now();
-  std::optional<SurfaceSet> surfaces;
-  if (scene.hasSurfaces()) {
-    surfaces = buildSurfaces(scene, frame);
-    if (surfaces->mesh.triangles.empty()) surfaces.reset();
-  }
-  out.timings.surfaces = secondsSince(t);
 
   // Geometric and motion integrands (eqs. 11, 12, 14), marched with the built-in channels.
   t = Clock::now();
@@ -416,17 +514,7 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
   std::vector<std::vector<float>> lineOut(static_cast<std::size_t>(lineComponents), std::vector<float>(pixels));
 
   const int spp = settings.supersamples;
-  std::vector<glm::dvec2> offsets(std::size_t(spp), glm::dvec2(0.5));
-  if (spp > 1) {
-    // Halton (2,3) points shifted so that their mean is the pixel centre (an unshifted prefix
-    // is biased off-centre for small counts, e.g. (0.375, 0.5) for two points).
-    glm::dvec2 mean(0.0);
-    for (int s = 0; s < spp; ++s) {
-      offsets[std::size_t(s)] = {radicalInverse(2, s + 1), radicalInverse(3, s + 1)};
-      mean += offsets[std::size_t(s)] / double(spp);
-    }
-    for (glm::dvec2& o : offsets) o += glm::dvec2(0.5) - mean;
-  }
+  const std::vector<glm::dvec2> offsets = pixelOffsets(spp, settings.filterWidth);
   const double term = settings.terminationTransmittance;
   const double step = settings.stepVoxels;
 
@@ -592,15 +680,18 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
     return terminated ? 0.0 : std::exp(-tau);
   };
 
-  parallelFor(ctx, 0, H, [&](std::int64_t y) {
-    for (int x = 0; x < W; ++x) {
+  std::vector<std::uint8_t> hitAt(pixels, 0);  // a ray of the pixel hit a surface
+  // One pixel from the rays at `offs`, written into the channels.
+  auto shadePixel = [&](int x, int y, const std::vector<glm::dvec2>& offs) {
+    {
+      const int spp = int(offs.size());
       glm::dvec3 rgb(0.0);
       double m = 0.0, c = 0.0, T = 0.0;
       bool anyHit = false;
       int id = 0;
       LineValues lineSum{};
       for (int s = 0; s < spp; ++s) {
-        RaySample rs = traceSample(x + offsets[std::size_t(s)].x, double(y) + offsets[std::size_t(s)].y);
+        RaySample rs = traceSample(x + offs[std::size_t(s)].x, double(y) + offs[std::size_t(s)].y);
         rgb += rs.rgb;
         m += rs.meanFreePath;
         c += rs.temperature;
@@ -624,6 +715,7 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
       mfp[p] = float(std::clamp(m * inv, 0.0, 1.0 / kSigmaEpsilon));
       if (hasTemp) temp[p] = finite(c * inv);
       mask[p] = (1.0 - T > settings.maskThreshold || anyHit) ? 1.0f : 0.0f;
+      hitAt[p] = anyHit ? 1 : 0;
       oid[p] = float(id);
       glm::dvec3 lab = linearRgbToLab(glm::dvec3(ir[p], ig[p], ib[p]));
       labL[p] = finite(lab.x);
@@ -632,7 +724,20 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
       tone[p] = float(toneMapLightness(lab.x));
       for (int c = 0; c < lineComponents; ++c) lineOut[std::size_t(c)][p] = finite(lineSum[std::size_t(c)] * inv);
     }
+  };
+  parallelFor(ctx, 0, H, [&](std::int64_t y) {
+    for (int x = 0; x < W; ++x) shadePixel(x, int(y), offsets);
   });
+  // Adaptive: pixels whose footprint holds an edge — the surface hit or the intensity changes to
+  // a neighbour — traced again with more rays over the filter.
+  if (settings.adaptiveSamples > spp) {
+    const std::vector<std::uint32_t> edges = edgePixels(ig, hitAt, W, H, kEdgeContrast);
+    const std::vector<glm::dvec2> dense = pixelOffsets(settings.adaptiveSamples, settings.filterWidth);
+    parallelFor(ctx, 0, std::int64_t(edges.size()), [&](std::int64_t i) {
+      shadePixel(int(edges[std::size_t(i)] % std::uint32_t(W)), int(edges[std::size_t(i)] / std::uint32_t(W)), dense);
+    }, 16);
+    out.adaptivePixels = edges.size();
+  }
   out.timings.march = secondsSince(t);
 
   out.channels["intensity_r"] = std::move(ir);

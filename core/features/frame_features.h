@@ -98,6 +98,7 @@ struct FrameFeatures {
   int height = 0;
   std::map<std::string, std::vector<float>> channels;  ///< width·height values each, row-major
   StageTimings timings;
+  std::size_t adaptivePixels = 0;  ///< pixels traced again with FeatureSettings::adaptiveSamples
   /// The frame's prepared volume and node fields (camera depth for ψ = −T), for later stages.
   std::shared_ptr<const PreparedVolume> volume;
   std::shared_ptr<const NodeFields> nodes;

@@ -16,6 +16,8 @@ const std::vector<SettingsField<FeatureSettings>>& featureSettingsFields() {
       {"node_step_voxels", &S::nodeStepVoxels},
       {"ambient_step_voxels", &S::ambientStepVoxels},
       {"supersamples", &S::supersamples},
+      {"filter_width", &S::filterWidth},
+      {"adaptive_samples", &S::adaptiveSamples},
       {"ambient_directions", &S::ambientDirections},
       {"termination_transmittance", &S::terminationTransmittance},
       {"mask_threshold", &S::maskThreshold},

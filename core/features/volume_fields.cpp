@@ -401,11 +401,13 @@ std::vector<float> lightOpticalDepth(const PreparedVolume& vol, const std::vecto
 }
 
 std::vector<float> ambientVisibility(const PreparedVolume& vol, const std::vector<std::uint32_t>& active,
-                                     int directions, double stepVoxels, const RunContext& ctx) {
+                                     int directions, double stepVoxels, const RunContext& ctx,
+                                     const Occluder& occluded) {
   std::vector<float> vis(std::size_t(vol.nodeCount()), 0.0f);
   const glm::dmat3 lin(vol.worldToIndex);
+  const std::vector<glm::dvec3> world = fibonacciDirections(directions);
   std::vector<IndexRay> dirs;
-  for (const glm::dvec3& w : fibonacciDirections(directions)) dirs.push_back({glm::dvec3(0.0), lin * w});
+  for (const glm::dvec3& w : world) dirs.push_back({glm::dvec3(0.0), lin * w});
   const glm::ivec3 dims = vol.dims;
   parallelFor(
       ctx, 0, std::int64_t(active.size()),
@@ -414,7 +416,10 @@ std::vector<float> ambientVisibility(const PreparedVolume& vol, const std::vecto
         glm::dvec3 node(int(n % std::uint32_t(dims.x)), int((n / std::uint32_t(dims.x)) % std::uint32_t(dims.y)),
                         int(n / (std::uint32_t(dims.x) * std::uint32_t(dims.y))));
         double sum = 0.0;
-        for (const IndexRay& d : dirs) {
+        const glm::dvec3 x = vol.nodeWorld(int(node.x), int(node.y), int(node.z));
+        for (std::size_t w = 0; w < dirs.size(); ++w) {
+          if (occluded && occluded(x, world[w], 1e300)) continue;
+          const IndexRay& d = dirs[w];
           IndexRay r{node, d.dir};
           double t0, t1;
           if (!vol.clip(r, 0.0, 1e300, &t0, &t1)) {

@@ -11,6 +11,7 @@
 /// Everything is accumulated as optical depth (sums of σΔt); transmittances are exp(−τ) of one
 /// sum, never products. Vacuum is exact: σ = 0 gives τ = 0 and T = 1 bit for bit.
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -118,10 +119,15 @@ std::vector<float> cameraOpticalDepth(const PreparedVolume& vol, const glm::dvec
 /// the support's exit along −direction for a directional light.
 std::vector<float> lightOpticalDepth(const PreparedVolume& vol, const std::vector<std::uint32_t>& active,
                                      const scene::Light& light, double stepVoxels, const RunContext& ctx);
+/// Whether something other than the medium (a surface) blocks the segment from a world point
+/// along a unit direction for a distance; empty: nothing does.
+using Occluder = std::function<bool(const glm::dvec3& origin, const glm::dvec3& dir, double distance)>;
+
 /// Average transmittance to the outside over `directions` Fibonacci-sphere directions per
-/// active node (visibility of a uniform world light).
+/// active node (visibility of a uniform world light); a direction `occluded` blocks counts 0.
 std::vector<float> ambientVisibility(const PreparedVolume& vol, const std::vector<std::uint32_t>& active,
-                                     int directions, double stepVoxels, const RunContext& ctx);
+                                     int directions, double stepVoxels, const RunContext& ctx,
+                                     const Occluder& occluded = {});
 /// Cycles blackbody mode: in-scattered radiance of the medium's own emission at each active node,
 ///   S(x) = ∫_{S²} ρ(−ω·e) L(x, ω) dω,  L(x, ω) = ∫_0^∞ T(x, x + sω) ε(x + sω) ds,
 /// with e the unit direction from x to the camera, ρ the medium's phase function and ε the

@@ -457,6 +457,13 @@ Json convertBlenderDataExport(const Json& j, const std::filesystem::path& file) 
     out["background"] = {c.x, c.y, c.z};
   }
   out["lights"] = lights;
+  if (auto ob = r.find("obstacle"); ob && !ob->raw().is_null()) {
+    // A collision object: its OBJ beside the export is already in world space (matrix_world
+    // applied), so no transform; rendered as a Lambert surface of the material's colour.
+    Json surface = {{"name", ob->string("name", "obstacle")}, {"obj", ob->at("obj").string()}};
+    if (auto m = ob->find("material"); m && m->has("color")) surface["color"] = m->at("color").raw();
+    out["surfaces"] = Json::array({surface});
+  }
   return out;
 }
 

@@ -12,7 +12,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -20,6 +22,7 @@
 
 #include "features/frame_features.h"
 #include "features/radiance.h"
+#include "features/settings_table.h"
 #include "features/volume_fields.h"
 #include "support/test_support.h"
 #include "util/image.h"
@@ -39,6 +42,29 @@ double luminance(double r, double g, double b) {
   return 0.2126 * r + 0.7152 * g + 0.0722 * b;
 }
 
+/// With PLUME_CYCLES_PICTURES=DIR: Plume's and Cycles' frames (sRGB) and their difference
+/// (red: Plume brighter, blue: darker; 4× gain) as PNGs, to see where an error lies.
+void writePictures(const std::filesystem::path& dir, const std::string& name, int frame, int w, int h,
+                   const std::vector<double>& mine, const std::vector<double>& theirs) {
+  std::filesystem::create_directories(dir);
+  Image a(w, h, 3), b(w, h, 3), d(w, h, 3);
+  for (std::size_t p = 0; p < std::size_t(w) * h; ++p)
+    for (int c = 0; c < 3; ++c) {
+      a.pixels[3 * p + c] = linearToSrgb(float(mine[3 * p + c]));
+      b.pixels[3 * p + c] = linearToSrgb(float(theirs[3 * p + c]));
+    }
+  for (std::size_t p = 0; p < std::size_t(w) * h; ++p) {
+    const double diff = luminance(mine[3 * p], mine[3 * p + 1], mine[3 * p + 2]) -
+                        luminance(theirs[3 * p], theirs[3 * p + 1], theirs[3 * p + 2]);
+    d.pixels[3 * p + 0] = float(std::clamp(4.0 * diff, 0.0, 1.0));
+    d.pixels[3 * p + 2] = float(std::clamp(-4.0 * diff, 0.0, 1.0));
+  }
+  const std::string stem = fmt::format("{}_{:04d}", name, frame);
+  writeImage(dir / (stem + "_plume.png"), a);
+  writeImage(dir / (stem + "_cycles.png"), b);
+  writeImage(dir / (stem + "_difference.png"), d);
+}
+
 Comparison compareWithCycles(const std::filesystem::path& dir, const std::string& name, int frame) {
   RunContext ctx;
   ctx.threads = 2;
@@ -47,6 +73,13 @@ Comparison compareWithCycles(const std::filesystem::path& dir, const std::string
   scene::Camera cam = scene.camera.at(frame);
   set.width = cam.width;
   set.height = cam.height;  // everything else the defaults, colour grids included
+  // PLUME_CYCLES_SET="key=value key=value": settings to try (the figures printed, not the bounds).
+  if (const char* extra = std::getenv("PLUME_CYCLES_SET")) {
+    features::BasisSmoothingSettings smoothing;
+    features::StandardizationSettings standardization;
+    std::istringstream words(extra);
+    for (std::string kv; words >> kv;) features::applySetting(set, smoothing, standardization, kv);
+  }
   auto start = std::chrono::steady_clock::now();
   features::FrameFeatures f = features::computeFrameFeatures(scene, frame, set, ctx);
   Comparison c;
@@ -86,6 +119,7 @@ Comparison compareWithCycles(const std::filesystem::path& dir, const std::string
   }
   REQUIRE(used > 0);
   c.rmse = std::sqrt(num / den);
+  if (const char* out = std::getenv("PLUME_CYCLES_PICTURES")) writePictures(out, name, frame, f.width, f.height, mine, theirs);
 
   const json::Json raw = json::parseFile(dir / "scene.json");
   json::Reader doc(raw, (dir / "scene.json").string());
@@ -109,7 +143,7 @@ TEST_CASE("features: intensity matches Cycles on the shared Mantaflow scenes") {
     std::string name;
     double bound;
   };
-  for (const Case& sc : {Case{"offset_plume", 0.03}, Case{"small_fire", 0.03}, Case{"two_colours", 0.03}}) {
+  for (const Case& sc : {Case{"offset_plume", 0.03}, Case{"small_fire", 0.03}, Case{"two_colours", 0.03}, Case{"shelf_plume", 0.05}}) {
     auto dir = test::sharedScene(sc.name);
     if (!dir) return;
     for (int frame : {12, 24}) {

@@ -151,3 +151,24 @@ TEST_CASE("a Blender export's vdb_files text gives its path token, the sentence'
     "camera": {"width": 64, "height": 64, "vfov_deg": 40, "frames": []}})");
   CHECK(convertBlenderDataExport(j, "/tmp/scene.json")["volume"]["files"] == "vdb/x_####.vdb");
 }
+
+TEST_CASE("a Blender export's obstacle becomes a surface in world space; its colour material is read") {
+  json::Json j = json::Json::parse(R"({
+    "frame_start": 1, "frame_end": 12, "fps": 24,
+    "domain": {"voxel_size": [0.1, 0.1, 0.1], "vdb_world_to_blender_world_translation": [0, 0, 0]},
+    "vdb_files": "vdb/x_NNNN.vdb", "volume_material": {"color": [0.8, 0.8, 0.8], "color_attribute": "color"},
+    "camera": {"width": 64, "height": 64, "vfov_deg": 40, "frames": []},
+    "obstacle": {"obj": "obstacle.obj", "matrix_world": [[2, 0, 0, 5], [0, 2, 0, 0], [0, 0, 2, 0], [0, 0, 0, 1]],
+                 "material": {"color": [0.5, 0.4, 0.3]}}})");
+  json::Json out = convertBlenderDataExport(j, "/tmp/scene.json");
+  REQUIRE(out["surfaces"].size() == 1);
+  CHECK(out["surfaces"][0]["obj"] == "obstacle.obj");
+  CHECK(out["surfaces"][0]["color"] == json::Json::array({0.5, 0.4, 0.3}));
+  CHECK_FALSE(out["surfaces"][0].contains("transform"));  // the OBJ is in world space already
+  CHECK(out["medium"]["albedo_from"] == "color_grids");
+  j["obstacle"] = nullptr;
+  j["volume_material"]["color_attribute"] = "";
+  out = convertBlenderDataExport(j, "/tmp/scene.json");
+  CHECK_FALSE(out.contains("surfaces"));
+  CHECK(out["medium"]["albedo_from"] == "constant");
+}
