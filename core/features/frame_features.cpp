@@ -97,12 +97,8 @@ SurfaceSet buildSurfaces(const scene::Scene& scene, int frame) {
     if (!surf.source) continue;
     scene::TriangleMesh m = surf.source->mesh(frame);
     s.curvature.append(scene::estimateCurvature(m));
-    auto base = std::uint32_t(s.mesh.positions.size());
-    s.mesh.positions.insert(s.mesh.positions.end(), m.positions.begin(), m.positions.end());
-    for (const glm::uvec3& t : m.triangles) {
-      s.mesh.triangles.push_back(t + glm::uvec3(base));
-      s.triangleSurface.push_back(int(i));
-    }
+    s.mesh.append(m);
+    s.triangleSurface.insert(s.triangleSurface.end(), m.triangles.size(), int(i));
   }
   if (!s.mesh.triangles.empty()) {
     s.bvh = scene::Bvh(s.mesh);
@@ -235,9 +231,10 @@ void occludeLight(const PreparedVolume& vol, const std::vector<std::uint32_t>& a
 
 /// Outgoing radiance of a diffuse surface point: albedo/π · Σ_l E_l (N·L) · T_medium · V_surface
 /// plus albedo × ambient radiance (uniform world light on an unoccluded hemisphere).
+/// `normal` shades (smooth or faceted), `geometric` offsets the shadow rays off the surface.
 glm::dvec3 shadeSurface(const scene::Surface& surf, const glm::dvec3& x, const glm::dvec3& normal,
-                        const FrameLights& lights, const PreparedVolume& vol, const SurfaceSet& set,
-                        double stepVoxels) {
+                        const glm::dvec3& geometric, const FrameLights& lights, const PreparedVolume& vol,
+                        const SurfaceSet& set, double stepVoxels) {
   glm::dvec3 sum(0.0);
   const double eps = 1e-6 * set.scale;
   for (const scene::Light& l : lights.directed) {
@@ -245,7 +242,7 @@ glm::dvec3 shadeSurface(const scene::Surface& surf, const glm::dvec3& x, const g
     glm::dvec3 toLight = -in.propagation;
     double cosine = glm::dot(normal, toLight);
     if (cosine <= 0.0) continue;
-    scene::Ray shadowRay{x + normal * eps, toLight};
+    scene::Ray shadowRay{x + geometric * eps, toLight};
     if (set.bvh.occluded(shadowRay, eps, in.distance)) continue;
     double tau = 0.0;
     if (!vol.empty()) {
@@ -616,10 +613,11 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
       rs.surfaceHit = true;
       const scene::Surface& surf = scene.surfaces[std::size_t(surfaces->triangleSurface[hit->triangle])];
       glm::dvec3 x = ray.origin + hit->t * ray.dir;
-      rs.rgb += T * shadeSurface(surf, x, hit->normal, lights, *vol, *surfaces, settings.nodeStepVoxels);
+      const glm::dvec3 n = surfaces->mesh.shadingNormal(hit->triangle, hit->barycentric, hit->normal);
+      rs.rgb += T * shadeSurface(surf, x, n, hit->normal, lights, *vol, *surfaces, settings.nodeStepVoxels);
       rs.temperature += T * settings.surfaceTemperature;
       if (lineComponents > 0) {
-        SurfacePoint sp{x, hit->normal, surfaces->mesh.triangles[hit->triangle], hit->barycentric};
+        SurfacePoint sp{x, n, surfaces->mesh.triangles[hit->triangle], hit->barycentric};
         const glm::dvec2 k = surfaces->curvature.at(hit->triangle, hit->barycentric);
         // The estimate's mean curvature is signed for the winding normal; seen from the back
         // side the surface bends the other way.

@@ -1,6 +1,7 @@
 #include "scene/mesh.h"
 
 #include <algorithm>
+#include <optional>
 #include <array>
 #include <charconv>
 #include <cmath>
@@ -22,6 +23,36 @@ Box3 TriangleMesh::bounds() const {
 
 void TriangleMesh::transform(const glm::dmat4& m) {
   for (auto& p : positions) p = glm::dvec3(m * glm::dvec4(p, 1.0));
+  const glm::dmat3 normalMatrix = glm::transpose(glm::inverse(glm::dmat3(m)));
+  for (auto& n : cornerNormals) {
+    const glm::dvec3 t = normalMatrix * n;
+    const double length = glm::length(t);
+    n = length > 0.0 ? t / length : t;
+  }
+}
+
+glm::dvec3 TriangleMesh::shadingNormal(std::uint32_t tri, const glm::dvec2& b, const glm::dvec3& geometric) const {
+  if (cornerNormals.empty()) return geometric;
+  const glm::dvec3 n = (1.0 - b.x - b.y) * cornerNormals[3 * std::size_t(tri)] +
+                       b.x * cornerNormals[3 * std::size_t(tri) + 1] + b.y * cornerNormals[3 * std::size_t(tri) + 2];
+  const double length = glm::length(n);
+  if (!(length > 1e-12)) return geometric;
+  return glm::dot(n, geometric) >= 0.0 ? n / length : -n / length;
+}
+
+void TriangleMesh::append(const TriangleMesh& other) {
+  const auto base = std::uint32_t(positions.size());
+  const bool normals = !cornerNormals.empty() || !other.cornerNormals.empty();
+  if (normals && cornerNormals.empty())
+    for (std::uint32_t t = 0; t < triangles.size(); ++t) cornerNormals.insert(cornerNormals.end(), 3, faceNormal(t));
+  positions.insert(positions.end(), other.positions.begin(), other.positions.end());
+  for (const glm::uvec3& t : other.triangles) triangles.push_back(t + glm::uvec3(base));
+  if (!normals) return;
+  if (!other.cornerNormals.empty())
+    cornerNormals.insert(cornerNormals.end(), other.cornerNormals.begin(), other.cornerNormals.end());
+  else
+    for (std::uint32_t t = 0; t < other.triangles.size(); ++t)
+      cornerNormals.insert(cornerNormals.end(), 3, other.faceNormal(t));
 }
 
 glm::dvec3 TriangleMesh::faceNormal(std::uint32_t tri) const {
@@ -53,7 +84,7 @@ std::vector<std::string_view> tokenize(std::string_view line) {
 /// OBJ records Plume reads past: texture/normal data, grouping, materials, free-form geometry.
 bool ignoredRecord(std::string_view kw) {
   static constexpr std::array<std::string_view, 22> kIgnored = {
-      "vt",     "vn",  "vp",   "o",    "g",    "s",     "usemtl", "mtllib", "l",    "p",    "mg",
+      "vt",     "vp",  "o",    "g",    "s",    "usemtl", "mtllib", "l",    "p",    "mg",    "bevel",
       "cstype", "deg", "bmat", "step", "curv", "curv2", "surf",   "parm",   "trim", "hole", "end"};
   return std::find(kIgnored.begin(), kIgnored.end(), kw) != kIgnored.end();
 }
@@ -65,8 +96,39 @@ std::string_view withoutPlus(std::string_view s) {
 
 struct ObjFace {
   std::vector<long long> indices;  ///< zero-based after resolving negative indices
+  std::vector<long long> normals;  ///< per vertex, zero-based; −1 where the vertex has none
   std::size_t line = 0;
 };
+
+/// A 1-based OBJ index (negative: relative to the `count` defined so far) as zero-based, or
+/// nothing when it is malformed, 0, or reaches before the first.
+std::optional<long long> objIndex(std::string_view text, long long count) {
+  text = withoutPlus(text);
+  long long index = 0;
+  const auto [ptr, err] = std::from_chars(text.data(), text.data() + text.size(), index);
+  if (text.empty() || err != std::errc() || ptr != text.data() + text.size() || index == 0) return std::nullopt;
+  const long long resolved = index < 0 ? count + index : index - 1;
+  if (resolved < 0) return std::nullopt;
+  return resolved;
+}
+
+}  // namespace
+
+namespace {
+
+/// Fills mesh.cornerNormals from the faces' normal indices (in fan order, as the triangles
+/// were made); a face without normals on every vertex gets its face normal.
+void cornerNormalsOf(TriangleMesh& mesh, const std::vector<ObjFace>& faces, const std::vector<glm::dvec3>& normals) {
+  mesh.cornerNormals.reserve(3 * mesh.triangles.size());
+  std::uint32_t tri = 0;
+  for (const ObjFace& face : faces) {
+    const bool smooth = std::all_of(face.normals.begin(), face.normals.end(), [](long long n) { return n >= 0; });
+    for (std::size_t k = 1; k + 1 < face.indices.size(); ++k, ++tri) {
+      for (std::size_t c : {std::size_t(0), k, k + 1})
+        mesh.cornerNormals.push_back(smooth ? normals[std::size_t(face.normals[c])] : mesh.faceNormal(tri));
+    }
+  }
+}
 
 }  // namespace
 
@@ -78,6 +140,7 @@ TriangleMesh loadObj(const std::filesystem::path& path) {
   const std::string text = fs::readText(path);
 
   TriangleMesh mesh;
+  std::vector<glm::dvec3> normals;  // the vn records
   std::vector<ObjFace> faces;
   std::size_t lineNo = 0;
   const bool hasBom = text.size() >= 3 && static_cast<unsigned char>(text[0]) == 0xEF &&
@@ -109,6 +172,17 @@ TriangleMesh loadObj(const std::filesystem::path& path) {
         p[c] = value;
       }
       mesh.positions.push_back(p);
+    } else if (kw == "vn") {
+      if (tokens.size() < 4) fail(fmt::format("normal needs 3 coordinates, found {}", tokens.size() - 1));
+      glm::dvec3 n;
+      for (int c = 0; c < 3; ++c) {
+        const std::string_view digits = withoutPlus(tokens[std::size_t(c) + 1]);
+        const auto [ptr, err] = std::from_chars(digits.data(), digits.data() + digits.size(), n[c]);
+        if (err != std::errc() || ptr != digits.data() + digits.size() || !std::isfinite(n[c]))
+          fail(fmt::format("malformed normal coordinate '{}'", tokens[std::size_t(c) + 1]));
+      }
+      const double length = glm::length(n);
+      normals.push_back(length > 0.0 ? n / length : n);
     } else if (kw == "f") {
       if (tokens.size() < 4) fail(fmt::format("face needs at least 3 vertices, found {}", tokens.size() - 1));
       ObjFace face;
@@ -130,6 +204,13 @@ TriangleMesh loadObj(const std::filesystem::path& path) {
         } else {
           face.indices.push_back(index - 1);
         }
+        // v//vn or v/vt/vn: the normal's index after the second slash. One that is missing or
+        // not defined (some writers emit indices without vn records) leaves the face faceted.
+        const std::size_t first = tok.find('/'), second = first == std::string_view::npos ? first : tok.find('/', first + 1);
+        std::optional<long long> n;
+        if (second != std::string_view::npos && second + 1 < tok.size())
+          n = objIndex(tok.substr(second + 1), static_cast<long long>(normals.size()));
+        face.normals.push_back(n && *n < static_cast<long long>(normals.size()) ? *n : -1);
       }
       faces.push_back(std::move(face));
     } else if (!ignoredRecord(kw)) {
@@ -150,6 +231,7 @@ TriangleMesh loadObj(const std::filesystem::path& path) {
       mesh.triangles.push_back(glm::uvec3(std::uint32_t(face.indices[0]), std::uint32_t(face.indices[k]),
                                           std::uint32_t(face.indices[k + 1])));
   }
+  if (!normals.empty()) cornerNormalsOf(mesh, faces, normals);
   if (mesh.triangles.empty())
     throw InputError(fmt::format("OBJ file has no faces ({} vertices)", vertexCount), {.file = file});
   return mesh;

@@ -21,15 +21,24 @@ struct Ray {
 struct TriangleMesh {
   std::vector<glm::dvec3> positions;
   std::vector<glm::uvec3> triangles;
+  /// Unit shading normal per triangle corner (3t + c), from the OBJ's `vn`; empty: faceted.
+  std::vector<glm::dvec3> cornerNormals;
 
   Box3 bounds() const;
-  /// Applies an affine transform to all positions.
+  /// Applies an affine transform to all positions (and normals, by its inverse transpose).
   void transform(const glm::dmat4& m);
   glm::dvec3 faceNormal(std::uint32_t tri) const;  ///< unit geometric normal (right-hand winding)
+  /// The normal to shade with at barycentric (u, v) of triangle `tri`: the corner normals
+  /// interpolated (smooth shading), or `geometric` when there are none; on the side of
+  /// `geometric` (the geometric normal facing the viewer).
+  glm::dvec3 shadingNormal(std::uint32_t tri, const glm::dvec2& barycentric, const glm::dvec3& geometric) const;
+  /// Appends another mesh (indices offset); corner normals stay aligned (faceted ones filled in).
+  void append(const TriangleMesh& other);
 };
 
-/// Reads a Wavefront OBJ (v and f records; f with v, v/vt, v//vn, v/vt/vn; negative indices;
-/// polygons fan-triangulated). Throws InputError naming the file and line.
+/// Reads a Wavefront OBJ (v, vn and f records; f with v, v/vt, v//vn, v/vt/vn; negative
+/// indices; polygons fan-triangulated). Faces with normals shade smoothly, faces without
+/// faceted. Throws InputError naming the file and line.
 TriangleMesh loadObj(const std::filesystem::path& path);
 /// Writes positions and triangles as OBJ (atomically).
 void saveObj(const std::filesystem::path& path, const TriangleMesh& mesh);

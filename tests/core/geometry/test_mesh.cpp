@@ -4,6 +4,8 @@
 #include <numbers>
 #include <random>
 
+#include <fmt/format.h>
+
 #include "scene/mesh.h"
 #include "support/test_support.h"
 #include "util/error.h"
@@ -240,4 +242,46 @@ TEST_CASE("BVH against a sphere mesh: distances, normals, any-hit ranges") {
   CHECK(none.empty());
   CHECK_FALSE(none.intersect(Ray{}).has_value());
   CHECK_FALSE(none.occluded(Ray{}, 0.0, 1e300));
+}
+
+TEST_CASE("OBJ vertex normals shade smoothly; faces without them stay faceted; a transform keeps them") {
+  // A coarse sphere (8 × 16) written with its exact normals as vn records.
+  const TriangleMesh coarse = sphereMesh(glm::dvec3(0.0), 1.0, 8, 16);
+  std::string text;
+  for (const glm::dvec3& p : coarse.positions) text += fmt::format("v {} {} {}\nvn {} {} {}\n", p.x, p.y, p.z, p.x, p.y, p.z);
+  for (const glm::uvec3& t : coarse.triangles)
+    text += fmt::format("f {0}//{0} {1}//{1} {2}//{2}\n", t.x + 1, t.y + 1, t.z + 1);
+  const TempDir dir;
+  writeFile(dir / "smooth.obj", text);
+  TriangleMesh mesh = plume::scene::loadObj(dir / "smooth.obj");
+  REQUIRE(mesh.cornerNormals.size() == 3 * mesh.triangles.size());
+  const Bvh bvh(mesh);
+  std::mt19937_64 rng(3);
+  double worstSmooth = 0.0, worstFlat = 0.0;
+  for (int i = 0; i < 200; ++i) {
+    const glm::dvec3 d = randomUnit(rng);
+    const auto hit = bvh.intersect(Ray{-5.0 * d, d});
+    REQUIRE(hit);
+    const glm::dvec3 x = -5.0 * d + hit->t * d, truth = glm::normalize(x);
+    const glm::dvec3 n = mesh.shadingNormal(hit->triangle, hit->barycentric, hit->normal);
+    worstSmooth = std::max(worstSmooth, glm::length(n - truth));
+    worstFlat = std::max(worstFlat, glm::length(hit->normal - truth));
+  }
+  INFO("largest normal error: smooth " << worstSmooth << ", faceted " << worstFlat);
+  CHECK(worstSmooth < 0.02);     // interpolated exact normals: the sphere's own, nearly
+  CHECK(worstFlat > 5.0 * worstSmooth);
+  // Faces without normals are faceted: their corner normals are the face normal.
+  writeFile(dir / "mixed.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nvn 0 0 1\nf 1//1 2//1 3//1\nf 2 4 3\n");
+  const TriangleMesh mixed = plume::scene::loadObj(dir / "mixed.obj");
+  REQUIRE(mixed.cornerNormals.size() == 6);
+  CHECK(mixed.cornerNormals[3] == mixed.faceNormal(1));
+  // A normal index with no such vn record leaves its face faceted (some writers emit them).
+  writeFile(dir / "dangling.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 1 0 0\nf 1//2 2//1 3//1\n");
+  const TriangleMesh dangling = plume::scene::loadObj(dir / "dangling.obj");
+  CHECK(dangling.cornerNormals[1] == dangling.faceNormal(0));
+  // A non-uniform scale: normals by the inverse transpose.
+  TriangleMesh scaled = mesh;
+  scaled.transform(glm::dmat4(glm::dvec4(2, 0, 0, 0), glm::dvec4(0, 1, 0, 0), glm::dvec4(0, 0, 1, 0), glm::dvec4(0, 0, 0, 1)));
+  const glm::dvec3 n0 = scaled.cornerNormals[0], p0 = scaled.positions[scaled.triangles[0].x];
+  CHECK(glm::length(n0 - glm::normalize(glm::dvec3(p0.x / 4.0, p0.y, p0.z))) < 1e-9);  // ellipsoid x²/4 + y² + z²
 }
