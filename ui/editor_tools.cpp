@@ -7,6 +7,7 @@
 
 #include "features/feature_run.h"
 #include "learn/exemplar_from_render.h"
+#include "project/train.h"
 #include "ui/editor.h"
 #include "ui/layer_io.h"
 #include "ui/palette.h"
@@ -128,8 +129,20 @@ void Editor::startFromRender(int frame, bool confirmed) {
     return;
   }
   const auto channels = features::standardizedFrame(*f->features, *f->stats);
+  const glm::vec3 background = session_.scene() ? glm::vec3(session_.scene()->background) : glm::vec3(0.0f);
+  const learn::RenderedFrame rendered = project::renderedFrame(*f->features, background);
+  // One exposure for the exemplars, as plume-cli exemplar-from-render chooses it: over every
+  // exemplar frame whose features are loaded.
+  std::vector<learn::RenderedFrame> others;
+  for (const auto& x : doc->project().exemplars)
+    if (const LoadedFrame* g = session_.features().frame(x.frame); g && g->features && x.frame != frame)
+      others.push_back(project::renderedFrame(*g->features, background));
+  std::vector<const learn::RenderedFrame*> all = {&rendered};
+  for (const auto& o : others) all.push_back(&o);
+  learn::RenderExemplarSettings settings;
+  settings.exposure = learn::renderExposure(all);
   learn::ExemplarAnnotation made =
-      learn::exemplarFromRender(channels, f->features->width, f->features->height, frame, {});
+      learn::exemplarFromRender(channels, f->features->width, f->features->height, frame, settings, &rendered);
   if (made.width != e->width || made.height != e->height)
     throw InputError(fmt::format("the features of frame {} are {}x{} but the exemplar is {}x{}", frame, made.width,
                                  made.height, e->width, e->height));

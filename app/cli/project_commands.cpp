@@ -117,8 +117,10 @@ int cmdExemplarFromRender(const Globals& g, const std::string& dir, const plume:
   plume::RunContext ctx = makeContext(g, progress);
   const auto made = plume::project::exemplarsFromRender(dir, s, ctx);
   Json summary = {{"project", dir}, {"exemplars", Json::array()}};
-  std::string text =
-      fmt::format("exemplars of {} made from their frames' features ({} along {})\n", dir, s.colorFeature, s.basis);
+  const std::string colors = s.colors == plume::learn::ExemplarColors::Palette ? s.colorFeature + " through the palette"
+                                                                                 : "the rendered colours";
+  std::string text = fmt::format("exemplars of {} made from their frames' features ({}, strokes along {})\n", dir,
+                                 colors, s.basis);
   for (const auto& [frame, strokes] : made) {
     summary["exemplars"].push_back({{"frame", frame}, {"strokes", strokes}});
     text += fmt::format("  frame {}: colour layer, mask and {} strokes\n", frame, strokes);
@@ -145,6 +147,7 @@ void registerProjectCommands(CLI::App& app, Globals& g, Action& selected) {
     project::NewProjectOptions newOptions;
     bool noSelect = false;
     learn::RenderExemplarSettings fromRender;
+    std::string fromRenderColors = "render";
     learn::OrientationSmoothingSettings smoothing;
     bool noSmooth = false;
     std::string release;
@@ -195,13 +198,24 @@ void registerProjectCommands(CLI::App& app, Globals& g, Action& selected) {
   auto* efr = app.add_subcommand(
       "exemplar-from-render", "make a project's exemplars from their frames' own features (palette + basis strokes)");
   efr->add_option("PROJECT", o->projectDir)->required();
-  efr->add_option("--color-feature", fromRender.colorFeature, "standardised feature through the palette");
+  efr->add_option("--colors", o->fromRenderColors,
+                  "render (default: the frame as rendered, the scene's own colours) | palette (--color-feature "
+                  "through a fixed palette)")
+      ->check(CLI::IsMember({"render", "palette"}));
+  efr->add_option("--exposure", fromRender.exposure,
+                  "render colours: multiplier of the linear colour (default: chosen from the exemplar frames)")
+      ->check(CLI::PositiveNumber);
+  efr->add_option("--color-feature", fromRender.colorFeature, "palette colours: standardised feature through the palette");
   efr->add_option("--basis", fromRender.basis, "basis field the strokes follow (default silhouette_guided_para)");
   efr->add_option("--spacing", fromRender.spacing, "anchor spacing, fraction of the longer side (default 0.05)");
   efr->add_option("--length", fromRender.length, "stroke length, fraction of the longer side (default 0.08)");
   efr->add_option("--width", fromRender.width, "base stroke width, fraction of the longer side (default 0.02)");
   efr->add_option("--stroke-seed", fromRender.seed, "anchor jitter seed");
-  addCommand(efr, g, selected, [&g, o] { return cmdExemplarFromRender(g, o->projectDir, o->fromRender); });
+  addCommand(efr, g, selected, [&g, o, efr] {
+    o->fromRender.colors = o->fromRenderColors == "palette" ? learn::ExemplarColors::Palette : learn::ExemplarColors::Render;
+    o->fromRender.exposureGiven = efr->count("--exposure") > 0;
+    return cmdExemplarFromRender(g, o->projectDir, o->fromRender);
+  });
 }
 
 }  // namespace plume::cli

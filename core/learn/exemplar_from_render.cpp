@@ -41,13 +41,44 @@ void RenderExemplarSettings::validate() const {
   if (!(length > 0.0 && std::isfinite(length))) bad("length", "must be > 0");
   if (!(width > 0.0 && std::isfinite(width))) bad("width", "must be > 0");
   if (!std::isfinite(widthGain)) bad("width_gain", "must be finite");
+  if (!(exposure > 0.0 && std::isfinite(exposure))) bad("exposure", "must be > 0");
 }
 
+double renderExposure(const std::vector<const RenderedFrame*>& frames) {
+  std::vector<float> luminance;
+  for (const RenderedFrame* f : frames)
+    for (std::size_t i = 0; i < f->r.size(); ++i) {
+      const glm::vec3 c = f->at(i);
+      luminance.push_back(0.2126f * c.r + 0.7152f * c.g + 0.0722f * c.b);
+    }
+  if (luminance.empty()) return 1.0;
+  const auto k = luminance.begin() + std::ptrdiff_t(0.995 * double(luminance.size() - 1));
+  std::nth_element(luminance.begin(), k, luminance.end());
+  const double bright = *k;
+  return bright > 1.0 || (bright < 0.1 && bright > 0.0) ? 0.8 / bright : 1.0;
+}
+
+namespace {
+
+/// The colour layer: the render through the sRGB display transform, everywhere (the medium and
+/// what shows around it: no undercoat of another colour at its edge).
+void renderColors(Image& color, const RenderedFrame& r, double exposure) {
+  const std::size_t n = std::size_t(color.width) * color.height;
+  if (r.r.size() != n || r.g.size() != n || r.b.size() != n || r.transmittance.size() != n)
+    throw InputError("exemplar from render: the rendered frame is not the exemplar's size", {.key = "intensity"});
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::vec3 c = r.at(i) * float(exposure);
+    for (int k = 0; k < 3; ++k) color.pixels[i * 4 + std::size_t(k)] = linearToSrgb(std::clamp(c[k], 0.0f, 1.0f));
+    color.pixels[i * 4 + 3] = 1.0f;
+  }
+}
+
+}  // namespace
+
 ExemplarAnnotation exemplarFromRender(const std::map<std::string, std::vector<float>>& c, int W, int H, int frame,
-                                      const RenderExemplarSettings& s) {
+                                      const RenderExemplarSettings& s, const RenderedFrame* rendered) {
   s.validate();
   const std::size_t n = std::size_t(W) * H;
-  const auto& colorF = need(c, s.colorFeature, n);
   const auto& mask = need(c, "mask", n);
   const auto& bx = need(c, s.basis + ".x", n);
   const auto& by = need(c, s.basis + ".y", n);
@@ -58,10 +89,16 @@ ExemplarAnnotation exemplarFromRender(const std::map<std::string, std::vector<fl
   e.width = W;
   e.height = H;
   e.color = Image(W, H, 4);
-  for (std::size_t i = 0; i < n; ++i) {
-    const glm::vec3 rgb = mask[i] > 0.5f ? paletteAt(s.palette, colorF[i]) : s.background;
-    for (int k = 0; k < 3; ++k) e.color.pixels[i * 4 + std::size_t(k)] = rgb[k];
-    e.color.pixels[i * 4 + 3] = 1.0f;
+  if (s.colors == ExemplarColors::Render) {
+    if (!rendered) throw InputError("exemplar from render: the render colours need the frame's intensity", {.key = "intensity"});
+    renderColors(e.color, *rendered, s.exposure);
+  } else {
+    const auto& colorF = need(c, s.colorFeature, n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const glm::vec3 rgb = mask[i] > 0.5f ? paletteAt(s.palette, colorF[i]) : s.background;
+      for (int k = 0; k < 3; ++k) e.color.pixels[i * 4 + std::size_t(k)] = rgb[k];
+      e.color.pixels[i * 4 + 3] = 1.0f;
+    }
   }
   e.mask = Image(W, H, 1);
   for (std::size_t i = 0; i < n; ++i) e.mask.pixels[i] = mask[i] > 0.5f ? 1.0f : 0.0f;

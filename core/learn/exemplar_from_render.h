@@ -11,12 +11,40 @@
 
 #include <glm/vec3.hpp>
 
+#include "util/image.h"
+
 #include "learn/annotation.h"
 
 namespace plume::learn {
 
+/// The frame as a render shows it: the colour layer of an exemplar in the scene's own colours.
+struct RenderedFrame {
+  std::vector<float> r, g, b;        ///< linear intensity (the features' intensity_r/g/b), W·H each
+  std::vector<float> transmittance;  ///< how much of the background shows through, W·H
+  glm::vec3 background{0.0f};        ///< the scene's background (world) colour, linear RGB
+  /// The linear colour of pixel i: intensity + background × transmittance.
+  glm::vec3 at(std::size_t i) const { return {r[i] + background.r * transmittance[i], g[i] + background.g * transmittance[i], b[i] + background.b * transmittance[i]}; }
+};
+
+/// The exposure (a multiplier of the linear colour) for exemplars of these frames: 1 — the
+/// render as Cycles' "Standard" view shows it — unless the brightest pixels (the 99.5th
+/// percentile of the luminance over all the frames) would clip above 1 or stay below 0.1, in
+/// which case they are brought to 0.8.
+double renderExposure(const std::vector<const RenderedFrame*>& frames);
+
+/// Where an exemplar made from a render takes its colours.
+enum class ExemplarColors {
+  Render,   ///< the frame as rendered, through the sRGB display transform (the scene's own colours)
+  Palette,  ///< `colorFeature` through `palette`, `background` outside the medium
+};
+
 struct RenderExemplarSettings {
-  /// Standardised feature (≈ [−1, 1]) that drives the palette (default the lightness).
+  ExemplarColors colors = ExemplarColors::Render;
+  double exposure = 1.0;  ///< Render: the multiplier before the display transform, > 0
+  /// `exposure` was chosen by the user; otherwise the project's exemplarsFromRender picks it
+  /// from the exemplar frames (renderExposure).
+  bool exposureGiven = false;
+  /// Palette: the standardised feature (≈ [−1, 1]) that drives it (default the lightness).
   std::string colorFeature = "intensity_l";
   /// sRGB palette stops from −1 to 1, ≥ 2 (default dark blue → teal → warm white).
   std::vector<glm::vec3> palette = {{0.06f, 0.05f, 0.35f}, {0.10f, 0.45f, 0.55f}, {0.95f, 0.85f, 0.65f}};
@@ -42,9 +70,11 @@ struct RenderExemplarSettings {
 };
 
 /// An exemplar of a W × H frame from its standardised channels (features/feature_run.h
-/// readStandardizedFrame: features, `mask`, `<basis>.x/.y`). Throws InputError naming a missing
-/// channel, or when no stroke fits inside the mask.
+/// readStandardizedFrame: features, `mask`, `<basis>.x/.y`) and, for ExemplarColors::Render,
+/// the frame as rendered (required then). Throws InputError naming a missing channel, or when
+/// no stroke fits inside the mask.
 ExemplarAnnotation exemplarFromRender(const std::map<std::string, std::vector<float>>& channels, int width, int height,
-                                      int frame, const RenderExemplarSettings& settings);
+                                      int frame, const RenderExemplarSettings& settings,
+                                      const RenderedFrame* rendered = nullptr);
 
 }  // namespace plume::learn

@@ -244,6 +244,16 @@ TrainReport trainProject(const std::filesystem::path& dir, const learn::StyleSet
   return r;
 }
 
+learn::RenderedFrame renderedFrame(const features::FrameFeatures& raw, glm::vec3 background) {
+  learn::RenderedFrame r;
+  r.r = raw.channel("intensity_r");
+  r.g = raw.channel("intensity_g");
+  r.b = raw.channel("intensity_b");
+  r.transmittance = raw.channel("transmittance");
+  r.background = background;
+  return r;
+}
+
 std::vector<std::pair<int, int>> exemplarsFromRender(const std::filesystem::path& dir,
                                                      const learn::RenderExemplarSettings& settings,
                                                      const RunContext& ctx) {
@@ -255,14 +265,28 @@ std::vector<std::pair<int, int>> exemplarsFromRender(const std::filesystem::path
   std::vector<int> frames;
   for (const auto& e : p.exemplars) frames.push_back(e.frame);
   ensureFeatures(dir, p, scene, frames, ctx);
+  // The frames as rendered, and one exposure for all of them (the scene's own colours).
+  std::vector<learn::RenderedFrame> rendered;
+  std::vector<std::string> hashes;
+  for (const auto& e : p.exemplars) {
+    Json meta;
+    const features::FrameFeatures raw = features::readFeatureFrame(dir / "features", e.frame, &meta);
+    rendered.push_back(renderedFrame(raw, glm::vec3(scene.background)));
+    hashes.push_back(meta.value("input_hash", std::string()));
+  }
+  learn::RenderExemplarSettings s = settings;
+  if (s.colors == learn::ExemplarColors::Render && !s.exposureGiven) {
+    std::vector<const learn::RenderedFrame*> all;
+    for (const auto& r : rendered) all.push_back(&r);
+    s.exposure = learn::renderExposure(all);
+  }
   std::vector<std::pair<int, int>> out;
-  for (auto& e : p.exemplars) {
+  for (std::size_t i = 0; i < p.exemplars.size(); ++i) {
+    auto& e = p.exemplars[i];
     int w = 0, h = 0;
     const auto channels = features::readStandardizedFrame(dir / "features", e.frame, &w, &h);
-    Json meta;
-    features::readFeatureFrame(dir / "features", e.frame, &meta);
-    e = learn::exemplarFromRender(channels, w, h, e.frame, settings);
-    e.madeFrom = meta.value("input_hash", std::string());
+    e = learn::exemplarFromRender(channels, w, h, e.frame, s, &rendered[i]);
+    e.madeFrom = hashes[i];
     out.push_back({e.frame, int(e.strokes.size())});
   }
   saveProject(dir, p);

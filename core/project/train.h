@@ -108,9 +108,14 @@ std::optional<ValidationError> heldOutValidation(const Project& project, const l
 /// the feature size.
 TrainReport trainProject(const std::filesystem::path& dir, const learn::StyleSettings& settings, const RunContext& ctx);
 
+/// The frame as rendered (intensity, transmittance) over the scene's background, for exemplars
+/// in the scene's own colours.
+learn::RenderedFrame renderedFrame(const features::FrameFeatures& raw, glm::vec3 background);
+
 /// Replaces every exemplar of the project with one made from its frame's features
-/// (learn/exemplar_from_render.h), recording the feature frame's input hash in `made_from`, and
-/// saves the project. Returns the number of strokes per exemplar frame.
+/// (learn/exemplar_from_render.h), in the frames' rendered colours by default (one exposure for
+/// all, renderExposure, unless the settings give one), recording the feature frame's input hash
+/// in `made_from`, and saves the project. Returns the number of strokes per exemplar frame.
 std::vector<std::pair<int, int>> exemplarsFromRender(const std::filesystem::path& dir,
                                                      const learn::RenderExemplarSettings& settings,
                                                      const RunContext& ctx);

@@ -42,6 +42,7 @@ std::map<std::string, std::vector<float>> diskChannels() {
 TEST_CASE("strokes made from a render stay in the mask and follow the basis") {
   const auto c = diskChannels();
   RenderExemplarSettings s;
+  s.colors = ExemplarColors::Palette;
   s.spacing = 0.1;
   s.length = 0.15;
   const ExemplarAnnotation e = exemplarFromRender(c, 64, 64, 7, s);
@@ -72,6 +73,7 @@ TEST_CASE("strokes made from a render stay in the mask and follow the basis") {
 TEST_CASE("a render without the chosen basis or with an empty mask is an input error") {
   auto c = diskChannels();
   RenderExemplarSettings s;
+  s.colors = ExemplarColors::Palette;
   s.basis = "apparent_normal_perp";
   try {
     exemplarFromRender(c, 64, 64, 1, s);
@@ -80,5 +82,38 @@ TEST_CASE("a render without the chosen basis or with an empty mask is an input e
     CHECK(e.context().key == "apparent_normal_perp.x");
   }
   for (float& m : c["mask"]) m = 0.0f;
-  CHECK_THROWS_AS(exemplarFromRender(c, 64, 64, 1, RenderExemplarSettings{}), InputError);
+  CHECK_THROWS_AS(exemplarFromRender(c, 64, 64, 1, RenderExemplarSettings{.colors = ExemplarColors::Palette}), InputError);
+  // The render colours need the rendered frame.
+  CHECK_THROWS_WITH_AS(exemplarFromRender(diskChannels(), 64, 64, 1, RenderExemplarSettings{}),
+                       doctest::Contains("intensity"), InputError);
+}
+
+TEST_CASE("an exemplar in the render's own colours: the frame through sRGB, no undercoat at the edge") {
+  // A green smoke disk over a dark blue world: the colour layer is the render, everywhere.
+  RenderedFrame r;
+  const glm::vec3 smoke(0.05f, 0.4f, 0.1f);
+  r.background = {0.01f, 0.01f, 0.05f};
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      const bool in = glm::length(glm::dvec2(x, y) - glm::dvec2(32.0)) < 20.0;
+      r.r.push_back(in ? smoke.r : 0.0f);
+      r.g.push_back(in ? smoke.g : 0.0f);
+      r.b.push_back(in ? smoke.b : 0.0f);
+      r.transmittance.push_back(in ? 0.2f : 1.0f);
+    }
+  CHECK(renderExposure({&r}) == 1.0);  // nothing clips, nothing is too dark
+  const ExemplarAnnotation e = exemplarFromRender(diskChannels(), 64, 64, 3, RenderExemplarSettings{}, &r);
+  auto rgb = [&](int x, int y, int k) { return e.color.pixels[(std::size_t(y) * 64 + x) * 4 + std::size_t(k)]; };
+  for (int k = 0; k < 3; ++k) {
+    CHECK(rgb(32, 32, k) == doctest::Approx(linearToSrgb(smoke[k] + 0.2f * r.background[k])));
+    CHECK(rgb(0, 0, k) == doctest::Approx(linearToSrgb(r.background[k])));  // the world, not an undercoat
+  }
+  CHECK(rgb(32, 32, 1) > rgb(32, 32, 0));  // green stays green
+  // A frame that would clip is exposed down so its brightest pixels reach 0.8.
+  RenderedFrame bright = r;
+  for (float& v : bright.g) v *= 10.0f;
+  const double x = renderExposure({&bright});
+  CHECK(x < 1.0);
+  CHECK(x * (0.7152 * (10.0 * smoke.g + 0.2 * r.background.g) + 0.2126 * (smoke.r + 0.2 * r.background.r) +
+             0.0722 * (smoke.b + 0.2 * r.background.b)) == doctest::Approx(0.8).epsilon(0.01));
 }
