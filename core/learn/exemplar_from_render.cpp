@@ -55,7 +55,10 @@ double renderExposure(const std::vector<const RenderedFrame*>& frames) {
   const auto k = luminance.begin() + std::ptrdiff_t(0.995 * double(luminance.size() - 1));
   std::nth_element(luminance.begin(), k, luminance.end());
   const double bright = *k;
-  return bright > 1.0 || (bright < 0.1 && bright > 0.0) ? 0.8 / bright : 1.0;
+  if (bright > 1.0) return 0.8 / bright;                   // would clip: down to 0.8
+  if (bright > 0.0 && bright < 0.02) return 0.2 / bright;  // nearly black: up to a dim 0.2
+  return 1.0;                                              // the render as it is
+
 }
 
 namespace {

@@ -27,9 +27,9 @@ struct RenderedFrame {
 };
 
 /// The exposure (a multiplier of the linear colour) for exemplars of these frames: 1 — the
-/// render as Cycles' "Standard" view shows it — unless the brightest pixels (the 99.5th
-/// percentile of the luminance over all the frames) would clip above 1 or stay below 0.1, in
-/// which case they are brought to 0.8.
+/// render as Cycles' "Standard" view shows it, a dark shot staying dark — unless the brightest
+/// pixels (the 99.5th percentile of the luminance over all the frames) would clip above 1
+/// (brought to 0.8) or are nearly black, below 0.02 (brought to 0.2).
 double renderExposure(const std::vector<const RenderedFrame*>& frames);
 
 /// Where an exemplar made from a render takes its colours.

@@ -39,7 +39,9 @@ void makeProject(const std::filesystem::path& dir) {
   e.width = e.height = 48;
   p.exemplars.push_back(e);
   pp::saveProject(dir, p);
-  pp::exemplarsFromRender(dir, {}, {});
+  // The palette's colours (cream to teal on blue), which the colour-optimisation figures below
+  // were measured with; in the render's own, dark colours the optimiser gains less (29 % here).
+  pp::exemplarsFromRender(dir, {.colors = plume::learn::ExemplarColors::Palette}, {});
   pp::trainProject(dir, {}, {});
 }
 

@@ -101,7 +101,7 @@ TEST_CASE("an exemplar in the render's own colours: the frame through sRGB, no u
       r.b.push_back(in ? smoke.b : 0.0f);
       r.transmittance.push_back(in ? 0.2f : 1.0f);
     }
-  CHECK(renderExposure({&r}) == 1.0);  // nothing clips, nothing is too dark
+  CHECK(renderExposure({&r}) == 1.0);  // nothing clips, nothing is nearly black: the render as it is
   const ExemplarAnnotation e = exemplarFromRender(diskChannels(), 64, 64, 3, RenderExemplarSettings{}, &r);
   auto rgb = [&](int x, int y, int k) { return e.color.pixels[(std::size_t(y) * 64 + x) * 4 + std::size_t(k)]; };
   for (int k = 0; k < 3; ++k) {
@@ -116,4 +116,12 @@ TEST_CASE("an exemplar in the render's own colours: the frame through sRGB, no u
   CHECK(x < 1.0);
   CHECK(x * (0.7152 * (10.0 * smoke.g + 0.2 * r.background.g) + 0.2126 * (smoke.r + 0.2 * r.background.r) +
              0.0722 * (smoke.b + 0.2 * r.background.b)) == doctest::Approx(0.8).epsilon(0.01));
+  // A nearly black one is lifted to a dim 0.2; a dark one (as two_colours renders) is left.
+  RenderedFrame dark = r;
+  for (auto* ch : {&dark.r, &dark.g, &dark.b}) for (float& v : *ch) v *= 0.01f;
+  dark.background *= 0.01f;
+  CHECK(renderExposure({&dark}) > 10.0);
+  RenderedFrame dim = r;
+  for (auto* ch : {&dim.r, &dim.g, &dim.b}) for (float& v : *ch) v *= 0.2f;
+  CHECK(renderExposure({&dim}) == 1.0);
 }
