@@ -32,6 +32,7 @@ void FeatureSettings::validate() const {
   requireRange(silhouetteContext, 1.0, 4.0, false, "silhouette_context");
   requireRange(silhouetteContextPitch, 1, 8, false, "silhouette_context_pitch");
   requireRange(ambientDirections, 1, 1024, false, "ambient_directions");
+  requireRange(surfaceLightDirections, 1, 1024, false, "surface_light_directions");
   requireRange(terminationTransmittance, 0.0, 0.1, false, "termination_transmittance");
   requireRange(maskThreshold, 0.0, 0.999999, false, "mask_threshold");
   requireRange(backgroundTemperature, 0.0, 1e6, false, "background_temperature");
@@ -57,6 +58,7 @@ FeatureSettings presetSettings(std::string_view name) {
     s.ambientStepVoxels = 2.0;
     s.supersamples = 1;
     s.ambientDirections = 8;
+    s.surfaceLightDirections = 8;
     s.terminationTransmittance = 0.01;
     s.curvatureFilterVoxels = 3.2;
     s.silhouetteThresholds = 8;
@@ -83,6 +85,7 @@ FeatureSettings presetSettings(std::string_view name) {
     s.filterWidth = 1.5;
     s.adaptiveSamples = 64;
     s.ambientDirections = 64;
+    s.surfaceLightDirections = 128;
     s.terminationTransmittance = 1e-6;
     s.curvatureFilterVoxels = 3.2;
     s.silhouetteThresholds = 128;

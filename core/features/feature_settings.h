@@ -35,6 +35,10 @@ struct FeatureSettings {
   /// Directions of the ambient (world light) visibility, on a Fibonacci sphere, 1..1024
   /// (default 16).
   int ambientDirections = 16;
+  /// Directions of the light a surface gathers from its hemisphere (the world light through the
+  /// medium, the medium's scattered light, other surfaces; features/surface_light.h),
+  /// cosine-weighted, 1..1024 (default 16; draft 8, reference 128).
+  int surfaceLightDirections = 16;
   /// Pixel rays stop once their transmittance falls below this, [0, 0.1] (default 1e-4); the
   /// remaining weight is given to the last sample so eq. (7) still sums to one.
   double terminationTransmittance = 1e-4;

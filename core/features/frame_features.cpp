@@ -14,6 +14,7 @@
 #include "features/march.h"
 #include "features/radiance.h"
 #include "features/silhouette.h"
+#include "features/surface_light.h"
 #include "scene/mesh.h"
 #include "util/error.h"
 #include "util/parallel.h"
@@ -230,11 +231,12 @@ void occludeLight(const PreparedVolume& vol, const std::vector<std::uint32_t>& a
 }
 
 /// Outgoing radiance of a diffuse surface point: albedo/π · Σ_l E_l (N·L) · T_medium · V_surface
-/// plus albedo × ambient radiance (uniform world light on an unoccluded hemisphere).
+/// plus albedo × `hemisphere`, the mean radiance arriving over the cosine-weighted hemisphere
+/// (SurfaceGather: the world light through the medium, the medium's light, other surfaces).
 /// `normal` shades (smooth or faceted), `geometric` offsets the shadow rays off the surface.
 glm::dvec3 shadeSurface(const scene::Surface& surf, const glm::dvec3& x, const glm::dvec3& normal,
-                        const glm::dvec3& geometric, const FrameLights& lights, const PreparedVolume& vol,
-                        const SurfaceSet& set, double stepVoxels) {
+                        const glm::dvec3& geometric, const FrameLights& lights, const glm::dvec3& hemisphere,
+                        const PreparedVolume& vol, const SurfaceSet& set, double stepVoxels) {
   glm::dvec3 sum(0.0);
   const double eps = 1e-6 * set.scale;
   for (const scene::Light& l : lights.directed) {
@@ -253,7 +255,7 @@ glm::dvec3 shadeSurface(const scene::Surface& surf, const glm::dvec3& x, const g
     }
     sum += in.radiance * cosine * std::exp(-tau);
   }
-  return surf.color * (sum / glm::pi<double>() + lights.ambient);
+  return surf.color * (sum / glm::pi<double>() + hemisphere);
 }
 
 std::vector<NodeSource> buildSources(const PreparedVolume& vol, const NodeFields& nodes, const scene::Scene& scene,
@@ -293,6 +295,44 @@ std::vector<NodeSource> buildSources(const PreparedVolume& vol, const NodeFields
       },
       64);
   return src;
+}
+
+/// The light at the medium's nodes that the surface gather reads (MediumLight): per directed
+/// light albedo × E_l × exp(−τ_l), and albedo × (world light × visibility + scattered emission).
+MediumLight mediumLight(const PreparedVolume& vol, const NodeFields& nodes, const FrameLights& lights,
+                        const RunContext& ctx) {
+  MediumLight out;
+  const std::size_t count = std::size_t(vol.nodeCount());
+  const glm::ivec3 dims = vol.dims;
+  for (std::size_t l = 0; l < lights.directed.size(); ++l) {
+    const scene::Light& light = lights.directed[l];
+    MediumLight::Directed d;
+    d.point = light.type == scene::LightType::Point;
+    d.propagation = glm::normalize(light.direction);
+    d.position = light.position;
+    d.reaching.assign(count, glm::vec3(0.0f));
+    parallelFor(
+        ctx, 0, std::int64_t(nodes.active.size()),
+        [&](std::int64_t a) {
+          const std::uint32_t n = nodes.active[std::size_t(a)];
+          const int i = int(n % std::uint32_t(dims.x)), j = int((n / std::uint32_t(dims.x)) % std::uint32_t(dims.y)),
+                    k = int(n / (std::uint32_t(dims.x) * std::uint32_t(dims.y)));
+          const Incident in = incident(light, vol.nodeWorld(i, j, k));
+          d.reaching[n] = glm::vec3(glm::dvec3(vol.albedoAt(n)) * in.radiance * std::exp(-double(nodes.lightDepth[l][n])));
+        },
+        256);
+    out.directed.push_back(std::move(d));
+  }
+  if (!nodes.ambientVisibility.empty() || !nodes.scatteredEmission.empty()) {
+    out.isotropic.assign(count, glm::vec3(0.0f));
+    for (const std::uint32_t n : nodes.active) {
+      glm::dvec3 s(0.0);
+      if (!nodes.ambientVisibility.empty()) s += lights.ambient * double(nodes.ambientVisibility[n]);
+      if (!nodes.scatteredEmission.empty()) s += glm::dvec3(nodes.scatteredEmission[n]);
+      out.isotropic[n] = glm::vec3(glm::dvec3(vol.albedoAt(n)) * s);
+    }
+  }
+  return out;
 }
 
 /// Accumulated values of one pixel ray.
@@ -433,6 +473,24 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
     src = buildSources(*vol, *nodes, scene, lights, camPos, ctx);
   }
   out.timings.sources = secondsSince(t);
+
+  // What surfaces receive from their hemisphere: the world light through the medium, the
+  // medium's light and other surfaces' (surface_light.h).
+  MediumLight medLight;
+  std::optional<SurfaceGather> gather;
+  if (surfaces) {
+    t = Clock::now();
+    if (!vol->empty()) medLight = mediumLight(*vol, *nodes, lights, ctx);
+    SurfaceRadiance bounce = [&](const scene::RayHit& h, const scene::Ray& ray) {
+      const scene::Surface& surf = scene.surfaces[std::size_t(surfaces->triangleSurface[h.triangle])];
+      const glm::dvec3 x = ray.origin + h.t * ray.dir;
+      const glm::dvec3 n = surfaces->mesh.shadingNormal(h.triangle, h.barycentric, h.normal);
+      return shadeSurface(surf, x, n, h.normal, lights, lights.ambient, *vol, *surfaces, settings.nodeStepVoxels);
+    };
+    gather.emplace(*vol, medLight, scene.medium, surfaces->bvh, 1e-6 * surfaces->scale, lights.ambient,
+                   settings.surfaceLightDirections, settings.ambientStepVoxels, std::move(bounce));
+    out.timings.sources += secondsSince(t);
+  }
 
   // Geometric and motion integrands (eqs. 11, 12, 14), marched with the built-in channels.
   t = Clock::now();
@@ -614,7 +672,8 @@ FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::Volum
       const scene::Surface& surf = scene.surfaces[std::size_t(surfaces->triangleSurface[hit->triangle])];
       glm::dvec3 x = ray.origin + hit->t * ray.dir;
       const glm::dvec3 n = surfaces->mesh.shadingNormal(hit->triangle, hit->barycentric, hit->normal);
-      rs.rgb += T * shadeSurface(surf, x, n, hit->normal, lights, *vol, *surfaces, settings.nodeStepVoxels);
+      rs.rgb += T * shadeSurface(surf, x, n, hit->normal, lights, gather->incoming(x, n, hit->normal), *vol,
+                                 *surfaces, settings.nodeStepVoxels);
       rs.temperature += T * settings.surfaceTemperature;
       if (lineComponents > 0) {
         SurfacePoint sp{x, n, surfaces->mesh.triangles[hit->triangle], hit->barycentric};

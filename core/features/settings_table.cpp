@@ -19,6 +19,7 @@ const std::vector<SettingsField<FeatureSettings>>& featureSettingsFields() {
       {"filter_width", &S::filterWidth},
       {"adaptive_samples", &S::adaptiveSamples},
       {"ambient_directions", &S::ambientDirections},
+      {"surface_light_directions", &S::surfaceLightDirections},
       {"termination_transmittance", &S::terminationTransmittance},
       {"mask_threshold", &S::maskThreshold},
       {"use_color_grids", &S::useColorGrids},
