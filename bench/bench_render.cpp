@@ -31,6 +31,7 @@
 #include "gpu/headless/headless_context.h"
 #include "paint/brush_textures.h"
 #include "paint/painter.h"
+#include "strokes/footprint.h"
 #include "strokes/generator.h"
 #include "util/error.h"
 
@@ -105,9 +106,10 @@ int runThreads(int threads, const Options& o) {
   setenv("LP_NUM_THREADS", std::to_string(threads).c_str(), 1);
   auto context = gpu::createHeadlessContext();
   context->makeCurrent();
-  strokes::StrokeBrushes brushes{
-      strokes::BrushAtlas::fromImage(paint::loadBuiltinTexture(paint::BuiltinTexture::OilColor)),
-      strokes::BrushAtlas::fromImage(paint::loadBuiltinTexture(paint::BuiltinTexture::OilOccupancy))};
+  const strokes::StrokeSettings packing;
+  strokes::StrokeBrushes brushes{strokes::ellipseFootprint({packing.footprintAcross, packing.footprintAlong}),
+                                 strokes::ellipseFootprint({packing.occupancyAcross, packing.occupancyAlong}),
+                                 strokes::BrushAtlas::fromImage(paint::loadBuiltinTexture(paint::BuiltinTexture::OilColor))};
   std::vector<paint::Painter> painters;
   for (paint::PaintStyle style : kStyles) {
     paint::PaintSettings ps;

@@ -6,7 +6,7 @@
 // each style compiles only its own code.
 in vec2 vUv;  // (0,0) bottom-left … (1,1) top-right of the canvas
 uniform sampler2D uColor;        // stroke colour buffer, premultiplied
-uniform sampler2D uAux;          // oil: (count/256, top height); charcoal: (deposit sum)
+uniform sampler2D uAux;          // g: Σ brush alpha; oil: r count/256, a top height; charcoal: r deposit sum
 uniform sampler2D uUndercoat;    // premultiplied linear, Image rows (top row at t = 0)
 uniform sampler2D uPaper;
 uniform int uHasUndercoat;
@@ -22,6 +22,7 @@ uniform float uGlossiness;
 uniform vec3 uMaterial;          // (kd, ks, ka)
 uniform float uIntensity;
 uniform float uCanvasScale;
+uniform int uReliefNeutral;      // oil: a flat canvas shows the colour (PaintSettings::reliefNeutral)
 uniform vec2 uCanvasUnits;       // canvas size in canvas units (W/M, H/M)
 uniform vec3 uPaper3;            // (repeats, step in canvas units, height scale)
 uniform float uDarkening;        // charcoal
@@ -56,8 +57,9 @@ void main() {
     ground = over(vec4(vec3(lit), 1.0) * uPaperOpacity, ground);
   }
 #endif
+  vec4 under = ground;
   if (uHasUndercoat != 0)
-    ground = over(texture(uUndercoat, vec2(vUv.x, 1.0 - vUv.y)) * uUndercoatOpacity, ground);
+    under = over(texture(uUndercoat, vec2(vUv.x, 1.0 - vUv.y)) * uUndercoatOpacity, ground);
 
   vec4 c = texture(uColor, vUv);
 #if STYLE == 0
@@ -69,9 +71,18 @@ void main() {
     float hy = combinedHeight(texture(uAux, vUv + vec2(0.0, uTexStep))) * uHeightScale;
     vec3 n = normalize(vec3(-(hx - h) / uTexStep, -(hy - h) / uTexStep, 1.0));
     vec2 light = blinnPhong(n, ndc);
-    vec3 straight = c.rgb / c.a;
-    vec3 lit = uMaterial.z * straight + mask * uIntensity * (uMaterial.x * light.x * straight + uMaterial.y * light.y);
-    c = vec4(clamp(lit, 0.0, 1.0) * c.a, c.a);
+    // The relief is lit on the display-encoded colour, as the released renderer lights its 8-bit
+    // colours (its ka, kd, ks are tuned there): lit in linear light, the specular term lifts dark
+    // paint several times over (deep blue turns purple-grey).
+    vec3 shown = linearToSrgb(c.rgb / c.a);
+    vec3 lit = uMaterial.z * shown + mask * uIntensity * (uMaterial.x * light.x * shown + uMaterial.y * light.y);
+    if (uReliefNeutral != 0) {
+      // Minus what a flat canvas would get here: the relief modulates the colour around itself.
+      vec2 even = blinnPhong(vec3(0.0, 0.0, 1.0), ndc);
+      vec3 flatLit = uMaterial.z * shown + mask * uIntensity * (uMaterial.x * even.x * shown + uMaterial.y * even.y);
+      lit += shown - flatLit;
+    }
+    c = vec4(srgbToLinear(clamp(lit, 0.0, 1.0)) * c.a, c.a);
   }
 #elif STYLE == 2
   {
@@ -79,5 +90,9 @@ void main() {
     c.rgb *= 1.0 - uDarkening * (1.0 - exp(-0.7 * max(layers - 1.0, 0.0)));  // saturating build-up
   }
 #endif
-  fragColor = over(c, ground);
+  // The undercoat fills the gaps between strokes only: under a stroke's brush (aux.g, the summed
+  // brush alpha) what its colour's own alpha lets through is the ground, so a stroke carrying the
+  // transferred colour and alpha shows exactly that colour over the ground, not over a second copy.
+  float covered = clamp(max(texture(uAux, vUv).g, c.a), 0.0, 1.0);
+  fragColor = c + (1.0 - covered) * under + (covered - c.a) * ground;
 }

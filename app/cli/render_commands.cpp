@@ -40,9 +40,13 @@ std::string renderText(const Json& r) {
                                  r["project"].get<std::string>(), r["style"].get<std::string>(),
                                  r["canvas"][0].get<int>(), r["canvas"][1].get<int>(),
                                  r["outputs"]["frames"].get<std::string>());
-  text += fmt::format("  strokes per frame {:.0f}, void ratio mean {:.2f} % (max {:.2f} %)\n",
-                      r["mean_strokes"].get<double>(), 100.0 * r["mean_void_ratio"].get<double>(),
-                      100.0 * r["max_void_ratio"].get<double>());
+  text += fmt::format("  strokes per frame {:.0f} ({:.1f} per 1000 mask pixels), void ratio mean {:.2f} % (max {:.2f} %)\n",
+                      r["mean_strokes"].get<double>(), r["mean_strokes_per_1000_mask_pixels"].get<double>(),
+                      100.0 * r["mean_void_ratio"].get<double>(), 100.0 * r["max_void_ratio"].get<double>());
+  text += fmt::format("  painting: mean ΔE {:.2f} from the transferred colour inside the mask; unpainted mask pixels "
+                      "{:.1e} (max {:.1e} in a frame)\n",
+                      r["mean_delta_e"].get<double>(), r["stroke_layer_void_fraction"].get<double>(),
+                      r["max_stroke_layer_void_fraction"].get<double>());
   if (r["frames"].size() > 1)
     text += fmt::format("  coherence: {:.1f} strokes inserted per frame after the first, {:.1f} deleted per frame; "
                         "flicker {:.2f}\n",
@@ -116,9 +120,11 @@ int cmdRun(const Globals& g, const RenderCli& o) {
   for (const auto& s : report.stages) text += fmt::format("  {:<20} done in {:7.1f} s\n", s.name, s.seconds);
   for (const auto& s : report.stages)
     if (s.name == "render")
-      text += fmt::format("  {:.0f} strokes per frame, void ratio {:.2f} %, flicker {:.2f}\n",
+      text += fmt::format("  {:.0f} strokes per frame, void ratio {:.2f} %, flicker {:.2f}, mean ΔE {:.2f}, unpainted "
+                          "mask pixels {:.1e}\n",
                           s.details["mean_strokes"].get<double>(), 100.0 * s.details["mean_void_ratio"].get<double>(),
-                          s.details["flicker"].get<double>());
+                          s.details["flicker"].get<double>(), s.details["mean_delta_e"].get<double>(),
+                          s.details["stroke_layer_void_fraction"].get<double>());
   for (const auto& p : report.outputs) text += fmt::format("  wrote {}\n", p);
   emit(g, report.toJson(), text);
   return 0;

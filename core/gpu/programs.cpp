@@ -75,6 +75,7 @@ const ProgramDesc& paintFinish() {
                    {"uCombine", GlslType::Vec3},
                    {"uTexStep", GlslType::Float},
                    {"uHeightScale", GlslType::Float},
+                   {"uReliefNeutral", GlslType::Int},
                    {"uLight", GlslType::Vec3},
                    {"uVz", GlslType::Float},
                    {"uGlossiness", GlslType::Float},

@@ -66,8 +66,8 @@ class OilBrushModel {
       br.sigma = (0.55f + 0.5f * unitHash(seed, 2, std::uint64_t(b))) / kBristles;
       const float starved = unitHash(seed, 3, std::uint64_t(b)) < 0.14f ? 0.35f : 1.0f;
       br.load = starved * (0.65f + 0.35f * unitHash(seed, 4, std::uint64_t(b)));
-      br.end = 0.78f + 0.2f * unitHash(seed, 5, std::uint64_t(b)) -
-               0.3f * br.across * br.across * unitHash(seed, 6, std::uint64_t(b));
+      br.end = 0.93f + 0.065f * unitHash(seed, 5, std::uint64_t(b)) -
+               0.08f * br.across * br.across * (0.5f + 0.5f * unitHash(seed, 6, std::uint64_t(b)));
     }
   }
 
@@ -79,38 +79,65 @@ class OilBrushModel {
   Sample eval(float u, float v) const {
     Sample out;
     if (u <= 0.0f || u >= 1.0f || v <= 0.0f || v >= 1.0f) return out;
-    const float head = std::sqrt(std::clamp((u - 0.015f) / 0.07f, 0.0f, 1.0f));
-    const float halfWidth = 0.38f * head * (0.93f + 0.07f * noise1(seed_ ^ 11, u * 9.0f)) * (1.0f - 0.12f * u);
+    const float head = std::sqrt(std::clamp((u - 0.008f) / 0.06f, 0.0f, 1.0f));
+    const float halfWidth = 0.385f * head * (0.95f + 0.05f * noise1(seed_ ^ 11, u * 9.0f)) * (1.0f - 0.06f * u);
     if (halfWidth <= 1e-4f) return out;
-    const float centre = 0.49f + 0.02f * (noise1(seed_ ^ 12, u * 4.0f) - 0.5f);
+    const float centre = 0.5f + 0.015f * (noise1(seed_ ^ 12, u * 4.0f) - 0.5f);
     const float a = (v - centre) / halfWidth;
     const float side = a < 0.0f ? 13.0f : 14.0f;
-    const float rim = 1.0f + 0.07f * (noise1(seed_ ^ std::uint64_t(side), u * 23.0f) - 0.5f);
-    const float edge = smoothstep(rim, rim - 0.12f, std::abs(a));
+    const float rim = 1.0f + 0.06f * (noise1(seed_ ^ std::uint64_t(side), u * 23.0f) - 0.5f);
+    const float edge = std::max(smoothstep(rim, rim - 0.1f, std::abs(a)), solidCore(u, v));
     if (edge <= 0.0f) return out;
-    float density = 0.0f, ridge = 0.0f;
+    float density = 0.0f, ridge = 0.0f, wetAll = 0.0f, weights = 0.0f;
     for (int b = 0; b < kBristles; ++b) {
       const Bristle& br = bristles_[std::size_t(b)];
       const float d = (a - br.across) / br.sigma;
       if (std::abs(d) > 4.0f) continue;
-      float wet = smoothstep(br.end, br.end - 0.14f, u);
-      if (u > br.end - 0.35f)  // the drying zone breaks up along the bristle
-        wet *= smoothstep(0.2f, 0.45f, noise1(seed_ ^ (100 + std::uint64_t(b)), u * (11.0f + 8.0f * br.load)));
-      density += br.load * wet * std::exp(-0.5f * d * d);
+      float wet = smoothstep(br.end, br.end - 0.1f, u);
+      if (u > br.end - 0.3f)  // the drying zone breaks up along the bristle
+        wet *= smoothstep(0.15f, 0.4f, noise1(seed_ ^ (100 + std::uint64_t(b)), u * (11.0f + 8.0f * br.load)));
+      const float g = std::exp(-0.5f * d * d);
+      density += br.load * wet * g;
       ridge += br.load * wet * std::exp(-2.0f * d * d);
+      wetAll += wet * g;
+      weights += g;
     }
-    // A bristle spacing of 2/B with σ ≈ 0.8/B sums to ≈ 1 for full load.
-    const float coverage = std::clamp(1.35f * density - 0.15f, 0.0f, 1.0f);
-    out.alpha = edge * coverage;
-    const float impasto = std::exp(-0.5f * std::pow((u - 0.11f) / 0.07f, 2.0f));
+    // The body is solid paint (the bristles show in the relief, not as holes): alpha is the
+    // bristles' wetness, which only the drying tail breaks into streaks. A bristle spacing of
+    // 2/B with σ ≈ 0.8/B sums the height ridges to ≈ 1 for full load.
+    const float wetness = weights > 0.0f ? wetAll / weights : 0.0f;
+    const float coverage = std::clamp(1.6f * wetness - 0.3f, 0.0f, 1.0f);
+    out.alpha = std::max(edge * coverage, solidCore(u, v));
+    // The relief reads at the size strokes are painted (a few pixels wide): a few broad paint
+    // ridges across the stroke (grooves ploughed by bristle clumps), the fine bristle ridges on
+    // top of them, paint heaped where the brush lands and pushed up along its sides.
+    float grooves = 0.0f;
+    for (int g = 0; g < kGrooves; ++g) {
+      const float centre = -1.0f + (2.0f * g + 1.0f) / kGrooves +
+                           0.15f * (noise1(seed_ ^ (300 + std::uint64_t(g)), u * 3.0f) - 0.5f);
+      const float d = (a - centre) * kGrooves * 0.9f;
+      grooves += std::exp(-0.5f * d * d) * (0.6f + 0.4f * noise1(seed_ ^ (400 + std::uint64_t(g)), u * 5.0f));
+    }
+    const float impasto = std::exp(-0.5f * std::pow((u - 0.1f) / 0.07f, 2.0f));
     const float pushed = 0.25f * smoothstep(0.55f, 0.95f, std::abs(a));
-    out.height = std::clamp(0.2f + 0.45f * std::min(ridge, 1.2f) + 0.25f * impasto + pushed, 0.0f, 1.0f) *
-                 (0.5f + 0.5f * coverage);
+    out.height = std::clamp(0.15f + 0.4f * std::min(grooves, 1.2f) + 0.15f * std::min(ridge, 1.2f) + 0.25f * impasto +
+                                pushed,
+                            0.0f, 1.0f) *
+                 (0.5f + 0.5f * std::clamp(1.35f * density - 0.15f, 0.0f, 1.0f));
     return out;
   }
 
  private:
+  /// 1 inside the ellipse of the stroke's full packing footprint (strokes/footprint.h: 0.77 of
+  /// the width, 0.98 of the length), falling off just outside it: wherever the packing counts a
+  /// pixel as covered, the brush paints it, so no pinholes open between strokes.
+  static float solidCore(float u, float v) {
+    const float du = (u - 0.5f) / (0.5f * 0.985f), dv = (v - 0.5f) / (0.5f * 0.78f);
+    return smoothstep(1.0f, 0.97f, std::sqrt(du * du + dv * dv));
+  }
+
   static constexpr int kBristles = 48;
+  static constexpr int kGrooves = 4;
   struct Bristle {
     float across = 0.0f, sigma = 0.0f, load = 0.0f, end = 1.0f;
   };
@@ -118,8 +145,6 @@ class OilBrushModel {
   std::array<Bristle, kBristles> bristles_{};
 };
 
-constexpr float kOccupancyAcross = 0.68f;  ///< spec §6.3: shrunk footprint ≈ 0.68× the height
-constexpr float kOccupancyAlong = 0.85f;   ///< … and 0.85× the length of the full one
 
 Image oilTexture(BuiltinTexture which, std::uint64_t seed) {
   constexpr int w = 256, h = 128;
@@ -128,10 +153,6 @@ Image oilTexture(BuiltinTexture which, std::uint64_t seed) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
       float u = (float(x) + 0.5f) / w, v = (float(y) + 0.5f) / h;
-      if (which == BuiltinTexture::OilOccupancy) {
-        u = 0.5f + (u - 0.5f) / kOccupancyAlong;
-        v = 0.5f + (v - 0.5f) / kOccupancyAcross;
-      }
       const OilBrushModel::Sample s = model.eval(u, v);
       const float rgb = which == BuiltinTexture::OilHeight ? s.height : 1.0f;
       for (int c = 0; c < 3; ++c) img.at(x, y, c) = rgb;
@@ -216,7 +237,6 @@ std::string_view builtinTextureFile(BuiltinTexture texture) {
   switch (texture) {
     case BuiltinTexture::OilColor: return "brush_oil.png";
     case BuiltinTexture::OilHeight: return "brush_oil_height.png";
-    case BuiltinTexture::OilOccupancy: return "brush_oil_occupancy.png";
     case BuiltinTexture::PencilBrush: return "brush_pencil.png";
     case BuiltinTexture::CharcoalBrush: return "brush_charcoal.png";
     case BuiltinTexture::PencilPaper: return "paper_pencil.png";
@@ -228,8 +248,7 @@ std::string_view builtinTextureFile(BuiltinTexture texture) {
 Image generateTexture(BuiltinTexture texture, std::uint64_t seed) {
   switch (texture) {
     case BuiltinTexture::OilColor:
-    case BuiltinTexture::OilHeight:
-    case BuiltinTexture::OilOccupancy: return oilTexture(texture, seed);
+    case BuiltinTexture::OilHeight: return oilTexture(texture, seed);
     case BuiltinTexture::PencilBrush: return pencilBrush(seed);
     case BuiltinTexture::CharcoalBrush: return charcoalBrush(seed);
     case BuiltinTexture::PencilPaper:

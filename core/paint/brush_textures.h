@@ -21,9 +21,8 @@ namespace plume::paint {
 inline constexpr std::uint64_t kBrushSeed = 20250811;
 
 enum class BuiltinTexture {
-  OilColor,       ///< dry-brush oil footprint: white RGB, ragged bristle alpha (texture.png, §6.3)
+  OilColor,       ///< oil brush: white RGB, a solid blob with a ragged rim and a dry streaky tail (texture.png, §6.3)
   OilHeight,      ///< bristle-streak height in RGB, the same alpha as OilColor (height.png)
-  OilOccupancy,   ///< the shrunk footprint (0.68× across, 0.85× along) for occupancy (texture_for_new.png)
   PencilBrush,    ///< graphite line: white RGB, fine streaky alpha tapering at both ends
   CharcoalBrush,  ///< soft charcoal stick pressure: white RGB, soft-edged mottled alpha
   PencilPaper,    ///< fine drawing-paper height field, tileable
@@ -31,7 +30,7 @@ enum class BuiltinTexture {
 };
 
 inline constexpr BuiltinTexture kAllBuiltinTextures[] = {
-    BuiltinTexture::OilColor,      BuiltinTexture::OilHeight,     BuiltinTexture::OilOccupancy,
+    BuiltinTexture::OilColor,      BuiltinTexture::OilHeight,
     BuiltinTexture::PencilBrush,   BuiltinTexture::CharcoalBrush, BuiltinTexture::PencilPaper,
     BuiltinTexture::CharcoalPaper,
 };

@@ -52,6 +52,7 @@ const std::vector<SettingsField<PaintSettings>>& paintSettingsFields() {
       {"lx", &S::lx},
       {"ly", &S::ly},
       {"lz", &S::lz, rangeAbove(0)},
+      {"relief_neutral", &S::reliefNeutral},
       {"glossiness", &S::glossiness, rangeAtLeast(0)},
       {"kd", &S::kd, rangeClosed(0, 1)},
       {"ks", &S::ks, rangeClosed(0, 1)},

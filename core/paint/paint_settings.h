@@ -54,6 +54,11 @@ struct PaintSettings {
   double kd = 0.24, ks = 0.012, ka = 0.29;     ///< diffuse, specular, ambient weights, [0, 1]
   double lightIntensity = 2.8878583910449924;  ///< I (≥ 0)
   double canvasScale = 0.4;                    ///< canvas half-extent in light units (positions = scale·NDC)
+  /// Oil: the relief shades and highlights the colour around what a flat canvas shows, and a flat
+  /// canvas shows the transferred colour (true, default): the light of a flat canvas at the pixel
+  /// is subtracted. False: the released formula, under which a flat canvas is ka + I·kd·(n·l) ≈
+  /// 0.91–0.96 of the colour plus I·ks·spec ≈ 0.03 of white (darks lifted, lights dimmed).
+  bool reliefNeutral = true;
 
   // --- pencil (spec §13) ----------------------------------------------------------------------
   double pencilFactor = 0.5;          ///< f in density (f + tan θ)/f, > 0; smaller = grain matters more

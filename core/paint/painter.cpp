@@ -68,8 +68,9 @@ gpu::ProgramDesc styleDesc(gpu::ProgramDesc desc, PaintStyle style) {
   const bool charcoal = style == PaintStyle::Charcoal, transparent = style == PaintStyle::Transparent;
   const bool paper = pencil || charcoal;
   auto unused = [&](std::string_view n) {
-    if (n == "uBrushHeight" || n == "uCombine" || n == "uTexStep" || n == "uHeightScale") return !oil;
-    if (n == "uAux") return !(oil || charcoal);
+    if (n == "uBrushHeight" || n == "uCombine" || n == "uTexStep" || n == "uHeightScale" || n == "uReliefNeutral")
+      return !oil;
+    if (n == "uAux") return transparent;
     if (n == "uPixelsPerUnit" || n == "uPaper" || n == "uPaper3" || n == "uPaperOpacity" || n == "uCanvasUnits")
       return !paper;
     if (n == "uPencilFactor" || n == "aTangent") return !pencil;
@@ -179,6 +180,7 @@ struct Painter::Impl {
   gpu::VertexArray strokeVao, emptyVao;
   gpu::Buffer vertices, indices;  ///< persistently mapped; the stroke batch is written straight into them
   int strokeVaoStride = 0;
+  bool painted = false;  ///< a paint() has filled strokeTarget
 
   explicit Impl(const PaintSettings& s) : settings(s) {
     settings.validate();
@@ -294,7 +296,7 @@ struct Painter::Impl {
       case PaintStyle::Oil:
         glBlendFuncSeparatei(1, GL_ONE, GL_ONE, GL_ONE, GL_ZERO);
         break;  // count += 1/256, top height
-      case PaintStyle::Pencil: glColorMaski(1, GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE); break;
+      case PaintStyle::Pencil: glBlendFuncSeparatei(1, GL_ONE, GL_ONE, GL_ONE, GL_ONE); break;  // Σ brush
       case PaintStyle::Charcoal: glBlendFuncSeparatei(1, GL_ONE, GL_ONE, GL_ONE, GL_ONE); break;
       case PaintStyle::Transparent:
         glBlendFuncSeparatei(1, GL_ONE, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
@@ -344,6 +346,7 @@ struct Painter::Impl {
     setUsed(p, "uCombine", glm::vec3(float(s.topFactor), float(s.additiveFactor), float(s.additiveLogFactor)));
     setUsed(p, "uTexStep", float(s.texStep));
     setUsed(p, "uHeightScale", float(s.heightScale));
+    setUsed(p, "uReliefNeutral", s.reliefNeutral ? 1 : 0);
     setUsed(p, "uLight", glm::vec3(float(s.lx), float(s.ly), float(s.lz)));
     setUsed(p, "uVz", float(s.vz));
     setUsed(p, "uGlossiness", float(s.glossiness));
@@ -445,6 +448,7 @@ struct Painter::Impl {
       finish(underTexture ? &*underTexture : nullptr);
     }
     glFinish();
+    painted = true;
     timings.draw = secondsSince(start);
     gpu::checkGlError("painting strokes");
 
@@ -464,6 +468,13 @@ Painter& Painter::operator=(Painter&&) noexcept = default;
 
 Image Painter::paint(const std::vector<strokes::Stroke>& strokes, const Image* undercoat, const RunContext& ctx) {
   return impl_->paint(strokes, undercoat, ctx);
+}
+
+Image Painter::strokeLayer() const {
+  if (!impl_->painted) return {};
+  Image layer = impl_->strokeTarget.read(0);
+  gpu::checkGlError("reading the stroke layer back");
+  return layer;
 }
 
 const PaintSettings& Painter::settings() const {

@@ -68,6 +68,11 @@ class Painter {
   /// ctx.cancel fires; InternalError on a GL error.
   Image paint(const std::vector<strokes::Stroke>& strokes, const Image* undercoat, const RunContext& ctx);
 
+  /// The stroke layer of the last paint() — the strokes alone before the undercoat and ground,
+  /// read back now: canvas-sized linear premultiplied RGBA (transparent style: alpha only is
+  /// meaningful, its RGB are pigment latents), row 0 = top. Empty before the first paint().
+  Image strokeLayer() const;
+
   const PaintSettings& settings() const;
   const PaintTimings& lastTimings() const;
 

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "paint/brush_textures.h"
+#include "strokes/footprint.h"
 #include "util/error.h"
 #include "util/hash.h"
 
@@ -71,20 +72,20 @@ FrameInputs frameInputs(learn::TransferredFields t, const features::FrameFeature
 
 strokes::StrokeBrushes strokeBrushes(const paint::PaintSettings& paint, const strokes::StrokeSettings& s) {
   using paint::BuiltinTexture;
-  Image full;
+  Image look;
   if (!paint.brushFile.empty()) {
-    full = paint::loadTextureFile(paint.brushFile);
+    look = paint::loadTextureFile(paint.brushFile);
   } else {
     switch (paint.style) {
-      case paint::PaintStyle::Pencil: full = paint::loadBuiltinTexture(BuiltinTexture::PencilBrush); break;
-      case paint::PaintStyle::Charcoal: full = paint::loadBuiltinTexture(BuiltinTexture::CharcoalBrush); break;
-      default: full = paint::loadBuiltinTexture(BuiltinTexture::OilColor); break;
+      case paint::PaintStyle::Pencil: look = paint::loadBuiltinTexture(BuiltinTexture::PencilBrush); break;
+      case paint::PaintStyle::Charcoal: look = paint::loadBuiltinTexture(BuiltinTexture::CharcoalBrush); break;
+      default: look = paint::loadBuiltinTexture(BuiltinTexture::OilColor); break;
     }
   }
   strokes::StrokeBrushes b;
-  b.full = strokes::BrushAtlas::fromImage(full, s.numTextures, s.textureLengthMipmapLevel);
-  b.shrunk = strokes::BrushAtlas::fromImage(paint::loadBuiltinTexture(BuiltinTexture::OilOccupancy), 1, 1);
-  if (s.numTextures != 1 || s.textureLengthMipmapLevel != 1) b.shrunk = b.full;
+  b.look = strokes::BrushAtlas::fromImage(look, s.numTextures, s.textureLengthMipmapLevel);
+  b.full = strokes::ellipseFootprint({s.footprintAcross, s.footprintAlong});
+  b.shrunk = strokes::ellipseFootprint({s.occupancyAcross, s.occupancyAlong});
   return b;
 }
 
@@ -108,7 +109,7 @@ PaintedFrame paintFrame(std::vector<strokes::Stroke>& strokes, const FrameInputs
       mask.pixels = in.fields.mask;
     }
     out.optimization = paint::optimizeStrokeColors(
-        strokes, brushes.full, canvas.width, canvas.height, in.undercoat, bg, co, ctx,
+        strokes, brushes.layout(), canvas.width, canvas.height, in.undercoat, bg, co, ctx,
         {.underlay = settings.paint.undercoatOpacity > 0.0 ? &in.undercoat : nullptr,
          .underlayOpacity = settings.paint.undercoatOpacity,
          .mask = mask.empty() ? nullptr : &mask});

@@ -38,9 +38,10 @@ struct FrameInputs {
 FrameInputs frameInputs(learn::TransferredFields attributes, const features::FrameFeatures& raw,
                         const ErrorContext& where);
 
-/// The two footprints of the stroke stage for the painting style: the style's brush (full) and
-/// the oil brush's shrunk occupancy footprint, which sets how densely strokes are packed (spec
-/// §6.3) — one packing rule for every style, so the void ratio means the same in each.
+/// The brushes of the stroke stage: the solid packing footprints of the settings
+/// (strokes/footprint.h) — one packing rule for every style and brush, so the count of strokes and
+/// the void ratio mean the same in each — and the style's brush (or paint.brush_file) as the look,
+/// which picks each stroke's variant and length level.
 strokes::StrokeBrushes strokeBrushes(const paint::PaintSettings& paint, const strokes::StrokeSettings& settings);
 
 /// The canvas of a render: `paint.canvasWidth` across, the fields' aspect.

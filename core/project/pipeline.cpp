@@ -162,6 +162,8 @@ RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, g
                             {"canvas", rendered["canvas"]},
                             {"mean_strokes", rendered["mean_strokes"]},
                             {"mean_void_ratio", rendered["mean_void_ratio"]},
+                            {"mean_delta_e", rendered["mean_delta_e"]},
+                            {"stroke_layer_void_fraction", rendered["stroke_layer_void_fraction"]},
                             {"mean_inserted_after_first", rendered["mean_inserted_after_first"]},
                             {"mean_deleted", rendered["mean_deleted"]},
                             {"flicker", rendered["flicker"]},

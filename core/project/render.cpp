@@ -10,6 +10,7 @@
 #include "paint/brush_textures.h"
 #include "paint/painter.h"
 #include "project/frame_render.h"
+#include "project/paint_fidelity.h"
 #include "project/project.h"
 #include "project/train.h"
 #include "scene/scene.h"
@@ -334,6 +335,14 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
     if (settings.writeExr) writeImage(out / "frames" / fmt::format("frame_{:04d}.exr", frame), painted);
     paintSeconds += pf.paintSeconds + secondsSince(tp);
     fj["paint_seconds"] = pf.paintSeconds + secondsSince(tp);
+    const PaintFidelity fidelity =
+        measurePaintFidelity(painted, painter.strokeLayer(), in.fields, made.strokes, settings.strokes, paintSettings);
+    fj["mask_pixels"] = fidelity.maskPixels;
+    fj["strokes_per_1000_mask_pixels"] = fidelity.strokesPerThousandMaskPixels;
+    fj["mean_delta_e"] = fidelity.meanDeltaE;
+    fj["stroke_layer_void_pixels"] = fidelity.voidPixels;
+    fj["stroke_layer_void_fraction"] = fidelity.voidFraction();
+    fj["footprint_cover"] = fidelity.footprintCover;
     pngs.push_back(png);
 
     // Flicker: mean |ΔL*| of consecutive painted frames over that of the intensity feature (the
@@ -373,7 +382,14 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
   }
 
   double voidSum = 0.0, voidMax = 0.0, insertedSum = 0.0, deletedSum = 0.0, strokesSum = 0.0;
+  double deltaESum = 0.0, densitySum = 0.0, layerVoidMax = 0.0;
+  std::int64_t layerVoid = 0, maskPixels = 0;
   for (const Json& f : perFrame) {
+    deltaESum += f["mean_delta_e"].get<double>();
+    densitySum += f["strokes_per_1000_mask_pixels"].get<double>();
+    layerVoidMax = std::max(layerVoidMax, f["stroke_layer_void_fraction"].get<double>());
+    layerVoid += f["stroke_layer_void_pixels"].get<std::int64_t>();
+    maskPixels += f["mask_pixels"].get<std::int64_t>();
     voidSum += f["void_ratio"].get<double>();
     voidMax = std::max(voidMax, f["void_ratio"].get<double>());
     strokesSum += f["strokes"].get<double>();
@@ -394,6 +410,10 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
       // The first frame inserts every stroke; coherence is about the frames after it.
       {"mean_inserted_after_first", n > 1 ? (insertedSum - perFrame[0]["inserted"].get<double>()) / (n - 1) : 0.0},
       {"mean_deleted", deletedSum / n},
+      {"mean_strokes_per_1000_mask_pixels", densitySum / n},
+      {"mean_delta_e", deltaESum / n},
+      {"stroke_layer_void_fraction", maskPixels > 0 ? double(layerVoid) / double(maskPixels) : 0.0},
+      {"max_stroke_layer_void_fraction", layerVoidMax},
       {"flicker", flickerPairs ? flickerSum / std::max(intensityChangeSum, 1e-12) : 0.0},
       {"flicker_vs_color", flickerPairs ? flickerSum / std::max(colorChangeSum, 1e-12) : 0.0},
       {"mean_painted_change", flickerPairs ? flickerSum / flickerPairs : 0.0},

@@ -24,11 +24,13 @@ double since(Clock::time_point& t) {
   return s;
 }
 
-void checkBrush(const BrushAtlas& b, const char* name, const StrokeSettings& s, int frame) {
+/// `footprint`: an atlas of one tile serves any variant count and length levels.
+void checkBrush(const BrushAtlas& b, const char* name, const StrokeSettings& s, int frame, bool footprint) {
   const ErrorContext ctx{.frame = frame, .key = std::string("/strokes/brush_") + name};
   if (b.width <= 0 || b.height <= 0 || b.alpha.size() != std::size_t(b.width) * b.height)
     throw InputError(fmt::format("the {} brush atlas is empty or malformed", name), ctx);
-  if (b.variants != s.numTextures || b.lengthLevels != s.textureLengthMipmapLevel)
+  const bool oneTile = footprint && b.variants == 1 && b.lengthLevels == 1;
+  if (!oneTile && (b.variants != s.numTextures || b.lengthLevels != s.textureLengthMipmapLevel))
     throw InputError(fmt::format("the {} brush atlas has {} variants and {} length levels but the settings say "
                                  "num_textures = {}, texture_length_mipmap_level = {}",
                                  name, b.variants, b.lengthLevels, s.numTextures, s.textureLengthMipmapLevel),
@@ -143,8 +145,9 @@ FrameStrokes generateStrokes(StrokeState& state, int frame, const StrokeFields& 
   const auto start = clock;
   settings.validate();
   fields.validate({.frame = frame});
-  checkBrush(brushes.full, "full", settings, frame);
-  checkBrush(brushes.shrunk, "shrunk", settings, frame);
+  checkBrush(brushes.full, "full", settings, frame, true);
+  checkBrush(brushes.shrunk, "shrunk", settings, frame, true);
+  if (!brushes.look.alpha.empty()) checkBrush(brushes.look, "look", settings, frame, false);
   if (canvas.width < 1 || canvas.height < 1 || canvas.width > 65536 || canvas.height > 65536)
     throw InputError(fmt::format("stroke canvas {}×{} is outside 1..65536", canvas.width, canvas.height),
                      {.frame = frame});
@@ -170,7 +173,7 @@ FrameStrokes generateStrokes(StrokeState& state, int frame, const StrokeFields& 
   std::vector<std::uint8_t> ok(nOld, 0);
   parallelFor(ctx, 0, std::int64_t(nOld), [&](std::int64_t i) {
     const Anchor& a = state.anchors[i];
-    ok[i] = buildStroke(f, settings, brushes.full, a.position, a.random, a.id, rebuilt[i]) ? 1 : 0;
+    ok[i] = buildStroke(f, settings, brushes.layout(), a.position, a.random, a.id, rebuilt[i]) ? 1 : 0;
   }, 256);
   std::vector<Anchor> anchors;
   std::vector<Stroke> strokes;
@@ -237,7 +240,7 @@ FrameStrokes generateStrokes(StrokeState& state, int frame, const StrokeFields& 
     }
     parallelFor(ctx, 0, std::int64_t(size), [&](std::int64_t j) {
       Candidate& c = batch[std::size_t(j)];
-      c.built = buildStroke(f, settings, brushes.full, c.position, c.random, c.id, c.stroke);
+      c.built = buildStroke(f, settings, brushes.layout(), c.position, c.random, c.id, c.stroke);
       if (c.built) occupancyFootprint(c.stroke, brushes.shrunk, canvas, c.footprint);
     }, 4);
     for (Candidate& c : batch) {

@@ -45,12 +45,17 @@ struct StrokeState {
   std::vector<Anchor> anchors;  ///< in draw order (later = on top)
 };
 
-/// The two brush footprints (spec §0.4): `full` draws existing strokes into the occupancy raster,
-/// decides visibility and coverage; `shrunk` marks occupancy of new strokes and occludes in the
-/// hidden-stroke test. Both need settings.numTextures variants and textureLengthMipmapLevel levels.
+/// The two packing footprints (spec §0.4; strokes/footprint.h) and the look of the brush:
+/// `full` draws existing strokes into the occupancy raster, decides visibility and coverage;
+/// `shrunk` marks occupancy of new strokes and occludes in the hidden-stroke test; `look`, the
+/// painter's brush, gives each stroke its variant and length level (empty: `full` does). Atlases
+/// with one variant and one level serve any settings (their one tile is used); otherwise an atlas
+/// needs settings.numTextures variants and textureLengthMipmapLevel levels.
 struct StrokeBrushes {
   BrushAtlas full;
   BrushAtlas shrunk;
+  BrushAtlas look;
+  const BrushAtlas& layout() const { return look.alpha.empty() ? full : look; }
 };
 
 struct Canvas {

@@ -31,6 +31,10 @@ const std::vector<SettingsField<StrokeSettings>>& strokeSettingsFields() {
       {"fps", &S::fps, rangeOpenClosed(0.0, 1e4)},
       {"advection_substeps", &S::advectionSubsteps, rangeClosed(1, 1000)},
       {"occupancy_threshold", &S::occupancyThreshold, rangeOpenClosed(0.0, 1.0)},
+      {"footprint_across", &S::footprintAcross, rangeOpenClosed(0.0, 1.0)},
+      {"footprint_along", &S::footprintAlong, rangeOpenClosed(0.0, 1.0)},
+      {"occupancy_across", &S::occupancyAcross, rangeOpenClosed(0.0, 1.0)},
+      {"occupancy_along", &S::occupancyAlong, rangeOpenClosed(0.0, 1.0)},
       {"color_gradient", &S::colorGradient},
       {"seed", &S::seed, rangeClosed(0, 2147483647.0)},
   };

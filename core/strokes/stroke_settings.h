@@ -57,8 +57,18 @@ struct StrokeSettings {
   double fps = 24.0;
   /// TVD-RK3 sub-steps of the anchor advection per processed frame step, 1..1000 (default 5).
   int advectionSubsteps = 5;
-  /// A canvas pixel is occupied when the accumulated brush alpha reaches this, (0, 1] (default 0.5).
+  /// A canvas pixel is occupied when the accumulated footprint alpha reaches this, (0, 1] (default 0.5).
   double occupancyThreshold = 0.5;
+  /// The solid footprint of a stroke for packing (strokes/footprint.h): an ellipse over this
+  /// fraction of the ribbon's width and of its length, (0, 1] (defaults 0.77 and 0.98, the
+  /// released `texture.png`'s span): existing strokes' occupancy, visibility and coverage.
+  double footprintAcross = 0.77;
+  double footprintAlong = 0.98;
+  /// The shrunk footprint of a new stroke: its occupancy and its occlusion in the hidden-stroke
+  /// test, (0, 1] (defaults 0.52 and 0.83, `texture_for_new.png`'s span). Smaller packs denser:
+  /// the count of strokes goes as 1 / (occupancy_across · occupancy_along).
+  double occupancyAcross = 0.52;
+  double occupancyAlong = 0.83;
   /// Ours: give each stroke colours at its ribbon's corners, mixed bilinearly along and across it
   /// (Stroke::corners): the least-squares fit of the colour field sampled inside the mask along
   /// its centre line and sides, instead of the one colour at its anchor (default false: the

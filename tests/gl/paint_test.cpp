@@ -74,11 +74,24 @@ TEST_SUITE("gl") {
           }
       return glm::vec2(float(r1 - r0 + 1), float(c1 - c0 + 1));
     };
-    const glm::vec2 full = extent(paint::loadBuiltinTexture(paint::BuiltinTexture::OilColor));
-    const glm::vec2 shrunk = extent(paint::loadBuiltinTexture(paint::BuiltinTexture::OilOccupancy));
-    CHECK(shrunk.x / full.x == doctest::Approx(0.68).epsilon(0.06));
-    CHECK(shrunk.y / full.y == doctest::Approx(0.85).epsilon(0.06));
-    CHECK(full.y / 256.0f > 0.9f);
+    // The look of the oil brush is a solid blob like the released texture.png (spec §6.3): alpha
+    // > 8/255 over 77 % of the rows and ~98 % of the columns, 56–70 % of the texels above ½ (58 %
+    // released), and no
+    // holes inside its body (the bristles show in the relief).
+    const Image oil = paint::loadBuiltinTexture(paint::BuiltinTexture::OilColor);
+    const glm::vec2 full = extent(oil);
+    CHECK(full.x / float(oil.height) == doctest::Approx(0.77).epsilon(0.06));
+    CHECK(full.y / float(oil.width) > 0.93f);
+    std::size_t above = 0, holes = 0;
+    for (int y = 0; y < oil.height; ++y)
+      for (int x = 0; x < oil.width; ++x) {
+        above += oil.at(x, y, 3) > 0.5f ? 1 : 0;
+        const float du = (x + 0.5f) / oil.width - 0.45f, dv = (y + 0.5f) / oil.height - 0.5f;
+        if ((du / 0.35f) * (du / 0.35f) + (dv / 0.3f) * (dv / 0.3f) < 1.0f && oil.at(x, y, 3) < 0.5f) ++holes;
+      }
+    CHECK(double(above) / (oil.width * oil.height) > 0.56);
+    CHECK(double(above) / (oil.width * oil.height) < 0.7);
+    CHECK(holes == 0);
     // A different seed gives a different brush.
     CHECK(test::maxAbsDiff(paint::generateTexture(paint::BuiltinTexture::OilColor, 7),
                            paint::generateTexture(paint::BuiltinTexture::OilColor)) > 0.5f);
