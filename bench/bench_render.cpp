@@ -3,18 +3,21 @@
 /// for ~50k strokes, ≤ 3 s for ~80k, painting included).
 ///
 /// Inputs: the synthetic fields of bench_fields.h (sizes scaled to reach ~50k and ~80k strokes),
-/// the real builtin brushes (oil colour footprint as the full brush, the oil occupancy footprint
-/// as the shrunk one), the fields' colour as the undercoat; size scales 1.5 and 1.17 give ~50k and
-/// ~80k strokes with these brushes (their ragged alpha covers less than bench_strokes' blobs).
+/// the packing footprints of the default settings (strokes/footprint.h) and the builtin oil brush
+/// as the look, the fields' colour as the undercoat; size scales 0.58 and 0.43 give ~50k and ~80k
+/// strokes (until issue 16 the ragged oil brush packed: 1.5 and 1.17 gave those counts).
 /// Per shot, F frames with advection between them; every frame's strokes are painted in each style. Each thread count runs in its
 /// own child process (llvmpipe reads LP_NUM_THREADS when its first context is made; the stroke
 /// generator gets the same count), one table row per (shot, threads): means over the frames of
 /// strokes, generation phases, painting per style and generation + painting per style, plus the
 /// slowest frame of each total.
 ///
-/// `--per-frame` prints each frame's generation phases and paint timings to stderr.
+/// `--per-frame` prints each frame's generation phases, paint timings and painted look to stderr.
+/// The painted look per shot and style (issue 16) goes to stderr after each table row: strokes per
+/// 1000 mask pixels, how many times the new-stroke footprints cover the mask, mean ΔE of the
+/// painting from the transferred colour, and the most unpainted mask pixels in a frame.
 ///
-/// Usage: bench_render [--frames N] [--threads 1,2] [--canvas N] [--fields N] [--scales 1.5,1.17]
+/// Usage: bench_render [--frames N] [--threads 1,2] [--canvas N] [--fields N] [--scales 0.58,0.43]
 ///        [--per-frame]
 #include <sys/wait.h>
 #include <unistd.h>
@@ -31,6 +34,7 @@
 #include "gpu/headless/headless_context.h"
 #include "paint/brush_textures.h"
 #include "paint/painter.h"
+#include "project/paint_fidelity.h"
 #include "strokes/footprint.h"
 #include "strokes/generator.h"
 #include "util/error.h"
@@ -42,7 +46,7 @@ namespace {
 struct Options {
   int frames = 10, canvas = 1024, fieldRes = 512;
   std::vector<int> threads{1, 2};
-  std::vector<double> scales{1.5, 1.17};
+  std::vector<double> scales{0.58, 0.43};
   bool perFrame = false;  ///< print each frame's phases and paint timings to stderr
 };
 
@@ -64,6 +68,10 @@ void runShot(double scale, int threads, const Options& o, const strokes::StrokeB
   strokes::StrokeState state;
   double n = 0, rebuild = 0, occupancy = 0, fill = 0, hidden = 0, other = 0, gen = 0, genMax = 0;
   double paintSum[4] = {}, totalSum[4] = {}, totalMax[4] = {};
+  struct Look {
+    double density = 0.0, deltaE = 0.0, cover = 0.0;
+    std::int64_t voidMax = 0;
+  } look[4];
   for (int f = 1; f <= o.frames; ++f) {
     const strokes::FrameStrokes out =
         strokes::generateStrokes(state, f, fields, brushes, {o.canvas, o.canvas}, settings, ctx);
@@ -80,8 +88,18 @@ void runShot(double scale, int threads, const Options& o, const strokes::StrokeB
     gen += g;
     genMax = std::max(genMax, g);
     for (std::size_t k = 0; k < painters.size(); ++k) {
-      painters[k].paint(out.strokes, &undercoat, ctx);
+      const Image painted = painters[k].paint(out.strokes, &undercoat, ctx);
       const double p = painters[k].lastTimings().total();
+      const project::PaintFidelity fid = project::measurePaintFidelity(painted, painters[k].strokeLayer(), fields,
+                                                                       out.strokes, settings, painters[k].settings());
+      look[k].density += fid.strokesPerThousandMaskPixels / o.frames;
+      look[k].deltaE += fid.meanDeltaE / o.frames;
+      look[k].voidMax = std::max(look[k].voidMax, fid.voidPixels);
+      look[k].cover += fid.footprintCover / o.frames;
+      if (o.perFrame)
+        std::fprintf(stderr, "#   frame %d %s: %.1f strokes per 1000 mask px, mean dE %.2f, %lld unpainted mask px\n", f,
+                     std::string(paint::paintStyleName(kStyles[k])).c_str(), fid.strokesPerThousandMaskPixels,
+                     fid.meanDeltaE, (long long)fid.voidPixels);
       if (o.perFrame) {
         const auto& t = painters[k].lastTimings();
         std::fprintf(stderr, "#   frame %d %s: build %.3f upload %.3f draw %.3f read %.3f\n", f,
@@ -98,6 +116,12 @@ void runShot(double scale, int threads, const Options& o, const strokes::StrokeB
   for (int k = 0; k < 4; ++k) std::printf(" %.3f |", paintSum[k] / F);
   for (int k = 0; k < 4; ++k) std::printf(" %.2f / %.2f |", totalSum[k] / F, totalMax[k]);
   std::printf("\n");
+  // The painted look (issue 16), on stderr beside the timing table.
+  for (int k = 0; k < 4; ++k)
+    std::fprintf(stderr, "# look, scale %.2f, %s: %.1f strokes per 1000 mask px (footprints cover the mask %.2f×), "
+                 "mean dE %.2f from the transferred colour, at most %lld unpainted mask px in a frame\n",
+                 scale, std::string(paint::paintStyleName(kStyles[k])).c_str(), look[k].density, look[k].cover,
+                 look[k].deltaE, (long long)look[k].voidMax);
   std::fflush(stdout);
 }
 
@@ -152,7 +176,7 @@ int main(int argc, char** argv) {
 
     else {
       std::fprintf(stderr, "usage: bench_render [--frames N] [--threads 1,2] [--canvas N] [--fields N] "
-                           "[--scales 1.5,1.17] [--per-frame]\n");
+                           "[--scales 0.58,0.43] [--per-frame]\n");
       return 2;
     }
   }

@@ -6,7 +6,7 @@
 // each style compiles only its own code.
 in vec2 vUv;  // (0,0) bottom-left … (1,1) top-right of the canvas
 uniform sampler2D uColor;        // stroke colour buffer, premultiplied
-uniform sampler2D uAux;          // g: Σ brush alpha; oil: r count/256, a top height; charcoal: r deposit sum
+uniform sampler2D uAux;          // oil: (count/256, Σ brush alpha, -, top height); charcoal: (deposit sum)
 uniform sampler2D uUndercoat;    // premultiplied linear, Image rows (top row at t = 0)
 uniform sampler2D uPaper;
 uniform int uHasUndercoat;
@@ -90,9 +90,14 @@ void main() {
     c.rgb *= 1.0 - uDarkening * (1.0 - exp(-0.7 * max(layers - 1.0, 0.0)));  // saturating build-up
   }
 #endif
-  // The undercoat fills the gaps between strokes only: under a stroke's brush (aux.g, the summed
-  // brush alpha) what its colour's own alpha lets through is the ground, so a stroke carrying the
-  // transferred colour and alpha shows exactly that colour over the ground, not over a second copy.
+#if STYLE == 0
+  // Oil: the undercoat fills the gaps between strokes only. Under a stroke's brush (aux.g, the
+  // summed brush alpha) what its colour's own alpha lets through is the ground, so a stroke carrying
+  // the transferred colour and alpha shows that colour over the ground, not over a second copy.
   float covered = clamp(max(texture(uAux, vUv).g, c.a), 0.0, 1.0);
   fragColor = c + (1.0 - covered) * under + (covered - c.a) * ground;
+#else
+  // Pencil and charcoal: the undercoat is a wash on the paper, under the drawing's grain.
+  fragColor = over(c, under);
+#endif
 }

@@ -4,8 +4,8 @@
 // every side of a uniform-dependent branch under a mask, texture fetches included).
 //   0 oil:         colour = colour × brush; aux = (1/256 count, Σ brush, 1/256 count, topmost height)
 //   1 pencil:      alpha × (f + tan θ)/f, θ between the stroke tangent and the paper normal, clamped
-//   2 charcoal:    soft stick pressure thresholded by the paper tooth + smudge; aux = (deposit sum, Σ brush)
-//   (pencil, oil, charcoal: aux.g = Σ brush alpha, where the finish pass hides the undercoat)
+//   2 charcoal:    soft stick pressure thresholded by the paper tooth + smudge; aux = deposit sum
+//   (oil: aux.g = Σ brush alpha, where the finish pass hides the undercoat)
 //   3 transparent: (α·c0, α·c1, α·c2, α) and (α·residual, α), "over"-blended pigment latents
 in vec2 vUv;
 in vec4 vColor;
@@ -51,7 +51,7 @@ void main() {
     float density = (uPencilFactor + sinTheta / sqrt(1.0 - sinTheta * sinTheta)) / uPencilFactor;
     float a = clamp(vColor.a * brush * density, 0.0, 1.0);
     outColor = vec4(vColor.rgb * a, a);
-    outAux = vec4(0.0, brush, 0.0, 0.0);
+    outAux = vec4(0.0);
   }
 #elif STYLE == 2
   {
@@ -61,7 +61,7 @@ void main() {
     float deposit = smoothstep(level - uCharcoal.y, level + uCharcoal.y, h);
     float a = vColor.a * max(deposit * smoothstep(0.0, 0.15, brush), uCharcoal.z * brush);
     outColor = vec4(vColor.rgb * a, a);
-    outAux = vec4(a, brush, 0.0, 0.0);
+    outAux = vec4(a, 0.0, 0.0, 0.0);
   }
 #else
   {

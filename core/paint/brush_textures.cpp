@@ -57,6 +57,15 @@ float noise2(std::uint64_t seed, float x, float y, int px, int py) {
 
 /// The dry-brush oil footprint: a blunt rounded head, a body of ~48 bristles each carrying its
 /// own paint load, and a tail where bristles run dry one after another (ragged streaks).
+/// 1 inside the ellipse of a stroke's full packing footprint (strokes/footprint.h: 0.77 of the
+/// width, 0.98 of the length), falling off just outside it. A builtin brush paints at least
+/// this much of it, so wherever the packing counts a pixel as covered the brush paints it and no
+/// pinholes open between strokes.
+float solidCore(float u, float v) {
+  const float du = (u - 0.5f) / (0.5f * 0.985f), dv = (v - 0.5f) / (0.5f * 0.78f);
+  return smoothstep(1.0f, 0.97f, std::sqrt(du * du + dv * dv));
+}
+
 class OilBrushModel {
  public:
   explicit OilBrushModel(std::uint64_t seed) : seed_(seed) {
@@ -128,14 +137,6 @@ class OilBrushModel {
   }
 
  private:
-  /// 1 inside the ellipse of the stroke's full packing footprint (strokes/footprint.h: 0.77 of
-  /// the width, 0.98 of the length), falling off just outside it: wherever the packing counts a
-  /// pixel as covered, the brush paints it, so no pinholes open between strokes.
-  static float solidCore(float u, float v) {
-    const float du = (u - 0.5f) / (0.5f * 0.985f), dv = (v - 0.5f) / (0.5f * 0.78f);
-    return smoothstep(1.0f, 0.97f, std::sqrt(du * du + dv * dv));
-  }
-
   static constexpr int kBristles = 48;
   static constexpr int kGrooves = 4;
   struct Bristle {
@@ -187,10 +188,12 @@ Image charcoalBrush(std::uint64_t seed) {
       const float u = (float(x) + 0.5f) / w, v = (float(y) + 0.5f) / h;
       const float a = (v - 0.5f) / (0.44f * (0.94f + 0.12f * noise1(seed ^ 31, u * 6.0f)));
       const float body = std::pow(std::max(0.0f, 1.0f - a * a), 0.55f);
-      const float ends = smoothstep(0.0f, 0.09f, u) * smoothstep(1.0f, 0.78f, u + 0.1f * noise1(seed ^ 32, v * 9.0f));
+      // The stick reaches the ends of the stroke's packing footprint (0.98 of its length), so none
+      // of the pixels the packing counts as painted is left bare.
+      const float ends = smoothstep(0.0f, 0.06f, u) * smoothstep(1.0f, 0.86f, u + 0.06f * noise1(seed ^ 32, v * 9.0f));
       const float mottle = 0.78f + 0.22f * noise2(seed ^ 33, u * 10.0f, v * 5.0f, 10, 5);
       img.at(x, y, 0) = img.at(x, y, 1) = img.at(x, y, 2) = 1.0f;
-      img.at(x, y, 3) = std::clamp(body * ends * mottle, 0.0f, 1.0f);
+      img.at(x, y, 3) = std::clamp(std::max(body * ends * mottle, 0.12f * solidCore(u, v)), 0.0f, 1.0f);
     }
   return img;
 }

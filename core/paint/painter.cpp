@@ -70,7 +70,7 @@ gpu::ProgramDesc styleDesc(gpu::ProgramDesc desc, PaintStyle style) {
   auto unused = [&](std::string_view n) {
     if (n == "uBrushHeight" || n == "uCombine" || n == "uTexStep" || n == "uHeightScale" || n == "uReliefNeutral")
       return !oil;
-    if (n == "uAux") return transparent;
+    if (n == "uAux") return !(oil || charcoal);
     if (n == "uPixelsPerUnit" || n == "uPaper" || n == "uPaper3" || n == "uPaperOpacity" || n == "uCanvasUnits")
       return !paper;
     if (n == "uPencilFactor" || n == "aTangent") return !pencil;
@@ -296,7 +296,7 @@ struct Painter::Impl {
       case PaintStyle::Oil:
         glBlendFuncSeparatei(1, GL_ONE, GL_ONE, GL_ONE, GL_ZERO);
         break;  // count += 1/256, top height
-      case PaintStyle::Pencil: glBlendFuncSeparatei(1, GL_ONE, GL_ONE, GL_ONE, GL_ONE); break;  // Σ brush
+      case PaintStyle::Pencil: glColorMaski(1, GL_FALSE, GL_FALSE, GL_FALSE, GL_FALSE); break;
       case PaintStyle::Charcoal: glBlendFuncSeparatei(1, GL_ONE, GL_ONE, GL_ONE, GL_ONE); break;
       case PaintStyle::Transparent:
         glBlendFuncSeparatei(1, GL_ONE, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);

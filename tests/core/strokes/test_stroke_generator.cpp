@@ -182,6 +182,12 @@ TEST_CASE("bad and empty inputs") {
     CHECK_THROWS_AS(generateStrokes(state, 3, fields, brushes, {64, 64}, {}, threads(1)), InputError);
     StrokeSettings s;
     s.numTextures = 2;
-    CHECK_THROWS_AS(generateStrokes(state, 2, fields, brushes, {64, 64}, s, threads(1)), InputError);
+    // Footprints of one tile serve any layout; the look brush must have the settings' variants.
+    CHECK_NOTHROW(generateStrokes(state, 2, fields, brushes, {64, 64}, s, threads(1)));
+    state.anchors = {{0, 2, {0.5f, 0.5f}, {}}};
+    state.frame = 2;
+    StrokeBrushes withLook = brushes;
+    withLook.look = blobBrush(0.9f, 0.7f);
+    CHECK_THROWS_AS(generateStrokes(state, 2, fields, withLook, {64, 64}, s, threads(1)), InputError);
   }
 }
