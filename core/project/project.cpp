@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <regex>
 #include <set>
 
 #include "util/error.h"
@@ -18,6 +19,13 @@ constexpr const char* kDataDir = "exemplars";
 
 std::string hex(std::uint64_t h) {
   return fmt::format("{:016x}", h);
+}
+
+/// Whether `name` is one Plume's content-addressed scheme makes for an exemplar data file:
+/// KIND_FRAME_HHHHHHHHHHHHHHHH.EXT (strokes .json; color, regions, mask .png).
+bool isDataFileName(const std::string& name) {
+  static const std::regex pattern(R"(^(strokes_-?\d+_[0-9a-f]{16}\.json|(color|regions|mask)_-?\d+_[0-9a-f]{16}\.png)$)");
+  return std::regex_match(name, pattern);
 }
 
 /// Content-addressed name of an image: hash of its size, channels and pixels.
@@ -248,10 +256,13 @@ void saveProject(const std::filesystem::path& dir, const Project& p,
   // The commit point.
   fs::writeTextAtomically(manifestPath(dir), manifest.dump(1));
   if (faultPoint) faultPoint("manifest-written");
-  // Data files no manifest names any more.
+  // Data files no manifest names any more — only names Plume's content-addressed scheme makes;
+  // anything else in the folder (an artist's backup, notes) is left alone.
+  fs::removeStaleTemporaries(dir);
+  fs::removeStaleTemporaries(dir / kDataDir);
   for (const auto& entry : std::filesystem::directory_iterator(dir / kDataDir)) {
     const std::string rel = std::string(kDataDir) + "/" + entry.path().filename().string();
-    if (entry.is_regular_file() && !referenced.count(rel)) {
+    if (entry.is_regular_file() && !referenced.count(rel) && isDataFileName(entry.path().filename().string())) {
       std::error_code ec;
       std::filesystem::remove(entry.path(), ec);
       if (ec) log::warn("could not remove the unused project file {}: {}", entry.path().string(), ec.message());

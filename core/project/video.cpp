@@ -179,9 +179,11 @@ void writeMp4(const std::filesystem::path& out, const std::vector<std::filesyste
                      {.file = out.string()});
   // ffmpeg reads a numbered sequence: flatten the frames over the background into a scratch
   // folder beside the output (the source PNGs keep their alpha), then encode.
-  const std::filesystem::path scratch = out.parent_path() / (out.filename().string() + ".frames");
+  // The scratch folder's name is this process's own, so nothing of anyone else's is removed.
+  const std::filesystem::path scratch =
+      out.parent_path() / fmt::format(".{}.frames{}", out.filename().string(), ::getpid());
   std::filesystem::remove_all(scratch);
-  std::filesystem::create_directories(scratch);
+  fs::createFolder(scratch);
   int width = 0, height = 0;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     ctx.cancel.check();

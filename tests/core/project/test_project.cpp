@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <fstream>
 #include <set>
 
 #include "project/project.h"
@@ -153,4 +154,24 @@ TEST_CASE("relative scene paths are taken from the project folder") {
   CHECK(resolvedScene("/data/proj", p) == "/data/shot/scene.json");
   p.scene = "builtin:fire";
   CHECK(resolvedScene("/data/proj", p) == "builtin:fire");
+}
+
+TEST_CASE("a save removes only Plume's own unused data files and a killed save's temporaries") {
+  test::TempDir dir;
+  saveProject(dir.path(), sample(0));
+  const auto first = files(dir.path());
+  // An artist's files in the project, and a manifest temporary of a save that was killed.
+  std::ofstream(dir / "exemplars" / "my_backup_painting.png") << "not really a png";
+  std::ofstream(dir / "exemplars" / "notes.txt") << "ideas";
+  std::ofstream(dir / ".project.tmp999999999-0.json") << "{";
+  saveProject(dir.path(), sample(1));  // new layers: the old ones are no longer named
+  const auto after = files(dir.path());
+  CHECK(after.count("exemplars/my_backup_painting.png") == 1);
+  CHECK(after.count("exemplars/notes.txt") == 1);
+  CHECK(after.count(".project.tmp999999999-0.json") == 0);
+  int oldKept = 0;
+  for (const std::string& f : first)
+    if (f.rfind("exemplars/", 0) == 0 && after.count(f)) ++oldKept;
+  CHECK(oldKept == 0);  // the first save's data files, unnamed now, were Plume's: removed
+  checkEqual(sample(1), loadProject(dir.path()));
 }
