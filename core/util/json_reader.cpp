@@ -1,5 +1,9 @@
 #include "util/json_reader.h"
 
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
 #include <fstream>
 #include <sstream>
 
@@ -17,7 +21,7 @@ Json parseFile(const std::filesystem::path& path) {
   if (!in) throw InputError("cannot open JSON file", {.file = path.string()});
   try {
     return Json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
+  } catch (const nlohmann::json::exception& e) {  // syntax, and numbers beyond a double (1e999)
     throw InputError(fmt::format("not valid JSON: {}", e.what()), {.file = path.string()});
   }
 }
@@ -78,14 +82,30 @@ double Reader::number() const {
 }
 
 int Reader::integer() const {
-  if (!value_->is_number_integer()) {
-    if (value_->is_number_float()) {
-      double d = value_->get<double>();
-      if (d == double(int(d))) return int(d);
-    }
-    fail(fmt::format("expected an integer, found {}", value_->dump()));
+  constexpr double lo = double(std::numeric_limits<int>::min()), hi = double(std::numeric_limits<int>::max());
+  auto outOfRange = [&](const std::string& text) {
+    fail(fmt::format("the integer {} is out of range (at most {} in magnitude)", text, std::numeric_limits<int>::max()));
+  };
+  if (value_->is_number_unsigned()) {
+    const std::uint64_t u = value_->get<std::uint64_t>();
+    if (u > std::uint64_t(std::numeric_limits<int>::max())) outOfRange(std::to_string(u));
+    return int(u);
   }
-  return value_->get<int>();
+  if (value_->is_number_integer()) {
+    const std::int64_t v = value_->get<std::int64_t>();
+    if (v < std::int64_t(std::numeric_limits<int>::min()) || v > std::int64_t(std::numeric_limits<int>::max()))
+      outOfRange(std::to_string(v));
+    return int(v);
+  }
+  if (value_->is_number_float()) {
+    const double d = value_->get<double>();
+    if (std::isfinite(d) && d == std::floor(d)) {
+      if (d < lo || d > hi) outOfRange(fmt::format("{}", d));
+      return int(d);
+    }
+  }
+  const std::string shown = value_->is_string() || value_->is_number() ? value_->dump() : typeName(*value_);
+  fail(fmt::format("expected an integer, found {}", shown.size() > 40 ? shown.substr(0, 40) + "…" : shown));
 }
 
 bool Reader::boolean() const {

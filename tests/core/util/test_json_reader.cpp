@@ -1,5 +1,8 @@
 #include <doctest/doctest.h>
 
+#include <fstream>
+
+#include "support/test_support.h"
 #include "util/json_reader.h"
 
 using plume::json::Json;
@@ -36,4 +39,23 @@ TEST_CASE("row-major matrices become glm column-major") {
   CHECK(m[3][0] == 5.0);
   CHECK(m[3][1] == 6.0);
   CHECK(m[3][2] == 7.0);
+}
+
+TEST_CASE("integers out of range are errors naming the key, never wrapped") {
+  Json j = Json::parse(R"({"width": 4294967297, "end": 4294967320, "neg": -4294967297, "big": 1e10,
+                           "ok": 2147483647, "whole": 24.0, "half": 2.5})");
+  Reader r(j, "scene.json");
+  CHECK_THROWS_WITH_AS(r.at("width").integer(), doctest::Contains("out of range"), plume::InputError);
+  CHECK_THROWS_WITH_AS(r.at("end").integer(), doctest::Contains("/end"), plume::InputError);
+  CHECK_THROWS_AS(r.at("neg").integer(), plume::InputError);
+  CHECK_THROWS_AS(r.at("big").integer(), plume::InputError);
+  CHECK(r.at("ok").integer() == 2147483647);
+  CHECK(r.at("whole").integer() == 24);
+  CHECK_THROWS_WITH_AS(r.at("half").integer(), doctest::Contains("expected an integer"), plume::InputError);
+}
+
+TEST_CASE("a number beyond a double is an input error naming the file") {
+  plume::test::TempDir dir;
+  std::ofstream(dir / "huge.json") << R"({"fps": 1e999})";
+  CHECK_THROWS_WITH_AS(plume::json::parseFile(dir / "huge.json"), doctest::Contains("huge.json"), plume::InputError);
 }
