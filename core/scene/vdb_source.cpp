@@ -608,6 +608,15 @@ VolumeFrame VdbSequence::load(int frame, const RunContext& ctx) const {
   const ErrorContext fileWhere{.file = path.string(), .frame = frame};
   if (f.grids.empty()) throw InputError("VDB file contains no grids (empty or truncated file)", fileWhere);
   const auto sources = resolveChannels(f.grids, opt_, fileWhere, true);
+  // A frame of the whole medium without its density would compute as empty: refuse it, unless the
+  // caller asked for other channels only.
+  const bool wantsDensity =
+      opt_.channels.empty() || std::find(opt_.channels.begin(), opt_.channels.end(), channel::kDensity) != opt_.channels.end();
+  if (wantsDensity && !sources.count(channel::kDensity))
+    throw InputError(fmt::format("no density grid: no grid is named density or one of its aliases, and none is mapped "
+                                 "to it (a scene's \"grids\": {{\"density\": \"NAME\"}}); grids present: {}",
+                                 listGrids(f.grids)),
+                     fileWhere);
   std::map<std::string, std::vector<std::pair<std::string, ChannelSource>>> byGrid;
   for (const auto& [channel, src] : sources) byGrid[src.grid].emplace_back(channel, src);
 

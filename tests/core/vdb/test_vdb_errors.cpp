@@ -69,9 +69,9 @@ TEST_CASE("vdb error: NaN/Inf voxels name count, first voxel and world position"
 TEST_CASE("vdb error: NaN in a vector grid is refused too") {
   TempDir dir("plume-vdb-err");
   const auto file = dir / "nanvel.vdb";
-  writeVdbRaw(file, {vectorGrid("velocity", {0, 0, 0}, {2, 2, 2}, [](int x, int, int) {
-                return glm::dvec3(0.0, x == 1 ? std::numeric_limits<double>::infinity() : 0.0, 0.0);
-              })});
+  writeVdbRaw(file, {unitDensity(), vectorGrid("velocity", {0, 0, 0}, {2, 2, 2}, [](int x, int, int) {
+                       return glm::dvec3(0.0, x == 1 ? std::numeric_limits<double>::infinity() : 0.0, 0.0);
+                     })});
   const std::string msg = inputErrorOf([&] { source(file.string())->load(1, {}); });
   CHECK(has(msg, "grid 'velocity'"));
   CHECK(has(msg, "4 non-finite"));
@@ -190,4 +190,22 @@ TEST_CASE("vdb error: bad options") {
   o.pattern = "x.vdb";
   o.velocityLayout = "diagonal";
   CHECK_THROWS_WITH_AS(makeVdbSequence(o), doctest::Contains("diagonal"), InputError);
+}
+
+TEST_CASE("vdb error: a frame without a density grid is refused, not computed as empty") {
+  TempDir dir("plume-vdb-err");
+  const auto file = dir / "renamed.vdb";
+  writeVdbRaw(file, {unitDensity("dens_renamed"), unitDensity("heat")});
+  const std::string msg = inputErrorOf([&] { source(file.string())->load(4, {}); });
+  CHECK(has(msg, file.string()));
+  CHECK(has(msg, "frame 4"));
+  CHECK(has(msg, "no density grid"));
+  CHECK(has(msg, "dens_renamed (float)"));
+  // Mapped, it loads; asked for other channels only, density is not needed.
+  VdbSequenceOptions mapped;
+  mapped.gridMapping = {{"density", "dens_renamed"}};
+  CHECK(source(file.string(), mapped)->load(4, {}).find("density"));
+  VdbSequenceOptions heatOnly;
+  heatOnly.channels = {"temperature"};
+  CHECK(source(file.string(), heatOnly)->load(4, {}).find("temperature"));
 }

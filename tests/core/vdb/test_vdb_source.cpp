@@ -114,7 +114,9 @@ TEST_CASE("vdb: full-precision ZIP float grid keeps exact values") {
   const auto file = dir / "zip.vdb";
   auto f = [](int x, int y, int z) { return 1.0f / 3.0f + 0.1f * float(x * y - z); };
   writeVdbRaw(file, {scalarGrid("heat", {0, 0, 0}, {5, 4, 3}, f)}, VdbCompression::Zip);
-  auto src = single(file);
+  VdbSequenceOptions heatOnly;  // the file has no density: ask for the temperature alone
+  heatOnly.channels = {"temperature"};
+  auto src = single(file, heatOnly);
   VolumeFrame fr = src->load(0, {});
   REQUIRE(fr.find("temperature"));
   const DenseGrid& t = *fr.find("temperature");
@@ -151,6 +153,7 @@ TEST_CASE("vdb: staggered velocity with a linear field is exact at cell centres"
 
   VdbSequenceOptions o;
   o.units.velocityScale = 2.0;
+  o.channels = {"velocity"};  // a velocity-only file
   auto src = single(file, o);
   VolumeFrame fr = src->load(0, {});
   REQUIRE(fr.velocity);
@@ -173,6 +176,7 @@ TEST_CASE("vdb: staggered velocity with a linear field is exact at cell centres"
   // Forcing the centred layout reads the stored values unchanged.
   VdbSequenceOptions centred;
   centred.velocityLayout = "centred";
+  centred.channels = {"velocity"};
   VolumeFrame raw = single(file, centred)->load(0, {});
   REQUIRE(raw.velocity);
   CHECK(raw.velocity->at(1, 1, 1).x == doctest::Approx(faces(origin.x + 1, origin.y + 1, origin.z + 1).x));
