@@ -23,7 +23,7 @@ struct RenderCli {
   std::string target, out = "plume-out", frames, style, video, paintStyle;
   int canvas = 0;
   std::vector<std::string> set;
-  bool noExr = false, noGif = false, noReplay = false;
+  bool noExr = false, noGif = false, noReplay = false, force = false;
 };
 
 /// Overrides from the convenience options, then --set.
@@ -108,6 +108,7 @@ int cmdRun(const Globals& g, const RenderCli& o) {
   project::RunOptions ro;
   ro.outDir = o.out;
   ro.renderOverrides = overridesOf(o);
+  ro.force = o.force;
   if (!o.frames.empty()) {
     FrameRange r = parseFrameRange(o.frames);
     ro.frameStart = r.first;
@@ -149,6 +150,9 @@ void registerRenderCommands(CLI::App& app, Globals& g, Action& selected) {
   auto* run = app.add_subcommand("run", "the whole pipeline on a scene: exemplars, training, transfer, strokes, painting");
   run->add_option("SCENE", o->target)->required();
   addRenderOptions(run, *o);
+  run->add_flag("--force", o->force,
+                "when --out holds a project made for another scene, move it aside (project.replaced-N) and start "
+                "a new one instead of refusing");
   addCommand(run, g, selected, [&g, o] { return cmdRun(g, *o); });
 
   auto* render = app.add_subcommand(

@@ -11,7 +11,9 @@
 #include "util/resources.h"
 #include "scene/scene.h"
 #include "scene/scene_info.h"
+#include "util/error.h"
 #include "util/fs.h"
+#include "util/log.h"
 
 namespace plume::project {
 namespace {
@@ -40,6 +42,39 @@ Json RunReport::toJson() const {
   }
   return {{"scene", scene}, {"stages", stagesJson}, {"stages_not_available", missing}, {"outputs", outputs}};
 }
+
+namespace {
+
+/// The scene a spec names, comparable across spellings: builtin specs as they are, paths absolute
+/// and normalised.
+std::string sceneIdentity(const std::string& spec) {
+  if (spec.rfind("builtin:", 0) == 0) return spec;
+  std::error_code ec;
+  const std::filesystem::path p = std::filesystem::weakly_canonical(std::filesystem::absolute(spec), ec);
+  return ec ? std::filesystem::absolute(spec).lexically_normal().string() : p.string();
+}
+
+/// An existing project in `projectDir` is resumed when it was made for `sceneSpec`; one made for
+/// another scene is refused, or with `force` moved aside (never deleted).
+void keepOrMoveAside(const std::filesystem::path& projectDir, const std::string& sceneSpec, bool force) {
+  const Project existing = loadProject(projectDir);
+  const std::string had = sceneIdentity(resolvedScene(projectDir, existing)), wanted = sceneIdentity(sceneSpec);
+  if (had == wanted) return;
+  if (!force)
+    throw InputError(fmt::format("this folder holds a project made for the scene '{}', not '{}': choose another "
+                                 "--out, or --force to move that project aside and start a new one",
+                                 had, wanted),
+                     {.file = manifestPath(projectDir).string()});
+  for (int n = 1;; ++n) {
+    const std::filesystem::path aside = projectDir.string() + fmt::format(".replaced-{}", n);
+    if (std::filesystem::exists(aside)) continue;
+    std::filesystem::rename(projectDir, aside);
+    log::warn("the project for '{}' was moved aside to {}", had, aside.string());
+    return;
+  }
+}
+
+}  // namespace
 
 RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, gpu::Context& gl, const RunContext& ctx) {
   RunReport report;
@@ -99,6 +134,7 @@ RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, g
   t0 = Clock::now();
   const std::filesystem::path projectDir = options.outDir / "project";
   Json projectDetails = {{"folder", projectDir.string()}};
+  if (std::filesystem::exists(manifestPath(projectDir))) keepOrMoveAside(projectDir, sceneSpec, options.force);
   if (!std::filesystem::exists(manifestPath(projectDir))) {
     // Only the plain builtin spec matches the example's frames (options change the simulation).
     const bool plainBuiltin = sceneSpec.rfind("builtin:", 0) == 0 && sceneSpec.find('?') == std::string::npos;

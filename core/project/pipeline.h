@@ -19,6 +19,9 @@ struct RunOptions {
   int frameEnd = 0;    ///< 0 = the scene's last frame
   int frameStep = 1;
   std::vector<std::string> renderOverrides;  ///< `strokes.KEY=V`, `paint.KEY=V` (project/render.h)
+  /// An existing outDir/project made for another scene is an InputError (exit 3); with `force`
+  /// it is moved aside to outDir/project.replaced-N (nothing is deleted) and a new one is made.
+  bool force = false;
 };
 
 struct StageReport {

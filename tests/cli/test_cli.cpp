@@ -71,6 +71,18 @@ TEST_CASE("run paints a scene end to end: automatic exemplars, training, strokes
   CHECK(std::filesystem::exists(dir / "project" / "style.json"));
   CHECK(std::filesystem::exists(dir / "run.json"));
   CHECK(std::filesystem::exists(dir / "scene_info.json"));
+
+  // Into the same folder, another scene is refused (it would paint the old one) unless --force
+  // moves the old project aside; nothing is deleted.
+  const std::string other = "run 'builtin:sphere?res=16&frames=3' --canvas 128 -q --out '" + dir.path().string() + "'";
+  r = runCli(other);
+  CHECK(r.exitCode == 3);
+  CHECK(r.err.find("made for the scene 'builtin:sphere?res=16&frames=2'") != std::string::npos);
+  CHECK(r.err.find("--force") != std::string::npos);
+  r = runCli(other + " --force");
+  CHECK(r.exitCode == 0);
+  CHECK(std::filesystem::exists(dir / "project.replaced-1" / "project.json"));
+  CHECK(std::filesystem::exists(dir / "frames" / "frame_0003.png"));
 }
 
 TEST_CASE("render: a bare scene without a style says how to get one; bad settings name the key") {
