@@ -2,6 +2,8 @@
 // (0 ok, 2 usage, 3 bad input, 4 internal). All work lives in core/; each command family is
 // registered from its own file in app/cli/.
 #include <cstdio>
+#include <filesystem>
+#include <string>
 
 #include "cli/common.h"
 #include "util/error.h"
@@ -36,6 +38,12 @@ int main(int argc, char** argv) {
   } catch (const plume::Error& e) {
     std::fprintf(stderr, "\nplume-cli: error: %s\n", e.what());
     return e.exitCode();
+  } catch (const std::filesystem::filesystem_error& e) {
+    // Permissions, a full disk, a file where a folder should be: the environment, not a bug.
+    std::string paths = e.path1().string();
+    if (!e.path2().empty()) paths += "', '" + e.path2().string();
+    std::fprintf(stderr, "\nplume-cli: error: '%s': %s\n", paths.c_str(), e.code().message().c_str());
+    return 3;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "\nplume-cli: internal error: %s\n", e.what());
     return 4;

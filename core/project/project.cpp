@@ -201,7 +201,7 @@ Project loadProject(const std::filesystem::path& dir) {
 
 void saveProject(const std::filesystem::path& dir, const Project& p,
                  const std::function<void(std::string_view)>& faultPoint) {
-  std::filesystem::create_directories(dir / kDataDir);
+  fs::createFolder(dir / kDataDir);
   std::set<std::string> referenced;
   Json exemplars = Json::array();
   std::vector<const learn::ExemplarAnnotation*> sorted;

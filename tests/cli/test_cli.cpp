@@ -1,6 +1,8 @@
 // plume-cli end to end: exit codes, JSON summaries, honest stage lists.
 #include <doctest/doctest.h>
 
+#include <fstream>
+
 #include <nlohmann/json.hpp>
 
 #include <limits>
@@ -23,6 +25,15 @@ TEST_CASE("usage errors exit 2, bad input exits 3 naming the file") {
   CHECK(r.err.find("unknown builtin scene 'nope'") != std::string::npos);
   r = runCli("info 'builtin:sphere?res=16' --frames 5:2");
   CHECK(r.exitCode == 2);
+}
+
+TEST_CASE("an output path that cannot be written exits 3 naming it") {
+  TempDir dir;
+  std::ofstream(dir / "blocker") << "a file where a folder should be";
+  auto r = runCli("new 'builtin:sphere?res=16&frames=2' -q '" + (dir / "blocker" / "proj").string() + "'");
+  CHECK(r.exitCode == 3);
+  CHECK(r.err.find("blocker") != std::string::npos);
+  CHECK(r.err.find("internal error") == std::string::npos);
 }
 
 TEST_CASE("a file that is not a VDB is bad input") {
