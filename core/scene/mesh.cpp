@@ -214,7 +214,12 @@ TriangleMesh loadObj(const std::filesystem::path& path) {
       }
       faces.push_back(std::move(face));
     } else if (!ignoredRecord(kw)) {
-      fail(fmt::format("unknown OBJ record '{}'", kw));
+      // Echo a short keyword only: a file that is not an OBJ (a text of anyone's) stays unquoted.
+      const bool word = kw.size() <= 12 && std::all_of(kw.begin(), kw.end(), [](char c) {
+                          return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+                        });
+      fail(word ? fmt::format("unknown OBJ record '{}'", kw)
+                : std::string("not an OBJ record (is this an OBJ file?)"));
     }
   }
 

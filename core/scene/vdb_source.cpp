@@ -11,6 +11,8 @@
 /// - Non-finite values are checked over the densified box (inspect() counts active values).
 #include "scene/vdb_source.h"
 
+#include <fstream>
+
 #include <algorithm>
 #include <array>
 #include <cctype>
@@ -172,6 +174,18 @@ void addChannel(std::map<std::string, ChannelSource>& out, const std::string& ch
   } else if (!out.count(channel)) {
     out[channel] = {grid, isVectorChannel(channel), -1};
   }
+}
+
+/// Why a VDB file cannot be opened, for a message: a file that starts with OpenVDB's magic number
+/// is a VDB that is truncated or corrupt, anything else is not a VDB file. OpenVDB's own text
+/// comes tidied (it can carry kilobytes of padding).
+std::string unreadableVdb(const std::filesystem::path& path, std::string_view library) {
+  std::ifstream in(path, std::ios::binary);
+  std::int64_t magic = 0;
+  in.read(reinterpret_cast<char*>(&magic), sizeof magic);
+  const bool vdb = in.gcount() == std::streamsize(sizeof magic) && magic == openvdb::OPENVDB_MAGIC;
+  return fmt::format("{} (OpenVDB: {})", vdb ? "the VDB file is truncated or corrupt" : "not a VDB file",
+                     tidyMessage(library, 200));
 }
 
 /// Resolves canonical channels → grids: explicit mapping first, then aliases (grids named
@@ -547,10 +561,8 @@ VdbSequence::Opened VdbSequence::open(const std::filesystem::path& path, std::op
       f.grids.push_back({g->getName(), typeName(*g), openvdb::GridBase::gridClassToString(g->getGridClass())});
   } catch (const InputError&) {
     throw;
-  } catch (const openvdb::Exception& e) {
-    throw InputError(fmt::format("not a VDB file or unreadable ({})", e.what()), where);
   } catch (const std::exception& e) {
-    throw InputError(fmt::format("not a VDB file or unreadable ({})", e.what()), where);
+    throw InputError(unreadableVdb(path, e.what()), where);
   }
   return f;
 }
@@ -559,7 +571,9 @@ openvdb::GridBase::Ptr VdbSequence::readGrid(Opened& f, const std::string& name,
   try {
     return f.file->readGrid(name);
   } catch (const std::exception& e) {
-    throw InputError(fmt::format("cannot read the grid ({})", e.what()), where);
+    throw InputError(fmt::format("cannot read the grid: the file is truncated or corrupt (OpenVDB: {})",
+                                 tidyMessage(e.what(), 200)),
+                     where);
   }
 }
 

@@ -4,6 +4,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -60,6 +61,11 @@ class Cancelled : public Error {
 
 /// Formats "what (file 'f', frame 3, grid 'density', key '/a/b')".
 std::string formatWithContext(const std::string& message, const ErrorContext& ctx);
+
+/// A library's message made fit to show: control characters and bytes outside printable ASCII
+/// become '?', runs of whitespace one space, trimmed, at most `maxChars` characters ("…" after).
+/// For text that comes from a library or a file, never for Plume's own messages.
+std::string tidyMessage(std::string_view text, std::size_t maxChars = 300);
 
 }  // namespace plume
 

@@ -17,12 +17,16 @@ const char* typeName(const Json& j) {
 }  // namespace
 
 Json parseFile(const std::filesystem::path& path) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError("cannot open JSON file", {.file = path.string()});
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // A file of binary data: say so rather than echo its bytes.
+  if (text.find('\0') != std::string::npos)
+    throw InputError("not a JSON file: it holds binary data", {.file = path.string()});
   try {
-    return Json::parse(in);
+    return Json::parse(text);
   } catch (const nlohmann::json::exception& e) {  // syntax, and numbers beyond a double (1e999)
-    throw InputError(fmt::format("not valid JSON: {}", e.what()), {.file = path.string()});
+    throw InputError(fmt::format("not valid JSON: {}", tidyMessage(e.what(), 200)), {.file = path.string()});
   }
 }
 

@@ -138,6 +138,16 @@ TEST_CASE("OBJ: errors name the file and the line") {
   writeFile(tmp / "garbage.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nxyzzy 1 2\n");
   CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "garbage.obj"),
                        doctest::Contains("line 5: unknown OBJ record 'xyzzy'"), InputError);
+  // A file that is not an OBJ is not quoted back (it may be anyone's text).
+  writeFile(tmp / "passwd.obj", "root:x:0:0:root:/root:/bin/bash\n");
+  try {
+    plume::scene::loadObj(tmp / "passwd.obj");
+    FAIL("no error");
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    CHECK(what.find("line 1: not an OBJ record") != std::string::npos);
+    CHECK(what.find("root:x") == std::string::npos);
+  }
   writeFile(tmp / "empty.obj", "# nothing\nv 0 0 0\n");
   CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "empty.obj"), doctest::Contains("no faces"), InputError);
   CHECK_THROWS_WITH_AS(plume::scene::loadObj(tmp / "missing.obj"), doctest::Contains("missing.obj"), InputError);

@@ -59,3 +59,15 @@ TEST_CASE("a number beyond a double is an input error naming the file") {
   std::ofstream(dir / "huge.json") << R"({"fps": 1e999})";
   CHECK_THROWS_WITH_AS(plume::json::parseFile(dir / "huge.json"), doctest::Contains("huge.json"), plume::InputError);
 }
+
+TEST_CASE("a binary file read as JSON says so without echoing its bytes") {
+  plume::test::TempDir dir;
+  std::ofstream(dir / "project.json", std::ios::binary) << std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16);
+  CHECK_THROWS_WITH_AS(plume::json::parseFile(dir / "project.json"), doctest::Contains("binary data"), plume::InputError);
+}
+
+TEST_CASE("library messages are tidied: control bytes, whitespace runs, length") {
+  CHECK(plume::tidyMessage("a \x01" "b\n\n   c") == "a ?b c");
+  CHECK(plume::tidyMessage(std::string(5000, ' ') + "x" + std::string(5000, ' ')) == "x");
+  CHECK(plume::tidyMessage(std::string(1000, 'y'), 300).size() == 300 + std::string("…").size());
+}

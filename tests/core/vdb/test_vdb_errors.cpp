@@ -2,6 +2,7 @@
 /// (where one is involved) the grid, and says what is wrong.
 #include <doctest/doctest.h>
 
+#include <fstream>
 #include <limits>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -167,7 +168,10 @@ TEST_CASE("vdb error: nonexistent file and not-a-VDB file name the file") {
   CHECK(has(text, "not a VDB file"));
   CHECK(has(inputErrorOf([&] { source((dir / "text.vdb").string())->inspect(0, {}); }), "not a VDB file"));
   test::writeFile(dir / "trunc.vdb", std::string("\x20\x42\x44\x56\x00\x00\x00\x00", 8));
-  CHECK(has(inputErrorOf([&] { source((dir / "trunc.vdb").string())->load(0, {}); }), "trunc.vdb"));
+  const std::string truncated = inputErrorOf([&] { source((dir / "trunc.vdb").string())->load(0, {}); });
+  CHECK(has(truncated, "trunc.vdb"));
+  CHECK(has(truncated, "truncated"));
+  CHECK(truncated.size() < 600);  // OpenVDB's own text can carry kilobytes of padding
   CHECK(has(inputErrorOf([&] { source((dir.path() / "none_####.vdb").string())->channels(); }), "no file matches"));
 }
 
@@ -208,4 +212,22 @@ TEST_CASE("vdb error: a frame without a density grid is refused, not computed as
   VdbSequenceOptions heatOnly;
   heatOnly.channels = {"temperature"};
   CHECK(source(file.string(), heatOnly)->load(4, {}).find("temperature"));
+}
+
+TEST_CASE("vdb error: a real VDB cut short says truncated or corrupt, in a short message") {
+  TempDir dir("plume-vdb-err");
+  const auto whole = dir / "whole.vdb";
+  writeVdbRaw(whole, {scalarGrid("density", {0, 0, 0}, {24, 24, 24}, [](int x, int y, int z) {
+                return 0.01f * float(x + 2 * y + 3 * z);
+              })});
+  std::ifstream in(whole, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  for (const std::size_t keep : {bytes.size() / 4, bytes.size() / 2, bytes.size() - 16}) {
+    test::writeFile(dir / "cut.vdb", bytes.substr(0, keep));
+    const std::string msg = inputErrorOf([&] { source((dir / "cut.vdb").string())->load(0, {}); });
+    CAPTURE(keep);
+    CHECK(has(msg, "cut.vdb"));
+    CHECK(has(msg, "truncated"));
+    CHECK(msg.size() < 600);
+  }
 }
