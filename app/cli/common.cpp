@@ -1,5 +1,8 @@
 #include "cli/common.h"
 
+#include <atomic>
+#include <csignal>
+
 #include <cstdio>
 #include <iostream>
 
@@ -59,8 +62,37 @@ void ProgressPrinter::operator()(double fraction, std::string_view stage) {
   std::fflush(stderr);
 }
 
+namespace {
+
+/// The token every command's context shares; the signal handler trips it through `flag`.
+CancelToken& processToken() {
+  static CancelToken token;
+  return token;
+}
+std::atomic<bool>* gInterruptFlag = nullptr;
+volatile std::sig_atomic_t gInterruptSignal = 0;
+
+extern "C" void onInterrupt(int sig) {
+  gInterruptSignal = sig;
+  if (gInterruptFlag) gInterruptFlag->store(true, std::memory_order_relaxed);  // lock-free: signal-safe
+  std::signal(sig, SIG_DFL);  // a second one ends the process
+}
+
+}  // namespace
+
+void installInterruptHandlers() {
+  gInterruptFlag = processToken().flag();
+  std::signal(SIGINT, onInterrupt);
+  std::signal(SIGTERM, onInterrupt);
+}
+
+int interruptSignal() {
+  return int(gInterruptSignal);
+}
+
 RunContext makeContext(const Globals& g, ProgressPrinter& progress) {
   RunContext ctx;
+  ctx.cancel = processToken();
   ctx.threads = g.threads;
   ctx.seed = g.seed;
   ctx.progress = [&progress](double f, std::string_view s) { progress(f, s); };

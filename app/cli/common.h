@@ -52,7 +52,16 @@ class ProgressPrinter {
 };
 
 /// A RunContext with the globals' threads and seed reporting to `progress`.
+/// The command's context: threads, seed, progress, and the process's interrupt token (SIGINT
+/// and SIGTERM cancel it; see installInterruptHandlers).
 RunContext makeContext(const Globals& g, ProgressPrinter& progress);
+
+/// Makes SIGINT and SIGTERM cancel the commands' RunContext (the work stops at its next cancel
+/// check and exits 130 with a message); a second signal ends the process at once.
+void installInterruptHandlers();
+
+/// The signal that cancelled the process's work, 0 when none did.
+int interruptSignal();
 
 /// Prints the JSON summary (--json) or the text.
 void emit(const Globals& g, const json::Json& summary, const std::string& text);

@@ -1,6 +1,7 @@
 // plume-cli: the headless front end. Parses options, calls core, maps errors to exit codes
 // (0 ok, 2 usage, 3 bad input, 4 internal). All work lives in core/; each command family is
 // registered from its own file in app/cli/.
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -32,9 +33,16 @@ int main(int argc, char** argv) {
     return rc == 0 ? 0 : 2;
   }
   if (!selected) return 2;
+  installInterruptHandlers();
   try {
     if (g.json) plume::log::setMinLevel(plume::log::Level::Warning);
     return selected();
+  } catch (const plume::Cancelled& e) {
+    std::fprintf(stderr,
+                 "\nplume-cli: interrupted (%s): stopped. Every file written so far is complete (each is written "
+                 "whole or not at all); run the same command again to do the rest.\n",
+                 interruptSignal() == SIGTERM ? "SIGTERM" : "SIGINT");
+    return e.exitCode();
   } catch (const plume::Error& e) {
     std::fprintf(stderr, "\nplume-cli: error: %s\n", e.what());
     return e.exitCode();

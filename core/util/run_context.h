@@ -19,6 +19,8 @@ class CancelToken {
   void check() const {
     if (cancelled()) throw Cancelled();
   }
+  /// The shared flag itself, for a signal handler (a lock-free atomic store is signal-safe).
+  std::atomic<bool>* flag() const { return flag_.get(); }
 
  private:
   std::shared_ptr<std::atomic<bool>> flag_ = std::make_shared<std::atomic<bool>>(false);

@@ -1,6 +1,10 @@
 // plume-cli end to end: exit codes, JSON summaries, honest stage lists.
 #include <doctest/doctest.h>
 
+#include <sys/wait.h>
+
+#include <chrono>
+#include <cstdlib>
 #include <fstream>
 
 #include <nlohmann/json.hpp>
@@ -34,6 +38,26 @@ TEST_CASE("an output path that cannot be written exits 3 naming it") {
   CHECK(r.exitCode == 3);
   CHECK(r.err.find("blocker") != std::string::npos);
   CHECK(r.err.find("internal error") == std::string::npos);
+}
+
+TEST_CASE("SIGINT and SIGTERM stop a long run within a second, with a message and exit 130") {
+  for (const char* sig : {"INT", "TERM"}) {
+    TempDir dir;
+    const std::string cmd =
+        fmt::format("timeout -s {} --preserve-status 3 '{}' run 'builtin:rising-smoke?res=32&frames=24' -q --out '{}' "
+                    "2>'{}'",
+                    sig, PLUME_CLI_PATH, (dir / "out").string(), (dir / "err.txt").string());
+    const auto start = std::chrono::steady_clock::now();
+    const int status = std::system(cmd.c_str());
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    CAPTURE(sig);
+    CHECK(WIFEXITED(status));
+    CHECK(WEXITSTATUS(status) == 130);
+    CHECK(seconds < 4.0);  // the signal comes at 3 s
+    std::ifstream in(dir / "err.txt");
+    const std::string err((std::istreambuf_iterator<char>(in)), {});
+    CHECK(err.find(std::string("interrupted (SIG") + sig + ")") != std::string::npos);
+  }
 }
 
 TEST_CASE("a file that is not a VDB is bad input") {
