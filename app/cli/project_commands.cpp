@@ -112,10 +112,11 @@ int cmdTransfer(const Globals& g, const std::string& dir, const std::string& fra
   return summary["all_finite"].get<bool>() ? 0 : 4;
 }
 
-int cmdExemplarFromRender(const Globals& g, const std::string& dir, const plume::learn::RenderExemplarSettings& s) {
+int cmdExemplarFromRender(const Globals& g, const std::string& dir, const plume::learn::RenderExemplarSettings& s,
+                          bool force) {
   ProgressPrinter progress(g);
   plume::RunContext ctx = makeContext(g, progress);
-  const auto made = plume::project::exemplarsFromRender(dir, s, ctx);
+  const auto made = plume::project::exemplarsFromRender(dir, s, ctx, force);
   Json summary = {{"project", dir}, {"exemplars", Json::array()}};
   const std::string colors = s.colors == plume::learn::ExemplarColors::Palette ? s.colorFeature + " through the palette"
                                                                                  : "the rendered colours";
@@ -149,7 +150,7 @@ void registerProjectCommands(CLI::App& app, Globals& g, Action& selected) {
     learn::RenderExemplarSettings fromRender;
     std::string fromRenderColors = "render";
     learn::OrientationSmoothingSettings smoothing;
-    bool noSmooth = false;
+    bool noSmooth = false, force = false;
     std::string release;
   };
   auto o = std::make_shared<Opts>();
@@ -211,10 +212,11 @@ void registerProjectCommands(CLI::App& app, Globals& g, Action& selected) {
   efr->add_option("--length", fromRender.length, "stroke length, fraction of the longer side (default 0.08)");
   efr->add_option("--width", fromRender.width, "base stroke width, fraction of the longer side (default 0.02)");
   efr->add_option("--stroke-seed", fromRender.seed, "anchor jitter seed");
+  efr->add_flag("--force", o->force, "replace exemplars an artist has painted too");
   addCommand(efr, g, selected, [&g, o, efr] {
     o->fromRender.colors = o->fromRenderColors == "palette" ? learn::ExemplarColors::Palette : learn::ExemplarColors::Render;
     o->fromRender.exposureGiven = efr->count("--exposure") > 0;
-    return cmdExemplarFromRender(g, o->projectDir, o->fromRender);
+    return cmdExemplarFromRender(g, o->projectDir, o->fromRender, o->force);
   });
 }
 

@@ -256,10 +256,18 @@ learn::RenderedFrame renderedFrame(const features::FrameFeatures& raw, glm::vec3
 
 std::vector<std::pair<int, int>> exemplarsFromRender(const std::filesystem::path& dir,
                                                      const learn::RenderExemplarSettings& settings,
-                                                     const RunContext& ctx) {
+                                                     const RunContext& ctx, bool force) {
   Project p = loadProject(dir);
   if (p.exemplars.empty())
     throw InputError("the project has no exemplar frames (make it with `plume-cli new`, which selects them)",
+                     {.file = manifestPath(dir).string()});
+  std::vector<int> painted;
+  for (const auto& e : p.exemplars)
+    if (e.madeFrom.empty() && (!e.color.empty() || !e.strokes.empty())) painted.push_back(e.frame);
+  if (!painted.empty() && !force)
+    throw InputError(fmt::format("exemplar frame(s) {} are painted: making them from the render would replace that "
+                                 "painting (use --force to replace it)",
+                                 fmt::join(painted, ", ")),
                      {.file = manifestPath(dir).string()});
   const scene::Scene scene = scene::openScene(resolvedScene(dir, p), ctx);
   std::vector<int> frames;

@@ -116,9 +116,11 @@ learn::RenderedFrame renderedFrame(const features::FrameFeatures& raw, glm::vec3
 /// (learn/exemplar_from_render.h), in the frames' rendered colours by default (one exposure for
 /// all, renderExposure, unless the settings give one), recording the feature frame's input hash
 /// in `made_from`, and saves the project. Returns the number of strokes per exemplar frame.
+/// An exemplar an artist has painted (a colour layer or strokes not made from its render) is not
+/// replaced without `force`: InputError naming its frames (exit 3), before anything is written.
 std::vector<std::pair<int, int>> exemplarsFromRender(const std::filesystem::path& dir,
                                                      const learn::RenderExemplarSettings& settings,
-                                                     const RunContext& ctx);
+                                                     const RunContext& ctx, bool force = false);
 
 /// Transfers the project's style (or `style`, when given) to `frames` (any order; duplicates
 /// dropped; processed ascending), writing per frame `attributes_NNNN.exr` (color.R/G/B/A

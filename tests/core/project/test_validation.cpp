@@ -117,3 +117,31 @@ TEST_CASE("a painted validation frame is held out of training and its error repo
   CHECK(alone.style.learnFrames == std::vector<int>{42});
   CHECK_FALSE(alone.validation);
 }
+
+TEST_CASE("exemplar-from-render does not replace a painted exemplar without force") {
+  test::TempDir dir;
+  Project p;
+  p.scene = "builtin:rising-smoke?res=16&frames=12&width=32&height=32";
+  p.featureQuality = "draft";
+  p.featureSettings["width"] = "32";
+  for (int frame : {4, 9}) {
+    learn::ExemplarAnnotation e;
+    e.frame = frame;
+    e.width = e.height = 32;
+    p.exemplars.push_back(e);
+  }
+  saveProject(dir.path(), p);
+  exemplarsFromRender(dir.path(), {}, {});  // blank exemplars: nothing painted to lose
+  exemplarsFromRender(dir.path(), {}, {});  // made from the render: replaced again freely
+  // The artist paints over frame 9 (its layer is no longer the render's).
+  Project painted = loadProject(dir.path());
+  painted.exemplars[1].madeFrom.clear();
+  painted.exemplars[1].color = Image(32, 32, 4, 0.25f);
+  saveProject(dir.path(), painted);
+  const std::vector<float> before = loadProject(dir.path()).exemplars[1].color.pixels;
+  CHECK_THROWS_WITH_AS(exemplarsFromRender(dir.path(), {}, {}), doctest::Contains("frame(s) 9 are painted"),
+                       InputError);
+  CHECK(loadProject(dir.path()).exemplars[1].color.pixels == before);  // untouched
+  exemplarsFromRender(dir.path(), {}, {}, /*force=*/true);
+  CHECK_FALSE(loadProject(dir.path()).exemplars[1].madeFrom.empty());
+}
