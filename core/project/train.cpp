@@ -17,10 +17,34 @@
 #include "util/error.h"
 #include "util/fs.h"
 #include "util/image.h"
+#include "util/json_reader.h"
 #include "util/log.h"
 
 namespace plume::project {
 namespace {
+
+/// Train replaces a style.json only when it is one this Plume wrote or can read: a style of a
+/// newer version, or a file that is not a Plume style, is never overwritten (InputError, exit 3).
+void requireReplaceableStyle(const std::filesystem::path& path) {
+  if (!std::filesystem::exists(path)) return;
+  fs::requireReplaceable(path);
+  json::Json j;
+  try {
+    j = json::parseFile(path);
+  } catch (const InputError&) {
+    throw InputError("the style file is not one Plume can read, so train does not overwrite it (move it away first)",
+                     {.file = path.string()});
+  }
+  if (!j.is_object() || j.value("format", std::string()) != "plume-style")
+    throw InputError("this file is not a Plume style, so train does not overwrite it (move it away first)",
+                     {.file = path.string()});
+  const auto version = j.find("version");
+  if (version != j.end() && version->is_number_integer() && version->get<long long>() > learn::kStyleVersion)
+    throw InputError(fmt::format("the style was written by a newer Plume (style version {}; this one writes {}), so "
+                                 "train does not overwrite it",
+                                 version->get<long long>(), learn::kStyleVersion),
+                     {.file = path.string()});
+}
 
 using json::Json;
 
@@ -205,6 +229,7 @@ features::StandardizationStats shotStatistics(const std::filesystem::path& dir, 
 TrainReport trainProject(const std::filesystem::path& dir, const learn::StyleSettings& settings,
                          const RunContext& ctx) {
   const Project p = loadProject(dir);
+  requireReplaceableStyle(dir / "style.json");
   std::vector<std::string> reasons;
   const std::vector<const learn::ExemplarAnnotation*> usable = usableExemplars(p, &reasons);
   if (usable.empty())

@@ -9,10 +9,13 @@
 #include "attribute_checks.h"
 #include "features/feature_run.h"
 #include "learn/orientation_smoothing.h"
+#include "learn/style.h"
 #include "project/project.h"
 #include "project/train.h"
 #include "support/test_support.h"
 #include "util/error.h"
+#include "util/fs.h"
+#include "util/json_reader.h"
 #include "util/image.h"
 
 using namespace plume;
@@ -164,4 +167,21 @@ TEST_CASE("transfer smooths the orientation over ±w native frames: a farm slice
   MESSAGE("mean angle change between consecutive frames: raw " << rawChange / 30 << " rad, smoothed "
                                                                << smoothChange / 30 << " rad");
   CHECK(smoothChange < rawChange);
+}
+
+TEST_CASE("train does not overwrite a style of a newer version, or a file that is not a style") {
+  test::TempDir dir;
+  saveProject(dir.path(), paintedProject(dir.path()));
+  trainProject(dir.path(), {}, {});
+  trainProject(dir.path(), {}, {});  // its own style: replaced
+  const std::filesystem::path style = dir.path() / "style.json";
+  json::Json j = json::parseFile(style);
+  j["version"] = learn::kStyleVersion + 1;
+  fs::writeTextAtomically(style, j.dump());
+  const std::string newer = fs::readText(style);
+  CHECK_THROWS_WITH_AS(trainProject(dir.path(), {}, {}), doctest::Contains("newer Plume"), InputError);
+  CHECK(fs::readText(style) == newer);
+  fs::writeTextAtomically(style, R"({"my": "own notes"})");
+  CHECK_THROWS_WITH_AS(trainProject(dir.path(), {}, {}), doctest::Contains("not a Plume style"), InputError);
+  CHECK(fs::readText(style) == R"({"my": "own notes"})");
 }
