@@ -24,18 +24,24 @@ namespace {
 // Errors measured when the test was written (2026-12-13); the bounds are 1.5× these.
 constexpr double kMeasuredDeltaE = 2.00, kMeasuredWidth = 0.140, kMeasuredLength = 0.070, kMeasuredAngle = 31.7;
 
-/// A small smoke shot with exemplars 36 and 42 made from its render.
-void makeTwoExemplarProject(const std::filesystem::path& dir, std::optional<int> validationFrame = {}) {
+/// A project of `scene` (draft features `size` wide) with blank exemplars at `frames`.
+Project blankProject(const std::string& scene, int size, std::initializer_list<int> frames) {
   Project p;
-  p.scene = "builtin:rising-smoke?res=32&frames=48&width=96&height=96";
+  p.scene = scene;
   p.featureQuality = "draft";
-  p.featureSettings["width"] = "96";
-  for (int f : {36, 42}) {
+  p.featureSettings["width"] = std::to_string(size);
+  for (int f : frames) {
     learn::ExemplarAnnotation e;
     e.frame = f;
-    e.width = e.height = 96;
+    e.width = e.height = size;
     p.exemplars.push_back(e);
   }
+  return p;
+}
+
+/// A small smoke shot with exemplars 36 and 42 made from its render.
+void makeTwoExemplarProject(const std::filesystem::path& dir, std::optional<int> validationFrame = {}) {
+  Project p = blankProject("builtin:rising-smoke?res=32&frames=48&width=96&height=96", 96, {36, 42});
   p.validationFrame = validationFrame;
   saveProject(dir, p);
   learn::RenderExemplarSettings rs;
@@ -120,17 +126,7 @@ TEST_CASE("a painted validation frame is held out of training and its error repo
 
 TEST_CASE("exemplar-from-render does not replace a painted exemplar without force") {
   test::TempDir dir;
-  Project p;
-  p.scene = "builtin:rising-smoke?res=16&frames=12&width=32&height=32";
-  p.featureQuality = "draft";
-  p.featureSettings["width"] = "32";
-  for (int frame : {4, 9}) {
-    learn::ExemplarAnnotation e;
-    e.frame = frame;
-    e.width = e.height = 32;
-    p.exemplars.push_back(e);
-  }
-  saveProject(dir.path(), p);
+  saveProject(dir.path(), blankProject("builtin:rising-smoke?res=16&frames=12&width=32&height=32", 32, {4, 9}));
   exemplarsFromRender(dir.path(), {}, {});  // blank exemplars: nothing painted to lose
   exemplarsFromRender(dir.path(), {}, {});  // made from the render: replaced again freely
   // The artist paints over frame 9 (its layer is no longer the render's).
