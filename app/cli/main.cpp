@@ -9,6 +9,7 @@
 #include "cli/common.h"
 #include "util/error.h"
 #include "util/log.h"
+#include "util/memory_budget.h"
 
 int main(int argc, char** argv) {
   using namespace plume::cli;
@@ -19,6 +20,9 @@ int main(int argc, char** argv) {
   app.add_option("--seed", g.seed, "random seed");
   app.add_flag("--json", g.json, "print one JSON summary on stdout");
   app.add_flag("-q,--quiet", g.quiet, "no progress on stderr");
+  std::string memoryLimit;
+  app.add_option("--memory-limit", memoryLimit,
+                 "most memory an input may make Plume allocate, e.g. 2G, 512M (default: half of physical memory)");
 
   Action selected;
   registerSceneCommands(app, g, selected);
@@ -34,6 +38,14 @@ int main(int argc, char** argv) {
   }
   if (!selected) return 2;
   installInterruptHandlers();
+  if (!memoryLimit.empty()) {
+    try {
+      plume::memory::setBudget(plume::memory::parseSize(memoryLimit));
+    } catch (const plume::Error& e) {
+      std::fprintf(stderr, "plume-cli: --memory-limit: %s\n", e.what());
+      return 2;
+    }
+  }
   try {
     if (g.json) plume::log::setMinLevel(plume::log::Level::Warning);
     return selected();

@@ -30,6 +30,7 @@
 #include "scene/vdb_common.h"
 #include "scene/vdb_raw_io.h"
 #include "util/error.h"
+#include "util/memory_budget.h"
 #include "util/fs.h"
 #include "util/log.h"
 #include "util/parallel.h"
@@ -639,6 +640,7 @@ VolumeFrame VdbSequence::load(int frame, const RunContext& ctx) const {
   const glm::dmat3 worldLinear(opt_.worldFromFile);
   const bool rotateVectors = worldLinear != glm::dmat3(1.0);
   std::size_t done = 0;
+  double frameBytes = 0.0;  // what the frame's dense grids take so far
   for (const auto& [gridName, uses] : byGrid) {
     ctx.cancel.check();
     ctx.report(double(done++) / double(byGrid.size()), "loading VDB grids");
@@ -663,6 +665,19 @@ VolumeFrame VdbSequence::load(int frame, const RunContext& ctx) const {
     const openvdb::CoordBBox box = empty ? openvdb::CoordBBox(openvdb::Coord(0), openvdb::Coord(-1)) : active;
     openvdb::CoordBBox readBox = box;
     if (needsCentredVelocity && staggered && !empty) readBox.max() += openvdb::Coord(1);
+    if (!empty) {
+      // The dense block and the grids made from it, per component, before any is allocated: a
+      // stray voxel far from the rest (one flipped bit) must not make a box of many gigabytes.
+      const openvdb::Coord d = readBox.dim();
+      const double voxels = double(d.x()) * double(d.y()) * double(d.z());
+      const int components = isVectorType(findGrid(f.grids, gridName)->type) ? 3 : 1;
+      frameBytes += voxels * 4.0 * components * 2.0;
+      memory::require(std::uint64_t(std::min(frameBytes, 1.8e19)),
+                      fmt::format("densifying its active box {}×{}×{} (index ({}, {}, {}) to ({}, {}, {}))", d.x(),
+                                  d.y(), d.z(), readBox.min().x(), readBox.min().y(), readBox.min().z(),
+                                  readBox.max().x(), readBox.max().y(), readBox.max().z()),
+                      where);
+    }
     DenseBlock block;
     dispatch(*grid, [&](const auto& typed) { block = densify(typed, readBox, ctx); });
     if (empty) block.dims = glm::ivec3(0);

@@ -10,6 +10,7 @@
 #include "scene/vdb_source.h"
 #include "support/test_support.h"
 #include "util/error.h"
+#include "util/memory_budget.h"
 #include "vdb_test_helpers.h"
 
 using namespace plume;
@@ -230,4 +231,35 @@ TEST_CASE("vdb error: a real VDB cut short says truncated or corrupt, in a short
     CHECK(has(msg, "truncated"));
     CHECK(msg.size() < 600);
   }
+}
+
+TEST_CASE("vdb error: a frame whose active box would exceed the memory budget is refused before allocating") {
+  TempDir dir("plume-vdb-err");
+  const auto file = dir / "stray.vdb";
+  // Two active voxels at opposite corners of a 64³ box (the rest inactive): densified, 2 MiB.
+  VdbRawGrid g = scalarGrid("density", {0, 0, 0}, {64, 64, 64}, [](int x, int y, int z) {
+    return (x == 0 && y == 0 && z == 0) || (x == 63 && y == 63 && z == 63) ? 1.0f : 0.0f;
+  });
+  g.activateBackground = false;
+  writeVdbRaw(file, {g});
+  memory::setBudget(1 << 20);  // 1 MiB
+  const std::string msg = inputErrorOf([&] { source(file.string())->load(7, {}); });
+  memory::setBudget(0);  // the default again
+  CHECK(has(msg, file.string()));
+  CHECK(has(msg, "frame 7"));
+  CHECK(has(msg, "grid 'density'"));
+  CHECK(has(msg, "64×64×64"));
+  CHECK(has(msg, "2 MiB"));
+  CHECK(has(msg, "memory budget of 1 MiB"));
+  CHECK(source(file.string())->load(7, {}).find("density"));  // within the default budget it loads
+}
+
+TEST_CASE("memory sizes parse as the option takes them") {
+  CHECK(memory::parseSize("2G") == 2ull << 30);
+  CHECK(memory::parseSize("512M") == 512ull << 20);
+  CHECK(memory::parseSize("1.5GiB") == 3ull << 29);
+  CHECK(memory::parseSize("100000") == 100000);
+  CHECK_THROWS_AS(memory::parseSize("lots"), UsageError);
+  CHECK_THROWS_AS(memory::parseSize("0"), UsageError);
+  CHECK(memory::formatBytes(3ull << 29) == "1.5 GiB");
 }
