@@ -1,5 +1,7 @@
 #include "cli/common.h"
 
+#include <time.h>
+
 #include <atomic>
 #include <csignal>
 
@@ -72,10 +74,21 @@ CancelToken& processToken() {
 std::atomic<bool>* gInterruptFlag = nullptr;
 volatile std::sig_atomic_t gInterruptSignal = 0;
 
+volatile std::sig_atomic_t gFirstSignalSecond = 0;
+
 extern "C" void onInterrupt(int sig) {
-  gInterruptSignal = sig;
-  if (gInterruptFlag) gInterruptFlag->store(true, std::memory_order_relaxed);  // lock-free: signal-safe
-  std::signal(sig, SIG_DFL);  // a second one ends the process
+  timespec now{};
+  ::clock_gettime(CLOCK_MONOTONIC, &now);  // async-signal-safe
+  const long second = long(now.tv_sec) + 1;  // + 1: never 0
+  if (gInterruptSignal == 0) {
+    gInterruptSignal = sig;
+    gFirstSignalSecond = std::sig_atomic_t(second);
+    if (gInterruptFlag) gInterruptFlag->store(true, std::memory_order_relaxed);  // lock-free: signal-safe
+    return;
+  }
+  // A second signal ends the process at once — but not the same signal's copy a second later or
+  // less (`timeout` and shells send it to the process and to its group).
+  if (second - long(gFirstSignalSecond) >= 2) ::_exit(128 + sig);
 }
 
 }  // namespace

@@ -57,7 +57,8 @@ class ProgressPrinter {
 RunContext makeContext(const Globals& g, ProgressPrinter& progress);
 
 /// Makes SIGINT and SIGTERM cancel the commands' RunContext (the work stops at its next cancel
-/// check and exits 130 with a message); a second signal ends the process at once.
+/// check and exits 130 with a message); a second signal, two seconds or more after the first, ends
+/// the process at once (copies of the first that arrive with it are ignored).
 void installInterruptHandlers();
 
 /// The signal that cancelled the process's work, 0 when none did.
