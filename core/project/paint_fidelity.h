@@ -11,6 +11,7 @@
 #include "strokes/stroke.h"
 #include "strokes/stroke_settings.h"
 #include "util/image.h"
+#include "util/run_context.h"
 
 namespace plume::project {
 
@@ -34,6 +35,6 @@ struct PaintFidelity {
 /// stroke fields (its colour sRGB straight RGBA); `background` the painting's background.
 PaintFidelity measurePaintFidelity(const Image& painted, const Image& strokeLayer, const strokes::StrokeFields& fields,
                                    const std::vector<strokes::Stroke>& strokes, const strokes::StrokeSettings& packing,
-                                   const paint::PaintSettings& paint);
+                                   const paint::PaintSettings& paint, const RunContext& ctx = {});
 
 }  // namespace plume::project

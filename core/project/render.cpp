@@ -336,7 +336,7 @@ json::Json renderProject(const std::filesystem::path& projectDir, const std::vec
     paintSeconds += pf.paintSeconds + secondsSince(tp);
     fj["paint_seconds"] = pf.paintSeconds + secondsSince(tp);
     const PaintFidelity fidelity =
-        measurePaintFidelity(painted, painter.strokeLayer(), in.fields, made.strokes, settings.strokes, paintSettings);
+        measurePaintFidelity(painted, painter.strokeLayer(), in.fields, made.strokes, settings.strokes, paintSettings, quiet);
     fj["mask_pixels"] = fidelity.maskPixels;
     fj["strokes_per_1000_mask_pixels"] = fidelity.strokesPerThousandMaskPixels;
     fj["mean_delta_e"] = fidelity.meanDeltaE;
