@@ -20,7 +20,7 @@ AppConfig loadConfig(const std::filesystem::path& file) {
   std::error_code ec;
   if (file.empty() || !std::filesystem::exists(file, ec)) return c;
   try {
-    const json::Json j = json::Json::parse(fs::readText(file));
+    const json::Json j = json::parseFile(file, json::kSettingsFile);
     c.windowWidth = std::max(640, j.value("window_width", c.windowWidth));
     c.windowHeight = std::max(400, j.value("window_height", c.windowHeight));
     c.autosaveSeconds = std::clamp(j.value("autosave_seconds", c.autosaveSeconds), 1.0, 3600.0);

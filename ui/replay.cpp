@@ -54,16 +54,7 @@ double processCpuSeconds() {
 }  // namespace
 
 std::vector<ReplayStep> readReplay(const std::filesystem::path& file) {
-  std::ifstream in(file);
-  if (!in) throw InputError("cannot read the replay file", {.file = file.string()});
-  std::stringstream text;
-  text << in.rdbuf();
-  Json doc;
-  try {
-    doc = Json::parse(text.str());
-  } catch (const std::exception& e) {
-    throw InputError(fmt::format("not JSON: {}", e.what()), {.file = file.string()});
-  }
+  Json doc = json::parseFile(file, json::kReplayFile);
   if (doc.is_object() && doc.contains("steps")) doc = doc["steps"];
   if (!doc.is_array()) throw InputError("a replay is a JSON array of steps", {.file = file.string()});
   std::vector<ReplayStep> steps;

@@ -1,6 +1,7 @@
 // plume-cli pipeline commands: run (the whole pipeline on a scene) and render (a project's or a
 // scene's shot with a style: transfer, strokes, painting, video).
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +24,8 @@ struct RenderCli {
   std::string target, out = "plume-out", frames, style, video, paintStyle;
   int canvas = 0;
   std::vector<std::string> set;
+  std::optional<std::string> quality;  ///< run: feature preset of a new project
+  std::optional<int> width;            ///< run: feature width of a new project
   bool noExr = false, noGif = false, noReplay = false, force = false;
 };
 
@@ -109,6 +112,8 @@ int cmdRun(const Globals& g, const RenderCli& o) {
   ro.outDir = o.out;
   ro.renderOverrides = overridesOf(o);
   ro.force = o.force;
+  ro.featureQuality = o.quality;
+  ro.featureWidth = o.width;
   if (!o.frames.empty()) {
     FrameRange r = parseFrameRange(o.frames);
     ro.frameStart = r.first;
@@ -150,9 +155,17 @@ void registerRenderCommands(CLI::App& app, Globals& g, Action& selected) {
   auto* run = app.add_subcommand("run", "the whole pipeline on a scene: exemplars, training, transfer, strokes, painting");
   run->add_option("SCENE", o->target)->required();
   addRenderOptions(run, *o);
+  run->add_option("--quality", o->quality,
+                  "feature preset of a new project: draft | standard | reference (default standard); an existing "
+                  "project with another is refused")
+      ->check(CLI::IsMember({"draft", "standard", "reference"}));
+  run->add_option("--width", o->width,
+                  "feature (exemplar) width of a new project in pixels (default 512); an existing project with "
+                  "another is refused")
+      ->check(CLI::Range(8, 16384));
   run->add_flag("--force", o->force,
-                "when --out holds a project made for another scene, move it aside (project.replaced-N) and start "
-                "a new one instead of refusing");
+                "when --out holds a project made for another scene or with other feature settings, move it aside "
+                "(project.replaced-N) and start a new one instead of refusing");
   addCommand(run, g, selected, [&g, o] { return cmdRun(g, *o); });
 
   auto* render = app.add_subcommand(

@@ -52,7 +52,7 @@ int cmdExport(const Globals& g, const std::string& spec, const std::string& dir,
 int cmdImport(const Globals& g, const std::string& input, const std::string& output) {
   std::filesystem::path in(input);
   if (std::filesystem::is_directory(in)) in /= "scene.json";
-  Json doc = plume::json::parseFile(in);
+  Json doc = plume::json::parseFile(in, plume::json::kBlenderExport);
   if (!plume::scene::isBlenderDataExport(doc))
     throw plume::InputError("not a Blender data export (expected keys 'domain', 'vdb_files', 'camera')",
                             {.file = in.string()});

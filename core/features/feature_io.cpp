@@ -107,7 +107,7 @@ void writeFeatureFrame(const std::filesystem::path& dir, const FrameFeatures& f,
 FrameFeatures readFeatureFrame(const std::filesystem::path& dir, int frame, Json* metadata) {
   const std::filesystem::path exr = featureImagePath(dir, frame);
   if (!std::filesystem::exists(exr)) throw InputError("feature image is missing", {.file = exr.string(), .frame = frame});
-  Json meta = json::parseFile(featureMetadataPath(dir, frame));
+  Json meta = json::parseFile(featureMetadataPath(dir, frame), json::kFeatureMetadata);
   FrameFeatures f;
   f.frame = frame;
   // OpenEXR decodes straight into a buffer per channel (no interleaved copy to split again).

@@ -135,7 +135,7 @@ std::vector<std::string> basisNames(const FrameFeatures& f) {
 }
 
 StandardizationStats readShotStats(const std::filesystem::path& file, std::string* key) {
-  const Json j = json::parseFile(file);
+  const Json j = json::parseFile(file, json::kSettingsFile);
   try {
     if (!j.is_object() || !j.contains("standardization"))
       throw InputError("not a shot statistics file (no 'standardization')", {.file = file.string()});

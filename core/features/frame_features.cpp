@@ -17,6 +17,7 @@
 #include "features/surface_light.h"
 #include "scene/mesh.h"
 #include "util/error.h"
+#include "util/memory_budget.h"
 #include "util/parallel.h"
 
 namespace plume::features {
@@ -354,13 +355,23 @@ const std::vector<float>& FrameFeatures::channel(const std::string& name) const 
   return it->second;
 }
 
+constexpr double kFeatureBytesPerPixel = 768.0;
+
 scene::Camera featureCamera(const scene::Scene& scene, int frame, const FeatureSettings& settings) {
   scene::Camera cam = scene.camera.at(frame);
-  int w = settings.width;
-  int h = settings.height > 0 ? settings.height
-                              : std::max(1, int(std::lround(double(w) * cam.height / std::max(cam.width, 1))));
+  const int w = settings.width;
+  const double h = settings.height > 0 ? settings.height : std::max(1.0, std::round(double(w) * cam.height / cam.width));
+  if (h > scene::kMaxImageSide)
+    throw InputError(fmt::format("the feature images would be {}×{:.0f} pixels (the camera's {}×{} at width {}), over {} "
+                                 "pixels a side; set the height too",
+                                 w, h, cam.width, cam.height, w, scene::kMaxImageSide),
+                     {.frame = frame, .key = "height"});
   cam.width = w;
-  cam.height = h;
+  cam.height = int(h);
+  // Measured: a frame's features take about 750 bytes per pixel at their peak (builtin:rising-smoke,
+  // 512² to 2048²: 0.38, 0.96, 3.3 GB).
+  memory::require(std::uint64_t(kFeatureBytesPerPixel * double(w) * h),
+                  fmt::format("computing {}×{:.0f} feature images", w, h), {.frame = frame, .key = "width"});
   return cam;
 }
 

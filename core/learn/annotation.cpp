@@ -9,7 +9,7 @@
 namespace plume::learn {
 
 std::vector<StrokeAnnotation> readReleaseAnnotations(const std::filesystem::path& file) {
-  const json::Json doc = json::parseFile(file);
+  const json::Json doc = json::parseFile(file, json::kAnnotationFile);
   const json::Reader root(doc, file.string());
   if (!root.isArray()) root.fail("an annotation file is a JSON array of strokes");
   std::vector<StrokeAnnotation> out;

@@ -630,7 +630,7 @@ void saveStyle(const Style& style, const std::filesystem::path& path) {
 }
 
 Style loadStyle(const std::filesystem::path& path) {
-  const nlohmann::json j = plume::json::parseFile(path);
+  const nlohmann::json j = plume::json::parseFile(path, plume::json::kStyleFile);
   return styleFromJson(j, path.string());
 }
 

@@ -8,6 +8,7 @@
 #include "paint/brush_textures.h"
 #include "strokes/footprint.h"
 #include "util/error.h"
+#include "util/memory_budget.h"
 #include "util/hash.h"
 
 namespace plume::project {
@@ -89,8 +90,20 @@ strokes::StrokeBrushes strokeBrushes(const paint::PaintSettings& paint, const st
   return b;
 }
 
+/// What a canvas pixel costs while a frame is painted (the painter's float layers, the frame read
+/// back and encoded), bytes, with a margin. Measured: `run builtin:rising-smoke?res=32&frames=3`
+/// peaks at 463 MB with a 1024² canvas and 666 MB with 2048², 65 bytes per added canvas pixel.
+constexpr double kCanvasBytesPerPixel = 96.0;
+
 strokes::Canvas renderCanvas(const paint::PaintSettings& paint, int fieldWidth, int fieldHeight) {
-  return {paint.canvasWidth, std::max(1, int(std::lround(double(paint.canvasWidth) * fieldHeight / fieldWidth)))};
+  const double h = std::max(1.0, std::round(double(paint.canvasWidth) * fieldHeight / std::max(fieldWidth, 1)));
+  if (h > scene::kMaxImageSide)
+    throw InputError(fmt::format("the canvas would be {}×{:.0f} pixels (features {}×{}), over {} pixels a side",
+                                 paint.canvasWidth, h, fieldWidth, fieldHeight, scene::kMaxImageSide),
+                     {.key = "paint.canvas_width"});
+  memory::require(std::uint64_t(kCanvasBytesPerPixel * paint.canvasWidth * h),
+                  fmt::format("painting on a {}×{:.0f} canvas", paint.canvasWidth, h), {.key = "paint.canvas_width"});
+  return {paint.canvasWidth, int(h)};
 }
 
 PaintedFrame paintFrame(std::vector<strokes::Stroke>& strokes, const FrameInputs& in, const RenderSettings& settings,

@@ -54,24 +54,49 @@ std::string sceneIdentity(const std::string& spec) {
   return ec ? std::filesystem::absolute(spec).lexically_normal().string() : p.string();
 }
 
-/// An existing project in `projectDir` is resumed when it was made for `sceneSpec`; one made for
-/// another scene is refused, or with `force` moved aside (never deleted).
-void keepOrMoveAside(const std::filesystem::path& projectDir, const std::string& sceneSpec, bool force) {
-  const Project existing = loadProject(projectDir);
+/// How an existing project differs from what `run` was asked for ("" when it does not): its
+/// scene, then the feature settings given.
+std::string projectDifference(const std::filesystem::path& projectDir, const Project& existing,
+                              const std::string& sceneSpec, const RunOptions& options) {
   const std::string had = sceneIdentity(resolvedScene(projectDir, existing)), wanted = sceneIdentity(sceneSpec);
-  if (had == wanted) return;
-  if (!force)
-    throw InputError(fmt::format("this folder holds a project made for the scene '{}', not '{}': choose another "
-                                 "--out, or --force to move that project aside and start a new one",
-                                 had, wanted),
+  if (had != wanted) return fmt::format("a project made for the scene '{}', not '{}'", had, wanted);
+  std::string settings;
+  if (options.featureQuality && *options.featureQuality != existing.featureQuality)
+    settings += fmt::format("the '{}' feature preset, not '{}'", existing.featureQuality, *options.featureQuality);
+  const auto width = existing.featureSettings.find("width");
+  const std::string hadWidth = width == existing.featureSettings.end() ? "the preset's" : width->second;
+  if (options.featureWidth && hadWidth != std::to_string(*options.featureWidth))
+    settings += fmt::format("{}features {} pixels wide, not {}", settings.empty() ? "" : " and ", hadWidth,
+                            *options.featureWidth);
+  return settings.empty() ? "" : "a project of this scene with " + settings;
+}
+
+/// An existing project in `projectDir` is resumed when it was made for `sceneSpec` with the
+/// feature settings given; another is refused, or with `force` moved aside (never deleted).
+void keepOrMoveAside(const std::filesystem::path& projectDir, const std::string& sceneSpec, const RunOptions& options) {
+  const Project existing = loadProject(projectDir);
+  const std::string difference = projectDifference(projectDir, existing, sceneSpec, options);
+  if (difference.empty()) return;
+  if (!options.force)
+    throw InputError(fmt::format("this folder holds {}: choose another --out, or --force to move that project aside "
+                                 "and start a new one",
+                                 difference),
                      {.file = manifestPath(projectDir).string()});
   for (int n = 1;; ++n) {
     const std::filesystem::path aside = projectDir.string() + fmt::format(".replaced-{}", n);
     if (std::filesystem::exists(aside)) continue;
     std::filesystem::rename(projectDir, aside);
-    log::warn("the project for '{}' was moved aside to {}", had, aside.string());
+    log::warn("{} was moved aside to {}", difference, aside.string());
     return;
   }
+}
+
+/// Whether a bundled example project has the feature settings `run` was asked for.
+bool exampleMatches(const Project& example, const RunOptions& options) {
+  const auto width = example.featureSettings.find("width");
+  return (!options.featureQuality || *options.featureQuality == example.featureQuality) &&
+         (!options.featureWidth ||
+          (width != example.featureSettings.end() && width->second == std::to_string(*options.featureWidth)));
 }
 
 }  // namespace
@@ -134,12 +159,12 @@ RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, g
   t0 = Clock::now();
   const std::filesystem::path projectDir = options.outDir / "project";
   Json projectDetails = {{"folder", projectDir.string()}};
-  if (std::filesystem::exists(manifestPath(projectDir))) keepOrMoveAside(projectDir, sceneSpec, options.force);
+  if (std::filesystem::exists(manifestPath(projectDir))) keepOrMoveAside(projectDir, sceneSpec, options);
   if (!std::filesystem::exists(manifestPath(projectDir))) {
     // Only the plain builtin spec matches the example's frames (options change the simulation).
     const bool plainBuiltin = sceneSpec.rfind("builtin:", 0) == 0 && sceneSpec.find('?') == std::string::npos;
-    const std::optional<std::filesystem::path> example =
-        plainBuiltin ? bundledExample(sceneSpec.substr(8)) : std::nullopt;
+    std::optional<std::filesystem::path> example = plainBuiltin ? bundledExample(sceneSpec.substr(8)) : std::nullopt;
+    if (example && !exampleMatches(loadProject(*example), options)) example.reset();
     if (example) {
       Project p = loadProject(*example);
       p.scene = sceneSpec;
@@ -147,6 +172,8 @@ RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, g
       projectDetails["source"] = "bundled example " + example->string();
     } else {
       NewProjectOptions np;
+      if (options.featureQuality) np.featureQuality = *options.featureQuality;
+      if (options.featureWidth) np.width = *options.featureWidth;
       createProject(sceneSpec, projectDir, np, ctx);
       exemplarsFromRender(projectDir, learn::RenderExemplarSettings{}, ctx);
       projectDetails["source"] = "exemplars selected automatically and made from their frames' features";

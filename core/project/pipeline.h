@@ -4,6 +4,7 @@
 /// → training → features, transfer, strokes and painting of every frame (project/render.h) →
 /// PNG/EXR sequences, GIF, and MP4 when ffmpeg is installed.
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,10 @@ struct RunOptions {
   /// An existing outDir/project made for another scene is an InputError (exit 3); with `force`
   /// it is moved aside to outDir/project.replaced-N (nothing is deleted) and a new one is made.
   bool force = false;
+  /// Feature settings of a new project (NewProjectOptions; unset = its defaults). An existing
+  /// project whose settings differ from those given is refused like one of another scene.
+  std::optional<std::string> featureQuality;
+  std::optional<int> featureWidth;
 };
 
 struct StageReport {

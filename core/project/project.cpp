@@ -74,7 +74,7 @@ std::string strokesText(const std::vector<learn::StrokeAnnotation>& strokes) {
 }
 
 std::vector<learn::StrokeAnnotation> readStrokes(const std::filesystem::path& file) {
-  const Json doc = json::parseFile(file);
+  const Json doc = json::parseFile(file, json::kAnnotationFile);
   const json::Reader r(doc, file.string());
   if (r.at("plume_strokes").integer() != 1) r.at("plume_strokes").fail("unsupported strokes version (1 expected)");
   const json::Reader arr = r.at("strokes");
@@ -147,7 +147,7 @@ Project loadProject(const std::filesystem::path& dir) {
   const std::filesystem::path manifest = manifestPath(dir);
   if (!std::filesystem::exists(manifest))
     throw InputError("not a Plume project (no project.json)", {.file = manifest.string()});
-  const Json doc = json::parseFile(manifest);
+  const Json doc = json::parseFile(manifest, json::kProjectFile);
   const json::Reader r(doc, manifest.string());
   // Version 1 is read as version 2 without the fluctuation groups of the style (nothing else
   // changed); saving writes version 2.

@@ -30,7 +30,7 @@ void requireReplaceableStyle(const std::filesystem::path& path) {
   fs::requireReplaceable(path);
   json::Json j;
   try {
-    j = json::parseFile(path);
+    j = json::parseFile(path, json::kStyleFile);
   } catch (const InputError&) {
     throw InputError("the style file is not one Plume can read, so train does not overwrite it (move it away first)",
                      {.file = path.string()});

@@ -82,6 +82,8 @@ Camera Camera::lookAt(const glm::dvec3& position, const glm::dvec3& target, cons
 void Camera::validate(const std::string& where) const {
   auto fail = [&](const std::string& message) { throw InputError(message, {.key = where}); };
   if (width <= 0 || height <= 0) fail(fmt::format("camera image size {}x{} is empty", width, height));
+  if (width > kMaxImageSide || height > kMaxImageSide)
+    fail(fmt::format("camera image size {}x{} is over {} pixels a side", width, height, kMaxImageSide));
   if (!std::isfinite(fovDeg) || fovDeg <= 0.0 || fovDeg >= 180.0)
     fail(fmt::format("camera field of view {} degrees is outside (0, 180)", fovDeg));
   if (!std::isfinite(shift.x) || !std::isfinite(shift.y)) fail("camera lens shift is not finite");

@@ -23,6 +23,10 @@ namespace plume::scene {
 
 enum class SensorFit { Auto, Horizontal, Vertical };
 
+/// The largest image side a camera may ask for, pixels (a cache's camera of 65,536 pixels a side
+/// is already far beyond any render; larger is a damaged file).
+inline constexpr int kMaxImageSide = 65536;
+
 struct Camera {
   glm::dmat4 cameraToWorld{1.0};
   double fovDeg = 39.6;  ///< full field of view across the fit axis, degrees, (0, 180)

@@ -28,7 +28,7 @@ glm::dmat4 blenderFromGl() {
 // camera_NNN.json and light_NNN.json
 
 Camera readReleaseCamera(const std::filesystem::path& file, int width, int height) {
-  const json::Json doc = json::parseFile(file);
+  const json::Json doc = json::parseFile(file, json::kReleaseCameraFile);
   const json::Reader root(doc, file.string());
   const json::Reader cam = root.at("camera");
   root.finish();
@@ -93,7 +93,7 @@ Camera readReleaseCamera(const std::filesystem::path& file, int width, int heigh
 }
 
 std::vector<Light> readReleaseLights(const std::filesystem::path& file, const std::vector<glm::dvec3>& baseColors) {
-  const json::Json doc = json::parseFile(file);
+  const json::Json doc = json::parseFile(file, json::kReleaseCameraFile);
   const json::Reader root(doc, file.string());
   const json::Reader list = root.at("lights");
   root.finish();

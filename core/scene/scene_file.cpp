@@ -259,6 +259,12 @@ std::shared_ptr<const VolumeSource> readVolume(const Reader& r, const std::files
     if (auto nf = r.find("non_finite")) {
       o.nonFinite = NonFinitePolicy(json::choose(*nf, {"error", "zero", "clamp"}));
     }
+    if (auto out = r.find("outliers"))
+      o.outliers.policy = OutlierOptions::Policy(json::choose(*out, {"clip", "keep", "error"}));
+    if (auto f = r.find("outlier_fraction")) {
+      o.outliers.fraction = f->number();
+      if (!(o.outliers.fraction >= 0.0 && o.outliers.fraction <= 1.0)) f->fail("outlier_fraction must lie in [0, 1]");
+    }
     r.finish();
     return makeVdbSequence(std::move(o));
   }
@@ -468,7 +474,7 @@ Json convertBlenderDataExport(const Json& j, const std::filesystem::path& file) 
 }
 
 Scene readSceneFile(const std::filesystem::path& file) {
-  Json doc = json::parseFile(file);
+  Json doc = json::parseFile(file, json::kSceneFile);
   std::filesystem::path baseDir = file.parent_path();
   if (isBlenderDataExport(doc)) {
     Scene s = sceneFromJson(convertBlenderDataExport(doc, file), file.string(), baseDir);

@@ -46,6 +46,8 @@ Json gridJson(const GridInfo& g) {
             {"storage", g.storage},
             {"active_voxels", g.activeVoxels},
             {"non_finite", g.nonFinite},
+            {"outlier_voxels", g.outlierVoxels},
+            {"outlier_groups", g.outlierGroups},
             {"voxel_size", vec(g.voxelSize)},
             {"bbox_index", {{"min", ivec(g.indexMin)}, {"max", ivec(g.indexMax)}}},
             {"min", g.min},
@@ -172,6 +174,9 @@ std::string formatSceneDescription(const Json& j) {
                          g["min"].get<double>(), g["max"].get<double>());
         if (g["non_finite"].get<std::int64_t>() > 0)
           o << fmt::format("      {} non-finite voxels\n", g["non_finite"].get<std::int64_t>());
+        if (g.value("outlier_voxels", std::int64_t(0)) > 0)
+          o << fmt::format("      {} active voxels in {} group(s) far from the medium, outside the box shown\n",
+                           g["outlier_voxels"].get<std::int64_t>(), g["outlier_groups"].get<int>());
       }
     }
   } else {

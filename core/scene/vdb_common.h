@@ -18,6 +18,20 @@ inline void ensureOpenVdbInitialized() {
   std::call_once(once, [] { openvdb::initialize(); });
 }
 
+/// Calls f(typed grid) for the float/double/vec3s/vec3d grid types.
+template <typename F>
+void dispatch(const openvdb::GridBase& g, F&& f) {
+  if (g.isType<openvdb::FloatGrid>()) {
+    f(static_cast<const openvdb::FloatGrid&>(g));
+  } else if (g.isType<openvdb::DoubleGrid>()) {
+    f(static_cast<const openvdb::DoubleGrid&>(g));
+  } else if (g.isType<openvdb::Vec3SGrid>()) {
+    f(static_cast<const openvdb::Vec3SGrid&>(g));
+  } else if (g.isType<openvdb::Vec3DGrid>()) {
+    f(static_cast<const openvdb::Vec3DGrid&>(g));
+  }
+}
+
 inline glm::dmat4 toGlm(const openvdb::math::Mat4d& m) {
   glm::dmat4 g(1.0);
   for (int a = 0; a < 4; ++a)

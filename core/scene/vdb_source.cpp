@@ -28,6 +28,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 
 #include "scene/vdb_common.h"
+#include "scene/vdb_medium_box.h"
 #include "scene/vdb_raw_io.h"
 #include "util/error.h"
 #include "util/memory_budget.h"
@@ -339,18 +340,35 @@ DenseBlock densify(const GridT& grid, const openvdb::CoordBBox& box, const RunCo
   return b;
 }
 
-/// Calls f(typed grid) for the float/double/vec3s/vec3d grid types.
-template <typename F>
-void dispatch(const openvdb::GridBase& g, F&& f) {
-  if (g.isType<openvdb::FloatGrid>()) {
-    f(static_cast<const openvdb::FloatGrid&>(g));
-  } else if (g.isType<openvdb::DoubleGrid>()) {
-    f(static_cast<const openvdb::DoubleGrid&>(g));
-  } else if (g.isType<openvdb::Vec3SGrid>()) {
-    f(static_cast<const openvdb::Vec3SGrid&>(g));
-  } else if (g.isType<openvdb::Vec3DGrid>()) {
-    f(static_cast<const openvdb::Vec3DGrid&>(g));
-  }
+std::string indexBox(const openvdb::CoordBBox& b) {
+  return fmt::format("index ({}, {}, {}) to ({}, {}, {})", b.min().x(), b.min().y(), b.min().z(), b.max().x(),
+                     b.max().y(), b.max().z());
+}
+
+/// What a grid's outliers are, for a warning or an error.
+std::string describeOutliers(const vdb_detail::MediumBox& m) {
+  const vdb_detail::VoxelPiece& first = m.outliers.front();
+  std::string s = fmt::format("{} of its {} active voxels lie far from the medium, in {} group{} ({} voxel{} at {}", m.outlierVoxels,
+                              m.activeVoxels, m.outliers.size(), m.outliers.size() == 1 ? "" : "s", first.voxels,
+                              first.voxels == 1 ? "" : "s", indexBox(first.box));
+  if (m.outliers.size() > 1) s += fmt::format(", and {} more", m.outliers.size() - 1);
+  return s + ")";
+}
+
+/// The box loading densifies for a grid (vdb_medium_box.h): outliers left out with a warning,
+/// kept, or refused, as the scene's "outliers" setting says.
+openvdb::CoordBBox mediumBoxOf(const openvdb::GridBase& grid, const OutlierOptions& options, const ErrorContext& where) {
+  const vdb_detail::MediumBox m = vdb_detail::findMediumBox(grid, options);
+  if (m.outliers.empty() || options.policy == OutlierOptions::Policy::Keep) return m.box;
+  if (options.policy == OutlierOptions::Policy::Error)
+    throw InputError(describeOutliers(m) + " — refused, as the scene's volume says \"outliers\": \"error\" (\"clip\" "
+                                           "leaves them out, \"keep\" loads them)",
+                     where);
+  log::warn("{}", formatWithContext(describeOutliers(m) + fmt::format("; left out: loading {} only (set \"outliers\": "
+                                                                      "\"keep\" in the scene's volume to load them)",
+                                                                      indexBox(m.box)),
+                                    where));
+  return m.box;
 }
 
 /// Finds NaN/Inf voxels in a block and applies the policy (throws for Error).
@@ -649,8 +667,8 @@ VolumeFrame VdbSequence::load(int frame, const RunContext& ctx) const {
     openvdb::GridBase::Ptr grid = readGrid(f, gridName, where);
     const glm::dmat4 fileMatrix = linearTransform(*grid, where);
     checkConsistent(gridName, frame, fileMatrix, where);
-    const openvdb::CoordBBox active = grid->evalActiveVoxelBoundingBox();
-    const bool empty = active.empty() || grid->activeVoxelCount() == 0;
+    const openvdb::CoordBBox active = mediumBoxOf(*grid, opt_.outliers, where);
+    const bool empty = active.empty();
     const bool staggered = opt_.velocityLayout == "staggered" ||
                            (opt_.velocityLayout == "auto" && grid->getGridClass() == openvdb::GRID_STAGGERED);
     bool needsCentredVelocity = false;
@@ -673,13 +691,11 @@ VolumeFrame VdbSequence::load(int frame, const RunContext& ctx) const {
       const int components = isVectorType(findGrid(f.grids, gridName)->type) ? 3 : 1;
       frameBytes += voxels * 4.0 * components * 2.0;
       memory::require(std::uint64_t(std::min(frameBytes, 1.8e19)),
-                      fmt::format("densifying its active box {}×{}×{} (index ({}, {}, {}) to ({}, {}, {}))", d.x(),
-                                  d.y(), d.z(), readBox.min().x(), readBox.min().y(), readBox.min().z(),
-                                  readBox.max().x(), readBox.max().y(), readBox.max().z()),
+                      fmt::format("densifying its active box {}×{}×{} ({})", d.x(), d.y(), d.z(), indexBox(readBox)),
                       where);
     }
     DenseBlock block;
-    dispatch(*grid, [&](const auto& typed) { block = densify(typed, readBox, ctx); });
+    vdb_detail::dispatch(*grid, [&](const auto& typed) { block = densify(typed, readBox, ctx); });
     if (empty) block.dims = glm::ivec3(0);
     handleNonFinite(block, opt_.nonFinite, opt_.worldFromFile * fileMatrix, where, ctx);
     const glm::dmat4 indexToWorld = opt_.worldFromFile * fileMatrix * translation(box.min());
@@ -789,7 +805,10 @@ std::vector<GridInfo> VdbSequence::inspect(int frame, const RunContext& ctx) con
       const openvdb::Vec3d vs = t.voxelSize();
       info.voxelSize = {vs.x(), vs.y(), vs.z()};
     }
-    const openvdb::CoordBBox box = grid->evalActiveVoxelBoundingBox();
+    const vdb_detail::MediumBox medium = vdb_detail::findMediumBox(*grid, opt_.outliers);
+    info.outlierVoxels = medium.outlierVoxels;
+    info.outlierGroups = int(medium.outliers.size());
+    const openvdb::CoordBBox box = medium.box;
     if (info.activeVoxels > 0 && !box.empty()) {
       info.indexMin = {box.min().x(), box.min().y(), box.min().z()};
       info.indexMax = {box.max().x(), box.max().y(), box.max().z()};
@@ -800,7 +819,7 @@ std::vector<GridInfo> VdbSequence::inspect(int frame, const RunContext& ctx) con
         const openvdb::Vec3d w = t.indexToWorld(p);
         info.worldBounds.extend(glm::dvec3(opt_.worldFromFile * glm::dvec4(w.x(), w.y(), w.z(), 1.0)));
       }
-      dispatch(*grid, [&](const auto& typed) { fillStats(typed, info, ctx); });
+      vdb_detail::dispatch(*grid, [&](const auto& typed) { fillStats(typed, info, ctx); });
     }
     out.push_back(std::move(info));
   }

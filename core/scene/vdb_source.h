@@ -25,6 +25,7 @@ struct VdbSequenceOptions {
   std::map<std::string, std::string> gridMapping;
   VolumeUnits units;
   NonFinitePolicy nonFinite = NonFinitePolicy::Error;
+  OutlierOptions outliers;
   /// Extra transform applied after the file's own (e.g. Blender's missing domain translation).
   glm::dmat4 worldFromFile{1.0};
   /// Velocity staggering: "auto" (from the grid class metadata), "staggered" or "centred".

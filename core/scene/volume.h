@@ -39,6 +39,21 @@ enum class NonFinitePolicy {
   Clamp,  ///< replace by the nearest finite bound of the grid and warn
 };
 
+/// Active voxels far from the rest of a grid — a stray voxel or leaf from one flipped bit, a
+/// particle left behind by a solver — would make the box densified around the medium many times
+/// larger than the medium. A group of active voxels (neighbours closer than 8 voxels) that holds
+/// under `fraction` of the grid's active voxels and lies outside the box of the larger groups
+/// grown by a quarter of its size on each side is an outlier.
+struct OutlierOptions {
+  enum class Policy {
+    Clip,   ///< leave outliers out of the densified box and warn, naming them (default)
+    Keep,   ///< densify the whole active box (within the memory budget)
+    Error,  ///< refuse the frame, naming them
+  };
+  Policy policy = Policy::Clip;
+  double fraction = 0.02;
+};
+
 /// One frame of volume data; scalars keyed by canonical channel name.
 struct VolumeFrame {
   int frame = 0;
@@ -66,6 +81,8 @@ struct GridInfo {
   glm::dvec3 minVec{0.0}, maxVec{0.0};
   std::int64_t activeVoxels = 0;
   std::int64_t nonFinite = 0;
+  std::int64_t outlierVoxels = 0;  ///< active voxels loading leaves out (OutlierOptions)
+  int outlierGroups = 0;
 };
 
 /// Describes a dense grid for `info`: voxels whose value differs from the background count as

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "util/memory_budget.h"
+
 namespace plume::json {
 namespace {
 
@@ -16,18 +18,39 @@ const char* typeName(const Json& j) {
 
 }  // namespace
 
-Json parseFile(const std::filesystem::path& path) {
+std::string readFileText(const std::filesystem::path& path, const FileKind& kind) {
+  const ErrorContext where{.file = path.string()};
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError("cannot open JSON file", {.file = path.string()});
-  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in) throw InputError(fmt::format("cannot open the {}", kind.name), where);
+  // Read at most one byte over the limit: a fifo or a device has no size to ask for first.
+  std::string text;
+  char buffer[1 << 16];
+  while (in && text.size() <= kind.maxBytes) {
+    in.read(buffer, sizeof buffer);
+    text.append(buffer, std::size_t(in.gcount()));
+  }
+  if (text.size() > kind.maxBytes)
+    throw InputError(fmt::format("a {} may have at most {}, this file has more — is it the right file?", kind.name,
+                                 memory::formatBytes(kind.maxBytes)),
+                     where);
+  memory::require(parseBytes(text.size()), fmt::format("parsing this {} of {}", kind.name, memory::formatBytes(text.size())),
+                  where);
   // A file of binary data: say so rather than echo its bytes.
   if (text.find('\0') != std::string::npos)
-    throw InputError("not a JSON file: it holds binary data", {.file = path.string()});
+    throw InputError(fmt::format("not a JSON file: it holds binary data (a {} is expected)", kind.name), where);
+  return text;
+}
+
+Json parseText(const std::string& text, const std::filesystem::path& file) {
   try {
     return Json::parse(text);
   } catch (const nlohmann::json::exception& e) {  // syntax, and numbers beyond a double (1e999)
-    throw InputError(fmt::format("not valid JSON: {}", tidyMessage(e.what(), 200)), {.file = path.string()});
+    throw InputError(fmt::format("not valid JSON: {}", tidyMessage(e.what(), 200)), {.file = file.string()});
   }
+}
+
+Json parseFile(const std::filesystem::path& path, const FileKind& kind) {
+  return parseText(readFileText(path, kind), path);
 }
 
 Reader::Reader(const Json& value, std::string file, std::string path)

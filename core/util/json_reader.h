@@ -1,6 +1,7 @@
 #pragma once
 /// Strict, typed reading of JSON documents. Every accessor names the key path and file in its
 /// error; `finish()` rejects keys nobody read (typos in a scene file are errors, not silence).
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -17,8 +18,37 @@ namespace plume::json {
 
 using Json = nlohmann::json;
 
-/// Parses a file; throws InputError naming the file and the parse position.
-Json parseFile(const std::filesystem::path& path);
+/// A kind of JSON file and the most bytes one may have. Parsing holds the whole document (about
+/// twelve times the text for arrays of numbers), so a file far larger than any real one of its
+/// kind — a damaged or wrong file — is refused before it is read whole. The limits stand well
+/// above real files (measured: scene files and Blender exports 5–40 KB, project manifests 5 KB,
+/// styles with their training blobs 3–5 MB at 256²–1024²).
+struct FileKind {
+  const char* name;
+  std::uint64_t maxBytes;
+};
+inline constexpr FileKind kSceneFile{"scene file", std::uint64_t(64) << 20};
+inline constexpr FileKind kBlenderExport{"Blender data export", std::uint64_t(64) << 20};
+inline constexpr FileKind kProjectFile{"project manifest", std::uint64_t(64) << 20};
+inline constexpr FileKind kStyleFile{"style", std::uint64_t(1) << 30};
+inline constexpr FileKind kAnnotationFile{"annotation file", std::uint64_t(64) << 20};
+inline constexpr FileKind kReleaseCameraFile{"camera or light file", std::uint64_t(4) << 20};
+inline constexpr FileKind kFeatureMetadata{"feature metadata", std::uint64_t(16) << 20};
+inline constexpr FileKind kSettingsFile{"settings file", std::uint64_t(16) << 20};
+inline constexpr FileKind kReplayFile{"replay file", std::uint64_t(64) << 20};
+
+/// How much memory parsing a JSON text of `bytes` takes at most, for the memory budget.
+constexpr std::uint64_t parseBytes(std::uint64_t bytes) { return 12 * bytes; }
+
+/// Reads a file of `kind` as text, refusing one over the kind's limit or whose parse would not fit
+/// the memory budget (InputError naming the file and both sizes) and one that holds binary data.
+std::string readFileText(const std::filesystem::path& path, const FileKind& kind);
+
+/// Parses a text (already read from `file`); throws InputError naming the file and the position.
+Json parseText(const std::string& text, const std::filesystem::path& file);
+
+/// readFileText then parseText.
+Json parseFile(const std::filesystem::path& path, const FileKind& kind);
 
 class Reader {
  public:

@@ -118,6 +118,16 @@ TEST_CASE("run paints a scene end to end: automatic exemplars, training, strokes
   CHECK(r.exitCode == 0);
   CHECK(std::filesystem::exists(dir / "project.replaced-1" / "project.json"));
   CHECK(std::filesystem::exists(dir / "frames" / "frame_0003.png"));
+
+  // The same scene with other feature settings is refused too, naming what differs; the same
+  // settings resume.
+  r = runCli(other + " --quality draft --width 96");
+  CHECK(r.exitCode == 3);
+  CHECK(r.err.find("the 'standard' feature preset, not 'draft' and features 512 pixels wide, not 96") !=
+        std::string::npos);
+  r = runCli(other + " --quality standard --width 512 --frames 1:1");
+  CHECK(r.exitCode == 0);
+  CHECK(!std::filesystem::exists(dir / "project.replaced-2"));
 }
 
 TEST_CASE("render: a bare scene without a style says how to get one; bad settings name the key") {

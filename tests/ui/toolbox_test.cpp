@@ -304,7 +304,7 @@ TEST_CASE("labels and swatches are saved with the project; label ids are the sam
   CHECK(b[1] == 3);  // the unnamed colour after the named ones
   CHECK(a[5] == 0);  // unlabelled
   // Two labels of one colour cannot be told apart in a layer: refused when read.
-  json::Json m = json::parseFile(project::manifestPath(tmp.path()));
+  json::Json m = json::parseFile(project::manifestPath(tmp.path()), json::kProjectFile);
   m["labels"][1]["color"] = {1.0, 0.0, 0.0};
   test::writeFile(project::manifestPath(tmp.path()), m.dump());
   CHECK_THROWS_WITH_AS(project::loadProject(tmp.path()), doctest::Contains("same colour"), InputError);

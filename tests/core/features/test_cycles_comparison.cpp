@@ -121,7 +121,7 @@ Comparison compareWithCycles(const std::filesystem::path& dir, const std::string
   c.rmse = std::sqrt(num / den);
   if (const char* out = std::getenv("PLUME_CYCLES_PICTURES")) writePictures(out, name, frame, f.width, f.height, mine, theirs);
 
-  const json::Json raw = json::parseFile(dir / "scene.json");
+  const json::Json raw = json::parseFile(dir / "scene.json", json::kBlenderExport);
   json::Reader doc(raw, (dir / "scene.json").string());
   c.cyclesSeconds = doc.at("render").at("seconds_per_frame").at(std::to_string(frame)).number();
   std::printf(

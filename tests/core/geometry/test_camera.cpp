@@ -212,7 +212,7 @@ TEST_CASE("keyframed light track interpolates linearly, direction normalised") {
 TEST_CASE("offset_plume camera: rays from matrix_world match the exported forward axis") {
   auto dir = plume::test::sharedScene("offset_plume");
   if (!dir) return;
-  const auto doc = plume::json::parseFile(*dir / "scene.json");
+  const auto doc = plume::json::parseFile(*dir / "scene.json", plume::json::kBlenderExport);
   const plume::json::Reader root(doc, (*dir / "scene.json").string());
   const auto camInfo = root.at("camera");
   const auto frames = camInfo.at("frames");

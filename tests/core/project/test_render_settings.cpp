@@ -91,7 +91,7 @@ TEST_CASE("a version 1 project opens and saves as the current version with its f
   CHECK(p.style["paint"]["style"] == "pencil");
   p.style["relocation"] = {{"r_max", 0.02}};
   saveProject(dir.path(), p);
-  const json::Json saved = json::parseFile(manifestPath(dir.path()));
+  const json::Json saved = json::parseFile(manifestPath(dir.path()), json::kProjectFile);
   CHECK(saved["plume_project"] == kProjectVersion);
   CHECK(kProjectVersion == 3);
   const Project again = loadProject(dir.path());

@@ -175,7 +175,7 @@ TEST_CASE("train does not overwrite a style of a newer version, or a file that i
   trainProject(dir.path(), {}, {});
   trainProject(dir.path(), {}, {});  // its own style: replaced
   const std::filesystem::path style = dir.path() / "style.json";
-  json::Json j = json::parseFile(style);
+  json::Json j = json::parseFile(style, json::kStyleFile);
   j["version"] = learn::kStyleVersion + 1;
   fs::writeTextAtomically(style, j.dump());
   const std::string newer = fs::readText(style);

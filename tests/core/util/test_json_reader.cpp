@@ -4,6 +4,7 @@
 
 #include "support/test_support.h"
 #include "util/json_reader.h"
+#include "util/memory_budget.h"
 
 using plume::json::Json;
 using plume::json::Reader;
@@ -57,17 +58,38 @@ TEST_CASE("integers out of range are errors naming the key, never wrapped") {
 TEST_CASE("a number beyond a double is an input error naming the file") {
   plume::test::TempDir dir;
   std::ofstream(dir / "huge.json") << R"({"fps": 1e999})";
-  CHECK_THROWS_WITH_AS(plume::json::parseFile(dir / "huge.json"), doctest::Contains("huge.json"), plume::InputError);
+  CHECK_THROWS_WITH_AS(plume::json::parseFile(dir / "huge.json", plume::json::kSceneFile), doctest::Contains("huge.json"), plume::InputError);
 }
 
 TEST_CASE("a binary file read as JSON says so without echoing its bytes") {
   plume::test::TempDir dir;
   std::ofstream(dir / "project.json", std::ios::binary) << std::string("\x89PNG\r\n\x1a\n\0\0\0\rIHDR", 16);
-  CHECK_THROWS_WITH_AS(plume::json::parseFile(dir / "project.json"), doctest::Contains("binary data"), plume::InputError);
+  CHECK_THROWS_WITH_AS(plume::json::parseFile(dir / "project.json", plume::json::kProjectFile), doctest::Contains("binary data"), plume::InputError);
 }
 
 TEST_CASE("library messages are tidied: control bytes, whitespace runs, length") {
   CHECK(plume::tidyMessage("a \x01" "b\n\n   c") == "a ?b c");
   CHECK(plume::tidyMessage(std::string(5000, ' ') + "x" + std::string(5000, ' ')) == "x");
   CHECK(plume::tidyMessage(std::string(1000, 'y'), 300).size() == 300 + std::string("…").size());
+}
+
+TEST_CASE("a JSON file far larger than its kind's limit is refused before it is parsed") {
+  plume::test::TempDir dir;
+  // 200 MB (sparse): refused after reading just past the scene-file limit, not parsed.
+  const auto big = dir / "scene.json";
+  std::ofstream(big) << "{";
+  std::filesystem::resize_file(big, 200'000'000);
+  CHECK_THROWS_WITH_AS(plume::json::parseFile(big, plume::json::kSceneFile),
+                       doctest::Contains("a scene file may have at most 64 MiB"), plume::InputError);
+  // Within the kind's limit but over the memory budget the parse would need.
+  const auto mid = dir / "style.json";
+  std::ofstream(mid) << "[" << std::string(200'000, ' ') << "]";
+  plume::memory::setBudget(1 << 20);
+  const auto refused = [&] { (void)plume::json::parseFile(mid, plume::json::kStyleFile); };
+  CHECK_THROWS_WITH_AS(refused(), doctest::Contains("over the memory budget of 1 MiB"), plume::InputError);
+  plume::memory::setBudget(0);
+  CHECK(plume::json::parseFile(mid, plume::json::kStyleFile).is_array());
+  // A custom kind's limit is named.
+  CHECK_THROWS_WITH_AS(plume::json::parseFile(mid, plume::json::FileKind{"test file", 1000}),
+                       doctest::Contains("a test file may have at most 1000 B"), plume::InputError);
 }
