@@ -302,7 +302,7 @@ bool StyleLoop::startRetrain(Document& doc, const FeatureViewStore& features) {
           if (!dense || hash != strokesHash(e->strokes)) {
             const auto d0 = Clock::now();
             dense = std::make_shared<const learn::DenseAnnotation>(
-                learn::densifyAnnotations(e->strokes, stack->width, stack->height, {}, ctx));
+                learn::densifyAnnotations(e->strokes, stack->width, stack->height, {}, ctx, where));
             hash = strokesHash(e->strokes);
             t.densifySeconds += secondsSince(d0);
           }
@@ -483,7 +483,8 @@ void StyleLoop::startValidation(const FeatureViewStore& features) {
         if (!r.stack) r.stack = stackFrom(*raw, *stats);
         if (!r.dense.second) {
           r.dense = {strokesHash(e.strokes), std::make_shared<const learn::DenseAnnotation>(learn::densifyAnnotations(
-                                                 e.strokes, r.stack->width, r.stack->height, {}, ctx))};
+                                                 e.strokes, r.stack->width, r.stack->height, {}, ctx,
+                                                 {.frame = frame}))};
         }
         try {
           r.check.error = project::validationError(*style, *r.stack, e, ctx, r.dense.second.get());

@@ -57,11 +57,17 @@ int cmdImport(const Globals& g, const std::string& input, const std::string& out
     throw plume::InputError("not a Blender data export (expected keys 'domain', 'vdb_files', 'camera')",
                             {.file = in.string()});
   Json converted = plume::scene::convertBlenderDataExport(doc, in);
-  // Paths in the converted document are relative to the input; rebase them onto the output.
-  std::filesystem::path outDir = std::filesystem::absolute(output).parent_path();
-  std::filesystem::path volume =
-      std::filesystem::absolute(in.parent_path()) / converted["volume"]["files"].get<std::string>();
-  converted["volume"]["files"] = std::filesystem::relative(volume, outDir).string();
+  // Paths in the converted document are relative to the input; rebase them onto the output (the
+  // volume's files and every surface's OBJ).
+  const std::filesystem::path outDir = std::filesystem::absolute(output).parent_path();
+  const auto rebase = [&](Json& path) {
+    path = std::filesystem::relative(std::filesystem::absolute(in.parent_path()) / path.get<std::string>(), outDir).string();
+  };
+  rebase(converted["volume"]["files"]);
+  if (converted.contains("surfaces"))
+    for (Json& surface : converted["surfaces"])
+      for (const char* key : {"obj", "obj_sequence"})
+        if (surface.contains(key)) rebase(surface[key]);
   // Read it back before writing, so a file Plume cannot open is never produced.
   plume::scene::sceneFromJson(converted, in.string(), in.parent_path());
   plume::fs::writeTextAtomically(output, converted.dump(1));

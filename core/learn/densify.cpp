@@ -155,9 +155,10 @@ std::vector<float> resizeLinear(const std::vector<float>& src, int sw, int sh, i
 }
 
 DenseAnnotation densifyAnnotations(const std::vector<StrokeAnnotation>& strokes, int W, int H,
-                                   const DensifySettings& settings, const RunContext& ctx) {
+                                   const DensifySettings& settings, const RunContext& ctx,
+                                   const ErrorContext& where) {
   settings.validate();
-  if (W < 2 || H < 2) throw InputError(fmt::format("annotation image size {}×{} is too small", W, H));
+  if (W < 2 || H < 2) throw InputError(fmt::format("annotation image size {}×{} is too small", W, H), where);
   DenseAnnotation out;
   out.width = W;
   out.height = H;
@@ -187,7 +188,8 @@ DenseAnnotation densifyAnnotations(const std::vector<StrokeAnnotation>& strokes,
   }
   if (out.strokesUsed == 0)
     throw InputError(fmt::format("no usable stroke among {} annotation(s){}", strokes.size(),
-                                 out.warnings.empty() ? "" : ": " + out.warnings.front()));
+                                 out.warnings.empty() ? "" : ": " + out.warnings.front()),
+                     where);
   std::vector<Centre> centres;
   int duplicates = 0;
   for (const auto& key : order) {
@@ -228,7 +230,12 @@ DenseAnnotation densifyAnnotations(const std::vector<StrokeAnnotation>& strokes,
     for (int k = 0; k < 4; ++k) Y(i, k) = centres[std::size_t(i)].target[k];
   }
   const Eigen::MatrixXd C = A.partialPivLu().solve(Y);
-  if (!C.allFinite()) throw InputError("annotation interpolation is singular (degenerate stroke layout)");
+  if (!C.allFinite())
+    throw InputError(fmt::format("the exemplar's {} stroke(s) cannot be interpolated: the system of their {} samples "
+                                 "is singular (samples on top of one another or a degenerate layout); redraw or "
+                                 "delete the strokes of this frame",
+                                 strokes.size(), n),
+                     where);
 
   // Evaluate at half-resolution pixel centres (or every pixel), in normalised coordinates.
   const int ew = settings.halfResolution ? std::max(1, W / 2) : W;

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "learn/annotation.h"
+#include "util/error.h"
 #include "util/run_context.h"
 
 namespace plume::learn {
@@ -69,10 +70,12 @@ struct DenseAnnotation {
   std::vector<std::string> warnings;
 };
 
-/// Densifies the strokes of an exemplar of W × H pixels. Throws InputError when no stroke is
-/// usable or the size is bad.
+/// Densifies the strokes of an exemplar of W × H pixels. Throws InputError (with `where`: the
+/// exemplar's file and frame) when no stroke is usable, the strokes cannot be interpolated or the
+/// size is bad.
 DenseAnnotation densifyAnnotations(const std::vector<StrokeAnnotation>& strokes, int width, int height,
-                                   const DensifySettings& settings, const RunContext& ctx);
+                                   const DensifySettings& settings, const RunContext& ctx,
+                                   const ErrorContext& where = {});
 
 /// Bilinear resize with OpenCV INTER_LINEAR semantics (source position (d + ½)·s/d' − ½,
 /// clamped), one channel, row-major.

@@ -210,7 +210,7 @@ learn::TrainingFrame trainingFrame(const learn::ExemplarAnnotation& e, learn::Fe
   if (given && (given->width != t.features.width || given->height != t.features.height))
     throw InternalError("a densified annotation of another size was given");
   const learn::DenseAnnotation dense =
-      given ? *given : learn::densifyAnnotations(e.strokes, t.features.width, t.features.height, {}, ctx);
+      given ? *given : learn::densifyAnnotations(e.strokes, t.features.width, t.features.height, {}, ctx, where);
   for (const std::string& w : dense.warnings) warnings.push_back(fmt::format("frame {}: {}", e.frame, w));
   std::vector<float> alpha = e.mask.empty() ? std::vector<float>{} : channel0(e.mask);
   std::vector<int> labels;

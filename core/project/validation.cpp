@@ -31,7 +31,7 @@ ValidationError validationError(const learn::Style& style, const learn::FeatureS
   const learn::TransferredFields a = learn::transferFrame(style, stack, ctx, where);
   if (dense && (dense->width != W || dense->height != H))
     throw InternalError("a densified annotation of another size was given");
-  const learn::DenseAnnotation own = dense ? learn::DenseAnnotation{} : learn::densifyAnnotations(e.strokes, W, H, {}, ctx);
+  const learn::DenseAnnotation own = dense ? learn::DenseAnnotation{} : learn::densifyAnnotations(e.strokes, W, H, {}, ctx, where);
   const learn::DenseAnnotation& truth = dense ? *dense : own;
   const bool masked = !e.mask.empty() && e.mask.width == W && e.mask.height == H;
   ValidationError r{.frame = e.frame};

@@ -87,22 +87,32 @@ void groupNeighbours(const std::vector<VoxelPiece>& pieces, DisjointSets& sets) 
   }
 }
 
-/// The groups of pieces, largest (most voxels) first.
-std::vector<VoxelPiece> groups(const std::vector<VoxelPiece>& pieces) {
+struct Group {
+  VoxelPiece piece;              ///< the group's box and active voxels
+  std::int64_t leafVoxels = 0;   ///< of them, in leaves
+};
+
+/// The groups of pieces, largest first. A group's size is its voxels in leaves before its voxels
+/// in tiles: a solver writes its medium into leaves, and one flipped bit in an internal node's
+/// value mask makes a whole tile (128³ or 4096³ voxels) active — such a tile alone, away from the
+/// leaves, must not outweigh the medium.
+std::vector<Group> groups(const std::vector<VoxelPiece>& pieces) {
   DisjointSets sets(pieces.size());
   groupNeighbours(pieces, sets);
-  std::unordered_map<int, VoxelPiece> byRoot;
+  std::unordered_map<int, Group> byRoot;
   for (std::size_t i = 0; i < pieces.size(); ++i) {
-    VoxelPiece& g = byRoot[sets.find(int(i))];
-    g.box.expand(pieces[i].box);
-    g.voxels += pieces[i].voxels;
+    Group& g = byRoot[sets.find(int(i))];
+    g.piece.box.expand(pieces[i].box);
+    g.piece.voxels += pieces[i].voxels;
+    if (!pieces[i].tile) g.leafVoxels += pieces[i].voxels;
   }
-  std::vector<VoxelPiece> out;
+  std::vector<Group> out;
   out.reserve(byRoot.size());
   for (auto& [root, g] : byRoot) out.push_back(g);
-  std::sort(out.begin(), out.end(), [](const VoxelPiece& a, const VoxelPiece& b) {
-    if (a.voxels != b.voxels) return a.voxels > b.voxels;
-    return a.box.min() < b.box.min();  // deterministic order
+  std::sort(out.begin(), out.end(), [](const Group& a, const Group& b) {
+    if (a.leafVoxels != b.leafVoxels) return a.leafVoxels > b.leafVoxels;
+    if (a.piece.voxels != b.piece.voxels) return a.piece.voxels > b.piece.voxels;
+    return a.piece.box.min() < b.piece.box.min();  // deterministic order
   });
   return out;
 }
@@ -128,26 +138,36 @@ std::vector<VoxelPiece> activePieces(const openvdb::GridBase& grid) {
 MediumBox chooseMediumBox(const std::vector<VoxelPiece>& pieces, const OutlierOptions& options) {
   MediumBox m;
   double nodeVolume = 0.0;
+  std::int64_t leafVoxels = 0;
+  bool tiles = false;
   for (const VoxelPiece& p : pieces) {
     m.box.expand(p.box);
     m.activeVoxels += p.voxels;
     nodeVolume += p.tile ? volume(p.box) : double(kLeafDim * kLeafDim * kLeafDim);
+    if (!p.tile) leafVoxels += p.voxels;
+    tiles |= p.tile;
   }
-  if (pieces.empty() || volume(m.box) <= nodeVolume / kFastPathFill) return m;
+  const bool tilesAndLeaves = tiles && leafVoxels > 0;
+  if (pieces.empty() || (!tilesAndLeaves && volume(m.box) <= nodeVolume / kFastPathFill)) return m;
 
-  const std::vector<VoxelPiece> found = groups(pieces);
+  // The core: the groups holding at least `fraction` of the voxels (of the leaves' voxels when
+  // there are leaves), the largest always.
+  const std::vector<Group> found = groups(pieces);
+  const auto share = [&](const Group& g) {
+    return leafVoxels > 0 ? double(g.leafVoxels) / double(leafVoxels) : double(g.piece.voxels) / double(m.activeVoxels);
+  };
   openvdb::CoordBBox core;
-  for (const VoxelPiece& g : found)
-    if (core.empty() || double(g.voxels) >= options.fraction * double(m.activeVoxels)) core.expand(g.box);
+  for (const Group& g : found)
+    if (core.empty() || share(g) >= options.fraction) core.expand(g.piece.box);
   const openvdb::CoordBBox reach = grown(core);
   openvdb::CoordBBox kept = core;
-  for (const VoxelPiece& g : found) {
-    if (core.isInside(g.box)) continue;
-    if (reach.isInside(g.box)) {
-      kept.expand(g.box);
+  for (const Group& g : found) {
+    if (core.isInside(g.piece.box)) continue;
+    if (reach.isInside(g.piece.box)) {
+      kept.expand(g.piece.box);
     } else {
-      m.outliers.push_back(g);
-      m.outlierVoxels += g.voxels;
+      m.outliers.push_back(g.piece);
+      m.outlierVoxels += g.piece.voxels;
     }
   }
   if (options.policy != OutlierOptions::Policy::Keep) m.box = kept;

@@ -4,10 +4,12 @@
 ///
 /// A grid's active voxels are taken as pieces (each leaf's active box and voxel count, each active
 /// tile), grouped into neighbourhoods (pieces whose 8³ nodes lie within one node of each other),
-/// and the groups holding a large enough share of the voxels make the core box. Smaller groups
-/// inside the core box grown by a quarter of its size on each side are kept; the others are the
-/// outliers. When the grid's nodes fill at least an eighth of its whole active box nothing is
-/// grouped: no outlier can then cost more than eight times the medium's own memory.
+/// and the groups holding a large enough share of the voxels make the core box — of the voxels in
+/// leaves when there are leaves, since a tile made active by one flipped bit holds 128³ or more
+/// voxels. Smaller groups inside the core box grown by a quarter of its size on each side are
+/// kept; the others are the outliers. When a grid without tiles has nodes filling at least an
+/// eighth of its whole active box nothing is grouped: no outlier can then cost more than eight
+/// times the medium's own memory.
 #include <cstdint>
 #include <vector>
 

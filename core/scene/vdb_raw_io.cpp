@@ -107,7 +107,10 @@ void writeVdbRaw(const std::filesystem::path& path, const std::vector<VdbRawGrid
     box.dims = d;
     openvdb::GridBase::Ptr grid;
     if (g.components == 1) {
-      grid = buildGrid<openvdb::FloatGrid>(box, g.background, [&](std::size_t n) { return g.values[n]; });
+      auto floats = buildGrid<openvdb::FloatGrid>(box, g.background, [&](std::size_t n) { return g.values[n]; });
+      for (const VdbRawGrid::Tile& t : g.tiles)
+        floats->tree().addTile(unsigned(t.level), openvdb::Coord(t.origin.x, t.origin.y, t.origin.z), t.value, true);
+      grid = floats;
     } else {
       grid = buildGrid<openvdb::Vec3SGrid>(box, openvdb::Vec3s(g.background), [&](std::size_t n) {
         return openvdb::Vec3s(g.values[3 * n], g.values[3 * n + 1], g.values[3 * n + 2]);

@@ -36,6 +36,14 @@ struct VdbRawGrid {
   bool half = false;  ///< store floats as 16-bit halves
   /// Extra string metadata stored on the grid.
   std::map<std::string, std::string> metadata;
+  /// Active tiles added to a float grid after its box: (origin, level, value), OpenVDB's levels —
+  /// a level-1 tile covers 8³ voxels, level 2 128³, level 3 4096³.
+  struct Tile {
+    glm::ivec3 origin{0};
+    int level = 2;
+    float value = 1.0f;
+  };
+  std::vector<Tile> tiles;
 };
 
 /// Writes the grids to `path` (not atomically; wrap in fs::writeAtomically for that).

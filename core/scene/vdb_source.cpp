@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cctype>
 #include <cmath>
 #include <limits>
@@ -432,6 +433,49 @@ void handleNonFinite(DenseBlock& b, NonFinitePolicy policy, const glm::dmat4& vd
                       where));
 }
 
+/// Warns about values far beyond the rest of a grid: with half its nonzero magnitudes under 2^e,
+/// values of 2^(e + 40) (10¹²×) and more are what a flipped high exponent bit, or a flipped bit
+/// in compressed data garbling a leaf, makes of voxels (the VDB format has no checksum to tell
+/// otherwise); a real medium spans far less above its median. Found from a histogram of the
+/// floats' binary exponents, one pass.
+void warnFarBeyondTheRest(const DenseBlock& b, const ErrorContext& where, const RunContext& ctx) {
+  constexpr int kGap = 40;
+  const int nz = b.dims.z;
+  if (nz == 0) return;
+  const std::size_t slice = std::size_t(b.dims.x) * b.dims.y;
+  std::vector<std::array<std::int64_t, 256>> histograms(static_cast<std::size_t>(nz));
+  parallelFor(ctx, 0, nz, [&](std::int64_t z) {
+    std::array<std::int64_t, 256>& h = histograms[std::size_t(z)];
+    h.fill(0);
+    for (int c = 0; c < b.components; ++c)
+      for (std::size_t i = std::size_t(z) * slice, e = i + slice; i < e; ++i) {
+        const float v = b.data(c)[i];
+        if (v != 0.0f && std::isfinite(v)) ++h[(std::bit_cast<std::uint32_t>(v) >> 23) & 0xFF];
+      }
+  });
+  std::array<std::int64_t, 256> all{};
+  for (const auto& h : histograms)
+    for (int e = 0; e < 256; ++e) all[std::size_t(e)] += h[std::size_t(e)];
+  std::int64_t total = 0;
+  for (std::int64_t n : all) total += n;
+  if (total == 0) return;
+  int bulk = 0;  // the exponent under which half the values lie
+  for (std::int64_t seen = 0; bulk < 256 && double(seen += all[std::size_t(bulk)]) < 0.5 * double(total);) ++bulk;
+  std::int64_t far = 0;
+  int top = 0;
+  for (int e = bulk + kGap; e < 256; ++e)
+    if (all[std::size_t(e)] > 0) {
+      far += all[std::size_t(e)];
+      top = e;
+    }
+  if (far == 0) return;
+  log::warn("{}", formatWithContext(fmt::format("{} value(s) lie 10¹² times or more beyond the rest (up to about "
+                                                "{:.3g}, where half the values are under {:.3g}): is the file "
+                                                "damaged?",
+                                                far, std::ldexp(1.0, top - 126), std::ldexp(1.0, bulk - 126)),
+                                    where));
+}
+
 DenseGrid toDenseGrid(DenseBlock& b, int c, const glm::dmat4& indexToWorld) {
   DenseGrid g = std::move(b.grids[std::size_t(c)]);
   g.setIndexToWorld(indexToWorld);
@@ -698,6 +742,7 @@ VolumeFrame VdbSequence::load(int frame, const RunContext& ctx) const {
     vdb_detail::dispatch(*grid, [&](const auto& typed) { block = densify(typed, readBox, ctx); });
     if (empty) block.dims = glm::ivec3(0);
     handleNonFinite(block, opt_.nonFinite, opt_.worldFromFile * fileMatrix, where, ctx);
+    warnFarBeyondTheRest(block, where, ctx);
     const glm::dmat4 indexToWorld = opt_.worldFromFile * fileMatrix * translation(box.min());
 
     for (const auto& [channel, src] : uses) {

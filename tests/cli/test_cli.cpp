@@ -274,3 +274,18 @@ TEST_CASE("train on an unpainted project and transfer without a style exit 3 say
   CHECK(x.exitCode == 3);
   CHECK(x.err.find("plume-cli train") != std::string::npos);
 }
+
+TEST_CASE("import writes a scene file that opens from any folder: the volume's files and the surfaces' OBJs rebased") {
+  const auto shelf = plume::test::sharedScene("shelf_plume");
+  if (!shelf) {
+    MESSAGE("SKIP: ../shared/data/scenes/shelf_plume is absent");
+    return;
+  }
+  TempDir dir;
+  std::filesystem::create_directories(dir / "a" / "b");
+  const std::string out = (dir / "a" / "b" / "shelf.json").string();
+  REQUIRE(runCli("import '" + shelf->string() + "' '" + out + "' -q").exitCode == 0);
+  const auto r = runCli("info '" + out + "' --json -q");
+  REQUIRE(r.exitCode == 0);
+  CHECK(Json::parse(r.out)["surfaces"].size() == 1);
+}

@@ -111,6 +111,20 @@ TEST_CASE("degenerate strokes are skipped with a warning; nothing usable is an i
   checkFinite(densifyAnnotations({outside}, 16, 16, {}, ctx));
 }
 
+TEST_CASE("strokes that cannot be interpolated are an input error naming the exemplar's file and frame") {
+  // Coordinates at the edge of a double make every basis value 1: the system is singular.
+  StrokeAnnotation huge{{{1e300, 0.5}, {-1e300, 0.5}, {0.3, 0.6}}, 0.02};
+  std::string message;
+  try {
+    densifyAnnotations({huge}, 32, 32, {}, {}, {.file = "shot/project.json", .frame = 12});
+  } catch (const InputError& e) {
+    message = e.what();
+  }
+  CHECK(message.find("shot/project.json") != std::string::npos);
+  CHECK(message.find("frame 12") != std::string::npos);
+  CHECK(message.find("cannot be interpolated") != std::string::npos);
+}
+
 TEST_CASE("the released code's annotation files read in both schemas; errors name the element") {
   test::TempDir dir;
   test::writeFile(dir.path() / "a.json",

@@ -99,3 +99,36 @@ TEST_CASE("vdb outliers: two puffs far apart are both the medium; small groups n
     CHECK(has(warnings.all(), "index (300, 0, 0)"));
   }
 }
+
+TEST_CASE("vdb outliers: an active tile away from the leaves (one flipped bit in a node's mask) does not outweigh the medium") {
+  TempDir dir("plume-vdb-outliers");
+  const auto file = dir / "tile.vdb";
+  VdbRawGrid g = scalarGrid("density", {0, 0, 0}, {32, 32, 32}, [](int x, int y, int z) { return 0.01f * float(x + y + z); });
+  g.tiles.push_back({{1024, 0, 0}, 2, 0.5f});  // 128³ active voxels, 64 times the medium's
+  writeVdbRaw(file, {g});
+  WarningCapture warnings;
+  const VolumeFrame f = source(file, OutlierOptions::Policy::Clip)->load(0, {});
+  CHECK(f.find("density")->dims() == glm::ivec3(32, 32, 32));
+  CHECK(has(warnings.all(), "2097152 of its 2129920 active voxels lie far from the medium"));
+  CHECK(has(warnings.all(), "index (1024, 0, 0) to (1151, 127, 127)"));
+}
+
+TEST_CASE("vdb: values 10¹² times beyond the rest of a grid (a flipped exponent bit) are named in a warning") {
+  TempDir dir("plume-vdb-outliers");
+  const auto file = dir / "garbled.vdb";
+  writeVdbRaw(file, {scalarGrid("density", {0, 0, 0}, {16, 16, 16}, [](int x, int y, int z) {
+                return x == 3 && y == 4 && z == 5 ? 3.3e38f : 0.1f + 0.01f * float(x);
+              })});
+  WarningCapture warnings;
+  const VolumeFrame f = source(file, OutlierOptions::Policy::Clip)->load(2, {});
+  CHECK(f.find("density"));
+  CHECK(has(warnings.all(), "frame 2"));
+  CHECK(has(warnings.all(), "1 value(s) lie 10¹² times or more beyond the rest"));
+  // An undamaged grid spanning a wide but real range (10⁻⁶ to 1) says nothing.
+  writeVdbRaw(file, {scalarGrid("density", {0, 0, 0}, {16, 16, 16}, [](int x, int, int) {
+                return float(std::pow(10.0, -0.4 * x));
+              })});
+  WarningCapture quiet;
+  CHECK(source(file, OutlierOptions::Policy::Clip)->load(2, {}).find("density"));
+  CHECK(quiet.count() == 0);
+}
