@@ -2,6 +2,7 @@
 // panels and GL live in ui/ and core/.
 //
 //   plume [PATH] [--size WxH] [--replay FILE [--report FILE]] [--screenshot FILE.png [--frames N]] [--ui-scale S]
+//         [--memory-limit SIZE]
 //
 // PATH is a project folder, a scene or builtin:NAME. Exit codes: 0 ok, 2 usage, 3 a replay or
 // screenshot run met an error, 4 no GL window / internal error.
@@ -13,6 +14,7 @@
 
 #include "ui/app.h"
 #include "util/error.h"
+#include "util/memory_budget.h"
 
 namespace {
 
@@ -27,7 +29,10 @@ constexpr const char* kUsage =
     "  --screenshot FILE once PATH has opened and the jobs are idle, save the window to FILE\n"
     "                    (PNG) and exit\n"
     "  --frames N        frames rendered before the screenshot (default 30)\n"
-    "  --ui-scale S      scale the UI by S in [0.5, 4] (default: the monitor's content scale)\n";
+    "  --ui-scale S      scale the UI by S in [0.5, 4] (default: the monitor's content scale)\n"
+    "  --memory-limit SIZE\n"
+    "                    most memory the open shot may make Plume use, e.g. 8G (default: half of\n"
+    "                    physical memory); the loaded frames and undo steps take shares of it\n";
 
 int parseInt(std::string_view text, const char* option) {
   try {
@@ -57,6 +62,8 @@ plume::ui::AppOptions parseOptions(int argc, char** argv) {
       options.replay = std::string(value());
     } else if (arg == "--report") {
       options.replayReport = std::string(value());
+    } else if (arg == "--memory-limit") {
+      plume::memory::setBudget(plume::memory::parseSize(value()));
     } else if (arg == "--ui-scale") {
       const std::string text(value());
       char* end = nullptr;

@@ -52,6 +52,7 @@ void UndoStack::trim() {
     undoIds_.pop_front();
     ++dropped_;
   }
+  account_.set(bytes_);
 }
 
 // ---- Document ------------------------------------------------------------------------------

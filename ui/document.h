@@ -15,6 +15,7 @@
 
 #include "project/project.h"
 #include "ui/commands.h"
+#include "util/memory_budget.h"
 
 namespace plume::ui {
 
@@ -23,7 +24,10 @@ namespace plume::ui {
 /// the newest one), and droppedSteps() counts them so the app can say so.
 class UndoStack {
  public:
-  explicit UndoStack(std::size_t budgetBytes = std::size_t(512) << 20) : budget_(budgetBytes) {}
+  explicit UndoStack(std::size_t budgetBytes = defaultBudget()) : budget_(budgetBytes) {}
+  /// A share of the process's memory budget (util/memory_budget.h), at most 512 MiB; what the
+  /// history holds is counted against the budget.
+  static std::size_t defaultBudget() { return memory::share(0.1, std::uint64_t(512) << 20); }
 
   /// Records an applied command: clears the redo side, then trims to the budget.
   void push(std::unique_ptr<Command> command);
@@ -53,11 +57,12 @@ class UndoStack {
   std::size_t budget_;
   std::size_t dropped_ = 0;
   std::uint64_t nextId_ = 1;
+  memory::Account account_;
 };
 
 class Document {
  public:
-  Document(std::filesystem::path dir, project::Project project, std::size_t undoBudgetBytes = std::size_t(512) << 20);
+  Document(std::filesystem::path dir, project::Project project, std::size_t undoBudgetBytes = UndoStack::defaultBudget());
 
   const std::filesystem::path& dir() const { return dir_; }
   const project::Project& project() const { return project_; }

@@ -262,6 +262,7 @@ void FeatureViewStore::trim() {
     requestedAt_.erase(*victim);
     wanted_.erase(*victim);
   }
+  account_.set(bytes_);
 }
 
 const LoadedFrame* FeatureViewStore::frame(int frame) const {

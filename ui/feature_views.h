@@ -33,6 +33,7 @@
 #include "project/project.h"
 #include "scene/scene.h"
 #include "ui/job.h"
+#include "util/memory_budget.h"
 
 namespace plume::ui {
 
@@ -110,7 +111,9 @@ class FeatureViewStore {
   /// except the pinned ones (the exemplar frames, the current frame).
   void pin(std::set<int> frames);
   std::size_t bytes() const { return bytes_; }
-  std::size_t budgetBytes = std::size_t(1536) << 20;
+  /// Its share of the process's memory budget (util/memory_budget.h), at most 1.5 GiB; what it
+  /// holds is counted against the budget, so jobs are checked against what is left beside it.
+  std::size_t budgetBytes = memory::share(0.3, std::uint64_t(1536) << 20);
 
  private:
   struct Published {
@@ -129,6 +132,7 @@ class FeatureViewStore {
   bool stale(std::uint64_t generation) const;
 
   void trim();
+  memory::Account account_;
 
   std::function<void()> wake_;
   FeatureSet set_ = FeatureSet::Project;

@@ -76,6 +76,7 @@ void SequencePainter::reset() {
   painted_.clear();
   recent_.clear();
   bytes_ = 0;
+  account_.set(0);
   adoptedAt_.clear();
   error_.clear();
 }
@@ -278,6 +279,7 @@ void SequencePainter::trim() {
     bytes_ -= std::size_t(it->second.texture.width()) * it->second.texture.height() * 4;
     painted_.erase(it);
   }
+  account_.set(bytes_);
 }
 
 const gpu::Texture2D* SequencePainter::frame(int f) {

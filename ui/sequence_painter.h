@@ -34,6 +34,7 @@
 #include "scene/scene.h"
 #include "ui/document.h"
 #include "ui/job.h"
+#include "util/memory_budget.h"
 
 namespace plume::ui {
 
@@ -79,7 +80,9 @@ class SequencePainter {
   std::string activity() const;
   bool busy() const;
   std::size_t textureBytes() const { return bytes_; }
-  std::size_t budgetBytes = std::size_t(256) << 20;  ///< painted frames kept, bytes of RGBA8
+  /// Painted frames kept, bytes of RGBA8: a share of the process's memory budget, at most 256 MiB,
+  /// counted against it while held.
+  std::size_t budgetBytes = memory::share(0.05, std::uint64_t(256) << 20);
 
  private:
   struct Shared;
@@ -119,6 +122,7 @@ class SequencePainter {
   std::map<int, Painted> painted_;
   std::list<int> recent_;          ///< most recently shown first
   std::size_t bytes_ = 0;
+  memory::Account account_;  ///< bytes_, counted against the memory budget
   std::vector<std::chrono::steady_clock::time_point> adoptedAt_;  ///< of the current style's frames
   std::string error_;
 };

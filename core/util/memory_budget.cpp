@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cctype>
 #include <cmath>
@@ -12,6 +13,7 @@ namespace plume::memory {
 namespace {
 
 std::atomic<std::uint64_t> gBudget{0};  // 0: the default
+std::atomic<std::uint64_t> gHeld{0};    // by the live accounts
 
 }  // namespace
 
@@ -68,11 +70,29 @@ std::string formatBytes(std::uint64_t bytes) {
 }
 
 void require(std::uint64_t bytes, std::string_view what, const ErrorContext& where) {
-  const std::uint64_t limit = budget();
-  if (bytes <= limit) return;
-  throw InputError(fmt::format("{} needs {}, over the memory budget of {} (--memory-limit)", what, formatBytes(bytes),
-                               formatBytes(limit)),
+  const std::uint64_t limit = budget(), taken = held();
+  if (bytes <= limit && taken <= limit - bytes) return;
+  const std::string beside =
+      taken == 0 ? "" : fmt::format(", of which loaded frames and undo steps hold {}", formatBytes(taken));
+  throw InputError(fmt::format("{} needs {}, over the memory budget of {}{} (--memory-limit)", what, formatBytes(bytes),
+                               formatBytes(limit), beside),
                    where);
+}
+
+void Account::set(std::uint64_t bytes) {
+  if (bytes >= bytes_)
+    gHeld.fetch_add(bytes - bytes_, std::memory_order_relaxed);
+  else
+    gHeld.fetch_sub(bytes_ - bytes, std::memory_order_relaxed);
+  bytes_ = bytes;
+}
+
+std::uint64_t held() {
+  return gHeld.load(std::memory_order_relaxed);
+}
+
+std::uint64_t share(double fraction, std::uint64_t cap) {
+  return std::min(cap, std::uint64_t(fraction * double(budget())));
 }
 
 }  // namespace plume::memory

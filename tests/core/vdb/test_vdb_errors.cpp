@@ -263,3 +263,21 @@ TEST_CASE("memory sizes parse as the option takes them") {
   CHECK_THROWS_AS(memory::parseSize("0"), UsageError);
   CHECK(memory::formatBytes(3ull << 29) == "1.5 GiB");
 }
+
+TEST_CASE("what long-lived caches hold counts against the memory budget while they hold it") {
+  memory::setBudget(std::uint64_t(10) << 20);  // 10 MiB
+  {
+    memory::Account cache;
+    cache.set(std::uint64_t(8) << 20);
+    CHECK(memory::held() >= std::uint64_t(8) << 20);
+    CHECK_THROWS_WITH_AS(memory::require(std::uint64_t(4) << 20, "a grid", {.file = "f.vdb"}),
+                         doctest::Contains("of which loaded frames and undo steps hold 8 MiB"), InputError);
+    memory::Account moved = std::move(cache);  // the bytes go with the cache
+    CHECK(moved.bytes() == std::uint64_t(8) << 20);
+    moved.set(std::uint64_t(1) << 20);
+    CHECK_NOTHROW(memory::require(std::uint64_t(4) << 20, "a grid", {}));
+    CHECK(memory::share(0.25, std::uint64_t(1) << 30) == std::uint64_t(10) << 18);
+  }
+  CHECK(memory::held() == 0);
+  memory::setBudget(0);
+}
