@@ -110,6 +110,7 @@ void writeVdbRaw(const std::filesystem::path& path, const std::vector<VdbRawGrid
       auto floats = buildGrid<openvdb::FloatGrid>(box, g.background, [&](std::size_t n) { return g.values[n]; });
       for (const VdbRawGrid::Tile& t : g.tiles)
         floats->tree().addTile(unsigned(t.level), openvdb::Coord(t.origin.x, t.origin.y, t.origin.z), t.value, true);
+      for (const auto& [at, value] : g.voxels) floats->tree().setValue(openvdb::Coord(at.x, at.y, at.z), value);
       grid = floats;
     } else {
       grid = buildGrid<openvdb::Vec3SGrid>(box, openvdb::Vec3s(g.background), [&](std::size_t n) {

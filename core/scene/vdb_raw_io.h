@@ -44,6 +44,8 @@ struct VdbRawGrid {
     float value = 1.0f;
   };
   std::vector<Tile> tiles;
+  /// Single active voxels set after the box (index, value), for sparse layouts a box cannot make.
+  std::vector<std::pair<glm::ivec3, float>> voxels;
 };
 
 /// Writes the grids to `path` (not atomically; wrap in fs::writeAtomically for that).

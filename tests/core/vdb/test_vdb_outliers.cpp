@@ -76,6 +76,17 @@ TEST_CASE("vdb outliers: a stray voxel 300 voxels from the medium is left out, n
   CHECK(info[0].indexMax == glm::ivec3(31, 31, 31));
 }
 
+TEST_CASE("vdb outliers: a stray voxel a million voxels away (once std::bad_alloc) is left out too") {
+  TempDir dir("plume-vdb-outliers");
+  const auto file = dir / "far.vdb";
+  VdbRawGrid g = scalarGrid("density", {0, 0, 0}, {32, 32, 32}, [](int, int, int) { return 1.0f; });
+  g.voxels.push_back({{1000000, 16, 16}, 1.0f});
+  writeVdbRaw(file, {g});
+  WarningCapture warnings;
+  CHECK(source(file, OutlierOptions::Policy::Clip)->load(0, {}).find("density")->dims() == glm::ivec3(32, 32, 32));
+  CHECK(has(warnings.all(), "index (1000000, 16, 16)"));
+}
+
 TEST_CASE("vdb outliers: two puffs far apart are both the medium; small groups near a sparse medium are kept") {
   TempDir dir("plume-vdb-outliers");
   SUBCASE("two puffs of equal size 600 voxels apart") {
