@@ -316,6 +316,11 @@ Scene sceneFromJson(const Json& doc, const std::string& file, const std::filesys
   s.fps = frames.number("fps", 24.0);
   frames.finish();
   if (s.frameEnd < s.frameStart) r.at("frames").fail("frame 'end' is before 'start'");
+  // Per-frame work and records are sized by the range: a damaged 'end' must not size them.
+  if (double(s.frameEnd) - double(s.frameStart) + 1.0 > kMaxFrames)
+    r.at("frames").fail(fmt::format("{:.0f} frames ({}–{}) are more than a shot has (at most {}); is 'end' right?",
+                                    double(s.frameEnd) - double(s.frameStart) + 1.0, s.frameStart, s.frameEnd,
+                                    kMaxFrames));
   if (!(s.fps > 0.0)) r.at("frames").at("fps").fail("fps must be positive");
   if (auto v = r.find("volume")) s.volume = readVolume(*v, baseDir);
   if (auto m = r.find("medium")) s.medium = readMedium(*m, &s.extinctionScale);

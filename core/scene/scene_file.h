@@ -11,6 +11,8 @@ namespace plume::scene {
 
 /// Current version of the Plume scene-file schema (key "plume_scene").
 inline constexpr int kSceneFileVersion = 1;
+/// The most frames a scene's range may hold (11.5 hours at 24 fps): more is a damaged file.
+inline constexpr int kMaxFrames = 1'000'000;
 
 /// Reads a Plume scene file. Relative paths resolve against the file's folder. Unknown keys,
 /// wrong types and degenerate cameras are InputErrors naming the file and key path.

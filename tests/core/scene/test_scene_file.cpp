@@ -131,6 +131,10 @@ TEST_CASE("a scene needs a volume or surfaces, and a sane frame range") {
   CHECK_THROWS_AS(readWith(dir, noContent), InputError);
   CHECK_THROWS_WITH_AS(readWith(dir, replace(kSurfaceScene, "\"end\": 3", "\"end\": 0")),
                        doctest::Contains("before 'start'"), InputError);
+  // A damaged 'end' must not size the per-frame work (once 17 GB in 20 s).
+  CHECK_THROWS_WITH_AS(readWith(dir, replace(kSurfaceScene, "\"end\": 3", "\"end\": 2147483647")),
+                       doctest::Contains("more than a shot has (at most 1000000)"), InputError);
+  CHECK_NOTHROW(readWith(dir, replace(kSurfaceScene, "\"end\": 3", "\"end\": 1000000")));
   CHECK_THROWS_WITH_AS(readWith(dir, replace(kSurfaceScene, "\"plume_scene\": 1", "\"plume_scene\": 7")),
                        doctest::Contains("unsupported scene-file version"), InputError);
 }
