@@ -172,9 +172,12 @@ Project loadProject(const std::filesystem::path& dir) {
       learn::ExemplarAnnotation a;
       a.frame = e.at("frame").integer();
       const glm::dvec2 size = e.at("size").vec2();
+      if (!(size.x >= 1.0 && size.y >= 1.0 && size.x <= kMaxImageSide && size.y <= kMaxImageSide) ||
+          size != glm::floor(size))
+        e.at("size").fail(fmt::format("exemplar size {}×{} is not a whole number of pixels in 1–{}", size.x, size.y,
+                                      kMaxImageSide));
       a.width = int(size.x);
       a.height = int(size.y);
-      if (a.width < 1 || a.height < 1) e.at("size").fail("exemplar size must be positive");
       if (p.exemplar(a.frame)) e.at("frame").fail(fmt::format("frame {} is listed twice", a.frame));
       if (auto s = e.find("strokes")) {
         const std::filesystem::path file = dir / s->string();

@@ -18,14 +18,13 @@
 #include <glm/glm.hpp>
 
 #include "scene/mesh.h"
+#include "util/image.h"
 
 namespace plume::scene {
 
 enum class SensorFit { Auto, Horizontal, Vertical };
 
-/// The largest image side a camera may ask for, pixels (a cache's camera of 65,536 pixels a side
-/// is already far beyond any render; larger is a damaged file).
-inline constexpr int kMaxImageSide = 65536;
+using plume::kMaxImageSide;  // util/image.h: the largest image side a camera may ask for
 
 struct Camera {
   glm::dmat4 cameraToWorld{1.0};

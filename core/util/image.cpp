@@ -7,6 +7,7 @@
 
 #include "util/error.h"
 #include "util/fs.h"
+#include "util/memory_budget.h"
 
 namespace plume {
 
@@ -26,6 +27,15 @@ Image readImage(const std::filesystem::path& path) {
   auto in = OIIO::ImageInput::open(path.string(), &config);
   if (!in) throw InputError(fmt::format("cannot read image: {}", OIIO::geterror()), {.file = path.string()});
   const OIIO::ImageSpec& spec = in->spec();
+  // Sized by the file's header: checked before anything is allocated.
+  if (spec.width < 1 || spec.height < 1 || spec.width > kMaxImageSide || spec.height > kMaxImageSide ||
+      spec.nchannels < 1 || spec.nchannels > 64)
+    throw InputError(fmt::format("the image's header says {}×{} pixels of {} channel(s); a damaged file?", spec.width,
+                                 spec.height, spec.nchannels),
+                     {.file = path.string()});
+  memory::require(std::uint64_t(spec.width) * std::uint64_t(spec.height) * std::uint64_t(spec.nchannels) * 4,
+                  fmt::format("reading a {}×{} image of {} channel(s)", spec.width, spec.height, spec.nchannels),
+                  {.file = path.string()});
   Image img(spec.width, spec.height, spec.nchannels);
   img.channelNames.assign(spec.channelnames.begin(), spec.channelnames.end());
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, img.pixels.data()))

@@ -6,6 +6,10 @@
 
 namespace plume {
 
+/// The largest image side Plume reads, writes or is asked for, pixels (a camera, an exemplar, a
+/// file's header): 65,536 is already far beyond any render; larger is a damaged file.
+inline constexpr int kMaxImageSide = 65536;
+
 /// Interleaved float image. Colour values are linear unless a function says otherwise.
 struct Image {
   int width = 0;

@@ -144,6 +144,9 @@ TEST_CASE("broken project folders are input errors naming the file and key") {
   j["exemplars"][0]["size"] = {13, 8};
   expectError(j.dump(), "12×8");
   j = json::Json::parse(manifest);
+  j["exemplars"][0]["size"] = {1e10, 8};  // once cast to int unchecked
+  expectError(j.dump(), "not a whole number of pixels in 1–65536");
+  j = json::Json::parse(manifest);
   j["exemplars"][1]["frame"] = j["exemplars"][0]["frame"];
   expectError(j.dump(), "twice");
 }
