@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "util/error.h"
+#include "util/memory_budget.h"
 #include "util/fs.h"
 #include "util/json_reader.h"
 
@@ -182,6 +183,9 @@ std::vector<T> readDataset(hid_t fileId, const char* name, hid_t memType, const 
   Hid fileType(H5Dget_type(ds.get()), H5Tclose);
   const H5T_class_t cls = fileType.valid() ? H5Tget_class(fileType.get()) : H5T_NO_CLASS;
   if (cls != H5T_INTEGER && cls != H5T_FLOAT) ctx.fail(fmt::format("dataset '{}' is not numeric", name));
+  // Sized by the file: checked (with the grid it becomes) before it is allocated.
+  memory::require(std::uint64_t(std::min(double(count) * sizeof(T) * 2.0, 1.8e19)),
+                  fmt::format("reading dataset '{}' of {} values", name, count), {.file = ctx.file, .frame = ctx.frame});
   std::vector<T> out(count);
   if (count > 0 && H5Dread(ds.get(), memType, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
     ctx.fail(fmt::format("dataset '{}' could not be read (corrupt or truncated file)", name));

@@ -20,6 +20,7 @@
 #include "scene/scene.h"
 #include "support/test_support.h"
 #include "util/error.h"
+#include "util/memory_budget.h"
 
 using plume::InputError;
 using plume::scene::blenderFromGl;
@@ -328,6 +329,13 @@ TEST_CASE("release HDF5 volume: missing, mis-sized and corrupt data name file an
   CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "cut.h5"), doctest::Contains("cut.h5"), InputError);
   CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "absent.h5"), doctest::Contains("does not exist"),
                        InputError);
+
+  // A dataset sized by the file is checked against the memory budget before it is allocated.
+  writeHdf5(tmp / "budget.h5", volumeDatasets(16, 16, 16, {0, 0, 0}, 1.0));
+  plume::memory::setBudget(16 << 10);
+  CHECK_THROWS_WITH_AS(plume::scene::readReleaseVolume(tmp / "budget.h5"),
+                       doctest::Contains("reading dataset 'data' of 4096 values needs 32 KiB"), InputError);
+  plume::memory::setBudget(0);
 }
 
 TEST_CASE("release volume sequence: density, temperature units and velocity axes") {
