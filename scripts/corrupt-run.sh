@@ -82,12 +82,12 @@ def json_body(path):  # a sidecar without its timings (keys ending in _s)
 if cmd == "scene":  # IMPORTED VDB OUT SOURCE: the imported scene reading one VDB file for every frame
     scene = json.load(open(args[0]))
     scene["volume"]["files"] = os.path.abspath(args[1])
-    # Surface meshes: import keeps the export's "obj" path, relative to the shared scene folder
-    # (not to the file it writes), so make them absolute; the shared folder is the VDB's ../..
-    shared = os.path.dirname(os.path.dirname(os.path.abspath(args[3])))
+    # Surface meshes: import writes them relative to the imported scene's folder; the scene
+    # written here lies elsewhere, so make them absolute.
+    base = os.path.dirname(os.path.abspath(args[0]))
     for s in scene.get("surfaces", []):
         if "obj" in s and not os.path.isabs(s["obj"]):
-            s["obj"] = os.path.join(shared, s["obj"])
+            s["obj"] = os.path.normpath(os.path.join(base, s["obj"]))
     json.dump(scene, open(args[2], "w"), indent=1)
 elif cmd == "cases":  # MANIFEST: one tab-separated line per case
     for c in json.load(open(args[0])):

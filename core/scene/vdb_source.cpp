@@ -31,6 +31,7 @@
 #include "scene/vdb_common.h"
 #include "scene/vdb_medium_box.h"
 #include "scene/vdb_raw_io.h"
+#include "scene/vdb_structure.h"
 #include "util/error.h"
 #include "util/memory_budget.h"
 #include "util/fs.h"
@@ -607,6 +608,7 @@ VdbSequence::Opened VdbSequence::open(const std::filesystem::path& path, std::op
   if (!std::filesystem::exists(path, ec))
     throw InputError(fmt::format("VDB file does not exist (pattern '{}')", opt_.pattern), where);
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError("VDB path is not a regular file", where);
+  checkVdbStructure(path, where);  // before OpenVDB trusts the file's counts and sizes
   Opened f;
   f.path = path;
   f.file = std::make_unique<openvdb::io::File>(path.string());
