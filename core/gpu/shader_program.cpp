@@ -176,7 +176,9 @@ ShaderProgram ShaderProgram::fromSources(const ProgramDesc& desc, std::string_vi
                                     desc.fragmentFile, programLog(program.id_)));
 
   const auto where = fmt::format("shader program '{}' ({} + {})", desc.name, desc.vertexFile, desc.fragmentFile);
-  for (const auto& [name, type] : activeResources(program.id_, false)) {
+  // (The names are copied out of the bindings: clang 14 does not capture structured bindings.)
+  for (const auto& [activeName, type] : activeResources(program.id_, false)) {
+    const std::string& name = activeName;
     auto it = std::find_if(desc.uniforms.begin(), desc.uniforms.end(), [&](const auto& u) { return u.name == name; });
     if (it == desc.uniforms.end())
       throw InternalError(fmt::format("{}: active uniform '{}' is not declared in its ProgramDesc", where, name));
@@ -191,7 +193,8 @@ ShaderProgram ShaderProgram::fromSources(const ProgramDesc& desc, std::string_vi
           fmt::format("{}: declared uniform '{}' is not an active uniform (missing or unused)", where, u.name));
     program.slots_.push_back({location, false});
   }
-  for (const auto& [name, type] : activeResources(program.id_, true)) {
+  for (const auto& [activeName, type] : activeResources(program.id_, true)) {
+    const std::string& name = activeName;
     auto it =
         std::find_if(desc.attributes.begin(), desc.attributes.end(), [&](const auto& a) { return a.name == name; });
     if (it == desc.attributes.end())

@@ -281,3 +281,16 @@ TEST_CASE("what long-lived caches hold counts against the memory budget while th
   CHECK(memory::held() == 0);
   memory::setBudget(0);
 }
+
+TEST_CASE("vdb error: fuzz finding — a damaged compressed chunk in the topology is an input error (OpenVDB leaks its node)") {
+  // tests/fuzz/corpus/vdb/leak_openvdb_readtopology.vdb: passes the structural check (sizes are
+  // right), then OpenVDB fails to decompress a chunk of an internal node's values and throws; the
+  // node it leaks on that path is suppressed in tests/fuzz/lsan.supp.
+  const std::filesystem::path file = PLUME_SOURCE_DIR "/tests/fuzz/corpus/vdb/leak_openvdb_readtopology.vdb";
+  // The damaged grid ('shadow') maps to no channel: loading skips it, `info` reads it.
+  CHECK(source(file.string())->load(1, {}).find("density"));
+  const std::string msg = inputErrorOf([&] { source(file.string())->inspect(1, {}); });
+  CHECK(has(msg, "grid 'shadow'"));
+  CHECK(has(msg, "truncated or corrupt"));
+  CHECK(has(msg, "leak_openvdb_readtopology.vdb"));
+}
