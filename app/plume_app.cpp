@@ -20,6 +20,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: plume [PATH] [--size WxH] [--replay FILE [--report FILE]] [--screenshot FILE.png [--frames N]] [--ui-scale S]\n"
+    "             [--memory-limit SIZE]\n"
     "  PATH              a project folder; or a scene file or folder, or builtin:NAME, to make a\n"
     "                    project for (the app offers it); default: nothing open\n"
     "  --size WxH        window size (default: the size it had last time, else 1600x960)\n"
