@@ -47,6 +47,14 @@ if(PLUME_CLI_TESTS)
   add_dependencies(test_cli plume-cli)
 endif()
 
+# Real plume-cli processes killed and interrupted (label fault; scripts/fault-test.sh at length).
+file(GLOB PLUME_FAULT_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/fault/*.cpp")
+if(PLUME_FAULT_TESTS)
+  plume_add_test(NAME test_fault SOURCES ${PLUME_FAULT_TESTS} LABELS fault)
+  add_dependencies(test_fault plume-cli)
+  set_tests_properties(test_fault PROPERTIES TIMEOUT 1800)
+endif()
+
 if(PLUME_BUILD_APP)
   file(GLOB PLUME_UI_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/ui/*.cpp")
   if(PLUME_UI_TESTS)

@@ -53,7 +53,8 @@ std::vector<SelectionMark> selectionPlotMarks(const SelectionPlotModel& m, float
                                               float height) {
   std::vector<SelectionMark> marks;
   if (m.steps.empty()) return marks;
-  const auto [lo, hi] = criterionRange(m);
+  const auto range = criterionRange(m);
+  const double lo = range.first, hi = range.second;  // named: clang 14 cannot capture bindings
   const float left = ox + kLeft, right = ox + width - kRight, top = oy + kTop, bottom = oy + height - kBottom;
   const std::size_t n = m.steps.size();
   for (std::size_t i = 0; i < n; ++i) {

@@ -202,6 +202,12 @@ Project loadProject(const std::filesystem::path& dir) {
   return p;
 }
 
+std::function<void(std::string_view)> cancelBeforeManifest(const CancelToken& cancel) {
+  return [cancel](std::string_view point) {
+    if (point != "manifest-written") cancel.check();
+  };
+}
+
 void saveProject(const std::filesystem::path& dir, const Project& p,
                  const std::function<void(std::string_view)>& faultPoint) {
   fs::createFolder(dir / kDataDir);
@@ -237,6 +243,7 @@ void saveProject(const std::filesystem::path& dir, const Project& p,
     layer("mask", "mask", e->mask);
     if (!e->madeFrom.empty()) j["made_from"] = e->madeFrom;
     exemplars.push_back(std::move(j));
+    if (faultPoint) faultPoint("exemplar-written");
   }
   Json features = {{"quality", p.featureQuality}, {"set", Json::object()}};
   for (const auto& [k, v] : p.featureSettings) features["set"][k] = v;

@@ -22,6 +22,7 @@
 
 #include "learn/annotation.h"
 #include "util/json_reader.h"
+#include "util/run_context.h"
 
 namespace plume::project {
 
@@ -75,11 +76,16 @@ std::filesystem::path manifestPath(const std::filesystem::path& dir);
 Project loadProject(const std::filesystem::path& dir);
 
 /// Saves (creating the folder if needed) crash-safely as described above. `faultPoint`, when
-/// given, is called with "data-written" (before the manifest is replaced) and
-/// "manifest-written" (before unused files are deleted); tests throw from it to simulate a
-/// crash at those points.
+/// given, is called with "exemplar-written" (after each exemplar's data files), "data-written"
+/// (before the manifest is replaced) and "manifest-written" (before unused files are deleted);
+/// tests throw from it to simulate a crash at those points, and cancelBeforeManifest stops there.
 void saveProject(const std::filesystem::path& dir, const Project& project,
                  const std::function<void(std::string_view)>& faultPoint = {});
+
+/// A faultPoint for saveProject that throws Cancelled at each point before the manifest is
+/// replaced once `cancel` is cancelled: an interrupted save leaves the project as it was (the data
+/// files it wrote are unnamed; the next save removes them). After the commit point it finishes.
+std::function<void(std::string_view)> cancelBeforeManifest(const CancelToken& cancel);
 
 /// The scene spec of a project resolved for opening: builtin specs unchanged, relative paths
 /// taken from the project folder.

@@ -112,7 +112,7 @@ std::vector<int> importReleaseExemplars(const std::filesystem::path& projectDir,
   }
   std::sort(project.exemplars.begin(), project.exemplars.end(),
             [](const auto& a, const auto& b) { return a.frame < b.frame; });
-  saveProject(projectDir, project);
+  saveProject(projectDir, project, cancelBeforeManifest(ctx.cancel));
   return imported;
 }
 

@@ -322,7 +322,7 @@ std::vector<std::pair<int, int>> exemplarsFromRender(const std::filesystem::path
     e.madeFrom = hashes[i];
     out.push_back({e.frame, int(e.strokes.size())});
   }
-  saveProject(dir, p);
+  saveProject(dir, p, cancelBeforeManifest(ctx.cancel));
   return out;
 }
 

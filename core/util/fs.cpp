@@ -9,6 +9,8 @@
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
+#include <mutex>
+#include <set>
 #include <sstream>
 
 #include "util/error.h"
@@ -51,6 +53,22 @@ long temporaryPid(const std::string& name) {
   return pid;
 }
 
+/// The first time this process writes into `dir`, removes what killed Plume processes left there
+/// (removeStaleTemporaries): a rerun after a SIGKILL leaves its output folders clean. One
+/// directory listing per folder per process.
+void sweepOnce(const std::filesystem::path& dir) {
+  static std::mutex mutex;
+  static std::set<std::filesystem::path> swept;
+  std::error_code ec;
+  std::filesystem::path key = std::filesystem::absolute(dir, ec).lexically_normal();
+  if (ec) key = dir;
+  {
+    const std::lock_guard lock(mutex);
+    if (!swept.insert(key).second) return;
+  }
+  removeStaleTemporaries(dir);
+}
+
 }  // namespace
 
 void requireReplaceable(const std::filesystem::path& target) {
@@ -68,6 +86,7 @@ void writeAtomically(const std::filesystem::path& target,
   requireReplaceable(target);
   std::filesystem::path dir = target.parent_path().empty() ? "." : target.parent_path();
   createFolder(dir);
+  sweepOnce(dir);
   std::filesystem::path tmp =
       dir / fmt::format(".{}.tmp{}-{}{}", target.stem().string(), ::getpid(), counter++, target.extension().string());
   std::error_code ec;

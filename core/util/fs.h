@@ -8,7 +8,8 @@ namespace plume::fs {
 
 /// Calls write(tmp) with a temporary path in the target's folder that keeps the target's
 /// extension (so format-by-extension writers work), fsyncs it and renames it over `target`.
-/// On any exception the temporary is removed and the target is left untouched.
+/// On any exception the temporary is removed and the target is left untouched. The first write
+/// into a folder removes the temporaries killed Plume processes left there (removeStaleTemporaries).
 /// Plume replaces only regular files: a target that is a symbolic link, a directory, a device,
 /// a fifo or a socket is refused before anything is written (symbolic links to folders along
 /// the path are followed). Throws InputError naming the path — for those, and when the folder

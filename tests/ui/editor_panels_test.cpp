@@ -202,8 +202,11 @@ TEST_CASE("shortcuts switch tools, size the brush and ask for undo, redo and del
   CHECK(ui::shortcutList().size() >= 15);
   // The user guide's shortcut table lists every one (the F1 overlay shows the same list).
   const std::string guide = fs::readText(std::filesystem::path(PLUME_SOURCE_DIR) / "docs/app.md");
-  for (const auto& [keys, what] : ui::shortcutList())
+  for (const auto& shortcut : ui::shortcutList()) {
+    const auto& keys = shortcut.first;  // no bindings: doctest's macros are lambdas (clang 14)
+    const auto& what = shortcut.second;
     CHECK_MESSAGE(guide.find("| " + keys + " | " + what + " |") != std::string::npos, keys << ": " << what);
+  }
 }
 
 TEST_CASE("feature views: every channel and basis has one; L*a*b* white is white") {

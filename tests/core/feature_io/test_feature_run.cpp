@@ -34,7 +34,8 @@ FeatureRunOptions cheapOptions(const std::filesystem::path& out) {
 }
 
 void checkFinite(const FrameFeatures& f) {
-  for (const auto& [name, values] : f.channels) {
+  for (const auto& [channel, values] : f.channels) {
+    const std::string& name = channel;  // doctest's macros are lambdas: clang 14 cannot capture bindings
     std::size_t bad = 0;
     for (float v : values) bad += !std::isfinite(v);
     CHECK_MESSAGE(bad == 0, name << " has " << bad << " non-finite values");
@@ -67,7 +68,8 @@ TEST_CASE("a frame's features and bases do not depend on the frames requested wi
   const FrameFeatures fr = readFeatureFrame(range.path(), 7);
   checkFinite(fa);
   REQUIRE(fa.channels.size() == fr.channels.size());
-  for (const auto& [name, values] : fa.channels) {
+  for (const auto& [channel, values] : fa.channels) {
+    const std::string& name = channel;
     CAPTURE(name);
     CHECK(fr.channel(name) == values);
   }
@@ -85,8 +87,10 @@ TEST_CASE("a frame's features and bases do not depend on the frames requested wi
   CHECK(st.count("intensity_l"));
   CHECK(st.count("apparent_normal_perp.x"));
   CHECK(st.count("mask"));
-  for (const auto& [name, values] : st)
+  for (const auto& [channel, values] : st) {
+    const std::string& name = channel;
     for (float v : values) REQUIRE_MESSAGE(std::isfinite(v), name);
+  }
 }
 
 TEST_CASE("shot statistics are reused from the folder and from a given file") {

@@ -18,7 +18,8 @@ inline RunContext testContext() {
 
 /// Every channel of a frame is free of NaN and Inf (reported per channel).
 inline void checkChannelsFinite(const features::FrameFeatures& f) {
-  for (const auto& [name, values] : f.channels) {
+  for (const auto& [channel, values] : f.channels) {
+    const std::string& name = channel;  // doctest's macros are lambdas: clang 14 cannot capture bindings
     std::size_t bad = 0;
     for (float v : values) bad += std::isfinite(v) ? 0 : 1;
     INFO("channel " << name);

@@ -95,7 +95,8 @@ TEST_CASE("features: vacuum is exact (transmittance 1, every other channel 0)") 
   set.width = 16;
   features::FrameFeatures out = computeFrameFeatures(s, 1, set, testContext());
   CHECK_FALSE(out.has("temperature"));
-  for (const auto& [name, values] : out.channels) {
+  for (const auto& [channel, values] : out.channels) {
+    const std::string& name = channel;  // doctest's macros are lambdas: clang 14 cannot capture bindings
     float expected = name == "transmittance" ? 1.0f : 0.0f;
     std::size_t wrong = 0;
     for (float v : values) wrong += v == expected ? 0 : 1;

@@ -117,6 +117,31 @@ TEST_CASE("a crash at any point of a save leaves the old or the new project, com
   }
 }
 
+TEST_CASE("an interrupted save stops before its manifest: the project stays as it was") {
+  const Project oldP = sample(0), newP = sample(1);
+  test::TempDir dir;
+  saveProject(dir.path(), oldP);
+  CancelToken cancel;
+  int exemplarsWritten = 0;
+  CHECK_THROWS_AS(saveProject(dir.path(), newP,
+                              [&, stop = cancelBeforeManifest(cancel)](std::string_view at) {
+                                if (at == "exemplar-written" && ++exemplarsWritten == 1) cancel.cancel();
+                                stop(at);
+                              }),
+                  Cancelled);
+  CHECK(exemplarsWritten == 1);  // stopped after the first exemplar's files
+  checkEqual(oldP, loadProject(dir.path()));
+  saveProject(dir.path(), newP);
+  CHECK(files(dir.path()).size() == 1 + 2 * 3);
+  // Cancelled after the commit point, the save finishes.
+  CancelToken late;
+  CHECK_NOTHROW(saveProject(dir.path(), oldP, [&, stop = cancelBeforeManifest(late)](std::string_view at) {
+    if (at == "manifest-written") late.cancel();
+    stop(at);
+  }));
+  checkEqual(oldP, loadProject(dir.path()));
+}
+
 TEST_CASE("broken project folders are input errors naming the file and key") {
   test::TempDir dir;
   CHECK_THROWS_AS(loadProject(dir.path()), InputError);

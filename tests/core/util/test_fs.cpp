@@ -93,3 +93,17 @@ TEST_CASE("a killed writer's temporaries are swept, a live writer's and other fi
   CHECK(std::filesystem::exists(dir / ".hidden_notes.txt"));
   CHECK(std::filesystem::exists(dir / "backup.tmp1-2.json"));
 }
+
+TEST_CASE("the first atomic write into a folder sweeps what killed writers left there") {
+  test::TempDir dir;
+  std::filesystem::create_directories(dir / "frames");
+  writeFile(dir / "frames" / ".frame_0003.tmp999999997-1.png", "half a frame");
+  writeFile(dir / "frames" / "frame_0002.png", "a frame");
+  fs::writeTextAtomically(dir / "frames" / "frame_0001.png", "another frame");
+  CHECK_FALSE(std::filesystem::exists(dir / "frames" / ".frame_0003.tmp999999997-1.png"));
+  CHECK(std::filesystem::exists(dir / "frames" / "frame_0002.png"));
+  // Once per folder per process: a temporary appearing later is left to the next process.
+  writeFile(dir / "frames" / ".frame_0004.tmp999999996-1.png", "half a frame");
+  fs::writeTextAtomically(dir / "frames" / "frame_0005.png", "a frame");
+  CHECK(std::filesystem::exists(dir / "frames" / ".frame_0004.tmp999999996-1.png"));
+}
