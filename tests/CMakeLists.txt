@@ -15,12 +15,12 @@ target_compile_definitions(plume_test_main PUBLIC
   PLUME_SHARED_DIR="${PLUME_SHARED_DIR}" PLUME_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PLUME_CLI_PATH="$<TARGET_FILE:plume-cli>")
 
-# plume_add_test(NAME <name> SOURCES <files> [LIBS <libs>] [LABELS <labels>])
+# plume_add_test(NAME <name> SOURCES <files> [LIBS <libs>] [LABELS <labels>] [ARGS <doctest args>])
 function(plume_add_test)
-  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS;ARGS" ${ARGN})
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE plume_test_main ${T_LIBS} plume_warnings plume_sanitize)
-  add_test(NAME ${T_NAME} COMMAND ${T_NAME})
+  add_test(NAME ${T_NAME} COMMAND ${T_NAME} ${T_ARGS})
   set_tests_properties(${T_NAME} PROPERTIES SKIP_RETURN_CODE 77 LABELS "${T_LABELS}"
                        ENVIRONMENT "PLUME_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
 endfunction()
@@ -63,9 +63,13 @@ if(PLUME_BUILD_APP)
   # The app driven by a replay under Xvfb (label app): plume and plume-cli end to end.
   file(GLOB PLUME_APP_TESTS CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp")
   if(PLUME_APP_TESTS)
-    plume_add_test(NAME test_app SOURCES ${PLUME_APP_TESTS} LABELS app)
+    plume_add_test(NAME test_app SOURCES ${PLUME_APP_TESTS} LABELS app ARGS -tce=*killed*)
     target_compile_definitions(test_app PRIVATE PLUME_APP_PATH="$<TARGET_FILE:plume>")
     add_dependencies(test_app plume plume-cli)
+    # The app killed while it saves and autosaves is a fault test of its own.
     set_tests_properties(test_app PROPERTIES TIMEOUT 900)
+    add_test(NAME test_app_fault COMMAND test_app -tc=*killed*)
+    set_tests_properties(test_app_fault PROPERTIES SKIP_RETURN_CODE 77 LABELS "app;fault" TIMEOUT 900
+                         ENVIRONMENT "PLUME_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
   endif()
 endif()

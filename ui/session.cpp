@@ -6,6 +6,8 @@
 #include <fmt/format.h>
 
 #include "util/error.h"
+#include "util/fs.h"
+#include "util/hash.h"
 #include "util/log.h"
 
 namespace plume::ui {
@@ -205,6 +207,11 @@ void Session::pollLoad(std::vector<SessionMessage>& out) {
     draft_.setProject(document_->dir(), document_->snapshot(), nullptr);
     out.push_back({.text = "opened " + document_->dir().string()});
     const std::filesystem::path recovery = project::manifestPath(recoveryFolder(l.dir));
+    if (std::filesystem::exists(recovery) && recoveryIsStale(l.dir)) {
+      // Killed between a save and the copy's removal: the project is newer than the copy.
+      log::info("removed the recovery copy {}: the project was saved after it", recoveryFolder(l.dir).string());
+      removeRecovery(l.dir);
+    }
     if (std::filesystem::exists(recovery)) {
       const auto written = std::chrono::file_clock::to_sys(std::filesystem::last_write_time(recovery));
       recoveryOffer_ = fmt::format("{:%Y-%m-%d %H:%M}", fmt::localtime(std::chrono::system_clock::to_time_t(written)));
@@ -282,6 +289,33 @@ void Session::pollSave(std::vector<SessionMessage>& out) {
 
 std::filesystem::path recoveryFolder(const std::filesystem::path& projectDir) { return projectDir / ".recovery"; }
 
+namespace {
+
+/// The recovery copy's record of the saved project it holds edits of: a hash of that project's
+/// manifest ("none" before the first save).
+std::filesystem::path basedOnFile(const std::filesystem::path& projectDir) {
+  return recoveryFolder(projectDir) / "based_on";
+}
+
+std::string manifestStamp(const std::filesystem::path& projectDir) {
+  const std::filesystem::path manifest = project::manifestPath(projectDir);
+  if (!std::filesystem::exists(manifest)) return "none";
+  const std::string text = fs::readText(manifest);
+  return fmt::format("{:016x}", hashBytes(text.data(), text.size()));
+}
+
+}  // namespace
+
+bool recoveryIsStale(const std::filesystem::path& projectDir) {
+  const std::filesystem::path stamp = basedOnFile(projectDir);
+  if (!std::filesystem::exists(stamp)) return false;  // a copy from before the stamp: offered
+  try {
+    return fs::readText(stamp) != manifestStamp(projectDir);
+  } catch (const InputError&) {
+    return false;  // unreadable: offer it, the artist decides
+  }
+}
+
 void Session::removeRecovery(const std::filesystem::path& dir) {
   std::error_code ec;
   std::filesystem::remove_all(recoveryFolder(dir), ec);
@@ -304,7 +338,9 @@ void Session::autosave(bool interacting) {
   const std::uint64_t revision = document_->revision();
   recoveryJob_ = std::make_unique<Job<std::uint64_t>>(
       "autosave",
-      [snapshot, target, revision](const RunContext&) {
+      [snapshot, dir, target, revision](const RunContext&) {
+        // The stamp first: a copy is never newer than its stamp says it is based on.
+        fs::writeTextAtomically(basedOnFile(dir), manifestStamp(dir));
         project::saveProject(target, *snapshot);
         return revision;
       },

@@ -39,6 +39,12 @@ std::string rebasedScene(const std::string& scene, const std::filesystem::path& 
 /// crash-safely like the project itself; the project's own saves never touch it).
 std::filesystem::path recoveryFolder(const std::filesystem::path& projectDir);
 
+/// True when the recovery copy holds edits of a project state other than the one saved now (its
+/// `based_on` stamp, a hash of the manifest it started from, differs): the project was saved after
+/// the copy was made, and the process died before removing it. Opening removes such a copy
+/// instead of offering it. A copy without a stamp is never stale.
+bool recoveryIsStale(const std::filesystem::path& projectDir);
+
 /// A message for the artist: shown in the error modal (errors) or the status line.
 struct SessionMessage {
   bool error = false;

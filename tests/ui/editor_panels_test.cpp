@@ -402,6 +402,41 @@ TEST_CASE("autosave copies unsaved work for recovery; a save removes it; the nex
 }
 
 
+TEST_CASE("a recovery copy older than the project's last save is not offered (killed between the save and its removal)") {
+  const test::TempDir tmp("plume-stale-recovery");
+  project::saveProject(tmp / "proj", smallProject());
+  const std::filesystem::path copy = ui::recoveryFolder(tmp / "proj");
+  const learn::StrokeAnnotation added{.points = {{0.2, 0.2}, {0.3, 0.3}}, .width = 0.01};
+  {
+    ui::Session session;
+    session.autosaveSeconds = 0.0;
+    session.open((tmp / "proj").string());
+    pollUntil(session, [&](auto&) { return session.document() != nullptr; });
+    REQUIRE(session.document());
+    session.document()->execute(ui::StrokeEdit::insert(5, 1, added));
+    pollUntil(session, [&](auto&) {
+      session.autosave(false);
+      return session.recoveredRevision() == session.document()->revision();
+    });
+    REQUIRE(std::filesystem::exists(project::manifestPath(copy)));
+    std::filesystem::copy(copy, tmp / "crashed", std::filesystem::copy_options::recursive);
+    // The project saved with one more stroke; the copy (one stroke fewer) is put back as a kill
+    // right after the save's manifest would leave it.
+    session.document()->execute(ui::StrokeEdit::insert(5, 2, added));
+    session.save();
+    pollUntil(session, [&](auto&) { return !session.saving(); });
+  }
+  CHECK(project::loadProject(tmp / "proj").exemplar(5)->strokes.size() == 3);
+  std::filesystem::copy(tmp / "crashed", copy, std::filesystem::copy_options::recursive);
+  CHECK(ui::recoveryIsStale(tmp / "proj"));
+  ui::Session next;
+  next.open((tmp / "proj").string());
+  pollUntil(next, [&](auto&) { return next.document() != nullptr; });
+  CHECK_FALSE(next.recoveryOffer());
+  CHECK_FALSE(std::filesystem::exists(copy));
+  CHECK(next.document()->project().exemplar(5)->strokes.size() == 3);
+}
+
 TEST_CASE("the selection plot: a point per step and runner-up; hovering names the frame, a click goes there") {
   const json::Json report = json::Json::parse(R"({"steps": [
       {"accepted": true, "criterion": 976995.3, "frame": 114, "runner_up": {"criterion": 982352.2, "frame": 84}},
