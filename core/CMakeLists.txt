@@ -36,7 +36,7 @@ target_include_directories(plume_core PUBLIC "${CMAKE_CURRENT_SOURCE_DIR}")
 target_link_libraries(plume_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json fmt::fmt TBB::tbb Eigen3::Eigen Threads::Threads
          plume_glad
-  PRIVATE OpenVDB::openvdb PkgConfig::OIIO PkgConfig::OPENEXR PkgConfig::FFTW3F ${HDF5_C_LIBRARIES} plume_shaders plume_resources
+  PRIVATE OpenVDB::openvdb PkgConfig::OIIO PkgConfig::OPENEXR PkgConfig::FFTW3F PkgConfig::BLOSC PkgConfig::ZLIB_PC ${HDF5_C_LIBRARIES} plume_shaders plume_resources
           plume_warnings plume_sanitize)
 target_include_directories(plume_core SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(plume_core PUBLIC GLM_FORCE_CXX17 GLM_ENABLE_EXPERIMENTAL

@@ -9,18 +9,23 @@
 # SECONDS. A finding (crash, sanitizer report, leak, an exception other than InputError, an
 # allocation over 2 GB) stops that target: its input is left in build-sanitize/fuzz/findings/
 # and the script exits 1. Prints per target the executions, the corpus size and the findings.
+# PLUME_FUZZ_BIN=DIR runs the fuzz_TARGET executables in DIR instead (no build: copies keep
+# fuzzing while build-sanitize/ is rebuilt); PLUME_FUZZ_SEED=N fixes libFuzzer's seed (CI).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 SECONDS_PER_TARGET="${1:-60}"
 shift || true
 TARGETS=("$@")
-[[ ${#TARGETS[@]} -gt 0 ]] || TARGETS=(vdb scene_file annotations obj style image project release)
+[[ ${#TARGETS[@]} -gt 0 ]] || TARGETS=(vdb scene_file annotations obj style image project release replay)
 BUILD=build-sanitize
 WORK="$BUILD/fuzz"
 SHARED=../shared/data/scenes
 
+BIN="${PLUME_FUZZ_BIN:-$BUILD/tests/fuzz}"
+
 build() {
+  [[ -z ${PLUME_FUZZ_BIN:-} ]] || return 0
   [[ -f $BUILD/build.ninja ]] || cmake --preset sanitize >/dev/null
   ninja -C "$BUILD" "${TARGETS[@]/#/fuzz_}" >/dev/null
 }
@@ -43,8 +48,8 @@ seed() {
 run() {
   local target=$1 log="$WORK/$1.log"
   local status=ok
-  if ! ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0 LSAN_OPTIONS="suppressions=$PWD/tests/fuzz/lsan.supp" \
-      "$BUILD/tests/fuzz/fuzz_$target" "$WORK/corpus/$target" -max_total_time="$SECONDS_PER_TARGET" \
+  if ! ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0 LSAN_OPTIONS="suppressions=$PWD/tests/sanitize/lsan.supp" \
+      "$BIN/fuzz_$target" "$WORK/corpus/$target" -max_total_time="$SECONDS_PER_TARGET" -seed="${PLUME_FUZZ_SEED:-0}" \
       -rss_limit_mb=4096 -malloc_limit_mb=2048 -timeout=10 -artifact_prefix="$WORK/findings/$target/" \
       -print_final_stats=1 >"$log" 2>&1; then
     status=FINDING

@@ -15,6 +15,17 @@ target_compile_definitions(plume_test_main PUBLIC
   PLUME_SHARED_DIR="${PLUME_SHARED_DIR}" PLUME_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PLUME_CLI_PATH="$<TARGET_FILE:plume-cli>")
 
+# Every test's environment. Under PLUME_SANITIZE: the sanitizer runtimes' options (leaks checked,
+# the suppressions of tests/sanitize/lsan.supp, stacks printed) and PLUME_SANITIZED=1, with which
+# the fault and interrupt tests kill fewer times and allow a sanitized process's slower stop.
+set(PLUME_TEST_ENV "PLUME_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
+if(PLUME_SANITIZE)
+  list(APPEND PLUME_TEST_ENV "PLUME_SANITIZED=1"
+       "ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:detect_stack_use_after_return=0"
+       "LSAN_OPTIONS=suppressions=${PROJECT_SOURCE_DIR}/tests/sanitize/lsan.supp:print_suppressions=0"
+       "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+endif()
+
 # plume_add_test(NAME <name> SOURCES <files> [LIBS <libs>] [LABELS <labels>] [ARGS <doctest args>])
 function(plume_add_test)
   cmake_parse_arguments(T "" "NAME" "SOURCES;LIBS;LABELS;ARGS" ${ARGN})
@@ -22,7 +33,7 @@ function(plume_add_test)
   target_link_libraries(${T_NAME} PRIVATE plume_test_main ${T_LIBS} plume_warnings plume_sanitize)
   add_test(NAME ${T_NAME} COMMAND ${T_NAME} ${T_ARGS})
   set_tests_properties(${T_NAME} PROPERTIES SKIP_RETURN_CODE 77 LABELS "${T_LABELS}"
-                       ENVIRONMENT "PLUME_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
+                       ENVIRONMENT "${PLUME_TEST_ENV}")
 endfunction()
 
 file(GLOB PLUME_TEST_GROUPS LIST_DIRECTORIES true CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/core/*")
@@ -70,6 +81,14 @@ if(PLUME_BUILD_APP)
     set_tests_properties(test_app PROPERTIES TIMEOUT 900)
     add_test(NAME test_app_fault COMMAND test_app -tc=*killed*)
     set_tests_properties(test_app_fault PROPERTIES SKIP_RETURN_CODE 77 LABELS "app;fault" TIMEOUT 900
-                         ENVIRONMENT "PLUME_CACHE_DIR=${CMAKE_BINARY_DIR}/test-cache")
+                         ENVIRONMENT "${PLUME_TEST_ENV}")
   endif()
+endif()
+
+# The sanitizer build's leak check of a whole run (issue 18): LeakSanitizer fails the process at
+# exit (status 23) when anything it allocated is unreachable and not suppressed.
+if(PLUME_SANITIZE)
+  add_test(NAME leak_check_run
+           COMMAND plume-cli -q run "builtin:rising-smoke?res=32&frames=12" --force --out "${CMAKE_BINARY_DIR}/leak-check")
+  set_tests_properties(leak_check_run PROPERTIES LABELS "sanitize" TIMEOUT 1200 ENVIRONMENT "${PLUME_TEST_ENV}")
 endif()

@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include <sys/resource.h>
@@ -27,7 +28,31 @@ const std::vector<std::string> kOps = {"open",  "wait_idle", "tool",   "brush", 
 glm::vec2 point(const Json& j, const std::string& where) {
   if (!j.is_array() || j.size() != 2 || !j[0].is_number() || !j[1].is_number())
     throw InputError(fmt::format("{} must be [x, y]", where));
-  return {j[0].get<float>(), j[1].get<float>()};
+  const double x = j[0].get<double>(), y = j[1].get<double>();
+  if (std::abs(x) > 1e9 || std::abs(y) > 1e9) throw InputError(fmt::format("{} is out of range", where));
+  return {float(x), float(y)};
+}
+
+/// An integer field (absent: `fallback`). A number outside int's range, or with a fraction, is an
+/// error naming it — nlohmann's own conversion of 1e70 to int is undefined behaviour (found by
+/// fuzz_replay, issue 18).
+int intField(const Json& j, const char* key, int fallback, const std::string& where) {
+  if (!j.contains(key)) return fallback;
+  const Json& v = j[key];
+  if (!v.is_number()) throw InputError(fmt::format("{}.{} must be a whole number", where, key));
+  const double d = v.get<double>();
+  if (!(d >= double(std::numeric_limits<int>::min()) && d <= double(std::numeric_limits<int>::max())) ||
+      d != std::floor(d))
+    throw InputError(fmt::format("{}.{} must be a whole number between {} and {}", where, key,
+                                 std::numeric_limits<int>::min(), std::numeric_limits<int>::max()));
+  return int(d);
+}
+
+/// A number field (absent: `fallback`).
+double numberField(const Json& j, const char* key, double fallback, const std::string& where) {
+  if (!j.contains(key)) return fallback;
+  if (!j[key].is_number()) throw InputError(fmt::format("{}.{} must be a number", where, key));
+  return j[key].get<double>();
 }
 
 /// The key index (GLFW key code, as ImGui's GLFW backend uses) of a key name.
@@ -77,10 +102,12 @@ std::vector<ReplayStep> readReplay(const std::filesystem::path& file) {
       s.screen = j.value("space", std::string("image")) == "screen";
       s.shift = j.value("shift", false);
       s.alt = j.value("alt", false);
-      s.button = j.value("button", 0);
-      s.count = j.value("steps", j.value("count", j.value("frame", s.op == "frames" ? 1 : s.op == "wait_sequence" ? 0 : 12)));
-      s.timeout = j.value("timeout", 300.0);
-      s.seconds = j.value("seconds", 10.0);
+      s.button = intField(j, "button", 0, where);
+      const int count = s.op == "frames" ? 1 : s.op == "wait_sequence" ? 0 : 12;
+      s.count = intField(j, "steps", intField(j, "count", intField(j, "frame", count, where), where), where);
+      for (const char* key : {"first", "last", "canvas", "index"}) (void)intField(j, key, 0, where);  // read later
+      s.timeout = numberField(j, "timeout", 300.0, where);
+      s.seconds = numberField(j, "seconds", 10.0, where);
       if (s.op == "brush" || s.op == "layer" || s.op == "set" || s.op == "export" || s.op == "import_layer" ||
           s.op == "export_layer" || s.op == "label" || s.op == "swatch" || s.op == "selection_width" ||
           s.op == "from_render" || s.op == "copy_file")
@@ -89,8 +116,8 @@ std::vector<ReplayStep> readReplay(const std::filesystem::path& file) {
         throw InputError(where + " needs \"key\": GROUP.KEY and \"value\"");
       if (s.op == "scrub") {
         if (!j.contains("first") || !j.contains("last")) throw InputError(where + " needs \"first\" and \"last\"");
-        s.from = {float(j["first"].get<int>()), 0.0f};
-        s.to = {float(j["last"].get<int>()), 0.0f};
+        s.from = {float(intField(j, "first", 0, where)), 0.0f};
+        s.to = {float(intField(j, "last", 0, where)), 0.0f};
       }
       if (s.button != 0 && s.button != 2) throw InputError(where + ".button must be 0 (left) or 2 (middle)");
       if ((s.op == "open" || s.op == "screenshot" || s.op == "save_as") && s.text.empty())

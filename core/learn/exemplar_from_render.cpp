@@ -135,7 +135,11 @@ ExemplarAnnotation exemplarFromRender(const std::map<std::string, std::vector<fl
   auto uniform = [&]() { return double(rng.nextU64() >> 11) * 0x1.0p-53; };
   for (double gy = 0.5 * spacingPx; gy < H; gy += spacingPx)
     for (double gx = 0.5 * spacingPx; gx < W; gx += spacingPx) {
-      const glm::dvec2 anchor(gx + (uniform() - 0.5) * spacingPx, gy + (uniform() - 0.5) * spacingPx);
+      // Two statements: the order of a call's arguments is unspecified (GCC and clang differ), and
+      // the anchors must not depend on the compiler. This is the order GCC's builds always used.
+      const double jitterY = uniform() - 0.5;
+      const double jitterX = uniform() - 0.5;
+      const glm::dvec2 anchor(gx + jitterX * spacingPx, gy + jitterY * spacingPx);
       if (!inside(anchor)) continue;
       // Trace backward then forward along the basis (midpoint steps), keeping the basis sign.
       std::vector<glm::dvec2> back, fwd;

@@ -192,6 +192,28 @@ std::string unreadableVdb(const std::filesystem::path& path, std::string_view li
                      tidyMessage(library, 200));
 }
 
+/// The index-to-file matrix of a grid's linear transform. Throws InputError naming `where` when it
+/// is not usable: OpenVDB throws ArithmeticError building the affine map of a (nearly) singular
+/// one, and a damaged file can also hold non-finite entries. Found by fuzz_vdb (issue 18).
+glm::dmat4 affineMatrix(const openvdb::math::Transform& t, const ErrorContext& where) {
+  glm::dmat4 m;
+  try {
+    m = vdb_detail::toGlm(t.baseMap()->getAffineMap()->getMat4());
+  } catch (const openvdb::Exception& e) {
+    throw InputError(fmt::format("the grid's transform is unusable (OpenVDB: {})", tidyMessage(e.what(), 200)), where);
+  }
+  const glm::dmat3 linear(m);
+  const double det = glm::determinant(linear);
+  bool finite = std::isfinite(det);
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r) finite = finite && std::isfinite(m[c][r]);
+  if (!finite || det == 0.0)
+    throw InputError(fmt::format("the grid's transform is {} (its voxels would have no size)",
+                                 finite ? "singular" : "not finite"),
+                     where);
+  return m;
+}
+
 /// Resolves canonical channels → grids: explicit mapping first, then aliases (grids named
 /// exactly like a channel before other aliases), then the channel filter. With `strict`,
 /// missing explicitly mapped or requested grids and type mismatches throw InputError.
@@ -648,7 +670,7 @@ glm::dmat4 VdbSequence::linearTransform(const openvdb::GridBase& g, const ErrorC
     throw InputError(
         fmt::format("grid has a non-linear transform ({}); only linear (affine) transforms are supported", t.mapType()),
         where);
-  return vdb_detail::toGlm(t.baseMap()->getAffineMap()->getMat4());
+  return affineMatrix(t, where);
 }
 
 void VdbSequence::checkConsistent(const std::string& grid, int frame, const glm::dmat4& m,
@@ -846,11 +868,16 @@ std::vector<GridInfo> VdbSequence::inspect(int frame, const RunContext& ctx) con
     info.activeVoxels = std::int64_t(grid->activeVoxelCount());
     const openvdb::math::Transform& t = grid->constTransform();
     if (t.isLinear()) {
-      const glm::dmat4 m = opt_.worldFromFile * vdb_detail::toGlm(t.baseMap()->getAffineMap()->getMat4());
+      const glm::dmat4 m = opt_.worldFromFile * affineMatrix(t, where);
       info.voxelSize = {glm::length(glm::dvec3(m[0])), glm::length(glm::dvec3(m[1])), glm::length(glm::dvec3(m[2]))};
     } else {
-      const openvdb::Vec3d vs = t.voxelSize();
-      info.voxelSize = {vs.x(), vs.y(), vs.z()};
+      try {
+        const openvdb::Vec3d vs = t.voxelSize();
+        info.voxelSize = {vs.x(), vs.y(), vs.z()};
+      } catch (const openvdb::Exception& e) {
+        throw InputError(fmt::format("the grid's transform is unusable (OpenVDB: {})", tidyMessage(e.what(), 200)),
+                         where);
+      }
     }
     const vdb_detail::MediumBox medium = vdb_detail::findMediumBox(*grid, opt_.outliers);
     info.outlierVoxels = medium.outlierVoxels;

@@ -39,7 +39,9 @@
 #include <utility>
 #include <vector>
 
+#include <blosc.h>
 #include <fmt/format.h>
+#include <zlib.h>
 
 namespace plume::scene {
 
@@ -166,7 +168,36 @@ class Cursor {
 };
 
 // ---------------------------------------------------------------------------------------------
-// Chunks of values (io::readData and the blosc and zlib framing, checked, never decompressed)
+// Chunks of values (io::readData and the blosc and zlib framing, checked; the topology's small
+// chunks also decoded, the leaf buffers' never)
+
+/// Decodes a chunk's `n` compressed bytes (the cursor at their start) into `expected` bytes, as
+/// OpenVDB will: a chunk that does not decode to exactly that is damage. Only for the topology's
+/// chunks (an internal node's values, at most 32³ values): OpenVDB's readTopology throws on such
+/// a chunk after allocating the node it reads, which it then leaks (found by fuzz_vdb, issue 18).
+void decodeChunk(Cursor& c, std::uint64_t n, std::uint64_t expected, bool blosc, std::string_view owner,
+                 std::uint64_t at) {
+  std::vector<char> in(n), out(std::max<std::uint64_t>(expected, 1));
+  for (std::uint64_t done = 0; done < n;) {  // a read is at most one window
+    const std::size_t piece = std::size_t(std::min<std::uint64_t>(n - done, kWindow));
+    c.read(in.data() + done, piece, "a compressed chunk");
+    done += piece;
+  }
+  bool ok = false;
+  if (blosc) {
+    const int got = blosc_decompress_ctx(in.data(), out.data(), out.size(), 1);
+    ok = got >= 0 && std::uint64_t(got) == expected;
+  } else {
+    uLongf size = uLongf(out.size());
+    ok = uncompress(reinterpret_cast<Bytef*>(out.data()), &size, reinterpret_cast<const Bytef*>(in.data()),
+                    uLong(in.size())) == Z_OK &&
+         std::uint64_t(size) == expected;
+  }
+  if (!ok)
+    throw Damage{fmt::format("{}'s {} chunk does not decode to its {} bytes of values", owner, blosc ? "blosc" : "zlib",
+                             expected),
+                 at};
+}
 
 /// Throws unless a chunk of n compressed bytes (its size read at byte `at`) fits before the limit.
 void compressedFits(const Cursor& c, std::uint64_t n, std::string_view owner, std::uint64_t at) {
@@ -178,7 +209,8 @@ void compressedFits(const Cursor& c, std::uint64_t n, std::string_view owner, st
 
 /// A blosc chunk of n bytes (n read at byte `at`) that must hold `expected` bytes: its 16-byte
 /// header gives the uncompressed size (uint32 at byte 4) and the chunk's own size (at byte 12).
-void bloscChunk(Cursor& c, std::uint64_t n, std::uint64_t expected, std::string_view owner, std::uint64_t at) {
+void bloscChunk(Cursor& c, std::uint64_t n, std::uint64_t expected, std::string_view owner, std::uint64_t at,
+                bool decode = false) {
   compressedFits(c, n, owner, at);
   if (n < kBloscHeader || n > expected + kBloscOverhead)
     throw Damage{fmt::format("{}'s chunk claims {} compressed bytes for {} bytes of values", owner, n, expected), at};
@@ -188,12 +220,17 @@ void bloscChunk(Cursor& c, std::uint64_t n, std::uint64_t expected, std::string_
     throw Damage{fmt::format("{}'s blosc chunk says it holds {} bytes in {}, where {} in {} are expected", owner,
                              header[1], header[3], expected, n),
                  at};
+  if (decode) {
+    c.seek(c.pos() - kBloscHeader);
+    return decodeChunk(c, n, expected, true, owner, at);
+  }
   c.skip(n - kBloscHeader, "a blosc chunk");
 }
 
 /// A zlib stream of n bytes for `expected` bytes: within zlib's compressBound, and starting
 /// with a zlib header (deflate method, header check bits).
-void zipChunk(Cursor& c, std::uint64_t n, std::uint64_t expected, std::string_view owner, std::uint64_t at) {
+void zipChunk(Cursor& c, std::uint64_t n, std::uint64_t expected, std::string_view owner, std::uint64_t at,
+              bool decode) {
   compressedFits(c, n, owner, at);
   const std::uint64_t bound = expected + (expected >> 12) + (expected >> 14) + (expected >> 25) + 13;
   if (n < 2 || n > bound)
@@ -202,13 +239,19 @@ void zipChunk(Cursor& c, std::uint64_t n, std::uint64_t expected, std::string_vi
   c.read(header.data(), header.size(), "a zlib header");
   if ((header[0] & 0x0f) != 8 || ((header[0] << 8) | header[1]) % 31 != 0)
     throw Damage{fmt::format("{}'s chunk does not start with a zlib header", owner), at + 8};
+  if (decode) {
+    c.seek(c.pos() - header.size());
+    return decodeChunk(c, n, expected, false, owner, at);
+  }
   c.skip(n - header.size(), "a zlib chunk");
 }
 
 /// io::readData's framing of `expected` bytes of values. Without ZIP or BLOSC: the raw bytes.
 /// With either: int64 n, then n compressed bytes (n > 0), or −n raw bytes (n ≤ 0), which
-/// OpenVDB reads into a buffer of `expected` bytes, so −n must be exactly that.
-void valueChunk(Cursor& c, std::uint32_t compression, std::uint64_t expected, std::string_view owner) {
+/// OpenVDB reads into a buffer of `expected` bytes, so −n must be exactly that. With `decode`,
+/// a compressed chunk is also decoded (decodeChunk).
+void valueChunk(Cursor& c, std::uint32_t compression, std::uint64_t expected, std::string_view owner,
+                bool decode = false) {
   if (!(compression & (kBlosc | kZip))) return c.skip(expected, "uncompressed values");
   const std::uint64_t at = c.pos();
   const std::int64_t n = c.num<std::int64_t>("a chunk size");
@@ -218,8 +261,8 @@ void valueChunk(Cursor& c, std::uint32_t compression, std::uint64_t expected, st
       throw Damage{fmt::format("{}'s chunk claims {} bytes where {} are expected", owner, raw, expected), at};
     return c.skip(raw, "an uncompressed chunk");
   }
-  if (compression & kBlosc) return bloscChunk(c, std::uint64_t(n), expected, owner, at);
-  zipChunk(c, std::uint64_t(n), expected, owner, at);
+  if (compression & kBlosc) return bloscChunk(c, std::uint64_t(n), expected, owner, at, decode);
+  zipChunk(c, std::uint64_t(n), expected, owner, at, decode);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -426,7 +469,8 @@ enum NodeMeta : std::uint8_t {
 /// metadata (0 to 6), the inactive values it names (at full precision), the selection mask
 /// (count bits) when it names one, then one chunk of values: the active ones when the grid
 /// masks inactive values (COMPRESS_ACTIVE_MASK) and the metadata is not 6, else all of them.
-void nodeValues(Cursor& c, const TreeFormat& f, std::uint32_t count, std::uint32_t active, std::string_view owner) {
+void nodeValues(Cursor& c, const TreeFormat& f, std::uint32_t count, std::uint32_t active, std::string_view owner,
+                bool decode = false) {
   const std::uint64_t at = c.pos();
   const std::uint8_t meta = c.num<std::uint8_t>("a node's value metadata");
   if (meta > kNoMaskAndAllVals)
@@ -438,7 +482,7 @@ void nodeValues(Cursor& c, const TreeFormat& f, std::uint32_t count, std::uint32
   if (meta >= kMaskAndNoInactiveVals && meta <= kMaskAndTwoInactiveVals) c.skip(count / 8, "a selection mask");
   const std::uint32_t stored = (f.compression & kActiveMask) && meta != kNoMaskAndAllVals ? active : count;
   if (f.halved() && stored == 0) return;  // io::HalfReader reads nothing at all for no values
-  valueChunk(c, f.compression, std::uint64_t(stored) * f.storedSize(), owner);
+  valueChunk(c, f.compression, std::uint64_t(stored) * f.storedSize(), owner, decode);
 }
 
 constexpr std::uint32_t nodeSlots(int level) {
@@ -530,7 +574,7 @@ class TopologyWalk {
     c_.read(valueMask.data(), words * 8, "an internal node's value mask");
     for (std::size_t i = 0; i < words; ++i)
       if (childMask[i] & valueMask[i]) throw Damage{"an internal node's slot is both a child and an active tile", at};
-    nodeValues(c_, f_, nodeSlots(level), countOn(valueMask.data(), words), "an internal node");
+    nodeValues(c_, f_, nodeSlots(level), countOn(valueMask.data(), words), "an internal node", true);
     const std::uint32_t children = countOn(childMask.data(), words);
     for (std::uint32_t i = 0; i < children; ++i) level + 1 == kLeafLevel ? leaf() : internal(level + 1);
   }

@@ -53,7 +53,7 @@ TEST_CASE("SIGINT and SIGTERM stop a long run within a second, with a message an
     CAPTURE(sig);
     CHECK(WIFEXITED(status));
     CHECK(WEXITSTATUS(status) == 130);
-    CHECK(seconds < 4.0);  // the signal comes at 3 s
+    CHECK(seconds < 3.0 + 1.0 * plume::test::slowdown());  // the signal comes at 3 s
     std::ifstream in(dir / "err.txt");
     const std::string err((std::istreambuf_iterator<char>(in)), {});
     CHECK(err.find(std::string("interrupted (SIG") + sig + ")") != std::string::npos);

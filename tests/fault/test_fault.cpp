@@ -6,7 +6,8 @@
 // compared by their pixels: EXR headers carry a date), no temporary left behind. SIGINT at a
 // random moment stops each command within 1 s with exit 130 and a message.
 //
-// PLUME_FAULT_KILLS: kills per command (default 3); scripts/fault-test.sh runs 50 per command.
+// PLUME_FAULT_KILLS: kills per command (default 3, 1 in the sanitizer build); scripts/fault-test.sh
+// runs 50 per command. The 1 s bound is scaled by test::slowdown() in the sanitizer build.
 // PLUME_FAULT_SEED: the random moments' seed (default 18).
 #include <doctest/doctest.h>
 
@@ -289,7 +290,7 @@ void reset(const sfs::path& from, const sfs::path& dir, const sfs::path& out) {
 
 TEST_CASE("SIGKILL at random moments: the project reopens complete, a rerun ends as an uninterrupted run") {
   Fixture& f = smallShot();
-  const int kills = std::max(1, envInt("PLUME_FAULT_KILLS", 3));
+  const int kills = std::max(1, envInt("PLUME_FAULT_KILLS", test::sanitized() ? 1 : 3));
   std::mt19937 rng(unsigned(envInt("PLUME_FAULT_SEED", 18)));
   int total = 0, midway = 0;
   for (const Command& c : f.commands) {
@@ -326,18 +327,23 @@ TEST_CASE("SIGINT at a random moment stops each command within a second, with a 
   // by the default action, before Plume's handler exists. The moments are drawn after that.
   std::mt19937 rng(unsigned(envInt("PLUME_FAULT_SEED", 18)) + 1);
   std::vector<std::pair<Fixture*, Command>> commands;
-  for (const Command& c : largerShot().commands) commands.push_back({&largerShot(), c});
-  commands.push_back({&smallShot(), smallShot().commands.back()});
+  if (test::sanitized()) {  // 5–10× slower: the small shot's commands are long enough
+    for (const Command& c : smallShot().commands) commands.push_back({&smallShot(), c});
+  } else {
+    for (const Command& c : largerShot().commands) commands.push_back({&largerShot(), c});
+    commands.push_back({&smallShot(), smallShot().commands.back()});
+  }
   for (const auto& [fixture, command] : commands) {
     const Fixture& f = *fixture;
     const Command& c = command;
     CAPTURE(c.name);
-    if (c.seconds < 1.0) {
+    const double startup = test::sanitized() ? 1.2 : 0.6;  // measured: 0.4 s, 0.7 s sanitized
+    if (c.seconds < startup / 0.9 + 0.3) {
       MESSAGE(c.name << " takes " << c.seconds << " s in all: nothing to interrupt");
       continue;
     }
     const sfs::path dir = f.tmp / "int", out = f.tmp / "int-out";
-    std::uniform_real_distribution<double> when(0.6, 0.9 * c.seconds);
+    std::uniform_real_distribution<double> when(startup, 0.9 * c.seconds);
     int handled = 0;
     double slowest = 0.0;
     for (int attempt = 0; attempt < 3; ++attempt) {
@@ -349,7 +355,7 @@ TEST_CASE("SIGINT at a random moment stops each command within a second, with a 
       if (!signalled) continue;  // it finished first
       const std::string log = fs::readText(f.tmp / "int.log");
       CAPTURE(log);
-      CHECK(e.seconds < 1.0);
+      CHECK(e.seconds < 1.0 * test::slowdown());
       slowest = std::max(slowest, e.seconds);
       checkComplete(dir, out, c.before, c.after);
       if (WIFSIGNALED(e.status) && WTERMSIG(e.status) == SIGINT) continue;  // before the handler

@@ -34,7 +34,9 @@ inline std::vector<strokes::Stroke> scatteredStrokes(int count, float length, st
   out.reserve(std::size_t(count));
   for (int i = 0; i < count; ++i) {
     Rng rng(hashValues({seed, std::uint64_t(i)}));
-    const glm::vec2 c(float(rng.uniform()), float(rng.uniform()));
+    const float cy = float(rng.uniform());  // y first: the goldens' order (GCC evaluates a call's
+    const float cx = float(rng.uniform());  // arguments right to left, clang left to right)
+    const glm::vec2 c(cx, cy);
     const float angle = float(rng.uniform(0.0, 6.2831853));
     const float bend = float(rng.uniform(-0.6, 0.6));
     strokes::Stroke s;

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -59,5 +60,16 @@ void writeFile(const std::filesystem::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
 }
+
+}  // namespace plume::test
+
+namespace plume::test {
+
+bool sanitized() {
+  const char* v = std::getenv("PLUME_SANITIZED");
+  return v && *v && std::string(v) != "0";
+}
+
+double slowdown() { return sanitized() ? 10.0 : 1.0; }
 
 }  // namespace plume::test

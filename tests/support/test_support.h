@@ -33,6 +33,12 @@ struct CliResult {
 /// Runs the built plume-cli with the given argument string (shell-quoted by the caller).
 CliResult runCli(const std::string& args);
 
+/// True in the sanitizer build's ctest (PLUME_SANITIZED=1, tests/CMakeLists.txt): processes run
+/// 5–10× slower there, so tests that bound a reaction time (an interrupt's) scale the bound by
+/// slowdown() and tests that repeat a fault for confidence repeat it less.
+bool sanitized();
+double slowdown();
+
 /// Writes text to a file (creating folders).
 void writeFile(const std::filesystem::path& path, const std::string& text);
 

@@ -88,7 +88,9 @@ TEST_SUITE("ui") {
     state.selectedExemplar = 1;
     ui::clampToScene(scene, state);
     CHECK(state.frame == 3);
-    auto [image, summary] = ui::computeFramePreview(scene, state.frame, 64, RunContext{.threads = 1});
+    auto preview = ui::computeFramePreview(scene, state.frame, 64, RunContext{.threads = 1});
+    auto& image = preview.first;  // not bindings: lambdas capture them (clang 14)
+    auto& summary = preview.second;
     REQUIRE(summary.channels.size() == 2);
     CHECK(summary.surfaceBounds.size() == 1);
     CHECK(summary.maxDensity == doctest::Approx(2.0));

@@ -76,7 +76,9 @@ TEST_CASE("the live loop retrains in the background: the style plume-cli train g
   const learn::Style cli = pp::trainProject(dir, {}, {}).style;
 
   OpenLoop open(dir);
-  auto& [doc, store, loop] = open;
+  ui::Document& doc = open.doc;  // references, not bindings: lambdas capture them (clang 14)
+  ui::FeatureViewStore& store = open.store;
+  ui::StyleLoop& loop = open.loop;
   REQUIRE(runUntil(loop, doc, store, [&] { return loop.trained() != nullptr; }));
   CHECK(loop.trained()->selected);
   CHECK(loop.trained()->frames == std::vector<int>{3});
@@ -120,7 +122,9 @@ TEST_CASE("a retrain that fails says why, keeps the work, and the loop goes on")
   const test::TempDir tmp("plume-style-loop-bad");
   const auto dir = makeProject(tmp / "proj");
   OpenLoop open(dir);
-  auto& [doc, store, loop] = open;
+  ui::Document& doc = open.doc;  // references, not bindings: lambdas capture them (clang 14)
+  ui::FeatureViewStore& store = open.store;
+  ui::StyleLoop& loop = open.loop;
   REQUIRE(runUntil(loop, doc, store, [&] { return loop.trained() != nullptr; }));
   // A stroke with a zero width is skipped with a warning; with no usable stroke left, training fails.
   const auto strokes = doc.project().exemplar(3)->strokes;
@@ -144,7 +148,9 @@ TEST_CASE("a painted validation frame is held out and the loop reports the style
   const pp::TrainReport cli = pp::trainProject(dir, {}, {});
   REQUIRE(cli.validation);
   OpenLoop open(dir);
-  auto& [doc, store, loop] = open;
+  ui::Document& doc = open.doc;  // references, not bindings: lambdas capture them (clang 14)
+  ui::FeatureViewStore& store = open.store;
+  ui::StyleLoop& loop = open.loop;
   REQUIRE(runUntil(loop, doc, store, [&] { return loop.validation() != nullptr; }));
   CHECK(loop.trained()->frames == std::vector<int>{3});
   CHECK(learn::styleToJson(*loop.trained()->style).dump() == learn::styleToJson(cli.style).dump());

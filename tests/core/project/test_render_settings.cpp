@@ -4,6 +4,8 @@
 /// when unknown or out of range; version 1 manifests still open and are saved as version 2.
 #include <doctest/doctest.h>
 
+#include <limits>
+
 #include <cmath>
 #include <type_traits>
 
@@ -118,6 +120,9 @@ void checkRanges(const S& defaults, const std::vector<SettingsField<S>>& fields)
               const bool open = edge == f.range.lo ? f.range.loOpen : f.range.hiOpen;
               const double step = std::is_same_v<T, int> ? 1.0 : std::max(1e-6, std::abs(edge) * 1e-6);
               const double outside = open ? edge : edge + (edge == f.range.lo ? -step : step);
+              if constexpr (std::is_same_v<T, int>)  // an int cannot hold it (converting would be UB)
+                if (outside > double(std::numeric_limits<int>::max()) || outside < double(std::numeric_limits<int>::min()))
+                  continue;
               S s = defaults;
               s.*m = T(outside);
               if (f.range.contains(double(s.*m))) continue;  // an int cannot reach just past a fractional edge

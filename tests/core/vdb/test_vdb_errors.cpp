@@ -283,14 +283,31 @@ TEST_CASE("what long-lived caches hold counts against the memory budget while th
 }
 
 TEST_CASE("vdb error: fuzz finding — a damaged compressed chunk in the topology is an input error (OpenVDB leaks its node)") {
-  // tests/fuzz/corpus/vdb/leak_openvdb_readtopology.vdb: passes the structural check (sizes are
-  // right), then OpenVDB fails to decompress a chunk of an internal node's values and throws; the
-  // node it leaks on that path is suppressed in tests/fuzz/lsan.supp.
+  // tests/fuzz/corpus/vdb/leak_openvdb_readtopology.vdb: its sizes are right, but a chunk of an
+  // internal node's values does not decompress; OpenVDB would throw and leak the node it was
+  // reading. The structural check decodes the topology's chunks, so OpenVDB never sees it — for
+  // loading as for `info`, though the damaged grid ('shadow') maps to no channel.
   const std::filesystem::path file = PLUME_SOURCE_DIR "/tests/fuzz/corpus/vdb/leak_openvdb_readtopology.vdb";
-  // The damaged grid ('shadow') maps to no channel: loading skips it, `info` reads it.
-  CHECK(source(file.string())->load(1, {}).find("density"));
+  for (const bool load : {true, false}) {
+    CAPTURE(load);
+    const std::string msg = inputErrorOf([&] {
+      if (load)
+        (void)source(file.string())->load(1, {});
+      else
+        (void)source(file.string())->inspect(1, {});
+    });
+    CHECK(has(msg, "shadow"));
+    CHECK(has(msg, "does not decode"));
+    CHECK(has(msg, "truncated or corrupt"));
+    CHECK(has(msg, "leak_openvdb_readtopology.vdb"));
+  }
+}
+
+TEST_CASE("vdb error: fuzz finding — a singular grid transform is an input error, not OpenVDB's ArithmeticError") {
+  // tests/fuzz/corpus/vdb/finding-singular-transform.vdb: a damaged scale map whose affine map
+  // OpenVDB refuses to build ("nearly singular matrix").
+  const std::filesystem::path file = PLUME_SOURCE_DIR "/tests/fuzz/corpus/vdb/finding-singular-transform.vdb";
   const std::string msg = inputErrorOf([&] { source(file.string())->inspect(1, {}); });
-  CHECK(has(msg, "grid 'shadow'"));
-  CHECK(has(msg, "truncated or corrupt"));
-  CHECK(has(msg, "leak_openvdb_readtopology.vdb"));
+  CHECK(has(msg, "transform"));
+  CHECK(has(msg, "finding-singular-transform.vdb"));
 }
