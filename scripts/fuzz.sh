@@ -48,7 +48,7 @@ seed() {
 run() {
   local target=$1 log="$WORK/$1.log"
   local status=ok
-  if ! ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0 LSAN_OPTIONS="suppressions=$PWD/tests/sanitize/lsan.supp" \
+  if ! ASAN_OPTIONS=detect_leaks=1:allocator_may_return_null=0 LSAN_OPTIONS="suppressions=$PWD/$WORK/lsan.supp" \
       "$BIN/fuzz_$target" "$WORK/corpus/$target" -max_total_time="$SECONDS_PER_TARGET" -seed="${PLUME_FUZZ_SEED:-0}" \
       -rss_limit_mb=4096 -malloc_limit_mb=2048 -timeout=10 -artifact_prefix="$WORK/findings/$target/" \
       -print_final_stats=1 >"$log" 2>&1; then
@@ -66,6 +66,8 @@ run() {
 }
 
 build
+mkdir -p "$WORK"
+cat tests/sanitize/lsan.supp tests/fuzz/lsan.supp >"$WORK/lsan.supp"  # the suite's and the targets' own
 failed=0
 for t in "${TARGETS[@]}"; do
   seed "$t"

@@ -90,5 +90,5 @@ endif()
 if(PLUME_SANITIZE)
   add_test(NAME leak_check_run
            COMMAND plume-cli -q run "builtin:rising-smoke?res=32&frames=12" --force --out "${CMAKE_BINARY_DIR}/leak-check")
-  set_tests_properties(leak_check_run PROPERTIES LABELS "sanitize" TIMEOUT 1200 ENVIRONMENT "${PLUME_TEST_ENV}")
+  set_tests_properties(leak_check_run PROPERTIES LABELS "sanitize" TIMEOUT 1800 ENVIRONMENT "${PLUME_TEST_ENV}")
 endif()

@@ -47,10 +47,17 @@ inline std::string readText(const std::filesystem::path& file) {
 /// sent SIGKILL that long after it starts (the status is then 137).
 inline int replayStatus(const std::filesystem::path& dir, double killAfterSeconds = 0.0) {
   const std::string kill = killAfterSeconds > 0.0 ? fmt::format("timeout -s KILL {:.2f} ", killAfterSeconds) : "";
+  // Under the sanitizers, Mesa's DRI driver stays loaded to the end: libglvnd unloads it at exit,
+  // before LeakSanitizer looks, and what the driver's globals held then shows as leaked from an
+  // "<unknown module>" (tests/sanitize/lsan.supp).
+  const char* dri = "/usr/lib/x86_64-linux-gnu/dri/swrast_dri.so";
+  const std::string preload =
+      test::sanitized() && std::filesystem::exists(dri) ? fmt::format("env LD_PRELOAD={} ", dri) : "";
   const std::string cmd = fmt::format(
       "cd '{0}' && touch Xauthority && XDG_CONFIG_HOME='{1}' timeout 450 xvfb-run -a -f '{0}/Xauthority' "
-      "-s '-screen 0 1600x1000x24' {3}'{2}' --replay replay.json --size 1400x900 --report report.json >out.txt 2>err.txt",
-      dir.string(), (dir / "config").string(), PLUME_APP_PATH, kill);
+      "-s '-screen 0 1600x1000x24' {3}{4}'{2}' --replay replay.json --size 1400x900 --report report.json >out.txt "
+      "2>err.txt",
+      dir.string(), (dir / "config").string(), PLUME_APP_PATH, kill, preload);
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
