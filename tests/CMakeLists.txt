@@ -64,6 +64,11 @@ if(PLUME_FAULT_TESTS)
   plume_add_test(NAME test_fault SOURCES ${PLUME_FAULT_TESTS} LABELS fault)
   add_dependencies(test_fault plume-cli)
   set_tests_properties(test_fault PROPERTIES TIMEOUT 1800)
+  if(NOT PLUME_SANITIZE)
+    # Alone: it bounds how soon a SIGINT stops a command (1 s), which a test beside it on the
+    # same two cores would stretch. (Under the sanitizers the bound is scaled instead.)
+    set_tests_properties(test_fault PROPERTIES RUN_SERIAL TRUE)
+  endif()
 endif()
 
 if(PLUME_BUILD_APP)

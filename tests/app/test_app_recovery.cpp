@@ -48,9 +48,11 @@ TEST_CASE("a killed app leaves the project whole and its autosaved strokes resto
   const std::size_t before = strokesOf(made, frame);
   test::writeFile(tmp / "run" / "config" / "plume" / "app.json", R"({"autosave_seconds": 1})");
   const char* roundsEnv = std::getenv("PLUME_KILL_ROUNDS");
-  const int rounds = roundsEnv ? std::max(1, std::atoi(roundsEnv)) : 5;
+  const int rounds = roundsEnv ? std::max(1, std::atoi(roundsEnv)) : test::sanitized() ? 2 : 5;
   std::mt19937 rng(20261222);
-  std::uniform_real_distribution<double> when(2.0, 12.0);  // from before the first autosave on
+  // From before the first autosave to after the last stroke; a sanitized app runs ~3.5× slower.
+  const double scale = test::sanitized() ? 3.5 : 1.0;
+  std::uniform_real_distribution<double> when(2.0 * scale, 12.0 * scale);
   int recovered = 0;
   std::size_t saves = 0;
   int round = 0;

@@ -307,10 +307,10 @@ TEST_CASE("SIGKILL at random moments: the project reopens complete, a rerun ends
       reset(c.before, dir, out);
       bool signalled = false;
       const Ended e = interrupt(c.args(dir, out), f.tmp / "run.log", at, SIGKILL, &signalled);
-      if (signalled) {
-        CHECK(WIFSIGNALED(e.status));
+      if (signalled && WIFSIGNALED(e.status))
         ++midway;
-      }
+      else  // it ended first (or in the instant before the kill)
+        CHECK(e.exited(0));
       checkComplete(dir, out, c.before, c.after);
       runToEnd(c.args(dir, out), f.tmp / "rerun.log");
       CHECK(fingerprint(dir) == refProject);
