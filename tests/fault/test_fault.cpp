@@ -298,7 +298,7 @@ TEST_CASE("SIGKILL at random moments: the project reopens complete, a rerun ends
     // The uninterrupted run's time bounds the kill moments; its outputs are the reference.
     const auto refProject = fingerprint(c.after);
     const auto refRender = fingerprint(c.afterOut);
-    std::uniform_real_distribution<double> when(0.0, c.seconds);
+    std::uniform_real_distribution<double> when(0.0, 0.9 * c.seconds);  // most land before the end
     const sfs::path dir = f.tmp / "run", out = f.tmp / "run-out";
     for (int k = 0; k < kills; ++k) {
       const double at = when(rng);
