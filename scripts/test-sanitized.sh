@@ -6,7 +6,9 @@
 #   3. runs the whole ctest suite there (GL under OSMesa included; the sanitizer options and
 #      suppressions are in each test's environment, tests/CMakeLists.txt), which also holds the
 #      leak check of `plume-cli run builtin:rising-smoke?res=32&frames=12` (leak_check_run);
-#   4. runs each fuzz target for FUZZ_SECONDS (scripts/fuzz.sh; default 20).
+#   4. runs each fuzz target for FUZZ_SECONDS (scripts/fuzz.sh; default 20), from the committed
+#      seeds with a fixed libFuzzer seed (PLUME_FUZZ_SEED, default 18): CI checks that no known
+#      input regresses; finding new ones is the long runs' job (docs/reliability.md).
 # Usage: scripts/test-sanitized.sh [FUZZ_SECONDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,5 +22,5 @@ start=$(date +%s)
 ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)" --timeout 1800
 echo "test-sanitized: suite in $(($(date +%s) - start)) s"
 start=$(date +%s)
-scripts/fuzz.sh "$FUZZ_SECONDS"
+PLUME_FUZZ_SEED="${PLUME_FUZZ_SEED:-18}" scripts/fuzz.sh "$FUZZ_SECONDS"
 echo "test-sanitized: fuzzing in $(($(date +%s) - start)) s"
