@@ -67,9 +67,11 @@ void ProgressPrinter::operator()(double fraction, std::string_view stage) {
 namespace {
 
 /// The token every command's context shares; the signal handler trips it through `flag`.
+/// Never destroyed: a signal may arrive while static destructors run at exit, and the handler
+/// must still find the flag alive.
 CancelToken& processToken() {
-  static CancelToken token;
-  return token;
+  static CancelToken* token = new CancelToken;
+  return *token;
 }
 std::atomic<bool>* gInterruptFlag = nullptr;
 volatile std::sig_atomic_t gInterruptSignal = 0;
