@@ -5,7 +5,8 @@
 #      sanitize → build-sanitize/);
 #   3. runs the whole ctest suite there (GL under OSMesa included; the sanitizer options and
 #      suppressions are in each test's environment, tests/CMakeLists.txt), which also holds the
-#      leak check of `plume-cli run builtin:rising-smoke?res=32&frames=12` (leak_check_run);
+#      leak check of `plume-cli run builtin:rising-smoke?res=32&frames=12` (leak_check_run, features
+#      256 px wide, canvas 512);
 #   4. runs each fuzz target for FUZZ_SECONDS (scripts/fuzz.sh; default 20), from the committed
 #      seeds with a fixed libFuzzer seed (PLUME_FUZZ_SEED, default 18): CI checks that no known
 #      input regresses; finding new ones is the long runs' job (docs/reliability.md).

@@ -91,9 +91,11 @@ if(PLUME_BUILD_APP)
 endif()
 
 # The sanitizer build's leak check of a whole run (issue 18): LeakSanitizer fails the process at
-# exit (status 23) when anything it allocated is unreachable and not suppressed.
+# exit (status 23) when anything it allocated is unreachable and not suppressed. Features 256 px
+# wide and a 512 px canvas: every stage of the run at a quarter of the default's pixels (the
+# default run takes 540 s sanitized, this one about 90 s).
 if(PLUME_SANITIZE)
   add_test(NAME leak_check_run
-           COMMAND plume-cli -q run "builtin:rising-smoke?res=32&frames=12" --force --out "${CMAKE_BINARY_DIR}/leak-check")
+           COMMAND plume-cli -q run "builtin:rising-smoke?res=32&frames=12" --width 256 --canvas 512 --force --out "${CMAKE_BINARY_DIR}/leak-check")
   set_tests_properties(leak_check_run PROPERTIES LABELS "sanitize" TIMEOUT 1800 ENVIRONMENT "${PLUME_TEST_ENV}")
 endif()

@@ -117,6 +117,13 @@ RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, g
         {.file = sceneSpec});
   std::vector<int> frames;
   for (int f = first; f <= last; f += std::max(1, options.frameStep)) frames.push_back(f);
+  // The render settings are checked now, before minutes of exemplar and feature work: a typo
+  // in --set fails at once (against the kept project's style, else a new project's).
+  {
+    const std::filesystem::path kept = options.outDir / "project";
+    const Project p = std::filesystem::exists(manifestPath(kept)) ? loadProject(kept) : Project{};
+    renderSettingsFor(p, scene.fps, options.renderOverrides, manifestPath(kept).string());
+  }
   Json perFrame = Json::array();
   for (std::size_t i = 0; i < frames.size(); ++i) {
     ctx.cancel.check();

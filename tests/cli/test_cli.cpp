@@ -85,7 +85,7 @@ TEST_CASE("info --json describes the analytic ball") {
 
 TEST_CASE("run paints a scene end to end: automatic exemplars, training, strokes, frames and a GIF") {
   TempDir dir;
-  auto r = runCli("run 'builtin:sphere?res=16&frames=2' --canvas 128 --json -q --out '" + dir.path().string() + "'");
+  auto r = runCli("run 'builtin:sphere?res=16&frames=2' --canvas 128 --width 128 --json -q --out '" + dir.path().string() + "'");
   REQUIRE(r.exitCode == 0);
   Json j = Json::parse(r.out);
   std::vector<std::string> names;
@@ -114,7 +114,7 @@ TEST_CASE("run paints a scene end to end: automatic exemplars, training, strokes
   CHECK(r.exitCode == 3);
   CHECK(r.err.find("made for the scene 'builtin:sphere?res=16&frames=2'") != std::string::npos);
   CHECK(r.err.find("--force") != std::string::npos);
-  r = runCli(other + " --force");
+  r = runCli(other + " --force --width 128");
   CHECK(r.exitCode == 0);
   CHECK(std::filesystem::exists(dir / "project.replaced-1" / "project.json"));
   CHECK(std::filesystem::exists(dir / "frames" / "frame_0003.png"));
@@ -123,9 +123,9 @@ TEST_CASE("run paints a scene end to end: automatic exemplars, training, strokes
   // settings resume.
   r = runCli(other + " --quality draft --width 96");
   CHECK(r.exitCode == 3);
-  CHECK(r.err.find("the 'standard' feature preset, not 'draft' and features 512 pixels wide, not 96") !=
+  CHECK(r.err.find("the 'standard' feature preset, not 'draft' and features 128 pixels wide, not 96") !=
         std::string::npos);
-  r = runCli(other + " --quality standard --width 512 --frames 1:1");
+  r = runCli(other + " --quality standard --width 128 --frames 1:1");
   CHECK(r.exitCode == 0);
   CHECK(!std::filesystem::exists(dir / "project.replaced-2"));
 }
@@ -139,6 +139,7 @@ TEST_CASE("render: a bare scene without a style says how to get one; bad setting
   r = runCli("run 'builtin:sphere?res=16&frames=2' -q --set strokes.no_such_key=1 --out '" + dir.path().string() + "'");
   CHECK(r.exitCode == 3);
   CHECK(r.err.find("no_such_key") != std::string::npos);
+  CHECK_FALSE(std::filesystem::exists(dir / "project"));  // refused before any exemplar or feature work
 }
 
 TEST_CASE("export-vdb writes a scene that reads back with the same grids") {
@@ -185,13 +186,13 @@ TEST_CASE("NaN voxels: an error naming the count and first voxel, or the scene f
   f.scalars.emplace("density", g);
   plume::scene::writeVdbFrame(dir / "v_0001.vdb", f);
   plume::test::writeFile(dir / "scene.json", vdbScene(""));
-  auto r = runCli("run '" + (dir / "scene.json").string() + "' -q --out '" + (dir / "out").string() + "'");
+  auto r = runCli("run '" + (dir / "scene.json").string() + "' -q --width 64 --out '" + (dir / "out").string() + "'");
   CHECK(r.exitCode == 3);
   CHECK(r.err.find("v_0001.vdb") != std::string::npos);
   CHECK(r.err.find("2 non-finite") != std::string::npos);
   CHECK_FALSE(std::filesystem::exists(dir / "out" / "run.json"));
   plume::test::writeFile(dir / "scene.json", vdbScene("zero"));
-  r = runCli("run '" + (dir / "scene.json").string() + "' -q --json --out '" + (dir / "out").string() + "'");
+  r = runCli("run '" + (dir / "scene.json").string() + "' -q --json --width 64 --out '" + (dir / "out").string() + "'");
   CHECK(r.exitCode == 0);
   CHECK(r.err.find("non-finite") != std::string::npos);  // warned
 }
