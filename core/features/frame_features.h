@@ -68,6 +68,7 @@
 #include <string>
 #include <vector>
 
+#include "features/feature_request.h"
 #include "features/feature_settings.h"
 #include "features/volume_fields.h"
 #include "scene/scene.h"
@@ -75,7 +76,7 @@
 
 namespace plume::features {
 
-/// Wall seconds per stage of computeFrameFeatures.
+/// Wall seconds per stage of computeFrameFeatures (frame_stages.h); 0 for work the plan skipped.
 struct StageTimings {
   double load = 0.0;          ///< volume frame load (source I/O or simulation cache)
   double prepare = 0.0;       ///< σ, albedo, emission, macro grid
@@ -98,6 +99,7 @@ struct FrameFeatures {
   int height = 0;
   std::map<std::string, std::vector<float>> channels;  ///< width·height values each, row-major
   StageTimings timings;
+  FeaturePlan plan;  ///< what was computed and what was skipped, and why
   std::size_t adaptivePixels = 0;  ///< pixels traced again with FeatureSettings::adaptiveSamples
   /// The frame's prepared volume and node fields (camera depth for ψ = −T), for later stages.
   std::shared_ptr<const PreparedVolume> volume;
@@ -110,14 +112,16 @@ struct FrameFeatures {
 };
 
 /// Computes the features of one frame: loads the volume, prepares it, computes node fields and
-/// marches the pixel rays of the frame's camera rescaled to the settings' resolution.
-/// Throws InputError for bad input or settings, Cancelled when ctx is cancelled.
+/// marches the pixel rays of the frame's camera rescaled to the settings' resolution — only the
+/// passes `request` needs (feature_request.h), whose channels are bit-identical to those of a
+/// full computation. Throws InputError for bad input or settings, Cancelled when ctx is cancelled.
 FrameFeatures computeFrameFeatures(const scene::Scene& scene, int frame, const FeatureSettings& settings,
-                                   const RunContext& ctx);
+                                   const RunContext& ctx, const FeatureRequest& request = FeatureRequest::all());
 
 /// Same, from an already loaded volume frame (tests and callers that cache frames).
 FrameFeatures computeFrameFeatures(const scene::Scene& scene, const scene::VolumeFrame& volume, int frame,
-                                   const FeatureSettings& settings, const RunContext& ctx);
+                                   const FeatureSettings& settings, const RunContext& ctx,
+                                   const FeatureRequest& request = FeatureRequest::all());
 
 /// The camera of a frame with its pixel grid rescaled to the settings' resolution.
 scene::Camera featureCamera(const scene::Scene& scene, int frame, const FeatureSettings& settings);
