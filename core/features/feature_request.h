@@ -54,6 +54,8 @@ struct FeatureRequest {
   /// Names given as one list, each a channel or a basis (`features --channels`).
   static FeatureRequest named(const std::vector<std::string>& names);
 
+  /// Asks for nothing (a request of what a frame lacks, when it lacks nothing).
+  bool empty() const { return !everything && channels.empty() && bases.empty(); }
   /// This request and `other` together.
   void add(const FeatureRequest& other);
   /// {"everything": true} or {"channels": […], "bases": […]}.

@@ -6,6 +6,7 @@
 #include <optional>
 #include <set>
 
+#include "features/feature_catalog.h"
 #include "features/feature_io.h"
 #include "features/settings_table.h"
 #include "features/spectral_smoother.h"
@@ -87,6 +88,48 @@ struct RangeTable {
   }
 };
 
+/// Wall seconds per engine stage, summed over the computed frames.
+struct StageSums {
+  StageTimings sum;
+  double bases = 0.0;
+
+  void add(const StageTimings& t) {
+    for (auto [to, from] : {std::pair{&sum.load, t.load}, {&sum.prepare, t.prepare}, {&sum.cameraDepth, t.cameraDepth},
+                            {&sum.shadows, t.shadows}, {&sum.ambient, t.ambient}, {&sum.sources, t.sources},
+                            {&sum.surfaces, t.surfaces}, {&sum.geometry, t.geometry}, {&sum.velocity, t.velocity},
+                            {&sum.march, t.march}, {&sum.screen, t.screen}, {&sum.contextMarch, t.contextMarch},
+                            {&sum.total, t.total}})
+      *to += from;
+  }
+  Json toJson() const {
+    return {{"load", sum.load},         {"prepare", sum.prepare},   {"camera_depth", sum.cameraDepth},
+            {"shadows", sum.shadows},   {"ambient", sum.ambient},   {"sources", sum.sources},
+            {"surfaces", sum.surfaces}, {"geometry", sum.geometry}, {"velocity", sum.velocity},
+            {"march", sum.march},       {"screen", sum.screen},     {"context_march", sum.contextMarch},
+            {"bases", bases},           {"frames_total", sum.total}};
+  }
+};
+
+/// Into `feat`, the layers of the folder's frame that it lacks, when that frame was computed
+/// for the same shot and inputs (a later request adds to a frame; it never drops what is there).
+void keepStoredLayers(const std::filesystem::path& dir, FrameFeatures& feat, const std::string& inputHash,
+                      const std::string& shotKey) {
+  const std::set<std::string> have = storedLayers(dir, feat.frame);
+  if (std::all_of(have.begin(), have.end(), [&](const std::string& n) { return feat.has(n); })) return;
+  Json meta;
+  FrameFeatures stored;
+  try {
+    stored = readFeatureFrame(dir, feat.frame, &meta);
+  } catch (const InputError&) {
+    return;  // unreadable: replaced
+  }
+  if (meta.value("input_hash", std::string()) != inputHash || meta.value("shot_key", std::string()) != shotKey ||
+      stored.width != feat.width || stored.height != feat.height)
+    return;
+  for (auto& [name, values] : stored.channels)
+    if (!feat.has(name)) feat.channels.emplace(name, std::move(values));
+}
+
 /// One computed frame, stripped of its volume once hashed.
 struct Computed {
   FrameFeatures features;
@@ -124,6 +167,41 @@ BasisSources basisSources(const FrameFeatures& f) {
   if (!s.velocityU || !s.velocityV) s.velocityU = s.velocityV = nullptr;
   s.meanFreePath = get("mean_free_path");
   return s;
+}
+
+BasisSources basisSources(const FrameFeatures& f, const std::set<std::string>& pairs) {
+  BasisSources s = basisSources(f);
+  auto keep = [&](const char* pair) { return pairs.count(pair) != 0; };
+  if (!keep("intensity_gradient")) s.lightness = nullptr;
+  if (!keep("silhouette_guided")) s.silhouetteDistance = nullptr;
+  if (!keep("apparent_normal")) s.normalX = s.normalY = nullptr;
+  if (!keep("apparent_relative_velocity")) s.velocityU = s.velocityV = nullptr;
+  if (!keep("mean_free_path_gradient")) s.meanFreePath = nullptr;
+  return s;
+}
+
+std::set<std::string> storedLayers(const std::filesystem::path& dir, int frame) {
+  const std::filesystem::path meta = featureMetadataPath(dir, frame);
+  if (!std::filesystem::exists(meta) || !std::filesystem::exists(featureImagePath(dir, frame))) return {};
+  std::set<std::string> out;
+  try {
+    const Json j = json::parseFile(meta, json::kFeatureMetadata);
+    for (const Json& c : j.at("channels")) out.insert(c.get<std::string>());
+  } catch (const std::exception&) {
+    return {};  // unreadable: computed again
+  }
+  return out;
+}
+
+FeatureRequest missingFrom(const FeaturePlan& plan, const std::set<std::string>& have) {
+  std::vector<std::string> channels, bases;
+  for (const ChannelPlan& c : plan.channels) {
+    if (!c.computed) continue;
+    const bool basis = std::find(knownChannels().begin(), knownChannels().end(), c.name) == knownChannels().end();
+    if (!basis && !have.count(c.name)) channels.push_back(c.name);
+    if (basis && !have.count(c.name + ".x")) bases.push_back(c.name);
+  }
+  return FeatureRequest::of(channels, bases);
 }
 
 std::vector<std::string> basisNames(const FrameFeatures& f) {
@@ -229,11 +307,14 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
   // The per-frame stages report to nobody; the run reports whole frames.
   RunContext quiet = ctx;
   quiet.progress = nullptr;
-  auto compute = [&](int frame) {
+  const FeaturePlan plan = planFeatures(options.request, options.settings, featureCatalog(scene));
+  StageSums stages;
+  auto compute = [&](int frame, const FeatureRequest& request) {
     ctx.cancel.check();
     ctx.report(double(done) / totalWork, "features");
     Computed c;
-    c.features = computeFrameFeatures(scene, frame, options.settings, quiet);
+    c.features = computeFrameFeatures(scene, frame, options.settings, quiet, request);
+    stages.add(c.features.timings);
     c.seconds = c.features.timings.total;
     c.inputHash = frameInputHash(c.features, key);
     c.features.volume.reset();
@@ -246,7 +327,7 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
   if (!stats) {
     StandardizationAccumulator acc(options.standardization);
     for (int f : statsFrames) {
-      Computed c = compute(f);
+      Computed c = compute(f, FeatureRequest::all());  // every channel's statistics
       acc.add(c.features.channels);
       if (needed.count(f)) memo.emplace(f, std::move(c));
     }
@@ -305,6 +386,7 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
                          {"smoothing", options.bases ? smoothingJson(smoothing) : Json()},
                          {"basis_smoothing_s", smoothSeconds},
                          {"standardization", *stats}};
+      keepStoredLayers(options.outDir, feat, c.inputHash, key);
       writeFeatureFrame(options.outDir, feat, meta);
       fj["file"] = featureImagePath(options.outDir, f).string();
       if (options.previews) {
@@ -323,14 +405,15 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
       c = std::move(it->second);
       memo.erase(it);
     } else {
-      c = compute(g);
+      c = compute(g, options.request);
     }
     if (options.bases) {
       const auto t0 = std::chrono::steady_clock::now();
       if (!smoother) smoother.emplace(c.features.width, c.features.height, smoothing);
-      spectra.emplace(g, basisSpectra(*smoother, computeBasisFields(basisSources(c.features), ctx), ctx));
+      spectra.emplace(g, basisSpectra(*smoother, computeBasisFields(basisSources(c.features, plan.basisPairs), ctx), ctx));
       const double s = secondsSince(t0);
       basisSeconds += s;
+      stages.bases += s;
       c.seconds += s;
     }
     if (outputs.count(g))
@@ -353,6 +436,9 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
           {"channels", raw.table},
           {"standardized_channels", standardized.table},
           {"channel_names", std::vector<std::string>(names.begin(), names.end())},
+          {"request", options.request.toJson()},
+          {"plan", plan.toJson()},
+          {"stage_seconds", stages.toJson()},
           {"bases", std::vector<std::string>(bases.begin(), bases.end())},
           {"basis_window_radius", w},
           {"context_frames", contextOnly},

@@ -22,10 +22,12 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "features/basis_fields.h"
+#include "features/feature_request.h"
 #include "features/feature_settings.h"
 #include "features/frame_features.h"
 #include "features/standardize.h"
@@ -52,19 +54,37 @@ struct FeatureRunOptions {
   /// The statsFile is meant for other settings (draft frames standardised as the project's are):
   /// no warning that its key differs.
   bool statsForOtherSettings = false;
+  /// What to compute (feature_request.h): by default every channel and basis. The statistics
+  /// sample is computed in full whatever is requested, so the shot statistics cover every
+  /// channel and stay those of the full shot.
+  FeatureRequest request;
+  /// Into an outDir that already holds a frame for the same shot key and inputs, the layers it
+  /// has and this run does not compute are kept (a later request adds only what is missing).
   std::filesystem::path outDir;  ///< empty: compute and summarise only
   bool previews = false;
   /// Called with every finished output frame (raw channels plus `<basis>.x/.y`), in order.
   std::function<void(const FrameFeatures&)> sink;
 };
 
-/// Computes and writes the frames; returns the JSON summary. Throws InputError for frames
-/// outside the scene or an unreadable statistics file, Cancelled when cancelled.
+/// Computes and writes the frames; returns the JSON summary (with "plan": what was computed and
+/// skipped and why, and "stage_seconds": wall seconds per engine stage over the computed frames).
+/// Throws InputError for frames outside the scene or an unreadable statistics file, Cancelled
+/// when cancelled.
 json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOptions& options, const RunContext& ctx);
 
 /// The inputs of the raw basis fields (basis_fields.h) from a frame's channels: pointers into
 /// `features` (null where a channel is absent; valid while it lives).
 BasisSources basisSources(const FrameFeatures& features);
+/// Same, for the basis pairs in `pairs` only (the others null).
+BasisSources basisSources(const FrameFeatures& features, const std::set<std::string>& pairs);
+
+/// The layers (raw channels and `<basis>.x/.y`) of a feature folder's frame, from its sidecar;
+/// empty when the frame is absent or its sidecar unreadable.
+std::set<std::string> storedLayers(const std::filesystem::path& dir, int frame);
+
+/// What of a plan's layers a frame holding `have` lacks, as a request for just that (empty()
+/// when nothing is missing).
+FeatureRequest missingFrom(const FeaturePlan& plan, const std::set<std::string>& have);
 
 /// Names of the basis fields a frame holds (`<pair>_perp`, `<pair>_para`), from its channels.
 std::vector<std::string> basisNames(const FrameFeatures& features);

@@ -238,6 +238,7 @@ RunReport runPipeline(const std::string& sceneSpec, const RunOptions& options, g
                             {"mean_deleted", rendered["mean_deleted"]},
                             {"flicker", rendered["flicker"]},
                             {"seconds", rendered["seconds"]},
+                            {"features", rendered["transfer"].value("features", Json())},
                             {"summary", (options.outDir / "render.json").string()}}});
 
   // Feature views of the middle frame, for looking at what the style was transferred from.

@@ -8,6 +8,7 @@
 
 #include <fmt/ranges.h>
 
+#include "features/feature_catalog.h"
 #include "features/feature_io.h"
 #include "features/feature_run.h"
 #include "features/settings_table.h"
@@ -83,30 +84,68 @@ features::FeatureRunOptions projectFeatureOptions(const std::filesystem::path& d
 
 namespace {
 
-/// Runs `o` for the frames of `frames` missing from its folder; the seconds it took.
+/// Runs `o` for what its request needs of the frames of `frames` and its folder lacks: frames
+/// grouped by what they lack, each group one feature run; the seconds it took.
 double computeMissing(features::FeatureRunOptions o, const scene::Scene& scene, const std::vector<int>& frames,
-                      const RunContext& ctx) {
-  std::vector<int> missing;
-  for (int f : frames)
-    if (!std::filesystem::exists(features::featureMetadataPath(o.outDir, f))) missing.push_back(f);
-  if (missing.empty()) return 0.0;
+                      const RunContext& ctx, Json* report) {
+  const features::FeaturePlan plan = features::planFeatures(o.request, o.settings, features::featureCatalog(scene));
+  Json stages = Json::object();
+  int computed = 0;
+  auto summarise = [&] {
+    if (report)
+      *report = {{"request", o.request.toJson()},
+                 {"plan", plan.toJson()},
+                 {"frames_computed", computed},
+                 {"stage_seconds", stages}};
+  };
+  std::map<std::string, std::pair<features::FeatureRequest, std::vector<int>>> groups;
+  for (int f : frames) {
+    const features::FeatureRequest lack = features::missingFrom(plan, features::storedLayers(o.outDir, f));
+    if (lack.empty()) continue;
+    auto& group = groups[lack.toJson().dump()];
+    group.first = lack;
+    group.second.push_back(f);
+  }
+  if (groups.empty()) {
+    summarise();
+    return 0.0;
+  }
   const auto t0 = std::chrono::steady_clock::now();
-  o.frames = missing;
   // Each frame's intensity view goes with it, so the app shows a frame at once, before its
   // channels are decoded (about 1/40 of the frame's feature time at 512²).
   o.sink = [folder = o.outDir](const features::FrameFeatures& f) {
     if (f.has("intensity_r") && f.has("intensity_g") && f.has("intensity_b"))
       writeImage(features::featurePreviewPath(folder, "intensity", f.frame), features::previewIntensity(f));
   };
-  features::computeFeatureSequence(scene, o, ctx);
+  const features::FeatureRequest wanted = o.request;
+  for (auto& [key, group] : groups) {
+    o.request = group.first;
+    o.frames = group.second;
+    const Json summary = features::computeFeatureSequence(scene, o, ctx);
+    computed += summary["computed_frames"].get<int>();
+    for (const auto& [stage, seconds] : summary["stage_seconds"].items())
+      stages[stage] = stages.value(stage, 0.0) + seconds.get<double>();
+  }
+  o.request = wanted;
+  summarise();
   return secondsSince(t0);
 }
 
 }  // namespace
 
 double ensureFeatures(const std::filesystem::path& dir, const Project& p, const scene::Scene& scene,
-                      const std::vector<int>& frames, const RunContext& ctx) {
-  return computeMissing(projectFeatureOptions(dir, p, frames), scene, frames, ctx);
+                      const std::vector<int>& frames, const RunContext& ctx, const features::FeatureRequest& request,
+                      Json* report) {
+  features::FeatureRunOptions o = projectFeatureOptions(dir, p, frames);
+  o.request = request;
+  return computeMissing(o, scene, frames, ctx, report);
+}
+
+features::FeatureRequest transferRequest(const learn::Style& style) {
+  std::vector<std::string> channels = style.requiredFeatures();
+  for (const char* c : {"mask", "intensity_l", "apparent_relative_velocity_u", "apparent_relative_velocity_v"})
+    channels.emplace_back(c);
+  return features::FeatureRequest::of(channels, style.orientation.bases);
 }
 
 std::filesystem::path draftFeatureFolder(const std::filesystem::path& dir) { return featureFolder(dir) / "draft"; }
@@ -127,12 +166,14 @@ features::FeatureRunOptions draftFeatureOptions(const std::filesystem::path& dir
 }
 
 double ensureDraftFeatures(const std::filesystem::path& dir, const Project& p, const scene::Scene& scene,
-                           const std::vector<int>& frames, const RunContext& ctx) {
-  const features::FeatureRunOptions o = draftFeatureOptions(dir, p, frames);
+                           const std::vector<int>& frames, const RunContext& ctx,
+                           const features::FeatureRequest& request) {
+  features::FeatureRunOptions o = draftFeatureOptions(dir, p, frames);
+  o.request = request;
   if (!std::filesystem::exists(o.statsFile))
     throw InputError("the project's shot statistics are not computed yet (draft features use them)",
                      {.file = o.statsFile.string()});
-  return computeMissing(o, scene, frames, ctx);
+  return computeMissing(o, scene, frames, ctx, nullptr);
 }
 
 learn::FeatureStack exemplarStack(const std::filesystem::path& dir, int frame) { return stackOf(dir, frame); }
@@ -353,16 +394,23 @@ Json transferProject(const std::filesystem::path& dir, const std::vector<int>& r
             {"all_finite", true},
             {"out", out.string()}};
 
+  // The native frames the orientation windows need (the window depends on the rate only), and
+  // what the style reads of their features, computed in one run: contiguous frames share the
+  // neighbours their bases are smoothed over.
+  std::vector<int> needed;
+  {
+    const learn::OrientationSmoother probe(1, 1, scene.fps, smoothing);
+    for (int f : frames) {
+      const auto [a, b] = probe.window(f, scene.frameStart, scene.frameEnd);
+      for (int g = std::max(a, needed.empty() ? a : needed.back() + 1); g <= b; ++g) needed.push_back(g);
+    }
+  }
+  const features::FeatureRequest request = transferRequest(trained);
+  Json featureReport;
+  const double featureSeconds = ensureFeatures(dir, p, scene, needed, ctx, request, &featureReport);
   // The first frame gives the size (for the smoother) and the shot's inputs (for the style policy).
-  const double firstFeatureSeconds = ensureFeatures(dir, p, scene, {frames.front()}, ctx);
   learn::FeatureStack first = stackOf(dir, frames.front());
   const learn::OrientationSmoother smoother(first.width, first.height, scene.fps, smoothing);
-  std::vector<int> needed;
-  for (int f : frames) {
-    const auto [a, b] = smoother.window(f, scene.frameStart, scene.frameEnd);
-    for (int g = std::max(a, needed.empty() ? a : needed.back() + 1); g <= b; ++g) needed.push_back(g);
-  }
-  const double featureSeconds = firstFeatureSeconds + ensureFeatures(dir, p, scene, needed, ctx);
 
   learn::StyleAdaptation adapted = learn::adaptStyle(trained, first.featureNames, first.basisNames);
   for (const std::string& w : adapted.warnings) log::warn("{}: {}", sp.string(), w);
@@ -464,6 +512,7 @@ Json transferProject(const std::filesystem::path& dir, const std::vector<int>& r
              return v;
            }()},
           {"feature_seconds", featureSeconds},
+          {"features", featureReport},
           {"transfer_seconds_per_frame", seconds / n},
           {"smoothing",
            {{"enabled", smoothing.enabled},

@@ -44,18 +44,30 @@ features::FeatureRunOptions projectFeatureOptions(const std::filesystem::path& d
 std::filesystem::path draftFeatureFolder(const std::filesystem::path& dir);
 features::FeatureRunOptions draftFeatureOptions(const std::filesystem::path& dir, const Project& project,
                                                 const std::vector<int>& frames);
-/// Computes the draft frames of `frames` not there yet. The project's shot statistics must be
-/// in its feature folder (they are once any frame's features are: else InputError).
+/// Computes what `request` needs of the draft frames of `frames` and they lack. The project's
+/// shot statistics must be in its feature folder (they are once any frame's features are: else
+/// InputError).
 double ensureDraftFeatures(const std::filesystem::path& dir, const Project& project, const scene::Scene& scene,
-                           const std::vector<int>& frames, const RunContext& ctx);
+                           const std::vector<int>& frames, const RunContext& ctx,
+                           const features::FeatureRequest& request = features::FeatureRequest::all());
 
-/// Computes into the feature folder the frames of `frames` that are not there yet (with the
-/// temporal neighbours their bases need), each with its intensity view
-/// (`preview_intensity_NNNN.png`, features/feature_io.h); returns the seconds it took (0 when
-/// none was missing).
+/// Computes into the feature folder what `request` needs of the frames of `frames` and they do
+/// not hold yet — a frame that is absent in full, one that holds some layers only what it lacks
+/// (with the temporal neighbours their bases need) — each computed frame with its intensity view
+/// (`preview_intensity_NNNN.png`, features/feature_io.h) when it has the intensity; returns the
+/// seconds it took (0 when nothing was missing).
 /// Throws InputError for frames outside the scene, Cancelled when cancelled.
+/// `report`, when given, gets {"request", "plan": computed and skipped channels and why,
+/// "frames_computed", "stage_seconds": per engine stage over the computed frames}.
 double ensureFeatures(const std::filesystem::path& dir, const Project& project, const scene::Scene& scene,
-                      const std::vector<int>& frames, const RunContext& ctx);
+                      const std::vector<int>& frames, const RunContext& ctx,
+                      const features::FeatureRequest& request = features::FeatureRequest::all(),
+                      json::Json* report = nullptr);
+
+/// What transferring `style` to a frame and painting it read of the frame's features: the
+/// features its models use, its orientation bases, the mask, the velocity (stroke advection) and
+/// the lightness (the render report's flicker measure).
+features::FeatureRequest transferRequest(const learn::Style& style);
 
 /// The standardised feature stack of a frame of the project's feature folder (it must be there).
 learn::FeatureStack exemplarStack(const std::filesystem::path& dir, int frame);
