@@ -1,4 +1,5 @@
 // plume-cli feature commands: features, select.
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <string>
@@ -29,7 +30,45 @@ struct FeatureCli {
   int basisWindow = -1;
   std::string statsFile;
   std::vector<std::string> set;
+  std::vector<std::string> channels;  ///< --channels: what to compute (empty: everything)
 };
+
+/// The run's settings from the options (preset, width, --set).
+plume::features::FeatureSettings featureSettingsOf(const FeatureCli& fc, plume::features::BasisSmoothingSettings& smoothing,
+                                                   plume::features::StandardizationSettings& standardization) {
+  plume::features::FeatureSettings s = plume::features::presetSettings(fc.quality);
+  if (fc.width > 0) s.width = fc.width;
+  smoothing.windowRadius = fc.basisWindow;
+  for (const std::string& a : fc.set) plume::features::applySetting(s, smoothing, standardization, a);
+  return s;
+}
+
+/// `features --list`: every channel the engine knows, whether this scene yields it, and what the
+/// request (--channels, else everything) computes of it and why.
+int listFeatures(const Globals& g, const std::string& spec, const plume::scene::Scene& scene, const FeatureCli& fc,
+                 const plume::features::FeatureRequest& request) {
+  plume::features::BasisSmoothingSettings smoothing;
+  plume::features::StandardizationSettings standardization;
+  const auto catalog = plume::features::featureCatalog(scene);
+  const auto plan = plume::features::planFeatures(request, featureSettingsOf(fc, smoothing, standardization), catalog);
+  Json entries = Json::array();
+  std::string text = fmt::format("feature channels of {} ({} preset, {})\n", spec, fc.quality,
+                                 fc.channels.empty() ? "every channel" : "the channels asked for");
+  for (const auto& c : catalog) {
+    const auto& p = *std::find_if(plan.channels.begin(), plan.channels.end(), [&](const auto& e) { return e.name == c.name; });
+    entries.push_back({{"channel", c.name},
+                       {"paper", c.paper},
+                       {"meaning", c.meaning},
+                       {"yielded", c.yielded},
+                       {"reason", c.reason},
+                       {"computed", p.computed},
+                       {"why", p.reason}});
+    text += fmt::format("  {:<8} {:<32} {:<14} {} — {}\n", p.computed ? "computed" : "skipped", c.name, c.paper,
+                        c.meaning, p.reason);
+  }
+  emit(g, {{"scene", spec}, {"channels", entries}, {"request", request.toJson()}}, text);
+  return 0;
+}
 
 int cmdFeatures(const Globals& g, const std::string& spec, const std::string& frames, const std::string& out,
                 const FeatureCli& fc) {
@@ -37,30 +76,17 @@ int cmdFeatures(const Globals& g, const std::string& spec, const std::string& fr
   ProgressPrinter progress(g);
   plume::RunContext ctx = makeContext(g, progress);
   plume::scene::Scene scene = plume::scene::openScene(spec, ctx);
-  if (fc.list) {
-    Json entries = Json::array();
-    std::string text = fmt::format("feature channels of {}\n", spec);
-    for (const auto& c : plume::features::featureCatalog(scene)) {
-      entries.push_back({{"channel", c.name},
-                         {"paper", c.paper},
-                         {"meaning", c.meaning},
-                         {"yielded", c.yielded},
-                         {"reason", c.reason}});
-      text +=
-          fmt::format("  {} {:<32} {:<14} {} ({})\n", c.yielded ? "yes" : " no", c.name, c.paper, c.meaning, c.reason);
-    }
-    emit(g, {{"scene", spec}, {"channels", entries}}, text);
-    return 0;
-  }
+  const plume::features::FeatureRequest request = fc.channels.empty()
+                                                      ? plume::features::FeatureRequest::all()
+                                                      : plume::features::FeatureRequest::named(fc.channels);
+  if (fc.list) return listFeatures(g, spec, scene, fc, request);
   plume::features::FeatureRunOptions o;
   o.preset = quality;
-  o.settings = plume::features::presetSettings(quality);
-  if (fc.width > 0) o.settings.width = fc.width;
+  o.settings = featureSettingsOf(fc, o.smoothing, o.standardization);
+  o.request = request;
   o.bases = !fc.noBases;
   o.statsStep = fc.statsStep;
   o.statsFile = fc.statsFile;
-  o.smoothing.windowRadius = fc.basisWindow;
-  for (const std::string& a : fc.set) plume::features::applySetting(o.settings, o.smoothing, o.standardization, a);
   o.frames = frames.empty() ? plume::FrameRange{scene.frameStart, scene.frameEnd, 1}.frames()
                             : plume::parseFrameRange(frames).frames();
   o.outDir = out;
@@ -80,6 +106,18 @@ int cmdFeatures(const Globals& g, const std::string& spec, const std::string& fr
   }
   text += fmt::format("  {} basis fields, smoothed over ±{} frames; statistics: {}\n", summary["bases"].size(),
                       summary["basis_window_radius"].get<int>(), summary["stats"]["source"].get<std::string>());
+  if (!fc.channels.empty()) {
+    std::string skipped;
+    for (const auto& [name, why] : summary["plan"]["skipped"].items())
+      skipped += fmt::format("{}{}", skipped.empty() ? "" : ", ", name);
+    text += fmt::format("  computed {} of the engine's layers; skipped: {}\n", summary["plan"]["computed"].size(),
+                        skipped.empty() ? "none" : skipped);
+  }
+  std::string stages;
+  for (const auto& [stage, seconds] : summary["stage_seconds"].items())
+    if (stage != "frames_total" && seconds.get<double>() >= 0.005)
+      stages += fmt::format("{}{} {:.2f}", stages.empty() ? "" : ", ", stage, seconds.get<double>());
+  text += fmt::format("  seconds by stage over the computed frames: {}\n", stages.empty() ? "—" : stages);
   if (!out.empty()) text += fmt::format("  wrote {}\n", out);
   emit(g, summary, text);
   return summary["all_finite"].get<bool>() ? 0 : 4;
@@ -140,7 +178,11 @@ void registerFeatureCommands(CLI::App& app, Globals& g, Action& selected) {
   feat->add_option("--out", o->out, "feature folder (features_NNNN.exr + .json, shot_stats.json)");
   feat->add_option("--width", fc.width, "output width in pixels (default: the preset's)");
   feat->add_flag("--preview", fc.preview, "also write colour-mapped PNGs of every channel and LIC views of the bases");
-  feat->add_flag("--list", fc.list, "list the channels this scene yields and why, compute nothing");
+  feat->add_flag("--list", fc.list, "list the channels this scene yields, what would be computed and why; compute nothing");
+  feat->add_option("--channels", fc.channels,
+                   "compute only these channels and bases (comma-separated, e.g. silhouette_distance,"
+                   "silhouette_guided_perp) and what they depend on (default: every one)")
+      ->delimiter(',');
   feat->add_flag("--no-bases", fc.noBases, "raw channels only: no basis fields, no temporal neighbours");
   feat->add_option("--basis-window", fc.basisWindow,
                    "half-width w of the temporal smoothing window in frames (default: derived, 11 at 24 fps)")

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 
 #include <nlohmann/json.hpp>
 
@@ -99,6 +100,11 @@ TEST_CASE("run paints a scene end to end: automatic exemplars, training, strokes
   const Json& render = j["stages"][3]["details"];
   CHECK(render["mean_strokes"].get<double>() > 10);
   CHECK(render["canvas"][0] == 128);
+  // What the transfer computed of each frame's features and why, and what it skipped.
+  CHECK(render["features"]["plan"]["computed"]["mask"].is_string());
+  CHECK(render["features"]["plan"]["skipped"]["object_id"] == "not requested");
+  CHECK(render["features"]["frames_computed"].is_number());
+  CHECK(render["features"]["stage_seconds"].is_object());
   CHECK(std::filesystem::exists(dir / "frames" / "frame_0002.png"));
   CHECK(std::filesystem::exists(dir / "frames" / "frame_0002.exr"));
   CHECK(std::filesystem::exists(dir / "strokes" / "strokes_0002.bin"));
@@ -247,6 +253,30 @@ TEST_CASE("features writes finite channels, previews and lists what a scene yiel
       yielded += c["yielded"].get<bool>();
   CHECK(yielded == 2);
   CHECK(runCli("features 'builtin:sphere?res=16' --quality ultra -q").exitCode == 2);
+
+  // --channels: only those and what they need, with --list saying why.
+  r = runCli("features --list 'builtin:rising-smoke?res=16&frames=3' --quality draft --channels "
+             "silhouette_distance,silhouette_guided_perp --json -q");
+  REQUIRE(r.exitCode == 0);
+  const Json listed = Json::parse(r.out);
+  std::map<std::string, Json> entry;
+  for (const auto& c : listed["channels"]) entry[c["channel"].get<std::string>()] = c;
+  CHECK(entry["silhouette_distance"]["computed"] == true);
+  CHECK(entry["silhouette_guided_para"]["computed"] == true);
+  CHECK(entry["transmittance"]["why"].get<std::string>().find("always") != std::string::npos);
+  CHECK(entry["temperature"]["computed"] == false);
+  CHECK(entry["temperature"]["why"] == "not requested");
+  CHECK(entry["intensity_r"]["computed"] == false);  // draft: no adaptive rays, so no intensity
+  TempDir some;
+  r = runCli("features 'builtin:rising-smoke?res=16&frames=3' --frames 2:2 --quality draft --width 32 --channels "
+             "silhouette_distance --no-bases --json -q --out '" + some.path().string() + "'");
+  REQUIRE(r.exitCode == 0);
+  const Json only = Json::parse(r.out);
+  CHECK(only["plan"]["skipped"]["intensity_r"] == "not requested");
+  CHECK(only["stage_seconds"].contains("march"));
+  r = runCli("features 'builtin:sphere?res=16' --channels silhouette --list -q");
+  CHECK(r.exitCode == 3);
+  CHECK(r.err.find("unknown basis 'silhouette'") != std::string::npos);
 }
 
 TEST_CASE("new creates a project with automatically chosen exemplar frames and never overwrites one") {
