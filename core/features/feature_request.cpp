@@ -10,7 +10,7 @@
 namespace plume::features {
 namespace {
 
-enum class Pass { Core, Light, Gradient, MeanFreePath, Temperature, ObjectId, Geometry, Velocity, Silhouette };
+enum class Pass { Core, Light, Gradient, MeanFreePath, Temperature, ObjectId, Normals, Curvatures, Velocity, Silhouette };
 
 /// The dependency table of feature_request.h: each raw channel's pass, in catalog order.
 struct ChannelPass {
@@ -31,11 +31,11 @@ constexpr ChannelPass kChannelPasses[] = {
     {"temperature", Pass::Temperature},
     {"mask", Pass::Core},
     {"object_id", Pass::ObjectId},
-    {"apparent_normal_x", Pass::Geometry},
-    {"apparent_normal_y", Pass::Geometry},
-    {"apparent_normal_z", Pass::Geometry},
-    {"gaussian_curvature", Pass::Geometry},
-    {"mean_curvature", Pass::Geometry},
+    {"apparent_normal_x", Pass::Normals},
+    {"apparent_normal_y", Pass::Normals},
+    {"apparent_normal_z", Pass::Normals},
+    {"gaussian_curvature", Pass::Curvatures},
+    {"mean_curvature", Pass::Curvatures},
     {"silhouette_distance", Pass::Silhouette},
     {"apparent_relative_velocity_u", Pass::Velocity},
     {"apparent_relative_velocity_v", Pass::Velocity},
@@ -222,7 +222,8 @@ FeaturePlan planFeatures(const FeatureRequest& request, const FeatureSettings& s
   plan.meanFreePath = why.count(Pass::MeanFreePath) != 0;
   plan.temperature = why.count(Pass::Temperature) != 0;
   plan.objectId = why.count(Pass::ObjectId) != 0;
-  plan.geometry = why.count(Pass::Geometry) != 0;
+  plan.normals = why.count(Pass::Normals) != 0;
+  plan.curvatures = why.count(Pass::Curvatures) != 0;
   plan.velocity = why.count(Pass::Velocity) != 0;
   plan.silhouette = why.count(Pass::Silhouette) != 0;
   return plan;

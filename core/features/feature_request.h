@@ -17,7 +17,8 @@
 /// | mean free path | mean_free_path | — |
 /// | temperature | temperature | — |
 /// | object ids | object_id | — |
-/// | geometry | apparent_normal_x/y/z, gaussian_curvature, mean_curvature | camera optical depth, the T̃ spline fields |
+/// | normals | apparent_normal_x/y/z | camera optical depth, the T̃ spline field's gradient |
+/// | curvatures | gaussian_curvature, mean_curvature | camera optical depth, the T̃ spline field's Hessian |
 /// | velocity | apparent_relative_velocity_u/v/norm | node screen velocities |
 /// | silhouette | silhouette_distance | the context margin's transmittance march |
 ///
@@ -76,7 +77,9 @@ struct FeaturePlan {
   bool meanFreePath = false;
   bool temperature = false;
   bool objectId = false;
-  bool geometry = false;
+  bool normals = false;
+  bool curvatures = false;
+  bool geometry() const { return normals || curvatures; }  ///< either needs the camera's optical depth
   bool velocity = false;
   bool silhouette = false;
   std::set<std::string> basisPairs;  ///< pairs to compute and smooth

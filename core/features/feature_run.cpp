@@ -91,7 +91,10 @@ struct RangeTable {
 /// Wall seconds per engine stage, summed over the computed frames.
 struct StageSums {
   StageTimings sum;
-  double bases = 0.0;
+  double bases = 0.0;      ///< raw basis fields and their spectra
+  double smoothing = 0.0;  ///< space-time smoothing of the output frames' bases
+  double summary = 0.0;    ///< ranges of the raw and standardised channels
+  double write = 0.0;      ///< EXR, sidecar, previews and the sink
 
   void add(const StageTimings& t) {
     for (auto [to, from] : {std::pair{&sum.load, t.load}, {&sum.prepare, t.prepare}, {&sum.cameraDepth, t.cameraDepth},
@@ -106,7 +109,9 @@ struct StageSums {
             {"shadows", sum.shadows},   {"ambient", sum.ambient},   {"sources", sum.sources},
             {"surfaces", sum.surfaces}, {"geometry", sum.geometry}, {"velocity", sum.velocity},
             {"march", sum.march},       {"screen", sum.screen},     {"context_march", sum.contextMarch},
-            {"bases", bases},           {"frames_total", sum.total}};
+            {"bases", bases},           {"basis_smoothing", smoothing},
+            {"summary", summary},       {"write", write},
+            {"frames_total", sum.total}};
   }
 };
 
@@ -372,10 +377,14 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
       smoothSeconds = secondsSince(t0);
     }
     basisSeconds += smoothSeconds;
+    stages.smoothing += smoothSeconds;
     seconds += c.seconds + smoothSeconds;
+    auto t0 = std::chrono::steady_clock::now();
     raw.add(feat.channels);
     standardized.add(standardizeChannels(feat.channels, *stats));
     for (const auto& [name, values] : feat.channels) names.insert(name);
+    stages.summary += secondsSince(t0);
+    t0 = std::chrono::steady_clock::now();
     Json fj = {{"frame", f}, {"seconds", c.seconds + smoothSeconds}, {"input_hash", c.inputHash}};
     if (!options.outDir.empty()) {
       const Json meta = {{"scene", scene.origin},
@@ -396,6 +405,7 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
       }
     }
     if (options.sink) options.sink(feat);
+    stages.write += secondsSince(t0);
     frames.push_back(fj);
   };
 

@@ -55,27 +55,32 @@ namespace detail {
 namespace {
 
 /// The apparent normals and curvatures (eqs. 11, 12): T and the prefiltered T̃ as spline fields.
+/// Both from one spline evaluation when they share the filter; either alone evaluates only what
+/// it needs (the gradient of an evaluation does not depend on whether the Hessian is taken, so
+/// the values are the same).
 void geometryIntegrands(FrameWork& w) {
   const PreparedVolume& vol = *w.vol;
   const FeatureSettings& settings = w.settings;
+  const bool normals = w.plan.normals, curvatures = w.plan.curvatures;
   const ViewFrame view(w.cam);
   std::shared_ptr<const scene::DenseGrid> tGrid, tFiltered;
   const bool sharedFilter = settings.normalFilterVoxels == settings.curvatureFilterVoxels;
   if (!vol.empty()) {
     const std::vector<float> tNodes = nodeTransmittance(*w.nodes);
-    tFiltered = std::make_shared<const scene::DenseGrid>(
-        splineGrid(gaussianFilter(tNodes, vol.dims, settings.curvatureFilterVoxels, w.ctx), vol.dims));
-    if (!sharedFilter)
+    if (curvatures || sharedFilter)
+      tFiltered = std::make_shared<const scene::DenseGrid>(
+          splineGrid(gaussianFilter(tNodes, vol.dims, settings.curvatureFilterVoxels, w.ctx), vol.dims));
+    if (normals && !sharedFilter)
       tGrid = std::make_shared<const scene::DenseGrid>(
           splineGrid(gaussianFilter(tNodes, vol.dims, settings.normalFilterVoxels, w.ctx), vol.dims));
   }
-  if (sharedFilter) {
+  if (normals && curvatures && sharedFilter) {
     w.normalAt = w.line.add(makeGeometryIntegrand(tFiltered, vol.worldToIndex, view));
     w.curvatureAt = w.normalAt + 3;
-  } else {
-    w.normalAt = w.line.add(makeNormalIntegrand(tGrid, vol.worldToIndex, view));
-    w.curvatureAt = w.line.add(makeCurvatureIntegrand(tFiltered, vol.worldToIndex));
+    return;
   }
+  if (normals) w.normalAt = w.line.add(makeNormalIntegrand(sharedFilter ? tFiltered : tGrid, vol.worldToIndex, view));
+  if (curvatures) w.curvatureAt = w.line.add(makeCurvatureIntegrand(tFiltered, vol.worldToIndex));
 }
 
 /// Apparent relative velocity (eq. 14) only where something can move on screen: the frame has
@@ -118,7 +123,7 @@ void velocityIntegrand(FrameWork& w) {
 
 void buildIntegrands(FrameWork& w) {
   auto t = Clock::now();
-  if (w.plan.geometry) geometryIntegrands(w);
+  if (w.plan.geometry()) geometryIntegrands(w);
   w.out.timings.geometry = secondsSince(t);
   t = Clock::now();
   if (w.plan.velocity) velocityIntegrand(w);

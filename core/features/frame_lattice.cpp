@@ -282,7 +282,7 @@ void computeLattice(FrameWork& w) {
   NodeFields& nodes = *w.nodes;
   if (!vol.empty()) {
     w.ctx.report(0.0, "camera optical depth");
-    if (w.plan.geometry) {  // ψ = −T of the apparent normals and curvatures
+    if (w.plan.geometry()) {  // ψ = −T of the apparent normals and curvatures
       const auto t = Clock::now();
       nodes.cameraDepth =
           cameraOpticalDepth(vol, w.camPos, w.settings.nodeStepVoxels, w.ctx, w.settings.cameraRaysPerVoxel);

@@ -47,9 +47,11 @@ scene::Scene smokeScene(bool withSurface) {
   return s;
 }
 
-features::FeatureSettings settingsFor(const char* preset) {
-  features::FeatureSettings s = features::presetSettings(preset);
+/// A preset at 48 px; "split": standard with the normals filtered apart from the curvatures.
+features::FeatureSettings settingsFor(const std::string& preset) {
+  features::FeatureSettings s = features::presetSettings(preset == "split" ? "standard" : preset);
   s.width = 48;
+  if (preset == "split") s.normalFilterVoxels = 1.6;
   return s;
 }
 
@@ -90,7 +92,7 @@ TEST_CASE("the plan: a request's channels, their passes' dependencies and the sc
       catalog);
   CHECK(plan.silhouette);
   CHECK(plan.light);
-  CHECK_FALSE(plan.geometry);
+  CHECK_FALSE(plan.geometry());
   CHECK_FALSE(plan.gradient);
   CHECK(plan.basisPairs == std::set<std::string>{"intensity_gradient"});
   const nlohmann::json j = plan.toJson();
@@ -105,7 +107,8 @@ TEST_CASE("the plan: a request's channels, their passes' dependencies and the sc
   const auto standard =
       features::planFeatures(FeatureRequest::of({"apparent_normal_x"}), features::presetSettings("standard"), catalog);
   CHECK(standard.light);
-  CHECK(standard.geometry);
+  CHECK(standard.normals);
+  CHECK_FALSE(standard.curvatures);
   CHECK(standard.toJson()["computed"]["intensity_g"] == "adaptive sampling finds its edge pixels from the intensity");
   // The gradient needs the lightness.
   CHECK(features::planFeatures(FeatureRequest::of({"intensity_l_gradient"}), draft, catalog).light);
@@ -121,6 +124,7 @@ TEST_CASE("a request computes only its channels and their dependencies, bit-iden
   const std::vector<FeatureRequest> requests = {
       FeatureRequest::of({"silhouette_distance"}),
       FeatureRequest::of({"apparent_normal_x"}),
+      FeatureRequest::of({"mean_curvature"}),
       FeatureRequest::of({"apparent_relative_velocity_u"}),
       FeatureRequest::of({"temperature", "mean_free_path", "object_id"}),
       FeatureRequest::of({"intensity_l", "silhouette_distance", "mask"}, {"silhouette_guided_perp"}),
@@ -128,7 +132,7 @@ TEST_CASE("a request computes only its channels and their dependencies, bit-iden
   };
   for (const bool surface : {false, true}) {
     const scene::Scene scene = smokeScene(surface);
-    for (const char* preset : {"draft", "standard"}) {
+    for (const char* preset : {"draft", "standard", "split"}) {
       const features::FeatureSettings settings = settingsFor(preset);
       const features::FrameFeatures full = features::computeFrameFeatures(scene, 2, settings, test::testContext());
       CHECK(full.has("temperature"));
