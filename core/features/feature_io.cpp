@@ -8,6 +8,7 @@
 #include <OpenEXR/ImfFrameBuffer.h>
 #include <OpenEXR/ImfHeader.h>
 #include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfThreading.h>
 
 #include "util/fs.h"
@@ -28,6 +29,10 @@ int exrThreads() {
   }();
   return threads;
 }
+
+/// zlib level of the feature images: 1 writes a 512² frame's 30 float channels about 4× faster
+/// than the default 6 for files about 5 % larger (float data barely compresses).
+int kFeatureZipLevel = 1;
 
 /// Piecewise-linear colour map through evenly spaced control colours.
 glm::dvec3 lookup(const std::vector<glm::dvec3>& stops, double t) {
@@ -80,22 +85,39 @@ std::filesystem::path featurePreviewPath(const std::filesystem::path& dir, const
 
 void writeFeatureFrame(const std::filesystem::path& dir, const FrameFeatures& f, const Json& metadata) {
   if (f.channels.empty()) throw InternalError(fmt::format("frame {} has no feature channels", f.frame));
-  Image img(f.width, f.height, int(f.channels.size()));
-  int c = 0;
+  std::vector<std::string> names;
   for (const auto& [name, values] : f.channels) {
     if (values.size() != std::size_t(f.width) * f.height)
       throw InternalError(
           fmt::format("feature channel '{}' has {} values for {}×{}", name, values.size(), f.width, f.height));
-    img.channelNames.push_back(name);
-    for (std::size_t i = 0; i < values.size(); ++i) img.pixels[i * img.channels + c] = values[i];
-    ++c;
+    names.push_back(name);
   }
-  writeImage(featureImagePath(dir, f.frame), img, false, true);
+  const std::filesystem::path exr = featureImagePath(dir, f.frame);
+  // Straight from the channels' buffers (no interleaved copy), compressed by OpenEXR's threads.
+  fs::writeAtomically(exr, [&](const std::filesystem::path& tmp) {
+    try {
+      Imf::Header header(f.width, f.height);
+      header.compression() = Imf::ZIP_COMPRESSION;
+      header.zipCompressionLevel() = kFeatureZipLevel;
+      for (const std::string& name : names) header.channels().insert(name, Imf::Channel(Imf::FLOAT));
+      Imf::OutputFile file(tmp.c_str(), header, exrThreads());
+      Imf::FrameBuffer buffer;
+      for (const auto& [name, values] : f.channels)
+        buffer.insert(name, Imf::Slice(Imf::FLOAT, const_cast<char*>(reinterpret_cast<const char*>(values.data())),
+                                       sizeof(float), sizeof(float) * std::size_t(f.width)));
+      file.setFrameBuffer(buffer);
+      file.writePixels(f.height);
+    } catch (const Error&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw InputError(fmt::format("cannot write the feature image: {}", e.what()), {.file = exr.string(), .frame = f.frame});
+    }
+  });
   Json meta = metadata;
   meta["frame"] = f.frame;
   meta["width"] = f.width;
   meta["height"] = f.height;
-  meta["channels"] = img.channelNames;
+  meta["channels"] = names;
   meta["timings_s"] = {
       {"load", f.timings.load},         {"prepare", f.timings.prepare}, {"camera_depth", f.timings.cameraDepth},
       {"shadows", f.timings.shadows},   {"ambient", f.timings.ambient}, {"sources", f.timings.sources},
