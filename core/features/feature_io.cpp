@@ -126,7 +126,8 @@ void writeFeatureFrame(const std::filesystem::path& dir, const FrameFeatures& f,
   fs::writeTextAtomically(featureMetadataPath(dir, f.frame), meta.dump(1));
 }
 
-FrameFeatures readFeatureFrame(const std::filesystem::path& dir, int frame, Json* metadata) {
+FrameFeatures readFeatureFrame(const std::filesystem::path& dir, int frame, Json* metadata,
+                               const std::set<std::string>* layers) {
   const std::filesystem::path exr = featureImagePath(dir, frame);
   if (!std::filesystem::exists(exr)) throw InputError("feature image is missing", {.file = exr.string(), .frame = frame});
   Json meta = json::parseFile(featureMetadataPath(dir, frame), json::kFeatureMetadata);
@@ -143,6 +144,7 @@ FrameFeatures readFeatureFrame(const std::filesystem::path& dir, int frame, Json
     for (auto it = file.header().channels().begin(); it != file.header().channels().end(); ++it) {
       if (it.channel().xSampling != 1 || it.channel().ySampling != 1)
         throw InputError(fmt::format("feature channel '{}' is subsampled", it.name()), {.file = exr.string(), .frame = frame});
+      if (layers && !layers->count(it.name())) continue;
       std::vector<float>& v = f.channels[it.name()];
       v.resize(n);
       // OpenEXR addresses the slice from the data window's origin.

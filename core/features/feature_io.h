@@ -3,6 +3,7 @@
 /// channels (32-bit float, linear, row 0 at the top) plus a JSON sidecar with the metadata, and
 /// colour-mapped PNG previews of each channel (the "feature views" the app paints over).
 #include <filesystem>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -25,9 +26,11 @@ std::filesystem::path featurePreviewPath(const std::filesystem::path& dir, const
 /// size, channel list and stage timings as the JSON sidecar. Both atomically.
 void writeFeatureFrame(const std::filesystem::path& dir, const FrameFeatures& features, const json::Json& metadata);
 
-/// Reads a frame written by writeFeatureFrame (channels and size; node fields are not stored).
+/// Reads a frame written by writeFeatureFrame (channels and size; node fields are not stored):
+/// every layer, or those of `layers` the file holds (the others are not decoded).
 /// Throws InputError naming the file when it is missing, unreadable or inconsistent.
-FrameFeatures readFeatureFrame(const std::filesystem::path& dir, int frame, json::Json* metadata = nullptr);
+FrameFeatures readFeatureFrame(const std::filesystem::path& dir, int frame, json::Json* metadata = nullptr,
+                               const std::set<std::string>* layers = nullptr);
 
 /// How a channel is shown: signed channels (normals, curvatures, velocities, silhouette
 /// distance) on a diverging map symmetric about 0, the others on a sequential map, both over

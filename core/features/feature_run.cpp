@@ -230,9 +230,9 @@ StandardizationStats readShotStats(const std::filesystem::path& file, std::strin
 }
 
 std::map<std::string, std::vector<float>> readStandardizedFrame(const std::filesystem::path& dir, int frame, int* width,
-                                                                int* height) {
+                                                                int* height, const std::set<std::string>* layers) {
   Json meta;
-  FrameFeatures f = readFeatureFrame(dir, frame, &meta);
+  FrameFeatures f = readFeatureFrame(dir, frame, &meta, layers);
   if (!meta.contains("standardization"))
     throw InputError("feature frame has no standardisation statistics (written by an older Plume?)",
                      {.file = featureMetadataPath(dir, frame).string(), .frame = frame, .key = "/standardization"});

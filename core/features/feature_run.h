@@ -91,9 +91,10 @@ std::vector<std::string> basisNames(const FrameFeatures& features);
 
 /// The standardised channels (standardize.h) of a frame of a feature folder, from its raw
 /// channels and the statistics in its sidecar, plus its bases (`<basis>.x/.y`) and mask
-/// unchanged. Throws InputError naming the file when the frame or its statistics are missing.
+/// unchanged; of `layers` only, when given. Throws InputError naming the file when the frame or its statistics are missing.
 std::map<std::string, std::vector<float>> readStandardizedFrame(const std::filesystem::path& dir, int frame,
-                                                                int* width = nullptr, int* height = nullptr);
+                                                                int* width = nullptr, int* height = nullptr,
+                                                                const std::set<std::string>* layers = nullptr);
 
 /// The standardised channels of a frame already read (raw channels and the statistics of its
 /// sidecar), plus its bases and mask unchanged: readStandardizedFrame without the file.

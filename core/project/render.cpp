@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <optional>
+#include <set>
 
 #include "features/feature_io.h"
 #include "features/image_ops.h"
@@ -105,7 +106,10 @@ FrameInputs readFrameInputs(const std::filesystem::path& projectDir, const std::
     t.labels.resize(n);
     for (std::size_t i = 0; i < n; ++i) t.labels[i] = int(std::lround(labels[i]));
   }
-  const features::FrameFeatures raw = features::readFeatureFrame(projectDir / "features", frame);
+  // What frameInputs reads of the features: the stroke stage's mask and velocity, the lightness.
+  static const std::set<std::string> kLayers = {"mask", "apparent_relative_velocity_u", "apparent_relative_velocity_v",
+                                                "intensity_l"};
+  const features::FrameFeatures raw = features::readFeatureFrame(projectDir / "features", frame, nullptr, &kLayers);
   if (raw.width != t.width || raw.height != t.height)
     throw InputError(fmt::format("features are {}×{}, the transferred attributes {}×{}", raw.width, raw.height, t.width,
                                  t.height),

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <set>
 #include <utility>
 
 #include <fmt/ranges.h>
@@ -53,9 +54,10 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-learn::FeatureStack stackOf(const std::filesystem::path& dir, int frame) {
+/// The standardised stack of a frame of the feature folder: every layer, or `layers` only.
+learn::FeatureStack stackOf(const std::filesystem::path& dir, int frame, const std::set<std::string>* layers = nullptr) {
   int w = 0, h = 0;
-  const auto channels = features::readStandardizedFrame(dir / "features", frame, &w, &h);
+  const auto channels = features::readStandardizedFrame(dir / "features", frame, &w, &h, layers);
   return learn::featureStackFromChannels(
       channels, w, h, {.file = features::featureImagePath(dir / "features", frame).string(), .frame = frame});
 }
@@ -140,6 +142,22 @@ double ensureFeatures(const std::filesystem::path& dir, const Project& p, const 
   o.request = request;
   return computeMissing(o, scene, frames, ctx, report);
 }
+
+namespace {
+
+/// The layers of a feature frame the transfer of `style` reads: its models' features, the mask
+/// and its orientation bases.
+std::set<std::string> transferLayers(const learn::Style& style) {
+  std::set<std::string> out = {"mask"};
+  for (const std::string& f : style.requiredFeatures()) out.insert(f);
+  for (const std::string& b : style.orientation.bases) {
+    out.insert(b + ".x");
+    out.insert(b + ".y");
+  }
+  return out;
+}
+
+}  // namespace
 
 features::FeatureRequest transferRequest(const learn::Style& style) {
   std::vector<std::string> channels = style.requiredFeatures();
@@ -409,7 +427,8 @@ Json transferProject(const std::filesystem::path& dir, const std::vector<int>& r
   Json featureReport;
   const double featureSeconds = ensureFeatures(dir, p, scene, needed, ctx, request, &featureReport);
   // The first frame gives the size (for the smoother) and the shot's inputs (for the style policy).
-  learn::FeatureStack first = stackOf(dir, frames.front());
+  const std::set<std::string> layers = transferLayers(trained);
+  learn::FeatureStack first = stackOf(dir, frames.front(), &layers);
   const learn::OrientationSmoother smoother(first.width, first.height, scene.fps, smoothing);
 
   learn::StyleAdaptation adapted = learn::adaptStyle(trained, first.featureNames, first.basisNames);
@@ -428,7 +447,7 @@ Json transferProject(const std::filesystem::path& dir, const std::vector<int>& r
     if (f == frames.front() && !first.values.empty())
       stack = std::exchange(first, {});
     else
-      stack = stackOf(dir, f);
+      stack = stackOf(dir, f, &layers);
     stackSeconds += secondsSince(t0);
     rawSeconds += secondsSince(t0);
     t0 = std::chrono::steady_clock::now();
