@@ -26,6 +26,13 @@ SelectionData computeSelectionData(const scene::Scene& scene, const SelectionSet
   fs.width = settings.resolution;
   fs.height = 0;
   const std::vector<int> frames = candidateFrames(scene.frameStart, scene.frameEnd, settings.frameStep);
+  // Only the selection's features, and the mask and transmittance its statistics read.
+  std::vector<std::string> wanted = {"mask", "transmittance"};
+  for (const std::string& name : settings.features)
+    if (std::find(features::knownChannels().begin(), features::knownChannels().end(), name) !=
+        features::knownChannels().end())
+      wanted.push_back(name);
+  const features::FeatureRequest request = features::FeatureRequest::of(wanted);
 
   // Raw channels of every candidate (only those needed are kept), pooled statistics.
   struct Raw {
@@ -41,7 +48,7 @@ SelectionData computeSelectionData(const scene::Scene& scene, const SelectionSet
     inner.progress = [&ctx, i, count = frames.size()](double f, std::string_view) {
       ctx.report((double(i) + std::clamp(f, 0.0, 1.0)) / double(count), "selection features");
     };
-    features::FrameFeatures ff = features::computeFrameFeatures(scene, frames[i], fs, inner);
+    features::FrameFeatures ff = features::computeFrameFeatures(scene, frames[i], fs, inner, request);
     acc.add(ff.channels);
     Raw r{frames[i], {}};
     for (const std::string& name : settings.features)
