@@ -380,8 +380,10 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
     stages.smoothing += smoothSeconds;
     seconds += c.seconds + smoothSeconds;
     auto t0 = std::chrono::steady_clock::now();
-    raw.add(feat.channels);
-    standardized.add(standardizeChannels(feat.channels, *stats));
+    if (options.ranges) {
+      raw.add(feat.channels);
+      standardized.add(standardizeChannels(feat.channels, *stats));
+    }
     for (const auto& [name, values] : feat.channels) names.insert(name);
     stages.summary += secondsSince(t0);
     t0 = std::chrono::steady_clock::now();
@@ -443,8 +445,8 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
   return {{"scene", scene.origin},
           {"preset", options.preset},
           {"frames", frames},
-          {"channels", raw.table},
-          {"standardized_channels", standardized.table},
+          {"channels", options.ranges ? raw.table : Json()},
+          {"standardized_channels", options.ranges ? standardized.table : Json()},
           {"channel_names", std::vector<std::string>(names.begin(), names.end())},
           {"request", options.request.toJson()},
           {"plan", plan.toJson()},
@@ -454,8 +456,8 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
           {"context_frames", contextOnly},
           {"stats", {{"source", statsSource}, {"frames", statsFrames}, {"key", key}}},
           {"standardization", *stats},
-          {"non_finite", raw.nonFinite + standardized.nonFinite},
-          {"all_finite", raw.nonFinite + standardized.nonFinite == 0},
+          {"non_finite", options.ranges ? Json(raw.nonFinite + standardized.nonFinite) : Json()},
+          {"all_finite", options.ranges ? Json(raw.nonFinite + standardized.nonFinite == 0) : Json()},
           {"seconds_per_frame", n == 0 ? 0.0 : seconds / double(n)},
           {"computed_frames", done},
           {"basis_seconds_per_computed_frame", done == 0 ? 0.0 : basisSeconds / double(done)},

@@ -61,6 +61,10 @@ struct FeatureRunOptions {
   /// Into an outDir that already holds a frame for the same shot key and inputs, the layers it
   /// has and this run does not compute are kept (a later request adds only what is missing).
   std::filesystem::path outDir;  ///< empty: compute and summarise only
+  /// Per-channel raw and standardised ranges and non-finite counts in the summary (default);
+  /// off (a project's runs, which read none of it): "channels", "standardized_channels",
+  /// "non_finite" and "all_finite" are null.
+  bool ranges = true;
   bool previews = false;
   /// Called with every finished output frame (raw channels plus `<basis>.x/.y`), in order.
   std::function<void(const FrameFeatures&)> sink;

@@ -91,6 +91,7 @@ namespace {
 double computeMissing(features::FeatureRunOptions o, const scene::Scene& scene, const std::vector<int>& frames,
                       const RunContext& ctx, Json* report) {
   const features::FeaturePlan plan = features::planFeatures(o.request, o.settings, features::featureCatalog(scene));
+  o.ranges = false;  // nothing here reads the range tables
   Json stages = Json::object();
   int computed = 0;
   auto summarise = [&] {
