@@ -116,11 +116,13 @@ struct StageSums {
 };
 
 /// Into `feat`, the layers of the folder's frame that it lacks, when that frame was computed
-/// for the same shot and inputs (a later request adds to a frame; it never drops what is there).
+/// for the same shot and inputs (a later request adds to a frame; it never drops what is there);
+/// into `absent`, the layers that frame was asked for and its data does not yield.
 void keepStoredLayers(const std::filesystem::path& dir, FrameFeatures& feat, const std::string& inputHash,
-                      const std::string& shotKey) {
+                      const std::string& shotKey, std::set<std::string>& absent) {
   const std::set<std::string> have = storedLayers(dir, feat.frame);
-  if (std::all_of(have.begin(), have.end(), [&](const std::string& n) { return feat.has(n); })) return;
+  if (std::all_of(have.begin(), have.end(), [&](const std::string& n) { return feat.has(n) || absent.count(n); }))
+    return;
   Json meta;
   FrameFeatures stored;
   try {
@@ -133,6 +135,9 @@ void keepStoredLayers(const std::filesystem::path& dir, FrameFeatures& feat, con
     return;
   for (auto& [name, values] : stored.channels)
     if (!feat.has(name)) feat.channels.emplace(name, std::move(values));
+  if (const auto it = meta.find("absent"); it != meta.end() && it->is_array())
+    for (const Json& a : *it)
+      if (a.is_string()) absent.insert(a.get<std::string>());
 }
 
 /// One computed frame, stripped of its volume once hashed.
@@ -192,6 +197,9 @@ std::set<std::string> storedLayers(const std::filesystem::path& dir, int frame) 
   try {
     const Json j = json::parseFile(meta, json::kFeatureMetadata);
     for (const Json& c : j.at("channels")) out.insert(c.get<std::string>());
+    // Asked for before and not yielded by the frame's data: covered, not computed again.
+    if (const auto it = j.find("absent"); it != j.end())
+      for (const Json& a : *it) out.insert(a.get<std::string>());
   } catch (const std::exception&) {
     return {};  // unreadable: computed again
   }
@@ -397,8 +405,16 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
                          {"smoothing", options.bases ? smoothingJson(smoothing) : Json()},
                          {"basis_smoothing_s", smoothSeconds},
                          {"standardization", *stats}};
-      keepStoredLayers(options.outDir, feat, c.inputHash, key);
-      writeFeatureFrame(options.outDir, feat, meta);
+      // What the run asked for and this frame's data does not yield (no velocity grid in the
+      // frame, an empty frame's temperature): recorded, so no later request computes it again.
+      std::set<std::string> absent;
+      for (const std::string& layer : plan.layers())
+        if (!feat.has(layer)) absent.insert(layer);
+      keepStoredLayers(options.outDir, feat, c.inputHash, key, absent);
+      for (auto it = absent.begin(); it != absent.end();) it = feat.has(*it) ? absent.erase(it) : std::next(it);
+      Json withAbsent = meta;
+      withAbsent["absent"] = std::vector<std::string>(absent.begin(), absent.end());
+      writeFeatureFrame(options.outDir, feat, withAbsent);
       fj["file"] = featureImagePath(options.outDir, f).string();
       if (options.previews) {
         Json previews = Json::array();

@@ -220,3 +220,48 @@ TEST_CASE("a feature run writes what it was asked for; a later request adds only
   CHECK(first["standardization"] ==
         features::computeFeatureSequence(scene, full, test::testContext())["standardization"]);
 }
+
+namespace {
+
+/// Rising smoke whose first frame has no temperature grid (a cache whose emitter starts late).
+class ColdStartSource : public scene::VolumeSource {
+ public:
+  explicit ColdStartSource(std::shared_ptr<const scene::VolumeSource> inner) : inner_(std::move(inner)) {}
+  std::string describe() const override { return "cold start"; }
+  scene::VolumeFrame load(int frame, const RunContext& ctx) const override {
+    scene::VolumeFrame f = inner_->load(frame, ctx);
+    if (frame == 1) f.scalars.erase("temperature");
+    return f;
+  }
+  std::vector<scene::GridInfo> inspect(int frame, const RunContext& ctx) const override {
+    return inner_->inspect(frame, ctx);
+  }
+  std::vector<std::string> channels() const override { return inner_->channels(); }
+
+ private:
+  std::shared_ptr<const scene::VolumeSource> inner_;
+};
+
+}  // namespace
+
+TEST_CASE("a layer a frame's data does not yield is recorded, not computed again by every request") {
+  scene::Scene scene = smokeScene(false);
+  scene.volume = std::make_shared<ColdStartSource>(scene.volume);
+  test::TempDir dir;
+  features::FeatureRunOptions o;
+  o.frames = {1, 2};
+  o.settings = settingsFor("draft");
+  o.preset = "draft";
+  o.bases = false;
+  o.outDir = dir / "f";
+  o.request = FeatureRequest::of({"temperature"});
+  features::computeFeatureSequence(scene, o, test::testContext());
+  const features::FeaturePlan plan = features::planFeatures(o.request, o.settings, features::featureCatalog(scene));
+  CHECK(plan.temperature);
+  const features::FrameFeatures one = features::readFeatureFrame(o.outDir, 1);
+  CHECK_FALSE(one.has("temperature"));  // nothing to integrate
+  CHECK(features::readFeatureFrame(o.outDir, 2).has("temperature"));
+  CHECK(features::storedLayers(o.outDir, 1).count("temperature") == 1);  // recorded as absent
+  CHECK(features::missingFrom(plan, features::storedLayers(o.outDir, 1)).empty());
+  CHECK(features::missingFrom(plan, features::storedLayers(o.outDir, 2)).empty());
+}
