@@ -409,7 +409,7 @@ json::Json computeFeatureSequence(const scene::Scene& scene, const FeatureRunOpt
       // frame, an empty frame's temperature): recorded, so no later request computes it again.
       std::set<std::string> absent;
       for (const std::string& layer : plan.layers())
-        if (!feat.has(layer)) absent.insert(layer);
+        if (!feat.has(layer) && (options.bases || layer.find('.') == std::string::npos)) absent.insert(layer);
       keepStoredLayers(options.outDir, feat, c.inputHash, key, absent);
       for (auto it = absent.begin(); it != absent.end();) it = feat.has(*it) ? absent.erase(it) : std::next(it);
       Json withAbsent = meta;

@@ -264,4 +264,12 @@ TEST_CASE("a layer a frame's data does not yield is recorded, not computed again
   CHECK(features::storedLayers(o.outDir, 1).count("temperature") == 1);  // recorded as absent
   CHECK(features::missingFrom(plan, features::storedLayers(o.outDir, 1)).empty());
   CHECK(features::missingFrom(plan, features::storedLayers(o.outDir, 2)).empty());
+
+  // Bases a run without bases did not make are not "absent": a later request computes them.
+  o.request = FeatureRequest::of({"silhouette_distance"}, {"silhouette_guided"});
+  features::computeFeatureSequence(scene, o, test::testContext());
+  const features::FeaturePlan withBases =
+      features::planFeatures(o.request, o.settings, features::featureCatalog(scene));
+  CHECK(features::missingFrom(withBases, features::storedLayers(o.outDir, 2)).bases ==
+        std::set<std::string>{"silhouette_guided"});
 }
