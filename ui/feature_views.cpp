@@ -358,7 +358,11 @@ void FeatureViewStore::loadFrame(int frame, const std::filesystem::path& dir,
   };
   const bool draft = set_ == FeatureSet::Draft;
   const std::filesystem::path folder = draft ? project::draftFeatureFolder(dir) : project::featureFolder(dir);
-  if (!std::filesystem::exists(features::featureMetadataPath(folder, frame))) {
+  const bool stored = std::filesystem::exists(features::featureMetadataPath(folder, frame));
+  // A project frame a transfer computed only the style's layers of gets the rest for the views.
+  const bool partial =
+      stored && !draft && scene && !project::missingFeatures(dir, *project, *scene, frame).empty();
+  if (!stored || partial) {
     if (!scene) throw InputError("the scene is still opening; the features follow once it has", {.frame = frame});
     {
       std::lock_guard lock(mutex_);

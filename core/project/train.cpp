@@ -160,6 +160,13 @@ std::set<std::string> transferLayers(const learn::Style& style) {
 
 }  // namespace
 
+features::FeatureRequest missingFeatures(const std::filesystem::path& dir, const Project& p, const scene::Scene& scene,
+                                         int frame, const features::FeatureRequest& request) {
+  const features::FeatureRunOptions o = projectFeatureOptions(dir, p, {frame});
+  const features::FeaturePlan plan = features::planFeatures(request, o.settings, features::featureCatalog(scene));
+  return features::missingFrom(plan, features::storedLayers(o.outDir, frame));
+}
+
 features::FeatureRequest transferRequest(const learn::Style& style) {
   std::vector<std::string> channels = style.requiredFeatures();
   for (const char* c : {"mask", "intensity_l", "apparent_relative_velocity_u", "apparent_relative_velocity_v"})

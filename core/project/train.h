@@ -64,6 +64,13 @@ double ensureFeatures(const std::filesystem::path& dir, const Project& project, 
                       const features::FeatureRequest& request = features::FeatureRequest::all(),
                       json::Json* report = nullptr);
 
+/// What `request` needs of the frame `frame` in the project's feature folder and the frame does
+/// not hold (empty() when nothing; everything when the frame is absent): the app's views
+/// complete a frame that a transfer computed only the style's layers of.
+features::FeatureRequest missingFeatures(const std::filesystem::path& dir, const Project& project,
+                                         const scene::Scene& scene, int frame,
+                                         const features::FeatureRequest& request = features::FeatureRequest::all());
+
 /// What transferring `style` to a frame and painting it read of the frame's features: the
 /// features its models use, its orientation bases, the mask, the velocity (stroke advection) and
 /// the lightness (the render report's flicker measure).

@@ -7,11 +7,13 @@
 #include <cmath>
 
 #include "attribute_checks.h"
+#include "features/feature_io.h"
 #include "features/feature_run.h"
 #include "learn/orientation_smoothing.h"
 #include "learn/style.h"
 #include "project/project.h"
 #include "project/train.h"
+#include "scene/scene.h"
 #include "support/test_support.h"
 #include "util/error.h"
 #include "util/fs.h"
@@ -103,6 +105,17 @@ TEST_CASE("a painted project trains a style and transfers finite attributes that
   INFO("mean orientation x inside the mask " << sum / count);
   CHECK(sum / count > 0.5);
   CHECK(std::filesystem::exists(out.path() / "attributes_color_0009.png"));
+
+  // The transfer computed of frame 9 only what the style reads (never object_id, which no model
+  // uses); the exemplar frame holds everything. A view of frame 9 completes it.
+  const scene::Scene scene = scene::openScene(kScene, {});
+  CHECK(missingFeatures(dir.path(), p, scene, 6).empty());
+  const features::FeatureRequest lack = missingFeatures(dir.path(), p, scene, 9);
+  CHECK(lack.channels.count("object_id") == 1);
+  CHECK(missingFeatures(dir.path(), p, scene, 9, transferRequest(r.style)).empty());
+  ensureFeatures(dir.path(), p, scene, {9}, {});
+  CHECK(missingFeatures(dir.path(), p, scene, 9).empty());
+  CHECK(features::readFeatureFrame(dir.path() / "features", 9).has("object_id"));
 }
 
 TEST_CASE("training an unpainted project or transferring without a style are input errors") {
